@@ -1,0 +1,356 @@
+//! The built, valid controller: allocation-free inference over the grid rule base, and its views.
+
+use crate::controller_definition::check_consequents;
+use crate::{
+    ControllerDefinition, CrispOutput, FuzzyError, InputVariable, MAX_INPUTS,
+    MAX_OUTPUT_DIMENSIONS, MAX_SETS_PER_INPUT, Singleton, TNorm,
+};
+
+/// A fuzzy logic controller that was checked when it was built, so inference cannot fail.
+///
+/// # Examples
+///
+/// ```
+/// use fuzzy::{Controller, ControllerDefinition, FuzzySet, InputVariable, Membership, Singleton, TNorm};
+///
+/// let definition = ControllerDefinition {
+///     inputs: vec![InputVariable::new("distance", 0.0, 1000.0, vec![
+///         FuzzySet::new("near", Membership::Trapezoid { a: 0.0, b: 0.0, c: 0.0, d: 1000.0 }),
+///         FuzzySet::new("far", Membership::Trapezoid { a: 0.0, b: 1000.0, c: 1000.0, d: 1000.0 }),
+///     ])],
+///     output_dimensions: vec!["speed".to_owned()],
+///     singletons: vec![Singleton::new("stop", [0.0]), Singleton::new("go", [1.0])],
+///     t_norm: TNorm::Minimum,
+///     consequents: vec![0, 1],
+/// };
+/// let controller = Controller::new(definition)?;
+/// let output = controller.infer(&[250.0]).expect("a set fires everywhere");
+/// assert_eq!(output.as_slice(), &[0.25]);
+/// assert_eq!(controller.nearest_singleton(&output), 0);
+/// assert_eq!(controller.rules_in_words()[1], "IF distance IS far THEN go");
+/// # Ok::<(), fuzzy::FuzzyError>(())
+/// ```
+#[derive(Clone, Debug)]
+pub struct Controller {
+    definition: ControllerDefinition,
+    compiled_inputs: Vec<CompiledInput>,
+    singleton_points: Vec<[f64; MAX_OUTPUT_DIMENSIONS]>,
+    /// The point of each rule's consequent, kept in step with `definition.consequents`.
+    rule_points: Vec<[f64; MAX_OUTPUT_DIMENSIONS]>,
+}
+
+/// An input variable reduced to what inference reads.
+#[derive(Clone, Debug)]
+struct CompiledInput {
+    min: f64,
+    max: f64,
+    set_count: usize,
+    sets: [CompiledSet; MAX_SETS_PER_INPUT],
+}
+
+/// A trapezoid `[a, b, c, d]` as two edges, evaluated without branches:
+/// the degree is `min(1, rise, fall)` on `[a, d]` and 0 elsewhere, where
+/// `rise = (x - a) * rise_slope + rise_offset` and `fall = (d - x) * fall_slope + fall_offset`.
+/// A vertical edge (`a == b` or `c == d`) has slope 0 and offset 1, so it never limits the degree.
+#[derive(Clone, Copy, Debug, Default)]
+struct CompiledSet {
+    a: f64,
+    d: f64,
+    rise_slope: f64,
+    rise_offset: f64,
+    fall_slope: f64,
+    fall_offset: f64,
+}
+
+impl CompiledSet {
+    fn new([a, b, c, d]: [f64; 4]) -> Self {
+        let edge = |from: f64, to: f64| if to > from { (1.0 / (to - from), 0.0) } else { (0.0, 1.0) };
+        let (rise_slope, rise_offset) = edge(a, b);
+        let (fall_slope, fall_offset) = edge(c, d);
+        Self {
+            a,
+            d,
+            rise_slope,
+            rise_offset,
+            fall_slope,
+            fall_offset,
+        }
+    }
+
+    /// Returns the degree of membership of `x` (0 for a NaN `x`).
+    #[inline(always)]
+    fn degree(&self, x: f64) -> f64 {
+        let rise = (x - self.a) * self.rise_slope + self.rise_offset;
+        let fall = (self.d - x) * self.fall_slope + self.fall_offset;
+        let degree = rise.min(fall).min(1.0);
+        if x >= self.a && x <= self.d { degree } else { 0.0 }
+    }
+}
+
+impl Controller {
+    /// Checks a definition and builds the controller.
+    ///
+    /// # Errors
+    ///
+    /// Returns the first problem found, naming the variable, set or singleton concerned: no inputs,
+    /// sets, output dimensions or singletons; too many of them (see [`MAX_INPUTS`],
+    /// [`MAX_SETS_PER_INPUT`], [`MAX_OUTPUT_DIMENSIONS`]); an empty, inverted or non-finite range;
+    /// non-finite or unordered breakpoints; a name that is not an identifier or is an FLL keyword;
+    /// a repeated name; a singleton whose point has the wrong dimension or is not finite; a wrong
+    /// number of consequents or a consequent that is not a singleton index.
+    pub fn new(definition: ControllerDefinition) -> Result<Self, FuzzyError> {
+        definition.validate_antecedents_and_singletons()?;
+        check_consequents(
+            &definition.consequents,
+            definition.rule_count(),
+            definition.singletons.len(),
+        )?;
+        let compiled_inputs = definition.inputs.iter().map(compile_input).collect();
+        let singleton_points: Vec<_> = definition
+            .singletons
+            .iter()
+            .map(|singleton| {
+                let mut point = [0.0; MAX_OUTPUT_DIMENSIONS];
+                point[..singleton.point.len()].copy_from_slice(&singleton.point);
+                point
+            })
+            .collect();
+        let rule_points = definition
+            .consequents
+            .iter()
+            .map(|&c| singleton_points[c])
+            .collect();
+        Ok(Self {
+            definition,
+            compiled_inputs,
+            singleton_points,
+            rule_points,
+        })
+    }
+
+    /// Infers the crisp output for one input vector: the centre of area `Σ wᵢcᵢ / Σ wᵢ` of the fired
+    /// rules' singletons, `wᵢ` being the t-norm of rule `i`'s antecedent memberships.
+    ///
+    /// Each input is clamped to its variable's range first. Returns `None` where no rule fires (a
+    /// NaN input, or a gap between the sets). Allocates nothing; only the rules whose sets all have
+    /// a nonzero membership are visited.
+    ///
+    /// # Panics
+    ///
+    /// Panics if `inputs` does not hold exactly one value per input variable.
+    #[must_use]
+    pub fn infer(&self, inputs: &[f64]) -> Option<CrispOutput> {
+        assert_eq!(
+            inputs.len(),
+            self.compiled_inputs.len(),
+            "the controller takes {} inputs",
+            self.compiled_inputs.len()
+        );
+        match self.definition.t_norm {
+            TNorm::Minimum => self.infer_with(inputs, f64::min),
+            TNorm::Product => self.infer_with(inputs, |x, y| x * y),
+        }
+    }
+
+    #[inline(always)]
+    fn infer_with(&self, inputs: &[f64], t_norm: impl Fn(f64, f64) -> f64) -> Option<CrispOutput> {
+        let n = self.compiled_inputs.len();
+        // For each input, the indices and memberships of its sets with a nonzero membership.
+        let mut fired_sets = [[0usize; MAX_SETS_PER_INPUT]; MAX_INPUTS];
+        let mut fired_degrees = [[0.0f64; MAX_SETS_PER_INPUT]; MAX_INPUTS];
+        let mut fired_counts = [0usize; MAX_INPUTS];
+        let mut set_counts = [0usize; MAX_INPUTS];
+        for (i, (input, &x)) in self.compiled_inputs.iter().zip(inputs).enumerate() {
+            let x = x.clamp(input.min, input.max);
+            let mut count = 0;
+            for (j, set) in input.sets[..input.set_count].iter().enumerate() {
+                // Write every set, but only keep (count) those with a nonzero degree: no branch.
+                let degree = set.degree(x);
+                fired_sets[i][count] = j;
+                fired_degrees[i][count] = degree;
+                count += usize::from(degree > 0.0);
+            }
+            if count == 0 {
+                return None;
+            }
+            fired_counts[i] = count;
+            set_counts[i] = input.set_count;
+        }
+
+        // Walk the product of the fired sets like an odometer, the last input turning fastest.
+        let mut digits = [0usize; MAX_INPUTS];
+        let mut sum = [0.0f64; MAX_OUTPUT_DIMENSIONS];
+        let mut total = 0.0;
+        loop {
+            let mut strength = fired_degrees[0][digits[0]];
+            let mut rule = fired_sets[0][digits[0]];
+            for i in 1..n {
+                strength = t_norm(strength, fired_degrees[i][digits[i]]);
+                rule = rule * set_counts[i] + fired_sets[i][digits[i]];
+            }
+            let point = &self.rule_points[rule];
+            for (s, p) in sum.iter_mut().zip(point) {
+                *s += strength * p;
+            }
+            total += strength;
+
+            let mut i = n;
+            loop {
+                if i == 0 {
+                    return self.centre_of_area(sum, total);
+                }
+                i -= 1;
+                digits[i] += 1;
+                if digits[i] < fired_counts[i] {
+                    break;
+                }
+                digits[i] = 0;
+            }
+        }
+    }
+
+    fn centre_of_area(&self, sum: [f64; MAX_OUTPUT_DIMENSIONS], total: f64) -> Option<CrispOutput> {
+        // A product of tiny memberships can underflow to zero: then nothing fired in effect.
+        if total <= 0.0 {
+            return None;
+        }
+        let values = sum.map(|s| s / total);
+        Some(CrispOutput::new(
+            values,
+            self.definition.output_dimensions.len(),
+            total,
+        ))
+    }
+
+    /// Returns the index of the singleton nearest to `output` (Euclidean; ties go to the lower index).
+    ///
+    /// This is how a walking layer turns the crisp output into one walking command.
+    ///
+    /// # Panics
+    ///
+    /// Panics if `output` does not have this controller's number of output dimensions.
+    #[must_use]
+    pub fn nearest_singleton(&self, output: &CrispOutput) -> usize {
+        let point = output.as_slice();
+        assert_eq!(
+            point.len(),
+            self.definition.output_dimensions.len(),
+            "the output has the wrong number of dimensions"
+        );
+        let mut best = 0;
+        let mut best_distance = f64::INFINITY;
+        for (k, singleton) in self.singleton_points.iter().enumerate() {
+            let distance: f64 = point
+                .iter()
+                .zip(singleton)
+                .map(|(x, y)| (x - y) * (x - y))
+                .sum();
+            if distance < best_distance {
+                best = k;
+                best_distance = distance;
+            }
+        }
+        best
+    }
+
+    /// Returns the number of rules, `M = L1 × … × LN`.
+    #[must_use]
+    pub fn rule_count(&self) -> usize {
+        self.rule_points.len()
+    }
+
+    /// Returns the input variables.
+    #[must_use]
+    pub fn inputs(&self) -> &[InputVariable] {
+        &self.definition.inputs
+    }
+
+    /// Returns the names of the output dimensions.
+    #[must_use]
+    pub fn output_dimensions(&self) -> &[String] {
+        &self.definition.output_dimensions
+    }
+
+    /// Returns the output singletons.
+    #[must_use]
+    pub fn singletons(&self) -> &[Singleton] {
+        &self.definition.singletons
+    }
+
+    /// Returns the t-norm.
+    #[must_use]
+    pub fn t_norm(&self) -> TNorm {
+        self.definition.t_norm
+    }
+
+    /// Returns the consequents, one singleton index per rule in the grid order.
+    #[must_use]
+    pub fn consequents(&self) -> &[usize] {
+        &self.definition.consequents
+    }
+
+    /// Returns the definition the controller was built from, with its current consequents.
+    #[must_use]
+    pub fn definition(&self) -> &ControllerDefinition {
+        &self.definition
+    }
+
+    /// Replaces all consequents at once (what the GA does for each chromosome); allocates nothing.
+    ///
+    /// # Errors
+    ///
+    /// Returns [`FuzzyError::ConsequentCount`] if there is not one consequent per rule, and
+    /// [`FuzzyError::ConsequentOutOfRange`] if one is not a singleton index; the controller is
+    /// then left unchanged.
+    pub fn set_consequents(&mut self, consequents: &[usize]) -> Result<(), FuzzyError> {
+        check_consequents(consequents, self.rule_count(), self.singleton_points.len())?;
+        self.definition.consequents.copy_from_slice(consequents);
+        for (point, &c) in self.rule_points.iter_mut().zip(consequents) {
+            *point = self.singleton_points[c];
+        }
+        Ok(())
+    }
+
+    /// Returns the index of each input's fuzzy set in rule `rule` (row-major, last input fastest).
+    pub(crate) fn antecedent_sets(&self, rule: usize) -> [usize; MAX_INPUTS] {
+        let mut sets = [0; MAX_INPUTS];
+        let mut rest = rule;
+        for (i, input) in self.compiled_inputs.iter().enumerate().rev() {
+            sets[i] = rest % input.set_count;
+            rest /= input.set_count;
+        }
+        sets
+    }
+
+    /// Lists the rules in words, one per rule in the grid order, e.g.
+    /// `IF ball_distance IS near AND ball_angle IS left AND goal_angle IS centre THEN left_turn`.
+    #[must_use]
+    pub fn rules_in_words(&self) -> Vec<String> {
+        (0..self.rule_count())
+            .map(|rule| {
+                let sets = self.antecedent_sets(rule);
+                let antecedent: Vec<String> = self
+                    .inputs()
+                    .iter()
+                    .zip(sets)
+                    .map(|(input, j)| format!("{} IS {}", input.name, input.sets[j].name))
+                    .collect();
+                let consequent = &self.singletons()[self.consequents()[rule]].name;
+                format!("IF {} THEN {consequent}", antecedent.join(" AND "))
+            })
+            .collect()
+    }
+}
+
+fn compile_input(input: &InputVariable) -> CompiledInput {
+    let mut sets = [CompiledSet::default(); MAX_SETS_PER_INPUT];
+    for (slot, set) in sets.iter_mut().zip(&input.sets) {
+        *slot = CompiledSet::new(set.membership.trapezoid());
+    }
+    CompiledInput {
+        min: input.min,
+        max: input.max,
+        set_count: input.sets.len(),
+        sets,
+    }
+}

@@ -1,0 +1,312 @@
+//! One client's connection: reads whole frames, answers them, and writes what the hub pushes.
+//!
+//! The session goes through two states: before `hello` only `hello` is accepted; after it the client is a robot
+//! (owning one body) or an observer. Any bad frame is answered with an error naming the problem and the connection
+//! stays open, except for the few errors that close it (version mismatch, wrong token, oversized frame, idle).
+
+use std::sync::{Arc, Mutex, MutexGuard};
+
+use futures_util::{SinkExt, StreamExt};
+use sim::RobotId;
+use tokio::net::TcpStream;
+use tokio::sync::{broadcast, mpsc};
+use tokio::time::{Instant, sleep_until};
+use tokio_util::codec::Framed;
+
+use crate::config::Config;
+use crate::hub::{ClientId, Hub, OUTBOX_CAPACITY};
+use crate::line_codec::{Line, LineCodec, LineError};
+use crate::protocol::{
+    ClockMode, ErrorCode, PROTOCOL_VERSION, Request, Response, ResponseFrame, Role, SessionFacts, decode_request,
+    encode,
+};
+
+/// What the server shares with every connection.
+pub(crate) struct Shared {
+    pub(crate) hub: Mutex<Hub>,
+    pub(crate) config: Config,
+}
+
+impl Shared {
+    /// Locks the hub; a panic elsewhere while it was held cannot leave it half-updated in a way we rely on.
+    pub(crate) fn hub(&self) -> MutexGuard<'_, Hub> {
+        self.hub.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+}
+
+/// The session's state.
+enum Session {
+    AwaitingHello,
+    Open { role: Role, body: Option<RobotId> },
+}
+
+/// What to do after handling a frame.
+enum Next {
+    Continue,
+    Close,
+}
+
+/// Serves one connection until the client leaves, misbehaves fatally, idles out, or the server shuts down.
+pub(crate) async fn serve(
+    stream: TcpStream,
+    client: ClientId,
+    shared: Arc<Shared>,
+    mut shutdown: broadcast::Receiver<()>,
+) {
+    let _ = stream.set_nodelay(true);
+    let mut framed = Framed::new(stream, LineCodec::new(shared.config.max_frame_bytes));
+    let (outbox, mut inbox) = mpsc::channel::<String>(OUTBOX_CAPACITY);
+    let mut session = Session::AwaitingHello;
+    let idle_timeout = shared.config.idle_timeout;
+    let mut idle_deadline = Instant::now() + idle_timeout;
+    loop {
+        tokio::select! {
+            frame = framed.next() => {
+                idle_deadline = Instant::now() + idle_timeout;
+                let next = match frame {
+                    None => Next::Close,
+                    Some(Ok(Line::Text(line))) => {
+                        handle_line(&line, client, &shared, &mut session, &outbox, &mut framed).await
+                    }
+                    Some(Ok(Line::NotUtf8)) => {
+                        send(&mut framed, None, error(ErrorCode::Malformed, "a frame must be UTF-8 text".into())).await
+                    }
+                    Some(Ok(Line::Truncated)) => {
+                        let message = "the connection closed in the middle of a frame".to_owned();
+                        let _ = send(&mut framed, None, error(ErrorCode::Malformed, message)).await;
+                        Next::Close
+                    }
+                    Some(Err(LineError::TooLong)) => {
+                        let message = format!("a frame may be at most {} bytes", shared.config.max_frame_bytes);
+                        let _ = send(&mut framed, None, error(ErrorCode::FrameTooLarge, message)).await;
+                        Next::Close
+                    }
+                    Some(Err(LineError::Io(failure))) => {
+                        tracing::debug!(client, %failure, "reading failed");
+                        Next::Close
+                    }
+                };
+                if let Next::Close = next {
+                    break;
+                }
+            }
+            Some(line) = inbox.recv() => {
+                if framed.send(line).await.is_err() {
+                    break;
+                }
+            }
+            _ = sleep_until(idle_deadline) => {
+                let message = format!("nothing arrived for {} s", idle_timeout.as_secs_f64());
+                let _ = send(&mut framed, None, error(ErrorCode::IdleTimeout, message)).await;
+                break;
+            }
+            _ = shutdown.recv() => {
+                let _ = send(&mut framed, None, error(ErrorCode::ShuttingDown, "the monitor is shutting down".into())).await;
+                break;
+            }
+        }
+    }
+    if let Session::Open { .. } = session {
+        shared.hub().leave(client);
+    }
+    tracing::debug!(client, "connection closed");
+}
+
+fn error(code: ErrorCode, message: String) -> Response {
+    Response::Error { code, message }
+}
+
+async fn send(framed: &mut Framed<TcpStream, LineCodec>, id: Option<u64>, response: Response) -> Next {
+    match framed.send(encode(&ResponseFrame { id, response })).await {
+        Ok(()) => Next::Continue,
+        Err(_) => Next::Close,
+    }
+}
+
+async fn handle_line(
+    line: &str,
+    client: ClientId,
+    shared: &Arc<Shared>,
+    session: &mut Session,
+    outbox: &mpsc::Sender<String>,
+    framed: &mut Framed<TcpStream, LineCodec>,
+) -> Next {
+    let line = line.trim();
+    if line.is_empty() {
+        return Next::Continue;
+    }
+    let frame = match decode_request(line) {
+        Ok(frame) => frame,
+        Err(failure) => return send(framed, failure.id, error(failure.code, failure.message)).await,
+    };
+    let id = Some(frame.id);
+    match (&*session, frame.request) {
+        (Session::AwaitingHello, Request::Hello { version, role, token, robot }) => {
+            if version != PROTOCOL_VERSION {
+                let message = format!("this monitor speaks protocol version {PROTOCOL_VERSION}, the client {version}");
+                let _ = send(framed, id, error(ErrorCode::VersionMismatch, message)).await;
+                return Next::Close;
+            }
+            if let Some(expected) = &shared.config.token
+                && !token.as_deref().is_some_and(|given| constant_time_eq(given.as_bytes(), expected.as_bytes()))
+            {
+                let message = if token.is_none() { "a token is required" } else { "wrong token" };
+                let _ = send(framed, id, error(ErrorCode::Unauthorized, message.into())).await;
+                return Next::Close;
+            }
+            let joined = shared.hub().join(client, role, robot, outbox.clone(), shared.config.max_observers);
+            match joined {
+                Err(refusal) => send(framed, id, error(refusal.code, refusal.message)).await,
+                Ok(body) => {
+                    *session = Session::Open { role, body };
+                    let facts = {
+                        let hub = shared.hub();
+                        let world = hub.world();
+                        SessionFacts {
+                            robot: body,
+                            robot_count: world.robot_count(),
+                            pitch: world.pitch().clone(),
+                            control_period_ns: world.control_period_ns(),
+                            clock: shared.config.clock,
+                            step: world.step_count(),
+                            placement_allowed: shared.config.allow_placement,
+                        }
+                    };
+                    let server = format!("monitor-server {}", env!("CARGO_PKG_VERSION"));
+                    send(framed, id, Response::Welcome { version: PROTOCOL_VERSION, server, session: facts }).await
+                }
+            }
+        }
+        (Session::AwaitingHello, request) => {
+            let message = format!("`{}` before `hello`: open the session with `hello` first", request.kind());
+            send(framed, id, error(ErrorCode::OutOfOrder, message)).await
+        }
+        (Session::Open { .. }, Request::Hello { .. }) => {
+            send(framed, id, error(ErrorCode::OutOfOrder, "the session is already open".into())).await
+        }
+        (Session::Open { role, body }, request) => {
+            let bye = matches!(request, Request::Bye);
+            let session = (*role, *body);
+            match handle_open(request, frame.id, client, session, shared, outbox) {
+                Some(response) => match send(framed, id, response).await {
+                    Next::Continue if !bye => Next::Continue,
+                    _ => Next::Close,
+                },
+                None => Next::Continue,
+            }
+        }
+    }
+}
+
+/// Answers a request of an open session; `None` when the reply comes later through the outbox.
+fn handle_open(
+    request: Request,
+    id: u64,
+    client: ClientId,
+    (role, body): (Role, Option<RobotId>),
+    shared: &Arc<Shared>,
+    outbox: &mpsc::Sender<String>,
+) -> Option<Response> {
+    let reply = Some;
+    match request {
+        Request::Hello { .. } => unreachable!("handled by the caller"),
+        Request::Ping => {
+            let (step, time_ns) = {
+                let hub = shared.hub();
+                (hub.world().step_count(), hub.world().time_ns())
+            };
+            reply(Response::Pong { step, time_ns })
+        }
+        Request::Positions => {
+            let observation = shared.hub().world().overhead_observation().clone();
+            let response = Response::Positions { observation };
+            let latency = shared.config.monitor_latency;
+            if matches!(shared.config.clock, ClockMode::RealTime { .. }) && !latency.is_zero() {
+                // Delay the reply without blocking the connection, as a slow network would.
+                let outbox = outbox.clone();
+                let line = encode(&ResponseFrame { id: Some(id), response });
+                tokio::spawn(async move {
+                    tokio::time::sleep(latency).await;
+                    let _ = outbox.send(line).await;
+                });
+                None
+            } else {
+                reply(response)
+            }
+        }
+        Request::Subscribe { every_steps } => {
+            if every_steps == 0 {
+                return reply(error(ErrorCode::OutOfRange, "`every_steps` must be at least 1".into()));
+            }
+            shared.hub().subscribe(client, Some(every_steps));
+            reply(Response::Subscribed { every_steps })
+        }
+        Request::Unsubscribe => {
+            shared.hub().subscribe(client, None);
+            reply(Response::Unsubscribed)
+        }
+        Request::Walk { command } => {
+            let Some(body) = body else {
+                return reply(error(ErrorCode::Forbidden, "an observer has no body to walk".into()));
+            };
+            // The reply comes through the outbox once the world has executed the period.
+            let walked = shared.hub().walk(body, command, id);
+            match walked {
+                Ok(()) => None,
+                Err(refusal) => reply(error(refusal.code, refusal.message)),
+            }
+        }
+        Request::Readings => {
+            let Some(body) = body else {
+                return reply(error(ErrorCode::Forbidden, "an observer has no onboard sensors".into()));
+            };
+            let response = {
+                let hub = shared.hub();
+                let world = hub.world();
+                match world.onboard_readings(body) {
+                    Ok(readings) => Response::Readings { step: world.step_count(), readings: readings.clone() },
+                    Err(failure) => error(ErrorCode::OutOfRange, failure.to_string()),
+                }
+            };
+            reply(response)
+        }
+        Request::PlaceRobot { robot, pose } => {
+            if !shared.config.allow_placement {
+                return reply(error(ErrorCode::Forbidden, PLACEMENT_OFF.into()));
+            }
+            let response = {
+                let mut hub = shared.hub();
+                if role == Role::Robot && !hub.owns(client, robot) {
+                    error(ErrorCode::Forbidden, format!("robot {} is not this connection's body", robot.0))
+                } else {
+                    match hub.world_mut().set_robot_pose(robot, pose) {
+                        Ok(()) => Response::Placed { step: hub.world().step_count() },
+                        Err(failure) => error(ErrorCode::OutOfRange, failure.to_string()),
+                    }
+                }
+            };
+            reply(response)
+        }
+        Request::PlaceBall { position } => {
+            if !shared.config.allow_placement {
+                return reply(error(ErrorCode::Forbidden, PLACEMENT_OFF.into()));
+            }
+            let response = {
+                let mut hub = shared.hub();
+                match hub.world_mut().set_ball_position(position) {
+                    Ok(()) => Response::Placed { step: hub.world().step_count() },
+                    Err(failure) => error(ErrorCode::OutOfRange, failure.to_string()),
+                }
+            };
+            reply(response)
+        }
+        Request::Bye => reply(Response::Goodbye),
+    }
+}
+
+const PLACEMENT_OFF: &str = "placement is off; start the server with --allow-placement";
+
+/// Compares two byte strings in time that depends only on their lengths.
+fn constant_time_eq(a: &[u8], b: &[u8]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).fold(0u8, |acc, (x, y)| acc | (x ^ y)) == 0
+}

@@ -1,0 +1,92 @@
+//! `monitor-server`: the global monitor over TCP, hosting the simulated pitch. See `PROTOCOL.md`.
+
+use std::net::SocketAddr;
+use std::time::Duration;
+
+use anyhow::Context as _;
+use clap::Parser;
+use monitor_server::protocol::{ClockMode, DEFAULT_MAX_FRAME_BYTES};
+use monitor_server::{Config, WorldArgs};
+
+/// The global monitor of "GA-based Learning in Behaviour Based Robotics": an overhead camera that tells robots
+/// where they and the ball are, hosting a simulated pitch whose bodies the robots walk.
+#[derive(Debug, Parser)]
+#[command(version, about)]
+struct Cli {
+    /// Address to listen on. Anything but loopback requires --token.
+    #[arg(long, default_value = "127.0.0.1:7878", value_name = "ADDR")]
+    listen: SocketAddr,
+    /// How the world's clock runs: `lockstep` steps when every robot has sent its command (deterministic);
+    /// `real-time` steps on a timer.
+    #[arg(long, value_enum, default_value_t = Clock::Lockstep)]
+    clock: Clock,
+    /// Real-time speed: simulated seconds per wall second (1 = real time). Only with `--clock real-time`.
+    #[arg(long, default_value_t = 1.0, value_name = "FACTOR")]
+    speed: f64,
+    /// Extra delay on monitor replies in real-time mode, in milliseconds, as over the paper's network.
+    #[arg(long, default_value_t = 0, value_name = "MS")]
+    latency_ms: u64,
+    /// The world's seed: the same seed and the same commands give the same run.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Let clients place robots and the ball (for experiments and tests).
+    #[arg(long)]
+    allow_placement: bool,
+    /// Shared token clients must present in their hello; required beyond loopback.
+    #[arg(long, env = "MONITOR_TOKEN", hide_env_values = true)]
+    token: Option<String>,
+    /// Close a connection that sends nothing for this many seconds.
+    #[arg(long, default_value_t = 120, value_name = "S")]
+    idle_timeout_s: u64,
+    /// The largest frame accepted, in bytes.
+    #[arg(long, default_value_t = DEFAULT_MAX_FRAME_BYTES, value_name = "BYTES")]
+    max_frame_bytes: usize,
+    /// How many observers may connect at once.
+    #[arg(long, default_value_t = 16, value_name = "N")]
+    max_observers: usize,
+    #[command(flatten)]
+    world: WorldArgs,
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum Clock {
+    Lockstep,
+    RealTime,
+}
+
+fn main() -> anyhow::Result<()> {
+    let cli = Cli::parse();
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    let config = Config {
+        world: cli.world.world_config()?,
+        seed: cli.seed,
+        clock: match cli.clock {
+            Clock::Lockstep => ClockMode::Lockstep,
+            Clock::RealTime => ClockMode::RealTime { speed: cli.speed },
+        },
+        monitor_latency: Duration::from_millis(cli.latency_ms),
+        allow_placement: cli.allow_placement,
+        token: cli.token,
+        max_frame_bytes: cli.max_frame_bytes,
+        idle_timeout: Duration::from_secs(cli.idle_timeout_s),
+        max_observers: cli.max_observers,
+    };
+    let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
+    runtime.block_on(async {
+        let listener =
+            tokio::net::TcpListener::bind(cli.listen).await.with_context(|| format!("binding {}", cli.listen))?;
+        println!("monitor-server listening on {} (Ctrl-C to stop)", listener.local_addr()?);
+        let shutdown = async {
+            let _ = tokio::signal::ctrl_c().await;
+        };
+        monitor_server::run(listener, config, shutdown).await?;
+        println!("monitor-server stopped");
+        Ok(())
+    })
+}

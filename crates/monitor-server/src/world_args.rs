@@ -1,0 +1,88 @@
+//! Command-line flags that shape the simulated world, shared by the server and the robot client's embedded server.
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use sim::{MotionModel, RobotsConfig, WorldConfig};
+
+/// Flags for the hosted world: robot count, noise, motion model; each overrides the defaults or a config file.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct WorldArgs {
+    /// A whole world configuration (JSON, the `sim::WorldConfig` shape) to start from instead of the defaults.
+    #[arg(long, value_name = "FILE")]
+    pub world_config: Option<PathBuf>,
+    /// How many robot bodies the world holds (each robot client owns one).
+    #[arg(long, value_name = "N")]
+    pub robots: Option<usize>,
+    /// Sets every noise, slip and missed-detection probability to zero (applied before the flags below).
+    #[arg(long)]
+    pub noiseless: bool,
+    /// Standard deviation of the overhead camera's position readings, in mm (default 10).
+    #[arg(long, value_name = "MM")]
+    pub monitor_noise_mm: Option<f64>,
+    /// Standard deviation of the overhead camera's heading readings, in degrees (default 2).
+    #[arg(long, value_name = "DEG")]
+    pub monitor_heading_noise_deg: Option<f64>,
+    /// Probability per frame per object that the overhead camera misses it (tracking failure; default 0.02).
+    #[arg(long, value_name = "P")]
+    pub miss_probability: Option<f64>,
+    /// Probability per control period that the walking robot slips (default 0.02).
+    #[arg(long, value_name = "P")]
+    pub slip_probability: Option<f64>,
+    /// A motion model file (JSON, the `sim::MotionModel` shape).
+    #[arg(long, value_name = "FILE", conflicts_with = "motion_samples")]
+    pub motion_model: Option<PathBuf>,
+    /// Recorded samples of real robot motion (CSV: command,duration_s,dx_mm,dy_mm,dtheta_rad) to build the
+    /// motion model from, as the paper built its simulator.
+    #[arg(long, value_name = "FILE")]
+    pub motion_samples: Option<PathBuf>,
+}
+
+impl WorldArgs {
+    /// Builds the world configuration these flags describe (reading the files they name), and validates it.
+    ///
+    /// # Errors
+    ///
+    /// A file cannot be read or parsed, or the resulting configuration is invalid; the message names which.
+    pub fn world_config(&self) -> anyhow::Result<WorldConfig> {
+        use anyhow::Context as _;
+        let mut config = match &self.world_config {
+            Some(path) => {
+                let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+                serde_json::from_str(&text).with_context(|| format!("parsing the world configuration {}", path.display()))?
+            }
+            None => WorldConfig::default(),
+        };
+        if let Some(count) = self.robots {
+            config.robots = RobotsConfig { ..RobotsConfig::in_a_row(count) };
+        }
+        if let Some(path) = &self.motion_model {
+            let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+            config.motion = serde_json::from_str::<MotionModel>(&text)
+                .with_context(|| format!("parsing the motion model {}", path.display()))?;
+        }
+        if let Some(path) = &self.motion_samples {
+            let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+            let period = Duration::from_nanos(config.timing.control_period_ns);
+            config.motion = MotionModel::from_samples_csv(&text, period)
+                .with_context(|| format!("building the motion model from {}", path.display()))?;
+        }
+        if self.noiseless {
+            config = config.without_noise();
+        }
+        if let Some(mm) = self.monitor_noise_mm {
+            config.camera.position_std_mm = mm;
+        }
+        if let Some(degrees) = self.monitor_heading_noise_deg {
+            config.camera.heading_std = degrees.to_radians();
+        }
+        if let Some(p) = self.miss_probability {
+            config.camera.miss_probability = p;
+        }
+        if let Some(p) = self.slip_probability {
+            config.motion.slip.probability = p;
+        }
+        config.validate().context("invalid world configuration")?;
+        Ok(config)
+    }
+}

@@ -1,0 +1,2 @@
+//! The whole-experiment benchmark (being written).
+fn main() {}
