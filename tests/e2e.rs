@@ -1,3 +1,8 @@
 //! End-to-end tests: the monitor server and the robot client over real TCP on loopback.
 
+mod robot_fsm_and_fitness;
+mod robot_learning;
+mod robot_reconnect;
+mod robot_resume;
 mod server_protocol;
+mod util;

@@ -18,8 +18,13 @@ struct RawClient {
 impl RawClient {
     fn connect(address: SocketAddr) -> RawClient {
         let stream = TcpStream::connect(address).unwrap();
-        stream.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
-        RawClient { reader: BufReader::new(stream.try_clone().unwrap()), writer: stream }
+        stream
+            .set_read_timeout(Some(Duration::from_secs(20)))
+            .unwrap();
+        RawClient {
+            reader: BufReader::new(stream.try_clone().unwrap()),
+            writer: stream,
+        }
     }
 
     fn send_raw(&mut self, bytes: &[u8]) {
@@ -35,7 +40,9 @@ impl RawClient {
         let mut line = String::new();
         match self.reader.read_line(&mut line) {
             Ok(0) => None,
-            Ok(_) => Some(serde_json::from_str(&line).unwrap_or_else(|e| panic!("bad frame {line}: {e}"))),
+            Ok(_) => Some(
+                serde_json::from_str(&line).unwrap_or_else(|e| panic!("bad frame {line}: {e}")),
+            ),
             Err(error) if error.kind() == std::io::ErrorKind::ConnectionReset => None,
             Err(error) => panic!("read failed: {error}"),
         }
@@ -43,13 +50,16 @@ impl RawClient {
 
     fn request(&mut self, frame: Value) -> ResponseFrame {
         self.send(frame);
-        self.receive().expect("the server closed instead of answering")
+        self.receive()
+            .expect("the server closed instead of answering")
     }
 
     /// The next frame that answers a request, skipping pushes.
     fn reply(&mut self) -> ResponseFrame {
         loop {
-            let frame = self.receive().expect("the server closed instead of answering");
+            let frame = self
+                .receive()
+                .expect("the server closed instead of answering");
             if frame.id.is_some() {
                 return frame;
             }
@@ -59,7 +69,10 @@ impl RawClient {
     fn hello(address: SocketAddr, role: &str) -> RawClient {
         let mut client = RawClient::connect(address);
         let welcome = client.request(json!({"id": 0, "type": "hello", "version": 1, "role": role}));
-        assert!(matches!(welcome.response, Response::Welcome { .. }), "{welcome:?}");
+        assert!(
+            matches!(welcome.response, Response::Welcome { .. }),
+            "{welcome:?}"
+        );
         client
     }
 
@@ -92,12 +105,17 @@ fn expect_error(frame: &ResponseFrame, id: Option<u64>, code: ErrorCode) -> Stri
 fn noiseless(robots: usize) -> Config {
     let mut world = WorldConfig::noiseless();
     world.robots = sim::RobotsConfig::in_a_row(robots);
-    Config { world, ..Config::default() }
+    Config {
+        world,
+        ..Config::default()
+    }
 }
 
 fn robot_x(frame: &ResponseFrame, robot: usize) -> f64 {
     match &frame.response {
-        Response::Positions { observation } => observation.robots[robot].pose.unwrap().position.x,
+        Response::Positions { observation, .. } => {
+            observation.robots[robot].pose.unwrap().position.x
+        }
         other => panic!("expected positions, got {other:?}"),
     }
 }
@@ -109,7 +127,12 @@ fn handshake_answers_with_the_session_facts() {
     let mut client = RawClient::connect(server.address());
     let welcome = client.request(json!({"id": 41, "type": "hello", "version": 1, "role": "robot"}));
     assert_eq!(welcome.id, Some(41));
-    let Response::Welcome { version, session, .. } = welcome.response else { panic!("{welcome:?}") };
+    let Response::Welcome {
+        version, session, ..
+    } = welcome.response
+    else {
+        panic!("{welcome:?}")
+    };
     assert_eq!(version, 1);
     assert_eq!(session.robot, Some(sim::RobotId(0)));
     assert_eq!(session.robot_count, 2);
@@ -120,7 +143,9 @@ fn handshake_answers_with_the_session_facts() {
     assert!(!session.placement_allowed);
     let mut second = RawClient::connect(server.address());
     let welcome = second.request(json!({"id": 1, "type": "hello", "version": 1, "role": "robot"}));
-    let Response::Welcome { session, .. } = welcome.response else { panic!() };
+    let Response::Welcome { session, .. } = welcome.response else {
+        panic!()
+    };
     assert_eq!(session.robot, Some(sim::RobotId(1)));
 }
 
@@ -131,7 +156,10 @@ fn version_mismatch_is_refused_and_closed() {
     let mut client = RawClient::connect(server.address());
     let reply = client.request(json!({"id": 1, "type": "hello", "version": 2, "role": "robot"}));
     let message = expect_error(&reply, Some(1), ErrorCode::VersionMismatch);
-    assert!(message.contains("version 1") && message.contains('2'), "{message}");
+    assert!(
+        message.contains("version 1") && message.contains('2'),
+        "{message}"
+    );
     assert!(client.closed());
 }
 
@@ -143,28 +171,53 @@ fn walking_forward_moves_the_robot() {
     let start = robot_x(&robot.request(json!({"id": 1, "type": "positions"})), 0);
     for id in 0..10 {
         let reply = robot.walk(10 + id, "move_forward");
-        let Response::Walked { step, time_ns, readings } = reply.response else { panic!("{reply:?}") };
+        let Response::Walked {
+            step,
+            time_ns,
+            readings,
+        } = reply.response
+        else {
+            panic!("{reply:?}")
+        };
         assert_eq!(step, id + 1);
         assert_eq!(time_ns, (id + 1) * 100_000_000);
         assert!(readings.ball.is_some(), "the ball ahead is seen");
     }
     let end = robot_x(&robot.request(json!({"id": 2, "type": "positions"})), 0);
     // The default walk is 150 mm/s: ten 100 ms periods make about 150 mm.
-    assert!((end - start - 150.0).abs() < 15.0, "moved {} mm", end - start);
+    assert!(
+        (end - start - 150.0).abs() < 15.0,
+        "moved {} mm",
+        end - start
+    );
 }
 
 /// Two servers with the same seed, given the same commands, answer byte for byte the same (with all noise on).
 #[test]
 fn lockstep_is_deterministic_for_a_seed() {
     fn transcript(seed: u64) -> Vec<String> {
-        let server = BackgroundServer::start(Config { seed, ..Config::default() }).unwrap();
+        let server = BackgroundServer::start(Config {
+            seed,
+            ..Config::default()
+        })
+        .unwrap();
         let mut robot = RawClient::hello(server.address(), "robot");
-        let commands = ["move_forward", "left_turn", "left_forward", "right_forward", "right_turn", "stop"];
+        let commands = [
+            "move_forward",
+            "left_turn",
+            "left_forward",
+            "right_forward",
+            "right_turn",
+            "stop",
+        ];
         let mut lines = Vec::new();
         for id in 0..120u64 {
             let command = commands[(id as usize * 7 + id as usize / 5) % commands.len()];
             lines.push(format!("{:?}", robot.walk(id, command)));
-            lines.push(format!("{:?}", robot.request(json!({"id": 1000 + id, "type": "positions"}))));
+            lines.push(format!(
+                "{:?}",
+                robot.request(json!({"id": 1000 + id, "type": "positions"}))
+            ));
         }
         lines
     }
@@ -183,14 +236,23 @@ fn lockstep_barrier_waits_for_every_robot() {
     // The ping is answered before the walk: the world has not stepped without b.
     let pong = a.request(json!({"id": 2, "type": "ping"}));
     assert_eq!(pong.id, Some(2));
-    assert!(matches!(pong.response, Response::Pong { step: 0, .. }), "{pong:?}");
+    assert!(
+        matches!(pong.response, Response::Pong { step: 0, .. }),
+        "{pong:?}"
+    );
     let second = a.request(json!({"id": 3, "type": "walk", "command": "stop"}));
     expect_error(&second, Some(3), ErrorCode::OutOfOrder);
     let b_walked = b.walk(4, "stop");
-    assert!(matches!(b_walked.response, Response::Walked { step: 1, .. }), "{b_walked:?}");
+    assert!(
+        matches!(b_walked.response, Response::Walked { step: 1, .. }),
+        "{b_walked:?}"
+    );
     let a_walked = a.reply();
     assert_eq!(a_walked.id, Some(1));
-    assert!(matches!(a_walked.response, Response::Walked { step: 1, .. }), "{a_walked:?}");
+    assert!(
+        matches!(a_walked.response, Response::Walked { step: 1, .. }),
+        "{a_walked:?}"
+    );
     // When b leaves, the barrier no longer waits for it.
     drop(b);
     let mut steps = 0;
@@ -219,14 +281,18 @@ fn a_robot_cannot_drive_another_robots_body() {
     }
     let after = observer.request(json!({"id": 2, "type": "positions"}));
     assert!(robot_x(&after, 0) - robot_x(&before, 0) > 100.0);
-    assert!((robot_x(&after, 1) - robot_x(&before, 1)).abs() < 1.0, "b's body stood still");
+    assert!(
+        (robot_x(&after, 1) - robot_x(&before, 1)).abs() < 1.0,
+        "b's body stood still"
+    );
     let placed = b.request(json!({"id": 3, "type": "place_robot", "robot": 0,
         "pose": {"position": [0.0, 0.0], "heading": 0.0}}));
     expect_error(&placed, Some(3), ErrorCode::Forbidden);
     let walked = observer.request(json!({"id": 4, "type": "walk", "command": "move_forward"}));
     expect_error(&walked, Some(4), ErrorCode::Forbidden);
     let mut thief = RawClient::connect(server.address());
-    let refused = thief.request(json!({"id": 5, "type": "hello", "version": 1, "role": "robot", "robot": 0}));
+    let refused =
+        thief.request(json!({"id": 5, "type": "hello", "version": 1, "role": "robot", "robot": 0}));
     expect_error(&refused, Some(5), ErrorCode::NoBody);
 }
 
@@ -251,13 +317,41 @@ fn bad_input_gets_errors_and_disturbs_nobody() {
     let hello = bad.request(json!({"id": 4, "type": "hello", "version": 1, "role": "robot"}));
     assert!(matches!(hello.response, Response::Welcome { .. }));
     let cases = [
-        (json!({"id": 5, "type": "teleport"}), ErrorCode::BadRequest, "teleport"),
-        (json!({"id": 6, "type": "walk", "command": 3}), ErrorCode::BadRequest, "invalid type"),
-        (json!({"id": 7, "type": "walk"}), ErrorCode::BadRequest, "command"),
-        (json!({"id": 8, "type": "subscribe", "every_steps": 0}), ErrorCode::OutOfRange, "every_steps"),
-        (json!({"id": 9, "type": "subscribe", "every_steps": -3}), ErrorCode::BadRequest, "invalid value"),
-        (json!({"id": 10, "type": "place_ball", "position": [1e300, 0.0]}), ErrorCode::OutOfRange, ""),
-        (json!({"id": 11, "type": "hello", "version": 1, "role": "robot"}), ErrorCode::OutOfOrder, "already open"),
+        (
+            json!({"id": 5, "type": "teleport"}),
+            ErrorCode::BadRequest,
+            "teleport",
+        ),
+        (
+            json!({"id": 6, "type": "walk", "command": 3}),
+            ErrorCode::BadRequest,
+            "invalid type",
+        ),
+        (
+            json!({"id": 7, "type": "walk"}),
+            ErrorCode::BadRequest,
+            "command",
+        ),
+        (
+            json!({"id": 8, "type": "subscribe", "every_steps": 0}),
+            ErrorCode::OutOfRange,
+            "every_steps",
+        ),
+        (
+            json!({"id": 9, "type": "subscribe", "every_steps": -3}),
+            ErrorCode::BadRequest,
+            "invalid value",
+        ),
+        (
+            json!({"id": 10, "type": "place_ball", "position": [1e300, 0.0]}),
+            ErrorCode::OutOfRange,
+            "",
+        ),
+        (
+            json!({"id": 11, "type": "hello", "version": 1, "role": "robot"}),
+            ErrorCode::OutOfOrder,
+            "already open",
+        ),
     ];
     for (frame, code, needle) in cases {
         let reply = bad.request(frame.clone());
@@ -268,7 +362,10 @@ fn bad_input_gets_errors_and_disturbs_nobody() {
         assert!(matches!(pong.response, Response::Pong { .. }));
     }
     // An oversized frame is answered, then the connection is closed; the other client is untouched.
-    let huge = format!("{{\"id\": 12, \"type\": \"ping\", \"pad\": \"{}\"}}\n", "x".repeat(10_000));
+    let huge = format!(
+        "{{\"id\": 12, \"type\": \"ping\", \"pad\": \"{}\"}}\n",
+        "x".repeat(10_000)
+    );
     bad.send_raw(huge.as_bytes());
     expect_error(&bad.receive().unwrap(), None, ErrorCode::FrameTooLarge);
     assert!(bad.closed());
@@ -278,13 +375,19 @@ fn bad_input_gets_errors_and_disturbs_nobody() {
     drop(truncated);
     // The bad client's body was freed, so the barrier needs only the good robot.
     let walked = good.walk(100, "stop");
-    assert!(matches!(walked.response, Response::Walked { step: 1, .. }), "{walked:?}");
+    assert!(
+        matches!(walked.response, Response::Walked { step: 1, .. }),
+        "{walked:?}"
+    );
 }
 
 /// A connection that sends nothing is told so and closed.
 #[test]
 fn idle_connections_time_out() {
-    let config = Config { idle_timeout: Duration::from_millis(200), ..noiseless(1) };
+    let config = Config {
+        idle_timeout: Duration::from_millis(200),
+        ..noiseless(1)
+    };
     let server = BackgroundServer::start(config).unwrap();
     let mut idle = RawClient::hello(server.address(), "observer");
     let notice = idle.receive().expect("an idle-timeout notice");
@@ -309,7 +412,10 @@ fn subscriptions_push_positions() {
     let mut robot = RawClient::hello(server.address(), "robot");
     let mut observer = RawClient::hello(server.address(), "observer");
     let subscribed = observer.request(json!({"id": 1, "type": "subscribe", "every_steps": 2}));
-    assert!(matches!(subscribed.response, Response::Subscribed { every_steps: 2 }));
+    assert!(matches!(
+        subscribed.response,
+        Response::Subscribed { every_steps: 2 }
+    ));
     for id in 0..6 {
         robot.walk(id, "move_forward");
     }
@@ -318,7 +424,9 @@ fn subscriptions_push_positions() {
     // The pushes arrived before the ping's answer, because they were sent first.
     let mut frame = ping;
     while frame.id.is_none() {
-        let Response::Positions { observation } = frame.response else { panic!("{frame:?}") };
+        let Response::Positions { observation, .. } = frame.response else {
+            panic!("{frame:?}")
+        };
         steps.push(observation.step);
         frame = observer.receive().unwrap();
     }
@@ -334,14 +442,21 @@ fn referee_events_reach_the_robot() {
     let mut robot = RawClient::hello(server.address(), "robot");
     // A ball at rest against the side wall is stuck; the referee returns it after 3 s (30 periods).
     let placed = robot.request(json!({"id": 1, "type": "place_ball", "position": [500.0, 1455.0]}));
-    assert!(matches!(placed.response, Response::Placed { .. }), "{placed:?}");
+    assert!(
+        matches!(placed.response, Response::Placed { .. }),
+        "{placed:?}"
+    );
     let mut event_step = None;
     for id in 0..60 {
         robot.send(json!({"id": 10 + id, "type": "walk", "command": "stop"}));
         loop {
             let frame = robot.receive().unwrap();
             match frame.response {
-                Response::Event { step, event: sim::WorldEvent::BallReturned { .. }, .. } => event_step = Some(step),
+                Response::Event {
+                    step,
+                    event: sim::WorldEvent::BallReturned { .. },
+                    ..
+                } => event_step = Some(step),
                 Response::Walked { step, .. } => {
                     if let Some(event) = event_step {
                         assert_eq!(event, step, "the event comes before its step's reply");
@@ -355,18 +470,26 @@ fn referee_events_reach_the_robot() {
             break;
         }
     }
-    assert!(event_step.is_some_and(|step| (30..=40).contains(&step)), "{event_step:?}");
+    assert!(
+        event_step.is_some_and(|step| (30..=40).contains(&step)),
+        "{event_step:?}"
+    );
 }
 
 /// In real-time mode the world runs on its own timer; walks are answered after the period that executed them.
 #[test]
 fn real_time_mode_steps_on_its_own() {
-    let config = Config { clock: ClockMode::RealTime { speed: 50.0 }, ..noiseless(1) };
+    let config = Config {
+        clock: ClockMode::RealTime { speed: 50.0 },
+        ..noiseless(1)
+    };
     let server = BackgroundServer::start(config).unwrap();
     let mut robot = RawClient::hello(server.address(), "robot");
     let mut last = 0;
     for id in 0..5 {
-        let Response::Walked { step, .. } = robot.walk(id, "move_forward").response else { panic!() };
+        let Response::Walked { step, .. } = robot.walk(id, "move_forward").response else {
+            panic!()
+        };
         assert!(step > last);
         last = step;
     }
@@ -376,8 +499,13 @@ fn real_time_mode_steps_on_its_own() {
     let mut observer = RawClient::hello(server.address(), "observer");
     observer.request(json!({"id": 1, "type": "subscribe", "every_steps": 1}));
     let pushed = observer.receive().unwrap();
-    let Response::Positions { observation } = pushed.response else { panic!("{pushed:?}") };
-    assert!(observation.step > last, "the world moved on without a command");
+    let Response::Positions { observation, .. } = pushed.response else {
+        panic!("{pushed:?}")
+    };
+    assert!(
+        observation.step > last,
+        "the world moved on without a command"
+    );
 }
 
 /// Beyond loopback the server refuses to start without a token, and then refuses a wrong one.
@@ -385,8 +513,14 @@ fn real_time_mode_steps_on_its_own() {
 fn a_token_is_required_beyond_loopback() {
     let any = SocketAddr::from(([0, 0, 0, 0], 0));
     let refused = BackgroundServer::start_on(any, noiseless(1)).unwrap_err();
-    assert!(matches!(refused, ServerError::TokenRequired(_)), "{refused}");
-    let config = Config { token: Some("s3cret".into()), ..noiseless(1) };
+    assert!(
+        matches!(refused, ServerError::TokenRequired(_)),
+        "{refused}"
+    );
+    let config = Config {
+        token: Some("s3cret".into()),
+        ..noiseless(1)
+    };
     let server = BackgroundServer::start_on(any, config).unwrap();
     let address = SocketAddr::from(([127, 0, 0, 1], server.address().port()));
     for token in [None, Some("wrong")] {
@@ -399,6 +533,38 @@ fn a_token_is_required_beyond_loopback() {
         assert!(client.closed());
     }
     let mut client = RawClient::connect(address);
-    let hello = json!({"id": 1, "type": "hello", "version": 1, "role": "observer", "token": "s3cret"});
-    assert!(matches!(client.request(hello).response, Response::Welcome { .. }));
+    let hello =
+        json!({"id": 1, "type": "hello", "version": 1, "role": "observer", "token": "s3cret"});
+    assert!(matches!(
+        client.request(hello).response,
+        Response::Welcome { .. }
+    ));
+}
+
+/// In simulation an observer may ask for the ground truth with its pushes (for logs); a robot may not.
+#[test]
+fn ground_truth_is_for_observers_only() {
+    let server = BackgroundServer::start(Config::default()).unwrap();
+    let mut robot = RawClient::hello(server.address(), "robot");
+    let refused =
+        robot.request(json!({"id": 1, "type": "subscribe", "every_steps": 1, "truth": true}));
+    expect_error(&refused, Some(1), ErrorCode::Forbidden);
+    let mut observer = RawClient::hello(server.address(), "observer");
+    observer.request(json!({"id": 2, "type": "subscribe", "every_steps": 1, "truth": true}));
+    robot.walk(3, "move_forward");
+    let pushed = observer.receive().unwrap();
+    let Response::Positions {
+        observation,
+        truth: Some(truth),
+    } = pushed.response
+    else {
+        panic!("{pushed:?}")
+    };
+    assert_eq!(observation.step, 1);
+    assert_eq!(truth.robots.len(), 1);
+    // The camera is noisy by default, the truth is not: they differ a little, never a lot.
+    if let Some(seen) = observation.robots[0].pose {
+        let error = (seen.position - truth.robots[0].position).norm();
+        assert!(error > 0.0 && error < 100.0, "{error}");
+    }
 }

@@ -29,7 +29,12 @@ fn random_inputs<const N: usize>(rng: &mut ChaCha8Rng) -> Vec<[f64; N]> {
         .collect()
 }
 
-fn bench_one<const N: usize>(c: &mut Criterion, name: &str, controller: &Controller, inputs: &[[f64; N]]) {
+fn bench_one<const N: usize>(
+    c: &mut Criterion,
+    name: &str,
+    controller: &Controller,
+    inputs: &[[f64; N]],
+) {
     c.bench_function(name, |b| {
         let mut i = 0;
         b.iter(|| {
@@ -47,13 +52,23 @@ fn inference(c: &mut Criterion) {
         let ball_chasing = Controller::new(shapes::ball_chasing(t_norm, consequents))
             .expect("the ball-chasing shape is valid");
         let inputs = random_inputs::<3>(&mut rng);
-        bench_one(c, &format!("ball_chasing_27_rules_{t_norm:?}"), &ball_chasing, &inputs);
+        bench_one(
+            c,
+            &format!("ball_chasing_27_rules_{t_norm:?}"),
+            &ball_chasing,
+            &inputs,
+        );
 
         let consequents = (0..9).map(|_| rng.random_range(0..singletons)).collect();
         let position_reaching = Controller::new(shapes::position_reaching(t_norm, consequents))
             .expect("the position-reaching shape is valid");
         let inputs = random_inputs::<2>(&mut rng);
-        bench_one(c, &format!("position_reaching_9_rules_{t_norm:?}"), &position_reaching, &inputs);
+        bench_one(
+            c,
+            &format!("position_reaching_9_rules_{t_norm:?}"),
+            &position_reaching,
+            &inputs,
+        );
     }
 }
 

@@ -15,7 +15,10 @@ const SEED: u64 = 2003;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
-    let out_dir = PathBuf::from(args.next().ok_or("usage: export_fll OUT_DIR [minimum|product]")?);
+    let out_dir = PathBuf::from(
+        args.next()
+            .ok_or("usage: export_fll OUT_DIR [minimum|product]")?,
+    );
     let t_norm = match args.next().as_deref() {
         None | Some("minimum") => TNorm::Minimum,
         Some("product") => TNorm::Product,
@@ -28,8 +31,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let controller = Controller::new(shapes::ball_chasing(t_norm, consequents))?;
 
     // A grid over (and beyond) each range, plus some random points.
-    let distances = [-500.0, 0.0, 150.0, 300.0, 650.0, 1000.0, 1500.0, 2000.0, 2999.0, 4000.0];
-    let angles = [-270.0, -180.0, -90.0, -45.0, -20.0, 0.0, 10.0, 45.0, 100.0, 180.0, 200.0];
+    let distances = [
+        -500.0, 0.0, 150.0, 300.0, 650.0, 1000.0, 1500.0, 2000.0, 2999.0, 4000.0,
+    ];
+    let angles = [
+        -270.0, -180.0, -90.0, -45.0, -20.0, 0.0, 10.0, 45.0, 100.0, 180.0, 200.0,
+    ];
     let mut vectors = Vec::new();
     for &d in &distances {
         for &a in &angles {
@@ -59,8 +66,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     });
 
     std::fs::create_dir_all(&out_dir)?;
-    std::fs::write(out_dir.join("controller.fll"), controller.to_fll("ball_chasing"))?;
-    std::fs::write(out_dir.join("cases.json"), serde_json::to_string_pretty(&document)?)?;
+    std::fs::write(
+        out_dir.join("controller.fll"),
+        controller.to_fll("ball_chasing"),
+    )?;
+    std::fs::write(
+        out_dir.join("cases.json"),
+        serde_json::to_string_pretty(&document)?,
+    )?;
     println!("wrote {} cases to {}", vectors.len(), out_dir.display());
     Ok(())
 }

@@ -37,7 +37,14 @@ pub struct Controller {
     singleton_points: Vec<[f64; MAX_OUTPUT_DIMENSIONS]>,
     /// The point of each rule's consequent, kept in step with `definition.consequents`.
     rule_points: Vec<[f64; MAX_OUTPUT_DIMENSIONS]>,
+    /// How far apart in the rule grid two neighbouring sets of each input are.
+    strides: [usize; MAX_INPUTS],
 }
+
+// A bit per set must fit the `u8` masks of `infer`.
+const _: () = assert!(MAX_SETS_PER_INPUT <= 8);
+// `infer` has one arm per input count, 1 to 6.
+const _: () = assert!(MAX_INPUTS == 6);
 
 /// An input variable reduced to what inference reads.
 #[derive(Clone, Debug)]
@@ -64,7 +71,13 @@ struct CompiledSet {
 
 impl CompiledSet {
     fn new([a, b, c, d]: [f64; 4]) -> Self {
-        let edge = |from: f64, to: f64| if to > from { (1.0 / (to - from), 0.0) } else { (0.0, 1.0) };
+        let edge = |from: f64, to: f64| {
+            if to > from {
+                (1.0 / (to - from), 0.0)
+            } else {
+                (0.0, 1.0)
+            }
+        };
         let (rise_slope, rise_offset) = edge(a, b);
         let (fall_slope, fall_offset) = edge(c, d);
         Self {
@@ -82,8 +95,12 @@ impl CompiledSet {
     fn degree(&self, x: f64) -> f64 {
         let rise = (x - self.a) * self.rise_slope + self.rise_offset;
         let fall = (self.d - x) * self.fall_slope + self.fall_offset;
-        let degree = rise.min(fall).min(1.0);
-        if x >= self.a && x <= self.d { degree } else { 0.0 }
+        let degree = min(min(rise, fall), 1.0);
+        if x >= self.a && x <= self.d {
+            degree
+        } else {
+            0.0
+        }
     }
 }
 
@@ -120,11 +137,18 @@ impl Controller {
             .iter()
             .map(|&c| singleton_points[c])
             .collect();
+        let mut strides = [0; MAX_INPUTS];
+        let mut stride = 1;
+        for (slot, input) in strides.iter_mut().zip(&definition.inputs).rev() {
+            *slot = stride;
+            stride *= input.sets.len();
+        }
         Ok(Self {
             definition,
             compiled_inputs,
             singleton_points,
             rule_points,
+            strides,
         })
     }
 
@@ -133,7 +157,9 @@ impl Controller {
     ///
     /// Each input is clamped to its variable's range first. Returns `None` where no rule fires (a
     /// NaN input, or a gap between the sets). Allocates nothing; only the rules whose sets all have
-    /// a nonzero membership are visited.
+    /// a nonzero membership are visited. Memberships are computed with precomputed reciprocal
+    /// slopes, so they agree with [`Membership::degree`](crate::Membership::degree) (and fuzzylite)
+    /// to within rounding.
     ///
     /// # Panics
     ///
@@ -146,47 +172,61 @@ impl Controller {
             "the controller takes {} inputs",
             self.compiled_inputs.len()
         );
-        match self.definition.t_norm {
-            TNorm::Minimum => self.infer_with(inputs, f64::min),
-            TNorm::Product => self.infer_with(inputs, |x, y| x * y),
+        // One copy of the loop per input count and t-norm, so the compiler unrolls it.
+        match (self.definition.t_norm, inputs.len()) {
+            (TNorm::Minimum, 1) => self.infer_with::<1>(inputs, min),
+            (TNorm::Minimum, 2) => self.infer_with::<2>(inputs, min),
+            (TNorm::Minimum, 3) => self.infer_with::<3>(inputs, min),
+            (TNorm::Minimum, 4) => self.infer_with::<4>(inputs, min),
+            (TNorm::Minimum, 5) => self.infer_with::<5>(inputs, min),
+            (TNorm::Minimum, _) => self.infer_with::<MAX_INPUTS>(inputs, min),
+            (TNorm::Product, 1) => self.infer_with::<1>(inputs, product),
+            (TNorm::Product, 2) => self.infer_with::<2>(inputs, product),
+            (TNorm::Product, 3) => self.infer_with::<3>(inputs, product),
+            (TNorm::Product, 4) => self.infer_with::<4>(inputs, product),
+            (TNorm::Product, 5) => self.infer_with::<5>(inputs, product),
+            (TNorm::Product, _) => self.infer_with::<MAX_INPUTS>(inputs, product),
         }
     }
 
+    /// Infers with `N` inputs (`inputs.len() == N`, checked by `infer`).
     #[inline(always)]
-    fn infer_with(&self, inputs: &[f64], t_norm: impl Fn(f64, f64) -> f64) -> Option<CrispOutput> {
-        let n = self.compiled_inputs.len();
-        // For each input, the indices and memberships of its sets with a nonzero membership.
-        let mut fired_sets = [[0usize; MAX_SETS_PER_INPUT]; MAX_INPUTS];
-        let mut fired_degrees = [[0.0f64; MAX_SETS_PER_INPUT]; MAX_INPUTS];
-        let mut fired_counts = [0usize; MAX_INPUTS];
-        let mut set_counts = [0usize; MAX_INPUTS];
-        for (i, (input, &x)) in self.compiled_inputs.iter().zip(inputs).enumerate() {
-            let x = x.clamp(input.min, input.max);
-            let mut count = 0;
+    fn infer_with<const N: usize>(
+        &self,
+        inputs: &[f64],
+        t_norm: impl Fn(f64, f64) -> f64,
+    ) -> Option<CrispOutput> {
+        let inputs: &[f64; N] = inputs.try_into().ok()?;
+        let compiled: &[CompiledInput; N] = self.compiled_inputs.as_slice().try_into().ok()?;
+        // Each input's set memberships, and a bit mask of its sets with a nonzero membership.
+        let mut degrees = [[0.0f64; MAX_SETS_PER_INPUT]; N];
+        let mut masks = [0u8; N];
+        for i in 0..N {
+            let input = &compiled[i];
+            let x = inputs[i].clamp(input.min, input.max);
             for (j, set) in input.sets[..input.set_count].iter().enumerate() {
-                // Write every set, but only keep (count) those with a nonzero degree: no branch.
                 let degree = set.degree(x);
-                fired_sets[i][count] = j;
-                fired_degrees[i][count] = degree;
-                count += usize::from(degree > 0.0);
+                degrees[i][j] = degree;
+                masks[i] |= u8::from(degree > 0.0) << j;
             }
-            if count == 0 {
+            if masks[i] == 0 {
                 return None;
             }
-            fired_counts[i] = count;
-            set_counts[i] = input.set_count;
         }
 
-        // Walk the product of the fired sets like an odometer, the last input turning fastest.
-        let mut digits = [0usize; MAX_INPUTS];
+        // Walk the product of the fired sets like an odometer, the last input turning fastest:
+        // `remaining[i]` holds input i's fired sets not yet visited, its lowest bit the current one.
+        let mut remaining = masks;
         let mut sum = [0.0f64; MAX_OUTPUT_DIMENSIONS];
         let mut total = 0.0;
         loop {
-            let mut strength = fired_degrees[0][digits[0]];
-            let mut rule = fired_sets[0][digits[0]];
-            for i in 1..n {
-                strength = t_norm(strength, fired_degrees[i][digits[i]]);
-                rule = rule * set_counts[i] + fired_sets[i][digits[i]];
+            let j = remaining[0].trailing_zeros() as usize;
+            let mut strength = degrees[0][j];
+            let mut rule = j * self.strides[0];
+            for i in 1..N {
+                let j = remaining[i].trailing_zeros() as usize;
+                strength = t_norm(strength, degrees[i][j]);
+                rule += j * self.strides[i];
             }
             let point = &self.rule_points[rule];
             for (s, p) in sum.iter_mut().zip(point) {
@@ -194,17 +234,17 @@ impl Controller {
             }
             total += strength;
 
-            let mut i = n;
+            let mut i = N;
             loop {
                 if i == 0 {
                     return self.centre_of_area(sum, total);
                 }
                 i -= 1;
-                digits[i] += 1;
-                if digits[i] < fired_counts[i] {
+                remaining[i] &= remaining[i] - 1;
+                if remaining[i] != 0 {
                     break;
                 }
-                digits[i] = 0;
+                remaining[i] = masks[i];
             }
         }
     }
@@ -353,4 +393,16 @@ fn compile_input(input: &InputVariable) -> CompiledInput {
         set_count: input.sets.len(),
         sets,
     }
+}
+
+/// The smaller of two numbers that are not NaN (one `minsd`, unlike the NaN-aware `f64::min`).
+#[inline(always)]
+fn min(x: f64, y: f64) -> f64 {
+    if x < y { x } else { y }
+}
+
+/// The product t-norm.
+#[inline(always)]
+fn product(x: f64, y: f64) -> f64 {
+    x * y
 }

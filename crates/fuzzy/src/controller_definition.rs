@@ -9,8 +9,19 @@ use crate::{
 
 /// Words that FLL's rule parser reads as keywords (connectives and hedges), so no name may be one.
 const FLL_KEYWORDS: [&str; 13] = [
-    "if", "is", "then", "and", "or", "with", "not", "any", "very", "somewhat", "seldom",
-    "extremely", "none",
+    "if",
+    "is",
+    "then",
+    "and",
+    "or",
+    "with",
+    "not",
+    "any",
+    "very",
+    "somewhat",
+    "seldom",
+    "extremely",
+    "none",
 ];
 
 /// Everything that defines a fuzzy logic controller; [`Controller::new`](crate::Controller::new) checks it.
@@ -162,7 +173,9 @@ impl ControllerDefinition {
         }
         check_distinct(
             "the singletons",
-            self.singletons.iter().map(|singleton| singleton.name.as_str()),
+            self.singletons
+                .iter()
+                .map(|singleton| singleton.name.as_str()),
         )
     }
 }

@@ -43,7 +43,13 @@ impl Controller {
     pub fn to_fll(&self, engine_name: &str) -> String {
         let engine_name: String = engine_name
             .chars()
-            .map(|c| if c.is_ascii_alphanumeric() || c == '_' { c } else { '_' })
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || c == '_' {
+                    c
+                } else {
+                    '_'
+                }
+            })
             .collect();
         // Writing to a String cannot fail, hence the ignored results below.
         let mut fll = String::new();

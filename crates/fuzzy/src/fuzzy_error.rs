@@ -37,7 +37,9 @@ pub enum FuzzyError {
         max: usize,
     },
     /// An input variable's range is empty, inverted or not finite.
-    #[error("input variable `{variable}` has the range [{min}, {max}]: it must be finite with min < max")]
+    #[error(
+        "input variable `{variable}` has the range [{min}, {max}]: it must be finite with min < max"
+    )]
     InvalidRange {
         /// The input variable.
         variable: String,
@@ -47,7 +49,9 @@ pub enum FuzzyError {
         max: f64,
     },
     /// A fuzzy set's breakpoints are not finite or not in non-decreasing order.
-    #[error("fuzzy set `{set}` of input variable `{variable}` has breakpoints {breakpoints:?}: they must be finite and non-decreasing")]
+    #[error(
+        "fuzzy set `{set}` of input variable `{variable}` has breakpoints {breakpoints:?}: they must be finite and non-decreasing"
+    )]
     InvalidBreakpoints {
         /// The input variable.
         variable: String,
@@ -71,7 +75,9 @@ pub enum FuzzyError {
     #[error("the controller has no output singletons")]
     NoSingletons,
     /// A singleton's point does not have one coordinate per output dimension.
-    #[error("singleton `{singleton}` has {found} coordinates, the output space has {expected} dimensions")]
+    #[error(
+        "singleton `{singleton}` has {found} coordinates, the output space has {expected} dimensions"
+    )]
     DimensionMismatch {
         /// The singleton.
         singleton: String,
@@ -89,7 +95,9 @@ pub enum FuzzyError {
         point: Vec<f64>,
     },
     /// A name is not an identifier (letters, digits, `_`, not starting with a digit) or is an FLL keyword.
-    #[error("{what} is named `{name}`: a name must be letters, digits and `_`, not start with a digit, and not be an FLL keyword")]
+    #[error(
+        "{what} is named `{name}`: a name must be letters, digits and `_`, not start with a digit, and not be an FLL keyword"
+    )]
     InvalidName {
         /// What carries the name, e.g. "fuzzy set of input variable `ball_angle`".
         what: String,
@@ -113,7 +121,9 @@ pub enum FuzzyError {
         found: usize,
     },
     /// A consequent is not the index of a singleton.
-    #[error("rule {rule} has the consequent {consequent}, but there are only {singletons} singletons")]
+    #[error(
+        "rule {rule} has the consequent {consequent}, but there are only {singletons} singletons"
+    )]
     ConsequentOutOfRange {
         /// The rule (its index in the grid order).
         rule: usize,

@@ -67,6 +67,6 @@ pub use self::t_norm::TNorm;
 /// The largest number of output dimensions a controller may have (so [`CrispOutput`] is a small `Copy`).
 pub const MAX_OUTPUT_DIMENSIONS: usize = 4;
 /// The largest number of input variables a controller may have.
-pub const MAX_INPUTS: usize = 3;
+pub const MAX_INPUTS: usize = 6;
 /// The largest number of fuzzy sets an input variable may have.
 pub const MAX_SETS_PER_INPUT: usize = 8;

@@ -18,9 +18,32 @@ fn distance(name: &str) -> InputVariable {
         0.0,
         3000.0,
         vec![
-            FuzzySet::new("near", Membership::Trapezoid { a: 0.0, b: 0.0, c: 300.0, d: 1000.0 }),
-            FuzzySet::new("medium", Membership::Triangle { a: 300.0, b: 1000.0, c: 2000.0 }),
-            FuzzySet::new("far", Membership::Trapezoid { a: 1000.0, b: 2000.0, c: 3000.0, d: 3000.0 }),
+            FuzzySet::new(
+                "near",
+                Membership::Trapezoid {
+                    a: 0.0,
+                    b: 0.0,
+                    c: 300.0,
+                    d: 1000.0,
+                },
+            ),
+            FuzzySet::new(
+                "medium",
+                Membership::Triangle {
+                    a: 300.0,
+                    b: 1000.0,
+                    c: 2000.0,
+                },
+            ),
+            FuzzySet::new(
+                "far",
+                Membership::Trapezoid {
+                    a: 1000.0,
+                    b: 2000.0,
+                    c: 3000.0,
+                    d: 3000.0,
+                },
+            ),
         ],
     )
 }
@@ -32,9 +55,32 @@ fn angle(name: &str) -> InputVariable {
         -180.0,
         180.0,
         vec![
-            FuzzySet::new("left", Membership::Trapezoid { a: 0.0, b: 45.0, c: 180.0, d: 180.0 }),
-            FuzzySet::new("centre", Membership::Triangle { a: -45.0, b: 0.0, c: 45.0 }),
-            FuzzySet::new("right", Membership::Trapezoid { a: -180.0, b: -180.0, c: -45.0, d: 0.0 }),
+            FuzzySet::new(
+                "left",
+                Membership::Trapezoid {
+                    a: 0.0,
+                    b: 45.0,
+                    c: 180.0,
+                    d: 180.0,
+                },
+            ),
+            FuzzySet::new(
+                "centre",
+                Membership::Triangle {
+                    a: -45.0,
+                    b: 0.0,
+                    c: 45.0,
+                },
+            ),
+            FuzzySet::new(
+                "right",
+                Membership::Trapezoid {
+                    a: -180.0,
+                    b: -180.0,
+                    c: -45.0,
+                    d: 0.0,
+                },
+            ),
         ],
     )
 }
@@ -57,7 +103,11 @@ fn walking_commands() -> Vec<Singleton> {
 
 fn ball_chasing(t_norm: TNorm, consequents: Vec<usize>) -> ControllerDefinition {
     ControllerDefinition {
-        inputs: vec![distance("ball_distance"), angle("ball_angle"), angle("goal_angle")],
+        inputs: vec![
+            distance("ball_distance"),
+            angle("ball_angle"),
+            angle("goal_angle"),
+        ],
         output_dimensions: vec!["forward_speed".to_owned(), "turn_rate".to_owned()],
         singletons: walking_commands(),
         t_norm,
@@ -139,14 +189,23 @@ fn memberships_follow_the_breakpoints() {
     let check = |m: Membership, x: f64, expected: f64| {
         assert_eq!(m.degree(x), expected, "{m:?} at {x}");
     };
-    let triangle = Membership::Triangle { a: 300.0, b: 1000.0, c: 2000.0 };
+    let triangle = Membership::Triangle {
+        a: 300.0,
+        b: 1000.0,
+        c: 2000.0,
+    };
     check(triangle, 299.0, 0.0);
     check(triangle, 650.0, 0.5);
     check(triangle, 1000.0, 1.0);
     check(triangle, 1500.0, 0.5);
     check(triangle, 2000.0, 0.0);
     check(triangle, f64::NAN, 0.0);
-    let shoulder = Membership::Trapezoid { a: -180.0, b: -180.0, c: -45.0, d: 0.0 };
+    let shoulder = Membership::Trapezoid {
+        a: -180.0,
+        b: -180.0,
+        c: -45.0,
+        d: 0.0,
+    };
     check(shoulder, -180.0, 1.0);
     check(shoulder, -45.0, 1.0);
     check(shoulder, -22.5, 0.5);
@@ -170,7 +229,10 @@ fn hand_computed_cases_for_both_t_norms() {
     // Minimum: strengths 0.5, 0.5, 0.25, 0.25.
     let min = Controller::new(position_reaching(TNorm::Minimum, consequents.clone())).unwrap();
     let out = min.infer(&[475.0, 22.5]).unwrap();
-    assert_close(out.as_slice(), &[(0.5 + 0.25 * 0.8) / 1.5, (0.5 + 0.25 * 0.5) / 1.5]);
+    assert_close(
+        out.as_slice(),
+        &[(0.5 + 0.25 * 0.8) / 1.5, (0.5 + 0.25 * 0.5) / 1.5],
+    );
     assert_close(&[out.firing_strength()], &[1.5]);
 
     // Product: strengths 0.375, 0.375, 0.125, 0.125.
@@ -218,7 +280,10 @@ fn inference_agrees_with_the_brute_force_reference_and_stays_in_the_hull() {
                         .map(|&m| definition.singletons[definition.consequents[m]].point[d]);
                     let lo = coordinates.clone().fold(f64::INFINITY, f64::min);
                     let hi = coordinates.fold(f64::NEG_INFINITY, f64::max);
-                    assert!(lo - 1e-12 <= x && x <= hi + 1e-12, "{x} outside [{lo}, {hi}]");
+                    assert!(
+                        lo - 1e-12 <= x && x <= hi + 1e-12,
+                        "{x} outside [{lo}, {hi}]"
+                    );
                 }
             }
         }
@@ -226,16 +291,93 @@ fn inference_agrees_with_the_brute_force_reference_and_stays_in_the_hull() {
 }
 
 #[test]
+fn vertical_edges_inside_the_range_agree_with_the_membership_functions() {
+    let definition = ControllerDefinition {
+        inputs: vec![InputVariable::new(
+            "x",
+            0.0,
+            10.0,
+            vec![
+                FuzzySet::new(
+                    "box",
+                    Membership::Trapezoid {
+                        a: 2.0,
+                        b: 2.0,
+                        c: 5.0,
+                        d: 5.0,
+                    },
+                ),
+                FuzzySet::new(
+                    "saw",
+                    Membership::Triangle {
+                        a: 5.0,
+                        b: 5.0,
+                        c: 8.0,
+                    },
+                ),
+                FuzzySet::new(
+                    "ramp",
+                    Membership::Triangle {
+                        a: 1.0,
+                        b: 9.0,
+                        c: 9.0,
+                    },
+                ),
+                FuzzySet::new(
+                    "spike",
+                    Membership::Triangle {
+                        a: 7.0,
+                        b: 7.0,
+                        c: 7.0,
+                    },
+                ),
+            ],
+        )],
+        output_dimensions: vec!["y".to_owned(), "z".to_owned()],
+        singletons: vec![
+            Singleton::new("a", [0.0, 1.0]),
+            Singleton::new("b", [1.0, 0.0]),
+            Singleton::new("c", [0.5, -1.0]),
+            Singleton::new("d", [-1.0, 2.0]),
+        ],
+        t_norm: TNorm::Minimum,
+        consequents: vec![0, 1, 2, 3],
+    };
+    let controller = Controller::new(definition.clone()).unwrap();
+    for step in -20..=120 {
+        let x = f64::from(step) / 10.0;
+        match (controller.infer(&[x]), reference(&definition, &[x])) {
+            (None, None) => {}
+            (Some(out), Some((strengths, coa))) => {
+                assert_close(out.as_slice(), &coa);
+                assert_close(&[out.firing_strength()], &[strengths.iter().sum()]);
+            }
+            (ours, theirs) => panic!("at {x}: {ours:?} vs {theirs:?}"),
+        }
+    }
+}
+
+#[test]
 fn inputs_outside_the_range_saturate_to_the_edge_sets() {
     let mut rng = ChaCha8Rng::seed_from_u64(11);
-    let controller =
-        Controller::new(ball_chasing(TNorm::Minimum, random_consequents(&mut rng, 27))).unwrap();
+    let controller = Controller::new(ball_chasing(
+        TNorm::Minimum,
+        random_consequents(&mut rng, 27),
+    ))
+    .unwrap();
     let check = |outside: [f64; 3], edge: [f64; 3]| {
-        assert_eq!(controller.infer(&outside), controller.infer(&edge), "{outside:?}");
+        assert_eq!(
+            controller.infer(&outside),
+            controller.infer(&edge),
+            "{outside:?}"
+        );
     };
     check([5000.0, -500.0, 400.0], [3000.0, -180.0, 180.0]);
     check([-1.0, 181.0, -181.0], [0.0, 180.0, -180.0]);
-    check([f64::INFINITY, f64::NEG_INFINITY, 0.0], [3000.0, -180.0, 0.0]);
+    check(
+        [f64::INFINITY, f64::NEG_INFINITY, 0.0],
+        [3000.0, -180.0, 0.0],
+    );
 }
 
 #[test]
@@ -246,8 +388,22 @@ fn nothing_fires_in_a_gap_or_for_nan() {
             0.0,
             10.0,
             vec![
-                FuzzySet::new("low", Membership::Triangle { a: 0.0, b: 2.0, c: 4.0 }),
-                FuzzySet::new("high", Membership::Triangle { a: 6.0, b: 8.0, c: 10.0 }),
+                FuzzySet::new(
+                    "low",
+                    Membership::Triangle {
+                        a: 0.0,
+                        b: 2.0,
+                        c: 4.0,
+                    },
+                ),
+                FuzzySet::new(
+                    "high",
+                    Membership::Triangle {
+                        a: 6.0,
+                        b: 8.0,
+                        c: 10.0,
+                    },
+                ),
             ],
         )],
         output_dimensions: vec!["y".to_owned()],
@@ -294,24 +450,43 @@ fn nearest_singleton_is_euclidean_with_ties_to_the_lower_index() {
 #[test]
 fn set_consequents_replaces_them_or_refuses_and_changes_nothing() {
     let mut controller = Controller::new(position_reaching(TNorm::Minimum, vec![STOP; 9])).unwrap();
-    assert_eq!(controller.infer(&[0.0, 0.0]).unwrap().as_slice(), &[0.0, 0.0]);
+    assert_eq!(
+        controller.infer(&[0.0, 0.0]).unwrap().as_slice(),
+        &[0.0, 0.0]
+    );
 
     let all_forward = vec![MOVE_FORWARD; 9];
     controller.set_consequents(&all_forward).unwrap();
     assert_eq!(controller.consequents(), all_forward.as_slice());
-    assert_eq!(controller.infer(&[0.0, 0.0]).unwrap().as_slice(), &[1.0, 0.0]);
+    assert_eq!(
+        controller.infer(&[0.0, 0.0]).unwrap().as_slice(),
+        &[1.0, 0.0]
+    );
 
     let short = controller.set_consequents(&[0; 8]);
-    assert!(matches!(short, Err(FuzzyError::ConsequentCount { expected: 9, found: 8 })));
+    assert!(matches!(
+        short,
+        Err(FuzzyError::ConsequentCount {
+            expected: 9,
+            found: 8
+        })
+    ));
     let mut out_of_range = vec![0; 9];
     out_of_range[4] = 6;
     let bad = controller.set_consequents(&out_of_range);
     assert!(matches!(
         bad,
-        Err(FuzzyError::ConsequentOutOfRange { rule: 4, consequent: 6, singletons: 6 })
+        Err(FuzzyError::ConsequentOutOfRange {
+            rule: 4,
+            consequent: 6,
+            singletons: 6
+        })
     ));
     assert_eq!(controller.consequents(), all_forward.as_slice());
-    assert_eq!(controller.infer(&[0.0, 0.0]).unwrap().as_slice(), &[1.0, 0.0]);
+    assert_eq!(
+        controller.infer(&[0.0, 0.0]).unwrap().as_slice(),
+        &[1.0, 0.0]
+    );
 }
 
 // --- Definitions that are refused ------------------------------------------------------------
@@ -321,8 +496,14 @@ fn every_kind_of_bad_definition_is_refused_with_a_name() {
     type Mutation = fn(&mut ControllerDefinition);
     let cases: Vec<(Mutation, &str)> = vec![
         (|d| d.inputs.clear(), "no input variables"),
-        (|d| d.inputs = (0..7).map(|i| distance(&format!("d{i}"))).collect(), "7 input variables"),
-        (|d| d.inputs[1].sets.clear(), "`target_angle` has no fuzzy sets"),
+        (
+            |d| d.inputs = (0..7).map(|i| distance(&format!("d{i}"))).collect(),
+            "7 input variables",
+        ),
+        (
+            |d| d.inputs[1].sets.clear(),
+            "`target_angle` has no fuzzy sets",
+        ),
         (
             |d| {
                 let set = d.inputs[0].sets[0].clone();
@@ -330,34 +511,101 @@ fn every_kind_of_bad_definition_is_refused_with_a_name() {
             },
             "`target_distance` has 9 fuzzy sets",
         ),
-        (|d| d.inputs[0].max = 0.0, "`target_distance` has the range [0, 0]"),
-        (|d| d.inputs[0].max = -1.0, "`target_distance` has the range [0, -1]"),
-        (|d| d.inputs[1].min = f64::NEG_INFINITY, "`target_angle` has the range [-inf, 180]"),
-        (|d| d.inputs[0].min = f64::NAN, "`target_distance` has the range [NaN, 3000]"),
         (
-            |d| d.inputs[0].sets[1].membership = Membership::Triangle { a: 300.0, b: 2000.0, c: 1000.0 },
+            |d| d.inputs[0].max = 0.0,
+            "`target_distance` has the range [0, 0]",
+        ),
+        (
+            |d| d.inputs[0].max = -1.0,
+            "`target_distance` has the range [0, -1]",
+        ),
+        (
+            |d| d.inputs[1].min = f64::NEG_INFINITY,
+            "`target_angle` has the range [-inf, 180]",
+        ),
+        (
+            |d| d.inputs[0].min = f64::NAN,
+            "`target_distance` has the range [NaN, 3000]",
+        ),
+        (
+            |d| {
+                d.inputs[0].sets[1].membership = Membership::Triangle {
+                    a: 300.0,
+                    b: 2000.0,
+                    c: 1000.0,
+                }
+            },
             "fuzzy set `medium` of input variable `target_distance` has breakpoints [300.0, 2000.0, 1000.0]",
         ),
         (
-            |d| d.inputs[1].sets[0].membership = Membership::Trapezoid { a: 0.0, b: f64::NAN, c: 1.0, d: 2.0 },
+            |d| {
+                d.inputs[1].sets[0].membership = Membership::Trapezoid {
+                    a: 0.0,
+                    b: f64::NAN,
+                    c: 1.0,
+                    d: 2.0,
+                }
+            },
             "fuzzy set `left` of input variable `target_angle` has breakpoints",
         ),
-        (|d| d.inputs[1].sets[2].name = "left".to_owned(), "`left` is used twice among the fuzzy sets of input variable `target_angle`"),
-        (|d| d.inputs[1].name = "target_distance".to_owned(), "`target_distance` is used twice among the input variables and output dimensions"),
-        (|d| d.output_dimensions[1] = "target_angle".to_owned(), "`target_angle` is used twice among the input variables"),
-        (|d| d.output_dimensions[1] = "forward_speed".to_owned(), "`forward_speed` is used twice"),
-        (|d| d.inputs[0].name = "target distance".to_owned(), "an input variable is named `target distance`"),
-        (|d| d.inputs[0].sets[0].name = "is".to_owned(), "a fuzzy set of input variable `target_distance` is named `is`"),
-        (|d| d.singletons[0].name = "2fast".to_owned(), "a singleton is named `2fast`"),
-        (|d| d.output_dimensions[0] = String::new(), "an output dimension is named ``"),
+        (
+            |d| d.inputs[1].sets[2].name = "left".to_owned(),
+            "`left` is used twice among the fuzzy sets of input variable `target_angle`",
+        ),
+        (
+            |d| d.inputs[1].name = "target_distance".to_owned(),
+            "`target_distance` is used twice among the input variables and output dimensions",
+        ),
+        (
+            |d| d.output_dimensions[1] = "target_angle".to_owned(),
+            "`target_angle` is used twice among the input variables",
+        ),
+        (
+            |d| d.output_dimensions[1] = "forward_speed".to_owned(),
+            "`forward_speed` is used twice",
+        ),
+        (
+            |d| d.inputs[0].name = "target distance".to_owned(),
+            "an input variable is named `target distance`",
+        ),
+        (
+            |d| d.inputs[0].sets[0].name = "is".to_owned(),
+            "a fuzzy set of input variable `target_distance` is named `is`",
+        ),
+        (
+            |d| d.singletons[0].name = "2fast".to_owned(),
+            "a singleton is named `2fast`",
+        ),
+        (
+            |d| d.output_dimensions[0] = String::new(),
+            "an output dimension is named ``",
+        ),
         (|d| d.output_dimensions.clear(), "no output dimensions"),
-        (|d| d.output_dimensions = (0..5).map(|i| format!("o{i}")).collect(), "5 output dimensions"),
+        (
+            |d| d.output_dimensions = (0..5).map(|i| format!("o{i}")).collect(),
+            "5 output dimensions",
+        ),
         (|d| d.singletons.clear(), "no output singletons"),
-        (|d| d.singletons[2].point = vec![0.8], "singleton `right_forward` has 1 coordinates, the output space has 2"),
-        (|d| d.singletons[3].point[1] = f64::INFINITY, "singleton `left_turn` has a coordinate that is not finite"),
-        (|d| d.singletons[4].name = "stop".to_owned(), "`stop` is used twice among the singletons"),
-        (|d| d.consequents.pop().map_or((), drop), "8 consequents were given, the rule base has 9 rules"),
-        (|d| d.consequents[7] = 6, "rule 7 has the consequent 6, but there are only 6 singletons"),
+        (
+            |d| d.singletons[2].point = vec![0.8],
+            "singleton `right_forward` has 1 coordinates, the output space has 2",
+        ),
+        (
+            |d| d.singletons[3].point[1] = f64::INFINITY,
+            "singleton `left_turn` has a coordinate that is not finite",
+        ),
+        (
+            |d| d.singletons[4].name = "stop".to_owned(),
+            "`stop` is used twice among the singletons",
+        ),
+        (
+            |d| d.consequents.pop().map_or((), drop),
+            "8 consequents were given, the rule base has 9 rules",
+        ),
+        (
+            |d| d.consequents[7] = 6,
+            "rule 7 has the consequent 6, but there are only 6 singletons",
+        ),
     ];
     for (mutate, expected) in cases {
         let mut definition = position_reaching(TNorm::Minimum, vec![0; 9]);
@@ -366,7 +614,10 @@ fn every_kind_of_bad_definition_is_refused_with_a_name() {
             Ok(_) => panic!("accepted a definition that should fail with `{expected}`"),
             Err(error) => {
                 let message = error.to_string();
-                assert!(message.contains(expected), "`{message}` does not contain `{expected}`");
+                assert!(
+                    message.contains(expected),
+                    "`{message}` does not contain `{expected}`"
+                );
             }
         }
     }
@@ -397,7 +648,10 @@ fn json_names_consequents_by_singleton() {
     assert!(json.contains("\"format\": \"fuzzy-controller\""), "{json}");
     assert!(json.contains("\"version\": 1"), "{json}");
     assert!(json.contains("\"t_norm\": \"product\""), "{json}");
-    assert!(json.contains("\"consequents\": [\n    \"left_turn\",\n    \"stop\","), "{json}");
+    assert!(
+        json.contains("\"consequents\": [\n    \"left_turn\",\n    \"stop\","),
+        "{json}"
+    );
 }
 
 #[test]
@@ -413,17 +667,32 @@ fn a_bad_file_is_refused_naming_what_is_wrong() {
         Ok(_) => panic!("accepted a file that should fail with `{expected}`"),
         Err(error) => {
             let message = error.to_string();
-            assert!(message.contains(expected), "`{message}` does not contain `{expected}`");
+            assert!(
+                message.contains(expected),
+                "`{message}` does not contain `{expected}`"
+            );
         }
     };
     check(edit("\"min\": 0.0,", ""), "missing field `min`");
-    check(edit("\"t_norm\": \"minimum\"", "\"t_norm\": \"median\""), "unknown variant `median`");
+    check(
+        edit("\"t_norm\": \"minimum\"", "\"t_norm\": \"median\""),
+        "unknown variant `median`",
+    );
     check(edit("\"t_norm\"", "\"tnorm\""), "unknown field `tnorm`");
-    check(edit("\"max\": 3000.0", "\"max\": \"far\""), "invalid type: string \"far\", expected f64 at line");
+    check(
+        edit("\"max\": 3000.0", "\"max\": \"far\""),
+        "invalid type: string \"far\", expected f64 at line",
+    );
     check(edit("\"triangle\"", "\"bell\""), "unknown variant `bell`");
     check(edit("\"version\": 1", "\"version\": 2"), "`version` is 2");
-    check(edit("\"fuzzy-controller\"", "\"fuzzy-thing\""), "`format` is `fuzzy-thing`");
-    check(edit("\"move_forward\",\n", "\"moonwalk\",\n"), "is not one of the singletons");
+    check(
+        edit("\"fuzzy-controller\"", "\"fuzzy-thing\""),
+        "`format` is `fuzzy-thing`",
+    );
+    check(
+        edit("\"move_forward\",\n", "\"moonwalk\",\n"),
+        "is not one of the singletons",
+    );
     check(edit("\"near\"", "\"medium\""), "`medium` is used twice");
     check(good[..good.len() / 2].to_owned(), "EOF while parsing");
     assert!(matches!(
@@ -442,12 +711,30 @@ fn fll_of_a_small_controller() {
             0.0,
             1000.0,
             vec![
-                FuzzySet::new("near", Membership::Trapezoid { a: 0.0, b: 0.0, c: 200.0, d: 800.0 }),
-                FuzzySet::new("far", Membership::Triangle { a: 200.0, b: 1000.0, c: 1000.0 }),
+                FuzzySet::new(
+                    "near",
+                    Membership::Trapezoid {
+                        a: 0.0,
+                        b: 0.0,
+                        c: 200.0,
+                        d: 800.0,
+                    },
+                ),
+                FuzzySet::new(
+                    "far",
+                    Membership::Triangle {
+                        a: 200.0,
+                        b: 1000.0,
+                        c: 1000.0,
+                    },
+                ),
             ],
         )],
         output_dimensions: vec!["speed".to_owned(), "turn".to_owned()],
-        singletons: vec![Singleton::new("stop", [0.0, 0.0]), Singleton::new("go", [1.5, -0.25])],
+        singletons: vec![
+            Singleton::new("stop", [0.0, 0.0]),
+            Singleton::new("go", [1.5, -0.25]),
+        ],
         t_norm: TNorm::Product,
         consequents: vec![0, 1],
     };
@@ -488,7 +775,10 @@ RuleBlock: rules
   rule: if distance is near then speed is stop and turn is stop
   rule: if distance is far then speed is go and turn is go
 ";
-    assert_eq!(Controller::new(definition).unwrap().to_fll("small one"), expected);
+    assert_eq!(
+        Controller::new(definition).unwrap().to_fll("small one"),
+        expected
+    );
 }
 
 #[test]

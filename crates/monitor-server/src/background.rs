@@ -36,17 +36,25 @@ impl BackgroundServer {
     ///
     /// Binding fails, or the configuration is refused (as [`crate::run`] would refuse it).
     pub fn start_on(address: SocketAddr, config: Config) -> Result<BackgroundServer, ServerError> {
-        let runtime = tokio::runtime::Builder::new_current_thread().enable_all().build()?;
+        let runtime = tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()?;
         let listener = runtime.block_on(tokio::net::TcpListener::bind(address))?;
         let address = listener.local_addr()?;
         let shared = prepare(address, config)?;
         let (stop, stopped) = oneshot::channel::<()>();
-        let thread = std::thread::Builder::new().name("monitor-server".into()).spawn(move || {
-            runtime.block_on(serve(listener, shared, async move {
-                let _ = stopped.await;
-            }));
-        })?;
-        Ok(BackgroundServer { address, stop: Some(stop), thread: Some(thread) })
+        let thread = std::thread::Builder::new()
+            .name("monitor-server".into())
+            .spawn(move || {
+                runtime.block_on(serve(listener, shared, async move {
+                    let _ = stopped.await;
+                }));
+            })?;
+        Ok(BackgroundServer {
+            address,
+            stop: Some(stop),
+            thread: Some(thread),
+        })
     }
 
     /// The address clients connect to.

@@ -14,11 +14,11 @@ use tokio::time::{Instant, sleep_until};
 use tokio_util::codec::Framed;
 
 use crate::config::Config;
-use crate::hub::{ClientId, Hub, OUTBOX_CAPACITY};
+use crate::hub::{ClientId, Hub, OUTBOX_CAPACITY, Subscription, positions_frame};
 use crate::line_codec::{Line, LineCodec, LineError};
 use crate::protocol::{
-    ClockMode, ErrorCode, PROTOCOL_VERSION, Request, Response, ResponseFrame, Role, SessionFacts, decode_request,
-    encode,
+    ClockMode, ErrorCode, PROTOCOL_VERSION, Request, Response, ResponseFrame, Role, SessionFacts,
+    decode_request, encode,
 };
 
 /// What the server shares with every connection.
@@ -30,7 +30,9 @@ pub(crate) struct Shared {
 impl Shared {
     /// Locks the hub; a panic elsewhere while it was held cannot leave it half-updated in a way we rely on.
     pub(crate) fn hub(&self) -> MutexGuard<'_, Hub> {
-        self.hub.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+        self.hub
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
     }
 }
 
@@ -38,6 +40,14 @@ impl Shared {
 enum Session {
     AwaitingHello,
     Open { role: Role, body: Option<RobotId> },
+}
+
+/// A reply to send now.
+enum Reply {
+    /// A response to encode.
+    Typed(Response),
+    /// A frame already encoded (the camera frame is encoded once per step, not once per request).
+    Encoded(String),
 }
 
 /// What to do after handling a frame.
@@ -116,7 +126,11 @@ fn error(code: ErrorCode, message: String) -> Response {
     Response::Error { code, message }
 }
 
-async fn send(framed: &mut Framed<TcpStream, LineCodec>, id: Option<u64>, response: Response) -> Next {
+async fn send(
+    framed: &mut Framed<TcpStream, LineCodec>,
+    id: Option<u64>,
+    response: Response,
+) -> Next {
     match framed.send(encode(&ResponseFrame { id, response })).await {
         Ok(()) => Next::Continue,
         Err(_) => Next::Close,
@@ -137,24 +151,48 @@ async fn handle_line(
     }
     let frame = match decode_request(line) {
         Ok(frame) => frame,
-        Err(failure) => return send(framed, failure.id, error(failure.code, failure.message)).await,
+        Err(failure) => {
+            return send(framed, failure.id, error(failure.code, failure.message)).await;
+        }
     };
     let id = Some(frame.id);
     match (&*session, frame.request) {
-        (Session::AwaitingHello, Request::Hello { version, role, token, robot }) => {
+        (
+            Session::AwaitingHello,
+            Request::Hello {
+                version,
+                role,
+                token,
+                robot,
+            },
+        ) => {
             if version != PROTOCOL_VERSION {
-                let message = format!("this monitor speaks protocol version {PROTOCOL_VERSION}, the client {version}");
+                let message = format!(
+                    "this monitor speaks protocol version {PROTOCOL_VERSION}, the client {version}"
+                );
                 let _ = send(framed, id, error(ErrorCode::VersionMismatch, message)).await;
                 return Next::Close;
             }
             if let Some(expected) = &shared.config.token
-                && !token.as_deref().is_some_and(|given| constant_time_eq(given.as_bytes(), expected.as_bytes()))
+                && !token
+                    .as_deref()
+                    .is_some_and(|given| constant_time_eq(given.as_bytes(), expected.as_bytes()))
             {
-                let message = if token.is_none() { "a token is required" } else { "wrong token" };
+                let message = if token.is_none() {
+                    "a token is required"
+                } else {
+                    "wrong token"
+                };
                 let _ = send(framed, id, error(ErrorCode::Unauthorized, message.into())).await;
                 return Next::Close;
             }
-            let joined = shared.hub().join(client, role, robot, outbox.clone(), shared.config.max_observers);
+            let joined = shared.hub().join(
+                client,
+                role,
+                robot,
+                outbox.clone(),
+                shared.config.max_observers,
+            );
             match joined {
                 Err(refusal) => send(framed, id, error(refusal.code, refusal.message)).await,
                 Ok(body) => {
@@ -173,26 +211,48 @@ async fn handle_line(
                         }
                     };
                     let server = format!("monitor-server {}", env!("CARGO_PKG_VERSION"));
-                    send(framed, id, Response::Welcome { version: PROTOCOL_VERSION, server, session: facts }).await
+                    send(
+                        framed,
+                        id,
+                        Response::Welcome {
+                            version: PROTOCOL_VERSION,
+                            server,
+                            session: facts,
+                        },
+                    )
+                    .await
                 }
             }
         }
         (Session::AwaitingHello, request) => {
-            let message = format!("`{}` before `hello`: open the session with `hello` first", request.kind());
+            let message = format!(
+                "`{}` before `hello`: open the session with `hello` first",
+                request.kind()
+            );
             send(framed, id, error(ErrorCode::OutOfOrder, message)).await
         }
         (Session::Open { .. }, Request::Hello { .. }) => {
-            send(framed, id, error(ErrorCode::OutOfOrder, "the session is already open".into())).await
+            send(
+                framed,
+                id,
+                error(ErrorCode::OutOfOrder, "the session is already open".into()),
+            )
+            .await
         }
         (Session::Open { role, body }, request) => {
             let bye = matches!(request, Request::Bye);
             let session = (*role, *body);
-            match handle_open(request, frame.id, client, session, shared, outbox) {
-                Some(response) => match send(framed, id, response).await {
-                    Next::Continue if !bye => Next::Continue,
-                    _ => Next::Close,
+            let sent = match handle_open(request, frame.id, client, session, shared, outbox) {
+                Some(Reply::Typed(response)) => send(framed, id, response).await,
+                Some(Reply::Encoded(line)) => match framed.send(line).await {
+                    Ok(()) => Next::Continue,
+                    Err(_) => Next::Close,
                 },
                 None => Next::Continue,
+            };
+            match sent {
+                Next::Continue if !bye => Next::Continue,
+                _ => Next::Close,
             }
         }
     }
@@ -206,8 +266,8 @@ fn handle_open(
     (role, body): (Role, Option<RobotId>),
     shared: &Arc<Shared>,
     outbox: &mpsc::Sender<String>,
-) -> Option<Response> {
-    let reply = Some;
+) -> Option<Reply> {
+    let reply = |response| Some(Reply::Typed(response));
     match request {
         Request::Hello { .. } => unreachable!("handled by the caller"),
         Request::Ping => {
@@ -218,27 +278,37 @@ fn handle_open(
             reply(Response::Pong { step, time_ns })
         }
         Request::Positions => {
-            let observation = shared.hub().world().overhead_observation().clone();
-            let response = Response::Positions { observation };
+            let observation = shared.hub().encoded_observation();
+            let line = positions_frame(Some(id), &observation, None);
             let latency = shared.config.monitor_latency;
             if matches!(shared.config.clock, ClockMode::RealTime { .. }) && !latency.is_zero() {
                 // Delay the reply without blocking the connection, as a slow network would.
                 let outbox = outbox.clone();
-                let line = encode(&ResponseFrame { id: Some(id), response });
                 tokio::spawn(async move {
                     tokio::time::sleep(latency).await;
                     let _ = outbox.send(line).await;
                 });
                 None
             } else {
-                reply(response)
+                Some(Reply::Encoded(line))
             }
         }
-        Request::Subscribe { every_steps } => {
+        Request::Subscribe { every_steps, truth } => {
             if every_steps == 0 {
-                return reply(error(ErrorCode::OutOfRange, "`every_steps` must be at least 1".into()));
+                return reply(error(
+                    ErrorCode::OutOfRange,
+                    "`every_steps` must be at least 1".into(),
+                ));
             }
-            shared.hub().subscribe(client, Some(every_steps));
+            if truth && role != Role::Observer {
+                return reply(error(
+                    ErrorCode::Forbidden,
+                    "only observers may see the ground truth".into(),
+                ));
+            }
+            shared
+                .hub()
+                .subscribe(client, Some(Subscription { every_steps, truth }));
             reply(Response::Subscribed { every_steps })
         }
         Request::Unsubscribe => {
@@ -247,7 +317,10 @@ fn handle_open(
         }
         Request::Walk { command } => {
             let Some(body) = body else {
-                return reply(error(ErrorCode::Forbidden, "an observer has no body to walk".into()));
+                return reply(error(
+                    ErrorCode::Forbidden,
+                    "an observer has no body to walk".into(),
+                ));
             };
             // The reply comes through the outbox once the world has executed the period.
             let walked = shared.hub().walk(body, command, id);
@@ -258,13 +331,19 @@ fn handle_open(
         }
         Request::Readings => {
             let Some(body) = body else {
-                return reply(error(ErrorCode::Forbidden, "an observer has no onboard sensors".into()));
+                return reply(error(
+                    ErrorCode::Forbidden,
+                    "an observer has no onboard sensors".into(),
+                ));
             };
             let response = {
                 let hub = shared.hub();
                 let world = hub.world();
                 match world.onboard_readings(body) {
-                    Ok(readings) => Response::Readings { step: world.step_count(), readings: readings.clone() },
+                    Ok(readings) => Response::Readings {
+                        step: world.step_count(),
+                        readings: *readings,
+                    },
                     Err(failure) => error(ErrorCode::OutOfRange, failure.to_string()),
                 }
             };
@@ -277,10 +356,15 @@ fn handle_open(
             let response = {
                 let mut hub = shared.hub();
                 if role == Role::Robot && !hub.owns(client, robot) {
-                    error(ErrorCode::Forbidden, format!("robot {} is not this connection's body", robot.0))
+                    error(
+                        ErrorCode::Forbidden,
+                        format!("robot {} is not this connection's body", robot.0),
+                    )
                 } else {
-                    match hub.world_mut().set_robot_pose(robot, pose) {
-                        Ok(()) => Response::Placed { step: hub.world().step_count() },
+                    match hub.place_robot(robot, pose) {
+                        Ok(()) => Response::Placed {
+                            step: hub.world().step_count(),
+                        },
                         Err(failure) => error(ErrorCode::OutOfRange, failure.to_string()),
                     }
                 }
@@ -293,8 +377,10 @@ fn handle_open(
             }
             let response = {
                 let mut hub = shared.hub();
-                match hub.world_mut().set_ball_position(position) {
-                    Ok(()) => Response::Placed { step: hub.world().step_count() },
+                match hub.place_ball(position) {
+                    Ok(()) => Response::Placed {
+                        step: hub.world().step_count(),
+                    },
                     Err(failure) => error(ErrorCode::OutOfRange, failure.to_string()),
                 }
             };

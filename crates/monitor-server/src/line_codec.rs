@@ -41,7 +41,10 @@ pub(crate) struct LineCodec {
 
 impl LineCodec {
     pub(crate) fn new(max_length: usize) -> LineCodec {
-        LineCodec { max_length, next_index: 0 }
+        LineCodec {
+            max_length,
+            next_index: 0,
+        }
     }
 }
 
@@ -50,7 +53,10 @@ impl Decoder for LineCodec {
     type Error = LineError;
 
     fn decode(&mut self, buffer: &mut BytesMut) -> Result<Option<Line>, LineError> {
-        let Some(offset) = buffer[self.next_index..].iter().position(|&byte| byte == b'\n') else {
+        let Some(offset) = buffer[self.next_index..]
+            .iter()
+            .position(|&byte| byte == b'\n')
+        else {
             if buffer.len() > self.max_length {
                 return Err(LineError::TooLong);
             }
@@ -136,7 +142,10 @@ mod tests {
     fn long_lines_end_the_stream() {
         let mut codec = LineCodec::new(8);
         let lines = decode_all(&mut codec, b"short\nmuch too long a line\n");
-        assert_eq!(lines, [Ok(Line::Text("short".into())), Err("TooLong".into())]);
+        assert_eq!(
+            lines,
+            [Ok(Line::Text("short".into())), Err("TooLong".into())]
+        );
         let mut codec = LineCodec::new(8);
         let mut buffer = BytesMut::from(&b"no newline for a long while"[..]);
         assert!(matches!(codec.decode(&mut buffer), Err(LineError::TooLong)));

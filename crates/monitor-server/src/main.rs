@@ -77,11 +77,17 @@ fn main() -> anyhow::Result<()> {
         idle_timeout: Duration::from_secs(cli.idle_timeout_s),
         max_observers: cli.max_observers,
     };
-    let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()?;
     runtime.block_on(async {
-        let listener =
-            tokio::net::TcpListener::bind(cli.listen).await.with_context(|| format!("binding {}", cli.listen))?;
-        println!("monitor-server listening on {} (Ctrl-C to stop)", listener.local_addr()?);
+        let listener = tokio::net::TcpListener::bind(cli.listen)
+            .await
+            .with_context(|| format!("binding {}", cli.listen))?;
+        println!(
+            "monitor-server listening on {} (Ctrl-C to stop)",
+            listener.local_addr()?
+        );
         let shutdown = async {
             let _ = tokio::signal::ctrl_c().await;
         };

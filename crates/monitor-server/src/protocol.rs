@@ -53,6 +53,10 @@ pub enum Request {
     Subscribe {
         /// How many control periods between pushes (at least 1).
         every_steps: u32,
+        /// Simulation only: add the world's ground truth to each push (for logging and viewers, never for
+        /// learning). Observers only.
+        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+        truth: bool,
     },
     /// Stops a subscription.
     Unsubscribe,
@@ -139,6 +143,15 @@ pub struct SessionFacts {
     pub placement_allowed: bool,
 }
 
+/// Where everything really is (simulation only): what the overhead camera would see without noise or misses.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GroundTruth {
+    /// Every robot's true pose, by robot id.
+    pub robots: Vec<Pose>,
+    /// The ball's true position.
+    pub ball: Point2<f64>,
+}
+
 /// Why a request failed; stable snake_case codes a program can match on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -191,6 +204,9 @@ pub enum Response {
     Positions {
         /// Every robot's pose and the ball's position, each possibly missed this frame.
         observation: OverheadObservation,
+        /// The world's ground truth at the same step, in pushes of a subscription that asked for it.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        truth: Option<GroundTruth>,
     },
     /// The answer to `subscribe`.
     Subscribed {
@@ -303,10 +319,12 @@ pub fn decode_request(line: &str) -> Result<RequestFrame, DecodeFailure> {
         }
     };
     let id = id.unwrap_or_default();
-    let request = serde_json::from_value(serde_json::Value::Object(object)).map_err(|error| DecodeFailure {
-        id: Some(id),
-        code: ErrorCode::BadRequest,
-        message: error.to_string(),
+    let request = serde_json::from_value(serde_json::Value::Object(object)).map_err(|error| {
+        DecodeFailure {
+            id: Some(id),
+            code: ErrorCode::BadRequest,
+            message: error.to_string(),
+        }
     })?;
     Ok(RequestFrame { id, request })
 }
@@ -327,20 +345,38 @@ mod tests {
         let failure = decode_request(line).expect_err(line);
         assert_eq!(failure.id, expected_id, "{line}");
         assert_eq!(failure.code, expected_code, "{line}");
-        assert!(failure.message.contains(needle), "{line}: {}", failure.message);
+        assert!(
+            failure.message.contains(needle),
+            "{line}: {}",
+            failure.message
+        );
     }
 
     #[test]
     fn well_formed_requests_decode() {
         let frame = decode_request(r#"{"id":7,"type":"walk","command":"left_turn"}"#).unwrap();
         assert_eq!(frame.id, 7);
-        assert_eq!(frame.request, Request::Walk { command: WalkingCommand::LeftTurn });
-        let frame = decode_request(r#"{"type":"hello","id":1,"version":1,"role":"observer"}"#).unwrap();
         assert_eq!(
             frame.request,
-            Request::Hello { version: 1, role: Role::Observer, token: None, robot: None }
+            Request::Walk {
+                command: WalkingCommand::LeftTurn
+            }
         );
-        assert_eq!(decode_request(r#"{"id":2,"type":"ping"}"#).unwrap().request, Request::Ping);
+        let frame =
+            decode_request(r#"{"type":"hello","id":1,"version":1,"role":"observer"}"#).unwrap();
+        assert_eq!(
+            frame.request,
+            Request::Hello {
+                version: 1,
+                role: Role::Observer,
+                token: None,
+                robot: None
+            }
+        );
+        assert_eq!(
+            decode_request(r#"{"id":2,"type":"ping"}"#).unwrap().request,
+            Request::Ping
+        );
     }
 
     #[test]
@@ -348,27 +384,84 @@ mod tests {
         check_bad("{not json", None, ErrorCode::Malformed, "not valid JSON");
         check_bad("[1,2]", None, ErrorCode::Malformed, "JSON object");
         check_bad(r#"{"type":"ping"}"#, None, ErrorCode::BadRequest, "`id`");
-        check_bad(r#"{"id":-1,"type":"ping"}"#, None, ErrorCode::BadRequest, "`id`");
-        check_bad(r#"{"id":"x","type":"ping"}"#, None, ErrorCode::BadRequest, "`id`");
-        check_bad(r#"{"id":3,"type":"fly"}"#, Some(3), ErrorCode::BadRequest, "fly");
-        check_bad(r#"{"id":4,"type":"walk"}"#, Some(4), ErrorCode::BadRequest, "command");
-        check_bad(r#"{"id":5,"type":"walk","command":"jump"}"#, Some(5), ErrorCode::BadRequest, "jump");
-        check_bad(r#"{"id":6,"type":"subscribe","every_steps":"often"}"#, Some(6), ErrorCode::BadRequest, "invalid type");
-        check_bad(r#"{"id":8,"type":"walk","command":"stop","speed":3}"#, Some(8), ErrorCode::BadRequest, "speed");
-        check_bad(r#"{"id":9,"type":"place_ball","position":[1e999,0]}"#, None, ErrorCode::Malformed, "not valid JSON");
+        check_bad(
+            r#"{"id":-1,"type":"ping"}"#,
+            None,
+            ErrorCode::BadRequest,
+            "`id`",
+        );
+        check_bad(
+            r#"{"id":"x","type":"ping"}"#,
+            None,
+            ErrorCode::BadRequest,
+            "`id`",
+        );
+        check_bad(
+            r#"{"id":3,"type":"fly"}"#,
+            Some(3),
+            ErrorCode::BadRequest,
+            "fly",
+        );
+        check_bad(
+            r#"{"id":4,"type":"walk"}"#,
+            Some(4),
+            ErrorCode::BadRequest,
+            "command",
+        );
+        check_bad(
+            r#"{"id":5,"type":"walk","command":"jump"}"#,
+            Some(5),
+            ErrorCode::BadRequest,
+            "jump",
+        );
+        check_bad(
+            r#"{"id":6,"type":"subscribe","every_steps":"often"}"#,
+            Some(6),
+            ErrorCode::BadRequest,
+            "invalid type",
+        );
+        check_bad(
+            r#"{"id":8,"type":"walk","command":"stop","speed":3}"#,
+            Some(8),
+            ErrorCode::BadRequest,
+            "speed",
+        );
+        check_bad(
+            r#"{"id":9,"type":"place_ball","position":[1e999,0]}"#,
+            None,
+            ErrorCode::Malformed,
+            "not valid JSON",
+        );
     }
 
     #[test]
     fn frames_round_trip() {
-        let frame = RequestFrame { id: 11, request: Request::PlaceBall { position: Point2::new(10.0, -20.5) } };
+        let frame = RequestFrame {
+            id: 11,
+            request: Request::PlaceBall {
+                position: Point2::new(10.0, -20.5),
+            },
+        };
         assert_eq!(decode_request(&encode(&frame)).unwrap(), frame);
-        let reply = ResponseFrame { id: Some(3), response: Response::Pong { step: 4, time_ns: 400_000_000 } };
+        let reply = ResponseFrame {
+            id: Some(3),
+            response: Response::Pong {
+                step: 4,
+                time_ns: 400_000_000,
+            },
+        };
         let decoded: ResponseFrame = serde_json::from_str(&encode(&reply)).unwrap();
         assert_eq!(decoded, reply);
         let push = ResponseFrame {
             id: None,
-            response: Response::Error { code: ErrorCode::IdleTimeout, message: "idle".into() },
+            response: Response::Error {
+                code: ErrorCode::IdleTimeout,
+                message: "idle".into(),
+            },
         };
-        assert_eq!(encode(&push), r#"{"id":null,"type":"error","code":"idle_timeout","message":"idle"}"#);
+        assert_eq!(
+            encode(&push),
+            r#"{"id":null,"type":"error","code":"idle_timeout","message":"idle"}"#
+        );
     }
 }

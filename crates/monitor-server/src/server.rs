@@ -24,7 +24,11 @@ use crate::protocol::ClockMode;
 /// [`ServerError::TokenRequired`] when the listener is beyond loopback and no token is configured,
 /// [`ServerError::InvalidConfig`] or [`ServerError::World`] for impossible settings, [`ServerError::Io`] when the
 /// listener's address cannot be read.
-pub async fn run(listener: TcpListener, config: Config, shutdown: impl Future) -> Result<(), ServerError> {
+pub async fn run(
+    listener: TcpListener,
+    config: Config,
+    shutdown: impl Future,
+) -> Result<(), ServerError> {
     let shared = prepare(listener.local_addr()?, config)?;
     serve(listener, shared, shutdown).await;
     Ok(())
@@ -38,7 +42,10 @@ pub(crate) fn prepare(address: SocketAddr, config: Config) -> Result<Arc<Shared>
     validate(&config)?;
     let world = World::new(config.world.clone(), config.seed)?;
     let clock = config.clock;
-    Ok(Arc::new(Shared { hub: Mutex::new(Hub::new(world, clock)), config }))
+    Ok(Arc::new(Shared {
+        hub: Mutex::new(Hub::new(world, clock)),
+        config,
+    }))
 }
 
 /// Serves a prepared world until `shutdown` completes.

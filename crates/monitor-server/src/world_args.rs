@@ -48,21 +48,28 @@ impl WorldArgs {
         use anyhow::Context as _;
         let mut config = match &self.world_config {
             Some(path) => {
-                let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-                serde_json::from_str(&text).with_context(|| format!("parsing the world configuration {}", path.display()))?
+                let text = std::fs::read_to_string(path)
+                    .with_context(|| format!("reading {}", path.display()))?;
+                serde_json::from_str(&text).with_context(|| {
+                    format!("parsing the world configuration {}", path.display())
+                })?
             }
             None => WorldConfig::default(),
         };
         if let Some(count) = self.robots {
-            config.robots = RobotsConfig { ..RobotsConfig::in_a_row(count) };
+            config.robots = RobotsConfig {
+                ..RobotsConfig::in_a_row(count)
+            };
         }
         if let Some(path) = &self.motion_model {
-            let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("reading {}", path.display()))?;
             config.motion = serde_json::from_str::<MotionModel>(&text)
                 .with_context(|| format!("parsing the motion model {}", path.display()))?;
         }
         if let Some(path) = &self.motion_samples {
-            let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("reading {}", path.display()))?;
             let period = Duration::from_nanos(config.timing.control_period_ns);
             config.motion = MotionModel::from_samples_csv(&text, period)
                 .with_context(|| format!("building the motion model from {}", path.display()))?;

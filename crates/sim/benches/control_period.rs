@@ -9,13 +9,18 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Point2;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use sim::{RobotId, RobotsConfig, WalkingCommand, World, WorldConfig};
+use sim::{BallConfig, RobotId, RobotsConfig, WalkingCommand, World, WorldConfig};
 
 /// A world with `robots` robots walking towards the ball near the centre.
 fn world(robots: usize) -> World {
-    let mut config = WorldConfig::default();
-    config.robots = RobotsConfig::in_a_row(robots);
-    config.ball.start = Point2::new(-600.0, 0.0);
+    let config = WorldConfig {
+        robots: RobotsConfig::in_a_row(robots),
+        ball: BallConfig {
+            start: Point2::new(-600.0, 0.0),
+            ..BallConfig::default()
+        },
+        ..WorldConfig::default()
+    };
     World::new(config, 11).unwrap()
 }
 
@@ -28,7 +33,7 @@ fn control_period(c: &mut Criterion) {
             let mut periods = 0u64;
             b.iter(|| {
                 // A new random walking command every second, mostly walking.
-                if periods % 10 == 0 {
+                if periods.is_multiple_of(10) {
                     for i in 0..world.robot_count() {
                         let c = WalkingCommand::ALL[commands.random_range(0..5)];
                         world.set_command(RobotId(i as u32), c).unwrap();
@@ -47,7 +52,9 @@ fn real_time_factor(_c: &mut Criterion) {
     for robots in [1usize, 4] {
         let mut world = world(robots);
         for i in 0..robots {
-            world.set_command(RobotId(i as u32), WalkingCommand::LeftForward).unwrap();
+            world
+                .set_command(RobotId(i as u32), WalkingCommand::LeftForward)
+                .unwrap();
         }
         let periods = 20_000u32;
         let start = std::time::Instant::now();

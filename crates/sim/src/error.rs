@@ -29,7 +29,9 @@ pub enum SimError {
         reason: String,
     },
     /// A string names none of the six walking commands.
-    #[error("`{name}` is not a walking command (expected one of move_forward, left_forward, right_forward, left_turn, right_turn, stop)")]
+    #[error(
+        "`{name}` is not a walking command (expected one of move_forward, left_forward, right_forward, left_turn, right_turn, stop)"
+    )]
     UnknownCommand {
         /// The string that was given.
         name: String,

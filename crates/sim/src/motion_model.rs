@@ -75,9 +75,10 @@ pub struct Displacement {
 /// period, plus slips.
 ///
 /// The defaults (PAPER-NOTES, *assumed*) are, per second: forward 150 mm/s; left/right forward
-/// 120 mm/s with ±30°/s; left/right turn ±60°/s on the spot; stop 0 with a tiny spread. The
-/// spreads are 10 % of the forward speed (1.5 mm per 100 ms), 1 mm sideways, and 10 % of the
-/// turn rate; slips as in [`Slip::default`].
+/// 120 mm/s with ±30°/s; left/right turn ±60°/s on the spot; stop 0 with a tiny spread (1 mm/s,
+/// 0.01°/s). The spreads of the walking commands are 10 % of the forward speed, 10 mm/s
+/// sideways, and 10 % of the turn rate but at least 5°/s; all scale linearly with the period
+/// (at 100 ms: forward 15 ± 1.5 mm, sideways 0 ± 1 mm). Slips as in [`Slip::default`].
 ///
 /// # Examples
 /// ```
@@ -309,7 +310,11 @@ impl MotionModel {
                 });
             }
             let scale = period_s / duration;
-            rows[command.index()].push([number(2)? * scale, number(3)? * scale, number(4)? * scale]);
+            rows[command.index()].push([
+                number(2)? * scale,
+                number(3)? * scale,
+                number(4)? * scale,
+            ]);
         }
         if rows.iter().all(Vec::is_empty) {
             return Err(SimError::EmptySamples);
@@ -347,29 +352,48 @@ impl MotionModel {
             reason: reason.into(),
         };
         if self.control_period_ns == 0 {
-            return Err(bad(format!("{prefix}.control_period_ns"), "must be positive"));
+            return Err(bad(
+                format!("{prefix}.control_period_ns"),
+                "must be positive",
+            ));
         }
         for command in WalkingCommand::ALL {
             let m = self.command(command);
-            for (axis, a) in [("forward", m.forward), ("sideways", m.sideways), ("turning", m.turning)] {
+            for (axis, a) in [
+                ("forward", m.forward),
+                ("sideways", m.sideways),
+                ("turning", m.turning),
+            ] {
                 let field = format!("{prefix}.{command}.{axis}");
                 if !a.mean.is_finite() {
                     return Err(bad(format!("{field}.mean"), "must be finite"));
                 }
                 if !(a.std.is_finite() && a.std >= 0.0) {
-                    return Err(bad(format!("{field}.std"), "must be finite and not negative"));
+                    return Err(bad(
+                        format!("{field}.std"),
+                        "must be finite and not negative",
+                    ));
                 }
             }
         }
         let s = &self.slip;
         if !(0.0..=1.0).contains(&s.probability) {
-            return Err(bad(format!("{prefix}.slip.probability"), "must be in [0, 1]"));
+            return Err(bad(
+                format!("{prefix}.slip.probability"),
+                "must be in [0, 1]",
+            ));
         }
         if !(s.min_factor.is_finite() && s.min_factor >= 0.0) {
-            return Err(bad(format!("{prefix}.slip.min_factor"), "must be finite and not negative"));
+            return Err(bad(
+                format!("{prefix}.slip.min_factor"),
+                "must be finite and not negative",
+            ));
         }
         if !(s.max_factor.is_finite() && s.max_factor >= s.min_factor) {
-            return Err(bad(format!("{prefix}.slip.max_factor"), "must be finite and at least min_factor"));
+            return Err(bad(
+                format!("{prefix}.slip.max_factor"),
+                "must be finite and at least min_factor",
+            ));
         }
         Ok(())
     }

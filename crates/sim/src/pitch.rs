@@ -55,7 +55,11 @@ impl Default for Pitch {
     fn default() -> Self {
         let (hl, hw) = (2000.0, 1500.0);
         let landmark = |name: &str, x: f64, y: f64, other: &str| {
-            let (top, bottom) = if y > 0.0 { ("pink", other) } else { (other, "pink") };
+            let (top, bottom) = if y > 0.0 {
+                ("pink", other)
+            } else {
+                (other, "pink")
+            };
             Landmark {
                 name: name.to_owned(),
                 position: Point2::new(x, y),
@@ -157,7 +161,12 @@ impl Pitch {
                     (hw + t - hg) / 2.0,
                 ));
                 // Goal side.
-                walls.push(block(e * (hl + d / 2.0), s * (hg + t / 2.0), d / 2.0, t / 2.0));
+                walls.push(block(
+                    e * (hl + d / 2.0),
+                    s * (hg + t / 2.0),
+                    d / 2.0,
+                    t / 2.0,
+                ));
             }
             // Goal back.
             walls.push(block(e * (hl + d + t / 2.0), 0.0, t / 2.0, hg + t));
@@ -240,8 +249,10 @@ mod tests {
 
     #[test]
     fn invalid_pitches_are_refused_naming_the_field() {
-        let mut pitch = Pitch::default();
-        pitch.goal_depth = f64::NAN;
+        let mut pitch = Pitch {
+            goal_depth: f64::NAN,
+            ..Pitch::default()
+        };
         match pitch.validate("pitch") {
             Err(SimError::InvalidConfig { field, .. }) => assert_eq!(field, "pitch.goal_depth"),
             other => panic!("expected InvalidConfig, got {other:?}"),

@@ -81,9 +81,7 @@ impl FromStr for WalkingCommand {
         WalkingCommand::ALL
             .into_iter()
             .find(|c| c.name() == s)
-            .ok_or_else(|| SimError::UnknownCommand {
-                name: s.to_owned(),
-            })
+            .ok_or_else(|| SimError::UnknownCommand { name: s.to_owned() })
     }
 }
 

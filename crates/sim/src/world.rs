@@ -101,6 +101,16 @@ pub struct World {
     overhead: OverheadObservation,
 }
 
+impl std::fmt::Debug for World {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("World")
+            .field("step_count", &self.step_count)
+            .field("robot_count", &self.robots.len())
+            .field("ball_position", &self.ball_position())
+            .finish_non_exhaustive()
+    }
+}
+
 fn to_m(p: Point2<f64>) -> RVector {
     RVector::new((p.x / MM_PER_M) as f32, (p.y / MM_PER_M) as f32)
 }
@@ -136,13 +146,11 @@ impl World {
 
         let walls = config.pitch.walls();
         for w in &walls {
-            let collider = ColliderBuilder::cuboid(
-                (w.half.x / MM_PER_M) as f32,
-                (w.half.y / MM_PER_M) as f32,
-            )
-            .translation(to_m(w.centre))
-            .restitution(0.0)
-            .friction(0.2);
+            let collider =
+                ColliderBuilder::cuboid((w.half.x / MM_PER_M) as f32, (w.half.y / MM_PER_M) as f32)
+                    .translation(to_m(w.centre))
+                    .restitution(0.0)
+                    .friction(0.2);
             physics.insert_collider(collider, None);
         }
 
@@ -250,10 +258,12 @@ impl World {
     }
 
     fn robot(&self, robot: RobotId) -> Result<&Robot, SimError> {
-        self.robots.get(robot.index()).ok_or(SimError::UnknownRobot {
-            robot,
-            count: self.robots.len(),
-        })
+        self.robots
+            .get(robot.index())
+            .ok_or(SimError::UnknownRobot {
+                robot,
+                count: self.robots.len(),
+            })
     }
 
     /// Sets the walking command `robot` executes from the next step on; it holds until changed
@@ -454,7 +464,10 @@ impl World {
         let r = &self.config.robots;
         let ball = self.config.ball.radius;
         let poses: Vec<Pose> = (0..self.robots.len())
-            .map(|i| self.robot_pose(RobotId(i as u32)).expect("robot ids are in range"))
+            .map(|i| {
+                self.robot_pose(RobotId(i as u32))
+                    .expect("robot ids are in range")
+            })
             .collect();
         let covered = |spot: Point2<f64>| {
             poses.iter().any(|p| {
@@ -465,22 +478,26 @@ impl World {
             })
         };
         let spots = &self.config.referee.return_spots;
-        spots.iter().copied().find(|s| !covered(*s)).unwrap_or_else(|| {
-            let clearance = |s: &Point2<f64>| {
-                poses
+        spots
+            .iter()
+            .copied()
+            .find(|s| !covered(*s))
+            .unwrap_or_else(|| {
+                let clearance = |s: &Point2<f64>| {
+                    poses
+                        .iter()
+                        .map(|p| p.distance_to(*s))
+                        .fold(f64::INFINITY, f64::min)
+                };
+                spots
                     .iter()
-                    .map(|p| p.distance_to(*s))
-                    .fold(f64::INFINITY, f64::min)
-            };
-            spots
-                .iter()
-                .copied()
-                .fold((spots[0], f64::NEG_INFINITY), |best, s| {
-                    let c = clearance(&s);
-                    if c > best.1 { (s, c) } else { best }
-                })
-                .0
-        })
+                    .copied()
+                    .fold((spots[0], f64::NEG_INFINITY), |best, s| {
+                        let c = clearance(&s);
+                        if c > best.1 { (s, c) } else { best }
+                    })
+                    .0
+            })
     }
 
     /// The distance in metres along `ray` to the nearest collider other than `robot`'s own body
@@ -511,7 +528,10 @@ impl World {
     fn sense(&mut self) {
         let ball = self.ball_position();
         let poses: Vec<Pose> = (0..self.robots.len())
-            .map(|i| self.robot_pose(RobotId(i as u32)).expect("robot ids are in range"))
+            .map(|i| {
+                self.robot_pose(RobotId(i as u32))
+                    .expect("robot ids are in range")
+            })
             .collect();
         let o = &self.config.onboard;
         let goal = self.config.pitch.opponent_goal_centre();
@@ -562,8 +582,7 @@ impl World {
                 RobotSighting {
                     robot: RobotId(i as u32),
                     pose: (!missed).then(|| Pose {
-                        position: pose.position
-                            + Vector2::new(zx, zy) * c.position_std_mm,
+                        position: pose.position + Vector2::new(zx, zy) * c.position_std_mm,
                         heading: normalise_angle(pose.heading + c.heading_std * zh),
                     }),
                 }

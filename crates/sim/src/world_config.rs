@@ -34,7 +34,13 @@ impl RobotsConfig {
     #[must_use]
     pub fn in_a_row(count: usize) -> Self {
         let start_poses = (0..count)
-            .map(|i| Pose::new(-1000.0, 400.0 * (i as f64 - (count as f64 - 1.0) / 2.0), 0.0))
+            .map(|i| {
+                Pose::new(
+                    -1000.0,
+                    400.0 * (i as f64 - (count as f64 - 1.0) / 2.0),
+                    0.0,
+                )
+            })
             .collect();
         Self {
             count,
@@ -247,11 +253,19 @@ fn check(ok: bool, field: &str, reason: &str) -> Result<(), SimError> {
 }
 
 fn non_negative(v: f64, field: &str) -> Result<(), SimError> {
-    check(v.is_finite() && v >= 0.0, field, "must be finite and not negative")
+    check(
+        v.is_finite() && v >= 0.0,
+        field,
+        "must be finite and not negative",
+    )
 }
 
 fn positive(v: f64, field: &str) -> Result<(), SimError> {
-    check(v.is_finite() && v > 0.0, field, "must be finite and positive")
+    check(
+        v.is_finite() && v > 0.0,
+        field,
+        "must be finite and positive",
+    )
 }
 
 impl WorldConfig {
@@ -313,17 +327,29 @@ impl WorldConfig {
             "ball.restitution",
             "must be in [0, 1]",
         )?;
-        check(self.ball_position_allowed(b.start), "ball.start", "must be finite and on the pitch")?;
+        check(
+            self.ball_position_allowed(b.start),
+            "ball.start",
+            "must be finite and on the pitch",
+        )?;
 
         let t = &self.timing;
-        check(t.control_period_ns > 0, "timing.control_period_ns", "must be positive")?;
+        check(
+            t.control_period_ns > 0,
+            "timing.control_period_ns",
+            "must be positive",
+        )?;
         check(t.substeps >= 1, "timing.substeps", "must be at least 1")?;
         check(
-            t.control_period_ns % u64::from(t.substeps) == 0,
+            t.control_period_ns.is_multiple_of(u64::from(t.substeps)),
             "timing.substeps",
             "must divide the control period into whole nanoseconds",
         )?;
-        check(t.solver_iterations >= 1, "timing.solver_iterations", "must be at least 1")?;
+        check(
+            t.solver_iterations >= 1,
+            "timing.solver_iterations",
+            "must be at least 1",
+        )?;
 
         self.motion.validate("motion")?;
         check(
@@ -334,12 +360,17 @@ impl WorldConfig {
 
         let o = &self.onboard;
         check(
-            o.ball_half_angle.is_finite() && o.ball_half_angle >= 0.0 && o.ball_half_angle <= std::f64::consts::PI,
+            o.ball_half_angle.is_finite()
+                && o.ball_half_angle >= 0.0
+                && o.ball_half_angle <= std::f64::consts::PI,
             "onboard.ball_half_angle",
             "must be in [0, π]",
         )?;
         non_negative(o.ball_range, "onboard.ball_range")?;
-        non_negative(o.ball_distance_std_fraction, "onboard.ball_distance_std_fraction")?;
+        non_negative(
+            o.ball_distance_std_fraction,
+            "onboard.ball_distance_std_fraction",
+        )?;
         non_negative(o.ball_distance_std_mm, "onboard.ball_distance_std_mm")?;
         non_negative(o.ball_bearing_std, "onboard.ball_bearing_std")?;
         non_negative(o.goal_bearing_std, "onboard.goal_bearing_std")?;
@@ -361,10 +392,18 @@ impl WorldConfig {
         )?;
 
         let f = &self.referee;
-        check(f.stuck_timeout_ns > 0, "referee.stuck_timeout_ns", "must be positive")?;
+        check(
+            f.stuck_timeout_ns > 0,
+            "referee.stuck_timeout_ns",
+            "must be positive",
+        )?;
         non_negative(f.stuck_speed, "referee.stuck_speed")?;
         non_negative(f.wall_margin, "referee.wall_margin")?;
-        check(!f.return_spots.is_empty(), "referee.return_spots", "must hold at least one spot")?;
+        check(
+            !f.return_spots.is_empty(),
+            "referee.return_spots",
+            "must hold at least one spot",
+        )?;
         for (i, spot) in f.return_spots.iter().enumerate() {
             check(
                 self.pitch.in_field(*spot, b.radius) && spot.x.is_finite() && spot.y.is_finite(),
@@ -413,8 +452,10 @@ mod tests {
     fn the_defaults_and_the_noiseless_config_are_valid() {
         WorldConfig::default().validate().unwrap();
         WorldConfig::noiseless().validate().unwrap();
-        let mut four = WorldConfig::default();
-        four.robots = RobotsConfig::in_a_row(4);
+        let four = WorldConfig {
+            robots: RobotsConfig::in_a_row(4),
+            ..WorldConfig::default()
+        };
         four.validate().unwrap();
     }
 
@@ -433,12 +474,27 @@ mod tests {
             "motion.control_period_ns"
         );
         assert_eq!(refused_field(|c| c.ball.radius = -1.0), "ball.radius");
-        assert_eq!(refused_field(|c| c.ball.start = Point2::new(0.0, 2000.0)), "ball.start");
-        assert_eq!(refused_field(|c| c.camera.miss_probability = 2.0), "camera.miss_probability");
-        assert_eq!(refused_field(|c| c.onboard.infrared_max = 50.0), "onboard.infrared_max");
-        assert_eq!(refused_field(|c| c.referee.return_spots.clear()), "referee.return_spots");
+        assert_eq!(
+            refused_field(|c| c.ball.start = Point2::new(0.0, 2000.0)),
+            "ball.start"
+        );
+        assert_eq!(
+            refused_field(|c| c.camera.miss_probability = 2.0),
+            "camera.miss_probability"
+        );
+        assert_eq!(
+            refused_field(|c| c.onboard.infrared_max = 50.0),
+            "onboard.infrared_max"
+        );
+        assert_eq!(
+            refused_field(|c| c.referee.return_spots.clear()),
+            "referee.return_spots"
+        );
         assert_eq!(refused_field(|c| c.pitch.width = 0.0), "pitch.width");
-        assert_eq!(refused_field(|c| c.motion.stop.forward.std = f64::NAN), "motion.stop.forward.std");
+        assert_eq!(
+            refused_field(|c| c.motion.stop.forward.std = f64::NAN),
+            "motion.stop.forward.std"
+        );
     }
 
     #[test]

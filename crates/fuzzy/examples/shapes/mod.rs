@@ -10,9 +10,32 @@ pub(crate) fn distance(name: &str) -> InputVariable {
         0.0,
         3000.0,
         vec![
-            FuzzySet::new("near", Membership::Trapezoid { a: 0.0, b: 0.0, c: 300.0, d: 1000.0 }),
-            FuzzySet::new("medium", Membership::Triangle { a: 300.0, b: 1000.0, c: 2000.0 }),
-            FuzzySet::new("far", Membership::Trapezoid { a: 1000.0, b: 2000.0, c: 3000.0, d: 3000.0 }),
+            FuzzySet::new(
+                "near",
+                Membership::Trapezoid {
+                    a: 0.0,
+                    b: 0.0,
+                    c: 300.0,
+                    d: 1000.0,
+                },
+            ),
+            FuzzySet::new(
+                "medium",
+                Membership::Triangle {
+                    a: 300.0,
+                    b: 1000.0,
+                    c: 2000.0,
+                },
+            ),
+            FuzzySet::new(
+                "far",
+                Membership::Trapezoid {
+                    a: 1000.0,
+                    b: 2000.0,
+                    c: 3000.0,
+                    d: 3000.0,
+                },
+            ),
         ],
     )
 }
@@ -24,9 +47,32 @@ pub(crate) fn angle(name: &str) -> InputVariable {
         -180.0,
         180.0,
         vec![
-            FuzzySet::new("left", Membership::Trapezoid { a: 0.0, b: 45.0, c: 180.0, d: 180.0 }),
-            FuzzySet::new("centre", Membership::Triangle { a: -45.0, b: 0.0, c: 45.0 }),
-            FuzzySet::new("right", Membership::Trapezoid { a: -180.0, b: -180.0, c: -45.0, d: 0.0 }),
+            FuzzySet::new(
+                "left",
+                Membership::Trapezoid {
+                    a: 0.0,
+                    b: 45.0,
+                    c: 180.0,
+                    d: 180.0,
+                },
+            ),
+            FuzzySet::new(
+                "centre",
+                Membership::Triangle {
+                    a: -45.0,
+                    b: 0.0,
+                    c: 45.0,
+                },
+            ),
+            FuzzySet::new(
+                "right",
+                Membership::Trapezoid {
+                    a: -180.0,
+                    b: -180.0,
+                    c: -45.0,
+                    d: 0.0,
+                },
+            ),
         ],
     )
 }
@@ -46,7 +92,11 @@ pub(crate) fn walking_commands() -> Vec<Singleton> {
 /// The ball-chasing shape: ball distance, ball angle, goal angle; 27 rules.
 pub(crate) fn ball_chasing(t_norm: TNorm, consequents: Vec<usize>) -> ControllerDefinition {
     ControllerDefinition {
-        inputs: vec![distance("ball_distance"), angle("ball_angle"), angle("goal_angle")],
+        inputs: vec![
+            distance("ball_distance"),
+            angle("ball_angle"),
+            angle("goal_angle"),
+        ],
         output_dimensions: vec!["forward_speed".to_owned(), "turn_rate".to_owned()],
         singletons: walking_commands(),
         t_norm,

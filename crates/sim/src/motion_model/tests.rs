@@ -101,7 +101,9 @@ fn bad_sample_files_are_refused_naming_line_and_field() {
     assert_eq!(bad_sample(""), SimError::EmptySamples);
     assert_eq!(bad_sample(&header()), SimError::EmptySamples);
     let check = |text: &str, line: usize, field: &str| match bad_sample(text) {
-        SimError::BadSample { line: l, field: f, .. } => {
+        SimError::BadSample {
+            line: l, field: f, ..
+        } => {
             assert_eq!((l, f.as_str()), (line, field), "for {text:?}");
         }
         other => panic!("expected BadSample for {text:?}, got {other:?}"),
@@ -118,7 +120,10 @@ fn bad_sample_files_are_refused_naming_line_and_field() {
 #[test]
 fn a_command_missing_from_the_samples_is_refused() {
     let mut text = header();
-    for command in WalkingCommand::ALL.into_iter().filter(|c| *c != WalkingCommand::LeftTurn) {
+    for command in WalkingCommand::ALL
+        .into_iter()
+        .filter(|c| *c != WalkingCommand::LeftTurn)
+    {
         writeln!(text, "{command},1.0,10,0,0").unwrap();
     }
     assert_eq!(
@@ -136,7 +141,11 @@ fn slips_scale_the_displacement_into_the_configured_range() {
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     for _ in 0..200 {
         let d = model.sample(WalkingCommand::MoveForward, &mut rng);
-        assert!((0.0..=7.5).contains(&d.forward), "slipped forward {}", d.forward);
+        assert!(
+            (0.0..=7.5).contains(&d.forward),
+            "slipped forward {}",
+            d.forward
+        );
     }
 }
 

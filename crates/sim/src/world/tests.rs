@@ -6,7 +6,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::*;
-use crate::RobotsConfig;
+use crate::{BallConfig, RobotsConfig};
 
 const R0: RobotId = RobotId(0);
 
@@ -18,7 +18,12 @@ fn world_with(pose: Pose, ball: Point2<f64>) -> World {
     World::new(config, 1).unwrap()
 }
 
-fn run(world: &mut World, robot: RobotId, command: WalkingCommand, periods: usize) -> Vec<StepReport> {
+fn run(
+    world: &mut World,
+    robot: RobotId,
+    command: WalkingCommand,
+    periods: usize,
+) -> Vec<StepReport> {
     world.set_command(robot, command).unwrap();
     (0..periods).map(|_| world.step()).collect()
 }
@@ -29,7 +34,11 @@ fn walking_forward_moves_about_n_times_the_mean() {
     run(&mut world, R0, WalkingCommand::MoveForward, 100);
     let pose = world.robot_pose(R0).unwrap();
     // 100 periods × 15 mm = 1500 mm, straight along +x.
-    assert!((pose.position.x - 0.0).abs() < 2.0, "x = {}", pose.position.x);
+    assert!(
+        (pose.position.x - 0.0).abs() < 2.0,
+        "x = {}",
+        pose.position.x
+    );
     assert!(pose.position.y.abs() < 0.5, "y = {}", pose.position.y);
     assert!(pose.heading.abs() < 1e-4, "heading = {}", pose.heading);
     assert_eq!(world.step_count(), 100);
@@ -41,7 +50,11 @@ fn walking_follows_the_heading() {
     let mut world = world_with(Pose::new(0.0, -1000.0, FRAC_PI_2), Point2::new(1500.0, 0.0));
     run(&mut world, R0, WalkingCommand::MoveForward, 50);
     let pose = world.robot_pose(R0).unwrap();
-    assert!((pose.position.y - -250.0).abs() < 1.5, "y = {}", pose.position.y);
+    assert!(
+        (pose.position.y - -250.0).abs() < 1.5,
+        "y = {}",
+        pose.position.y
+    );
     assert!(pose.position.x.abs() < 0.5, "x = {}", pose.position.x);
 }
 
@@ -51,17 +64,33 @@ fn turning_changes_the_heading_as_modelled() {
     // 15 periods of 6° = 90° to the left, on the spot.
     run(&mut world, R0, WalkingCommand::LeftTurn, 15);
     let pose = world.robot_pose(R0).unwrap();
-    assert!((pose.heading - FRAC_PI_2).abs() < 1e-3, "heading = {}", pose.heading);
+    assert!(
+        (pose.heading - FRAC_PI_2).abs() < 1e-3,
+        "heading = {}",
+        pose.heading
+    );
     assert!(pose.position.coords.norm() < 0.5);
     run(&mut world, R0, WalkingCommand::RightTurn, 30);
     let pose = world.robot_pose(R0).unwrap();
-    assert!((pose.heading - -PI / 2.0).abs() < 2e-3, "heading = {}", pose.heading);
+    assert!(
+        (pose.heading - -PI / 2.0).abs() < 2e-3,
+        "heading = {}",
+        pose.heading
+    );
     // Left forward: 10 periods = 120 mm of walking and 30° of turn.
     let mut world = world_with(Pose::new(0.0, 0.0, 0.0), Point2::new(1500.0, 1000.0));
     run(&mut world, R0, WalkingCommand::LeftForward, 10);
     let pose = world.robot_pose(R0).unwrap();
-    assert!((pose.heading - 30f64.to_radians()).abs() < 1e-3, "heading = {}", pose.heading);
-    assert!(pose.position.y > 10.0, "a left forward arc ends to the left: {}", pose.position.y);
+    assert!(
+        (pose.heading - 30f64.to_radians()).abs() < 1e-3,
+        "heading = {}",
+        pose.heading
+    );
+    assert!(
+        pose.position.y > 10.0,
+        "a left forward arc ends to the left: {}",
+        pose.position.y
+    );
     assert!((pose.position.coords.norm() - 120.0).abs() < 3.0);
 }
 
@@ -76,11 +105,18 @@ fn stop_stands_still() {
 
 #[test]
 fn walls_stop_bodies_and_bumps_are_sensed_and_reported_once() {
-    let mut world = world_with(Pose::new(1500.0, 1000.0, FRAC_PI_2), Point2::new(-1500.0, -1000.0));
+    let mut world = world_with(
+        Pose::new(1500.0, 1000.0, FRAC_PI_2),
+        Point2::new(-1500.0, -1000.0),
+    );
     let reports = run(&mut world, R0, WalkingCommand::MoveForward, 200);
     let pose = world.robot_pose(R0).unwrap();
     // The front of the body stops at the side wall (y = 1500); the centre 150 mm short of it.
-    assert!(pose.position.y <= 1500.0 - 150.0 + 5.0, "y = {}", pose.position.y);
+    assert!(
+        pose.position.y <= 1500.0 - 150.0 + 5.0,
+        "y = {}",
+        pose.position.y
+    );
     assert!(pose.position.y > 1300.0, "y = {}", pose.position.y);
     assert!(world.onboard_readings(R0).unwrap().bumped);
     let bumps = reports
@@ -90,12 +126,21 @@ fn walls_stop_bodies_and_bumps_are_sensed_and_reported_once() {
         .count();
     assert_eq!(bumps, 1);
     // Infrared, right at the wall: clamped to the minimum range.
-    assert_eq!(world.onboard_readings(R0).unwrap().infrared_range, Some(100.0));
+    assert_eq!(
+        world.onboard_readings(R0).unwrap().infrared_range,
+        Some(100.0)
+    );
     // Walking into a corner diagonally: still inside.
-    let mut world = world_with(Pose::new(1500.0, -1000.0, -PI / 4.0), Point2::new(-1500.0, 1000.0));
+    let mut world = world_with(
+        Pose::new(1500.0, -1000.0, -PI / 4.0),
+        Point2::new(-1500.0, 1000.0),
+    );
     run(&mut world, R0, WalkingCommand::MoveForward, 300);
     let pose = world.robot_pose(R0).unwrap();
-    assert!(world.pitch().in_field(pose.position, 80.0), "escaped to {pose:?}");
+    assert!(
+        world.pitch().in_field(pose.position, 80.0),
+        "escaped to {pose:?}"
+    );
 }
 
 #[test]
@@ -105,9 +150,14 @@ fn robots_are_stopped_by_each_other() {
     config.robots.start_poses = vec![Pose::new(-500.0, 0.0, 0.0), Pose::new(0.0, 0.0, PI)];
     config.ball.start = Point2::new(0.0, 1000.0);
     let mut world = World::new(config, 1).unwrap();
-    world.set_command(RobotId(1), WalkingCommand::MoveForward).unwrap();
+    world
+        .set_command(RobotId(1), WalkingCommand::MoveForward)
+        .unwrap();
     run(&mut world, R0, WalkingCommand::MoveForward, 60);
-    let (a, b) = (world.robot_pose(R0).unwrap(), world.robot_pose(RobotId(1)).unwrap());
+    let (a, b) = (
+        world.robot_pose(R0).unwrap(),
+        world.robot_pose(RobotId(1)).unwrap(),
+    );
     // Face to face they cannot get closer than one body length.
     assert!(b.position.x - a.position.x >= 300.0 - 5.0, "{a:?} {b:?}");
     assert!(world.onboard_readings(R0).unwrap().bumped);
@@ -121,7 +171,10 @@ fn the_ball_is_pushed_away() {
     let ball = world.ball_position();
     let robot = world.robot_pose(R0).unwrap();
     assert!(ball.x > 300.0, "ball at {ball}");
-    assert!(ball.x - robot.position.x >= 150.0 + 40.0 - 5.0, "ball {ball} robot {robot:?}");
+    assert!(
+        ball.x - robot.position.x >= 150.0 + 40.0 - 5.0,
+        "ball {ball} robot {robot:?}"
+    );
     // Touching the ball is not a bump.
     assert!(!world.onboard_readings(R0).unwrap().bumped);
 }
@@ -136,7 +189,11 @@ fn the_ball_bounces_off_walls() {
         max_y = max_y.max(world.ball_position().y);
     }
     assert!(max_y <= 1500.0 - 40.0 + 2.0, "max y {max_y}");
-    assert!(world.ball_velocity().y < 0.0, "the ball came back: {:?}", world.ball_velocity());
+    assert!(
+        world.ball_velocity().y < 0.0,
+        "the ball came back: {:?}",
+        world.ball_velocity()
+    );
     // Friction slows it down.
     let before = world.ball_velocity().norm();
     world.step();
@@ -179,18 +236,30 @@ fn infrared_reports_the_range_to_a_wall_ahead() {
 fn the_ball_is_seen_only_inside_the_field_of_regard_and_range() {
     let check = |ball: Point2<f64>, seen: bool| {
         let world = world_with(Pose::new(0.0, 0.0, 0.0), ball);
-        assert_eq!(world.onboard_readings(R0).unwrap().ball.is_some(), seen, "ball at {ball}");
+        assert_eq!(
+            world.onboard_readings(R0).unwrap().ball.is_some(),
+            seen,
+            "ball at {ball}"
+        );
     };
     check(Point2::new(1000.0, 0.0), true);
     check(Point2::new(0.0, 1000.0), true); // 90° left
-    let at = |deg: f64| Point2::new(1000.0 * deg.to_radians().cos(), 1000.0 * deg.to_radians().sin());
+    let at = |deg: f64| {
+        Point2::new(
+            1000.0 * deg.to_radians().cos(),
+            1000.0 * deg.to_radians().sin(),
+        )
+    };
     check(at(119.0), true);
     check(at(-119.0), true);
     check(at(121.0), false);
     check(at(-121.0), false);
     check(Point2::new(-1000.0, 0.0), false); // behind
     // Beyond 3000 mm: not seen, even straight ahead.
-    let world = world_with(Pose::new(-1900.0, -1300.0, 0.0), Point2::new(1900.0, 1300.0));
+    let world = world_with(
+        Pose::new(-1900.0, -1300.0, 0.0),
+        Point2::new(1900.0, 1300.0),
+    );
     assert!(world.onboard_readings(R0).unwrap().ball.is_none());
 }
 
@@ -204,14 +273,25 @@ fn readings_are_cached_and_reading_does_not_draw() {
     }
     a.step();
     b.step();
-    assert_eq!(a.onboard_readings(R0).unwrap(), b.onboard_readings(R0).unwrap());
+    assert_eq!(
+        a.onboard_readings(R0).unwrap(),
+        b.onboard_readings(R0).unwrap()
+    );
     assert_eq!(a.overhead_observation(), b.overhead_observation());
     assert_eq!(a.overhead_observation().step, 1);
     assert_eq!(a.overhead_observation().time_ns, 100_000_000);
 }
 
+/// Everything observable after one period: true poses, true ball, readings, camera frame.
+type Snapshot = (
+    Vec<Pose>,
+    Point2<f64>,
+    Vec<OnboardReadings>,
+    OverheadObservation,
+);
+
 /// Runs 500 periods of seeded random commands for four robots and records everything.
-fn random_run(seed: u64, config: WorldConfig) -> Vec<(Vec<Pose>, Point2<f64>, Vec<OnboardReadings>, OverheadObservation)> {
+fn random_run(seed: u64, config: WorldConfig) -> Vec<Snapshot> {
     let mut world = World::new(config, seed).unwrap();
     let mut commands = ChaCha8Rng::seed_from_u64(1234);
     (0..500)
@@ -223,7 +303,9 @@ fn random_run(seed: u64, config: WorldConfig) -> Vec<(Vec<Pose>, Point2<f64>, Ve
             world.step();
             let ids = (0..world.robot_count()).map(|i| RobotId(i as u32));
             (
-                ids.clone().map(|id| world.robot_pose(id).unwrap()).collect(),
+                ids.clone()
+                    .map(|id| world.robot_pose(id).unwrap())
+                    .collect(),
                 world.ball_position(),
                 ids.map(|id| *world.onboard_readings(id).unwrap()).collect(),
                 world.overhead_observation().clone(),
@@ -233,10 +315,14 @@ fn random_run(seed: u64, config: WorldConfig) -> Vec<(Vec<Pose>, Point2<f64>, Ve
 }
 
 fn four_robots() -> WorldConfig {
-    let mut config = WorldConfig::default();
-    config.robots = RobotsConfig::in_a_row(4);
-    config.ball.start = Point2::new(-700.0, 0.0);
-    config
+    WorldConfig {
+        robots: RobotsConfig::in_a_row(4),
+        ball: BallConfig {
+            start: Point2::new(-700.0, 0.0),
+            ..BallConfig::default()
+        },
+        ..WorldConfig::default()
+    }
 }
 
 #[test]
@@ -244,13 +330,24 @@ fn same_seed_and_commands_give_bit_identical_runs_and_other_seeds_differ() {
     let a = random_run(5, four_robots());
     let b = random_run(5, four_robots());
     // Bit-identical: compare the exact bits of every pose.
-    let bits = |run: &[(Vec<Pose>, Point2<f64>, Vec<OnboardReadings>, OverheadObservation)]| {
+    let bits = |run: &[Snapshot]| {
         run.iter()
-            .flat_map(|(poses, ..)| poses.iter().flat_map(|p| [p.position.x.to_bits(), p.position.y.to_bits(), p.heading.to_bits()]))
+            .flat_map(|(poses, ..)| {
+                poses.iter().flat_map(|p| {
+                    [
+                        p.position.x.to_bits(),
+                        p.position.y.to_bits(),
+                        p.heading.to_bits(),
+                    ]
+                })
+            })
             .collect::<Vec<u64>>()
     };
     assert_eq!(bits(&a), bits(&b));
-    assert!(a == b, "readings and observations differ between equal runs");
+    assert!(
+        a == b,
+        "readings and observations differ between equal runs"
+    );
     let c = random_run(6, four_robots());
     assert_ne!(bits(&a), bits(&c));
     assert!(a.last().unwrap().3 != c.last().unwrap().3);
@@ -258,7 +355,10 @@ fn same_seed_and_commands_give_bit_identical_runs_and_other_seeds_differ() {
 
 #[test]
 fn the_referee_returns_a_ball_stuck_against_a_wall() {
-    let mut world = world_with(Pose::new(-1500.0, 0.0, 0.0), Point2::new(500.0, 1500.0 - 41.0));
+    let mut world = world_with(
+        Pose::new(-1500.0, 0.0, 0.0),
+        Point2::new(500.0, 1500.0 - 41.0),
+    );
     let mut returned = Vec::new();
     for step in 1..=40u64 {
         for e in world.step().events {
@@ -271,7 +371,10 @@ fn the_referee_returns_a_ball_stuck_against_a_wall() {
     assert_eq!(step, 31);
     match event {
         WorldEvent::BallReturned { from, to } => {
-            assert!((from - Point2::new(500.0, 1459.0)).norm() < 1.0, "from {from}");
+            assert!(
+                (from - Point2::new(500.0, 1459.0)).norm() < 1.0,
+                "from {from}"
+            );
             assert_eq!(to, Point2::origin());
         }
         other => panic!("expected BallReturned, got {other:?}"),
@@ -318,14 +421,33 @@ fn placement_outside_the_pitch_or_non_finite_is_refused() {
         Pose::new(f64::NAN, 0.0, 0.0),
         Pose::new(0.0, 0.0, f64::INFINITY),
     ] {
-        assert!(matches!(world.set_robot_pose(R0, pose), Err(SimError::BadPlacement { .. })), "{pose:?}");
+        assert!(
+            matches!(
+                world.set_robot_pose(R0, pose),
+                Err(SimError::BadPlacement { .. })
+            ),
+            "{pose:?}"
+        );
     }
-    for p in [Point2::new(0.0, 1490.0), Point2::new(2100.0, 900.0), Point2::new(f64::NAN, 0.0)] {
-        assert!(matches!(world.set_ball_position(p), Err(SimError::BadPlacement { .. })), "{p}");
+    for p in [
+        Point2::new(0.0, 1490.0),
+        Point2::new(2100.0, 900.0),
+        Point2::new(f64::NAN, 0.0),
+    ] {
+        assert!(
+            matches!(
+                world.set_ball_position(p),
+                Err(SimError::BadPlacement { .. })
+            ),
+            "{p}"
+        );
     }
     assert_eq!(
         world.set_robot_pose(RobotId(1), Pose::new(0.0, 0.0, 0.0)),
-        Err(SimError::UnknownRobot { robot: RobotId(1), count: 1 })
+        Err(SimError::UnknownRobot {
+            robot: RobotId(1),
+            count: 1
+        })
     );
     assert!(world.set_command(RobotId(3), WalkingCommand::Stop).is_err());
     assert!(world.robot_pose(RobotId(1)).is_err());
@@ -335,7 +457,9 @@ fn placement_outside_the_pitch_or_non_finite_is_refused() {
 #[test]
 fn placement_moves_bodies_and_senses_again() {
     let mut world = World::new(WorldConfig::noiseless(), 1).unwrap();
-    world.set_robot_pose(R0, Pose::new(1500.0, 800.0, 0.0)).unwrap();
+    world
+        .set_robot_pose(R0, Pose::new(1500.0, 800.0, 0.0))
+        .unwrap();
     assert!((world.robot_pose(R0).unwrap().position - Point2::new(1500.0, 800.0)).norm() < 1e-3);
     let r = world.onboard_readings(R0).unwrap();
     assert!((r.infrared_range.unwrap() - 350.0).abs() < 0.5);
@@ -343,14 +467,20 @@ fn placement_moves_bodies_and_senses_again() {
     assert!((world.ball_position() - Point2::new(2100.0, 0.0)).norm() < 1e-3);
     let seen = world.onboard_readings(R0).unwrap().ball.unwrap();
     assert!((seen.distance - (600f64.powi(2) + 800f64.powi(2)).sqrt()).abs() < 1e-2);
-    assert_eq!(world.overhead_observation().ball, Some(world.ball_position()));
+    assert_eq!(
+        world.overhead_observation().ball,
+        Some(world.ball_position())
+    );
 }
 
 #[test]
 fn invalid_config_is_refused() {
     let mut config = WorldConfig::default();
     config.timing.substeps = 7;
-    assert!(matches!(World::new(config, 1), Err(SimError::InvalidConfig { .. })));
+    assert!(matches!(
+        World::new(config, 1),
+        Err(SimError::InvalidConfig { .. })
+    ));
 }
 
 #[test]

@@ -1,0 +1,322 @@
+//! The client's two jobs put together as the binary runs them: a whole learning ([`learn`]) and a test of a saved
+//! controller ([`test_controller`]), each over an embedded monitor, a remote one, or the in-process link.
+
+use std::path::PathBuf;
+
+use fuzzy::Controller;
+use monitor_server::BackgroundServer;
+use monitor_server::protocol::ClockMode;
+use nalgebra::Point2;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use sim::{Pose, WalkingCommand, World, WorldConfig};
+
+use crate::learner::{ball_chasing_inputs, obstacle_found, position_reaching_inputs, robot_pose};
+use crate::{
+    BallSearching, Behaviours, Body, Checkpoint, ClientError, Fitness, LearnedBehaviour, Learner, LearningConfig,
+    LearningObserver, LearningSummary, LinkConfig, LocalLink, Monitor, ReconnectPolicy, RunDirectory, RunEnd,
+    TcpBody, TcpMonitor, WalkingLayer,
+};
+
+/// Where the monitor is, and so how the robot reaches the world.
+#[derive(Debug, Clone)]
+pub enum Connection {
+    /// A monitor server started in-process on a free loopback port, reached over TCP like a remote one (the
+    /// default for a new user); it allows placement when the job needs it.
+    Embedded {
+        /// The simulated world it hosts.
+        world: WorldConfig,
+        /// The world's seed.
+        seed: u64,
+        /// How a lost connection is retried.
+        reconnect: ReconnectPolicy,
+    },
+    /// A running monitor server.
+    Remote(LinkConfig),
+    /// No network: the in-process [`LocalLink`] over a world of its own.
+    InProcess {
+        /// The simulated world.
+        world: WorldConfig,
+        /// The world's seed.
+        seed: u64,
+    },
+}
+
+/// What [`learn`] needs.
+#[derive(Debug, Clone)]
+pub struct LearnOptions {
+    /// The learning's settings (ignored when resuming: the checkpoint's are used).
+    pub config: LearningConfig,
+    /// Where the monitor is.
+    pub connection: Connection,
+    /// The output directory; `None` makes a fresh `runs/seed-<seed>`.
+    pub out: Option<PathBuf>,
+    /// A run directory whose checkpoint to continue from (it is also the output directory).
+    pub resume: Option<PathBuf>,
+    /// Stop after this many scored runs of this process, right after their checkpoint.
+    pub stop_after_runs: Option<u64>,
+}
+
+/// What [`learn`] ended with.
+#[derive(Debug, Clone)]
+pub struct LearnOutcome {
+    /// The summary.
+    pub summary: LearningSummary,
+    /// Where the controllers, the checkpoint and the summary are.
+    pub directory: PathBuf,
+}
+
+/// Runs a learning (or continues one) and writes its results into the run directory.
+///
+/// # Errors
+///
+/// A bad setting, an unreadable checkpoint, an embedded server that cannot start, a monitor that cannot be
+/// reached (or reached again), one that refuses a needed request (placement for the episodic schedule), or an
+/// output file that cannot be written.
+pub fn learn(options: LearnOptions, observer: impl LearningObserver) -> Result<LearnOutcome, ClientError> {
+    let (config, state, directory) = match &options.resume {
+        Some(dir) => {
+            let directory = RunDirectory::create(dir)?;
+            let checkpoint = Checkpoint::load(&directory.checkpoint_path())?;
+            (checkpoint.config, Some(checkpoint.state), directory)
+        }
+        None => {
+            let directory = match &options.out {
+                Some(out) => RunDirectory::create(out)?,
+                None => RunDirectory::fresh(&PathBuf::from("runs"), options.config.seed)?,
+            };
+            (options.config.clone(), None, directory)
+        }
+    };
+    config.validate()?;
+    let root = directory.root().to_owned();
+    let placement = config.schedule.needs_placement();
+    let robot = state.as_ref().and_then(|state| state.robot);
+    let summary = with_links(&options.connection, placement, robot, |body, monitor| {
+        Learner::new(config, state, body, monitor, observer, Some(directory))?.stop_after_runs(options.stop_after_runs).run()
+    })?;
+    Ok(LearnOutcome { summary, directory: root })
+}
+
+/// Runs `job` over the body and monitor of `connection` (the embedded server, if any, lives while it runs).
+fn with_links<R>(
+    connection: &Connection,
+    placement: bool,
+    robot: Option<sim::RobotId>,
+    job: impl FnOnce(&mut dyn Body, &mut dyn Monitor) -> Result<R, ClientError>,
+) -> Result<R, ClientError> {
+    match connection {
+        Connection::Embedded { world, seed, reconnect } => {
+            let server = BackgroundServer::start(monitor_server::Config {
+                world: world.clone(),
+                seed: *seed,
+                clock: ClockMode::Lockstep,
+                allow_placement: placement,
+                ..monitor_server::Config::default()
+            })?;
+            tracing::info!(address = %server.address(), "embedded monitor server started");
+            let link = LinkConfig { address: server.address(), token: None, reconnect: *reconnect };
+            let mut body = TcpBody::connect(link.clone(), robot)?;
+            let mut monitor = TcpMonitor::connect(link)?;
+            let result = job(&mut body, &mut monitor);
+            drop((body, monitor));
+            server.stop();
+            result
+        }
+        Connection::Remote(link) => {
+            let mut body = TcpBody::connect(link.clone(), robot)?;
+            let mut monitor = TcpMonitor::connect(link.clone())?;
+            job(&mut body, &mut monitor)
+        }
+        Connection::InProcess { world, seed } => {
+            let link = LocalLink::new(World::new(world.clone(), *seed)?, placement);
+            let (mut body, mut monitor) = (link.clone(), link);
+            job(&mut body, &mut monitor)
+        }
+    }
+}
+
+/// What [`test_controller`] needs.
+#[derive(Debug, Clone)]
+pub struct TestOptions {
+    /// The controller to test (a saved ball-chasing or position-reaching controller).
+    pub controller: Controller,
+    /// Where the monitor is (it must allow placement).
+    pub connection: Connection,
+    /// The robot's start; random (from `seed`) when `None`.
+    pub start: Option<Pose>,
+    /// The ball's position; random (from `seed`) when `None`.
+    pub ball: Option<Point2<f64>>,
+    /// Position-reaching's target; the first of `config.targets` when `None`.
+    pub target: Option<Point2<f64>>,
+    /// The seed of the random start.
+    pub seed: u64,
+    /// The thresholds, maximum run time, search heuristic and placement margin to use.
+    pub config: LearningConfig,
+}
+
+/// Where a tested controller ended, why, and its fitness.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TestReport {
+    /// The behaviour tested.
+    pub behaviour: LearnedBehaviour,
+    /// Where the robot was placed.
+    pub start_pose: Pose,
+    /// Where the ball was placed.
+    pub ball_start: Point2<f64>,
+    /// The ball (at the end) or the target.
+    pub goal: Option<Point2<f64>>,
+    /// The robot's pose at the end, as the monitor reported it.
+    pub end_pose: Option<Pose>,
+    /// Why the run ended.
+    pub end: RunEnd,
+    /// The fitness of the run, when the monitor detected everything at the end.
+    pub fitness: Option<Fitness>,
+    /// The robot's path as the monitor reported it, one pose per control period (missed detections left out).
+    pub path: Vec<Pose>,
+}
+
+/// Runs a saved controller once from a given or random start and reports how it went (the paper's Figs. 7, 9,
+/// 11 and 13 are such tests).
+///
+/// A ball-chasing test first searches for the ball with the ball-searching heuristic (not counted in the run's
+/// time), as the cognition layer would.
+///
+/// # Errors
+///
+/// [`ClientError::Behaviours`] for a controller that is neither behaviour's, [`ClientError::PlacementNotAllowed`]
+/// for a monitor without placement, or any link error.
+pub fn test_controller(options: &TestOptions) -> Result<TestReport, ClientError> {
+    options.config.validate()?;
+    with_links(&options.connection, true, None, |body, monitor| run_test(options, body, monitor))
+}
+
+fn run_test(options: &TestOptions, body: &mut dyn Body, monitor: &mut dyn Monitor) -> Result<TestReport, ClientError> {
+    let config = &options.config;
+    let controller = &options.controller;
+    let behaviour = Behaviours::behaviour_of(controller).ok_or_else(|| {
+        ClientError::Behaviours("the controller's inputs are neither ball-chasing's nor position-reaching's".into())
+    })?;
+    let commands = controller
+        .singletons()
+        .iter()
+        .map(|singleton| {
+            singleton.name.parse::<WalkingCommand>().map_err(|_| {
+                ClientError::Behaviours(format!("singleton `{}` is not a walking command", singleton.name))
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let walking = WalkingLayer::new(commands);
+    let pitch = monitor.session().pitch.clone();
+    let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
+    let margin = config.placement_margin_mm;
+    let (hl, hw) = ((pitch.length / 2.0 - margin).max(0.0), (pitch.width / 2.0 - margin).max(0.0));
+    let point = |rng: &mut ChaCha8Rng| Point2::new(rng.random_range(-hl..=hl), rng.random_range(-hw..=hw));
+    let start_pose = match options.start {
+        Some(pose) => pose,
+        None => {
+            let position = point(&mut rng);
+            Pose { position, heading: rng.random_range(-std::f64::consts::PI..std::f64::consts::PI) }
+        }
+    };
+    let ball_start = match options.ball {
+        Some(ball) => ball,
+        None => {
+            let mut ball = point(&mut rng);
+            for _ in 0..100 {
+                if (500.0..=2500.0).contains(&(ball - start_pose.position).norm()) {
+                    break;
+                }
+                ball = point(&mut rng);
+            }
+            ball
+        }
+    };
+    let target = options.target.unwrap_or(config.targets[0]);
+    if !monitor.session().placement_allowed {
+        return Err(ClientError::PlacementNotAllowed { address: "the monitor".into() });
+    }
+    let robot = body.robot();
+    monitor.place_robot(robot, start_pose)?;
+    monitor.place_ball(ball_start)?;
+    let mut sensed = body.sense()?;
+    let period_s = body.control_period_ns() as f64 * 1e-9;
+    let max_periods = (config.max_run_time_s / period_s).ceil() as u64;
+    if behaviour == LearnedBehaviour::BallChasing {
+        let mut search = BallSearching::new(config.search);
+        let mut periods = 0;
+        while sensed.readings.ball.is_none() && periods < 4 * max_periods {
+            let obstacle = obstacle_found(&sensed.readings, config.obstacle_range_mm);
+            sensed = body.walk(search.command(&sensed.readings, obstacle))?;
+            periods += 1;
+        }
+    }
+    let start_time_ns = sensed.time_ns;
+    let mut last_ball = sensed.readings.ball;
+    let mut estimate = robot_pose(&monitor.positions()?, robot).or(Some(start_pose));
+    let mut path = Vec::new();
+    let end = loop {
+        let command = match behaviour {
+            LearnedBehaviour::BallChasing => walking.command(controller, &ball_chasing_inputs(&sensed.readings, last_ball)),
+            LearnedBehaviour::PositionReaching => walking.command(controller, &position_reaching_inputs(estimate, target)),
+        };
+        sensed = body.walk(command)?;
+        let readings = sensed.readings;
+        if readings.ball.is_some() {
+            last_ball = readings.ball;
+        }
+        if let Some(pose) = robot_pose(&monitor.positions()?, robot) {
+            estimate = Some(pose);
+            path.push(pose);
+        }
+        let elapsed_s = (sensed.time_ns - start_time_ns) as f64 * 1e-9;
+        let reached = match behaviour {
+            LearnedBehaviour::BallChasing => readings.ball.is_some_and(|ball| ball.distance <= config.ball_near_mm),
+            LearnedBehaviour::PositionReaching => {
+                estimate.is_some_and(|pose| pose.distance_to(target) <= config.target_near_mm)
+            }
+        };
+        if reached {
+            break match behaviour {
+                LearnedBehaviour::BallChasing => RunEnd::BallReached,
+                LearnedBehaviour::PositionReaching => RunEnd::TargetReached,
+            };
+        }
+        if obstacle_found(&readings, config.obstacle_range_mm) {
+            break RunEnd::Obstacle;
+        }
+        if elapsed_s >= config.max_run_time_s {
+            break RunEnd::TimedOut;
+        }
+    };
+    let elapsed_s = (sensed.time_ns - start_time_ns) as f64 * 1e-9;
+    let mut scored = None;
+    for attempt in 0..=config.detection_retries {
+        if attempt > 0 {
+            body.walk(WalkingCommand::Stop)?;
+        }
+        let observation = monitor.positions()?;
+        let goal = match behaviour {
+            LearnedBehaviour::BallChasing => observation.ball,
+            LearnedBehaviour::PositionReaching => Some(target),
+        };
+        if let (Some(pose), Some(goal)) = (robot_pose(&observation, robot), goal) {
+            scored = Some((pose, goal));
+            break;
+        }
+    }
+    let fitness = scored.map(|(pose, goal)| {
+        Fitness::evaluate(pose.distance_to(goal), pose.bearing_to(goal).to_degrees(), elapsed_s, config.max_run_time_s)
+    });
+    Ok(TestReport {
+        behaviour,
+        start_pose,
+        ball_start,
+        goal: scored.map(|(_, goal)| goal),
+        end_pose: scored.map(|(pose, _)| pose),
+        end,
+        fitness,
+        path,
+    })
+}

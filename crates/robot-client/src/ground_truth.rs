@@ -1,0 +1,242 @@
+//! Where everything really is, for the log only (never for the learning): the simulation's ground truth and the
+//! monitor's frame of the same control period, read over an observer connection of its own or straight from an
+//! in-process world.
+
+use std::io::{BufRead, BufReader, Write};
+use std::net::{SocketAddr, TcpStream};
+use std::time::Duration;
+
+use monitor_server::protocol::{PROTOCOL_VERSION, Request, RequestFrame, Response, ResponseFrame, Role, encode};
+use nalgebra::Point2;
+use sim::{OverheadObservation, Pose, RobotId};
+
+use crate::{ClientError, LinkConfig, LocalLink};
+
+/// The truth of one control period: every robot's true pose, the ball's true position, and the monitor's
+/// (noisy, possibly missed) frame of the same step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TruthFrame {
+    /// The world's step.
+    pub step: u64,
+    /// The world's time, in nanoseconds.
+    pub time_ns: u64,
+    /// Every robot's true pose, by robot id (mm, rad).
+    pub robots: Vec<Pose>,
+    /// The ball's true position (mm).
+    pub ball: Point2<f64>,
+    /// What the monitor's overhead camera reported at that step.
+    pub observation: OverheadObservation,
+}
+
+/// A source of ground truth for the logger, asked once per control period.
+pub trait GroundTruth {
+    /// The truth as of control period `step` (or the first one after it), `None` where there is no truth to be
+    /// had (a real robot).
+    ///
+    /// # Errors
+    ///
+    /// [`ClientError::ConnectionLost`] when the source's link dropped, [`ClientError::Protocol`] for a frame that
+    /// makes no sense.
+    fn truth_at(&mut self, step: u64) -> Result<Option<TruthFrame>, ClientError>;
+}
+
+/// No ground truth (a real robot): the log holds only what the robot and the monitor reported.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoGroundTruth;
+
+impl GroundTruth for NoGroundTruth {
+    fn truth_at(&mut self, _step: u64) -> Result<Option<TruthFrame>, ClientError> {
+        Ok(None)
+    }
+}
+
+/// The ground truth of an in-process world, read through a clone of its [`LocalLink`].
+#[derive(Debug, Clone)]
+pub struct LocalGroundTruth {
+    link: LocalLink,
+}
+
+impl LocalGroundTruth {
+    /// Reads the world `link` shares.
+    #[must_use]
+    pub fn new(link: LocalLink) -> LocalGroundTruth {
+        LocalGroundTruth { link }
+    }
+}
+
+impl GroundTruth for LocalGroundTruth {
+    fn truth_at(&mut self, _step: u64) -> Result<Option<TruthFrame>, ClientError> {
+        self.link.with_world(|world| {
+            let robots = (0..world.robot_count())
+                .map(|i| world.robot_pose(RobotId(i as u32)))
+                .collect::<Result<Vec<_>, _>>()?;
+            Ok(Some(TruthFrame {
+                step: world.step_count(),
+                time_ns: world.time_ns(),
+                robots,
+                ball: world.ball_position(),
+                observation: world.overhead_observation().clone(),
+            }))
+        })
+    }
+}
+
+/// How many truth reads pass between two pings, so the server never sees the observer idle (its default idle
+/// timeout is 120 s; 256 control periods of 100 ms are 25.6 s even in real time).
+const PING_EVERY: u32 = 256;
+
+/// The ground truth over an observer connection of its own to the monitor server, subscribed to every step with
+/// `truth: true` (simulation only).
+///
+/// In lockstep the push for step k is queued with the robot's `walked` reply for step k, so reading pushes until
+/// one of step k or later arrives gives the same frame every time.
+#[derive(Debug)]
+pub struct TcpGroundTruth {
+    address: SocketAddr,
+    reader: BufReader<TcpStream>,
+    writer: TcpStream,
+    line: String,
+    next_id: u64,
+    reads: u32,
+    latest: Option<TruthFrame>,
+}
+
+impl TcpGroundTruth {
+    /// Connects to the monitor as an observer and subscribes to the ground truth of every step.
+    ///
+    /// # Errors
+    ///
+    /// [`ClientError::ConnectionLost`] when the connection cannot be opened, [`ClientError::Refused`] when the
+    /// server refuses the session or the subscription (e.g. a real monitor with no ground truth).
+    pub fn connect(link: &LinkConfig) -> Result<TcpGroundTruth, ClientError> {
+        let address = link.address;
+        let lost = |error: std::io::Error| ClientError::ConnectionLost { address: address.to_string(), reason: error.to_string() };
+        let stream = TcpStream::connect(address).map_err(lost)?;
+        stream.set_nodelay(true).map_err(lost)?;
+        // A generous bound so that a monitor that stopped pushing fails the log, not the learning.
+        stream.set_read_timeout(Some(Duration::from_secs(30))).map_err(lost)?;
+        let writer = stream.try_clone().map_err(lost)?;
+        let mut source = TcpGroundTruth {
+            address,
+            reader: BufReader::new(stream),
+            writer,
+            line: String::new(),
+            next_id: 1,
+            reads: 0,
+            latest: None,
+        };
+        let hello = Request::Hello { version: PROTOCOL_VERSION, role: Role::Observer, token: link.token.clone(), robot: None };
+        match source.request(hello)? {
+            Response::Welcome { .. } => {}
+            other => return Err(ClientError::Protocol(format!("expected `welcome`, got {other:?}"))),
+        }
+        match source.request(Request::Subscribe { every_steps: 1, truth: true })? {
+            Response::Subscribed { .. } => Ok(source),
+            other => Err(ClientError::Protocol(format!("expected `subscribed`, got {other:?}"))),
+        }
+    }
+
+    fn lost(&self, reason: impl Into<String>) -> ClientError {
+        ClientError::ConnectionLost { address: self.address.to_string(), reason: reason.into() }
+    }
+
+    fn send(&mut self, request: Request) -> Result<u64, ClientError> {
+        let id = self.next_id;
+        self.next_id += 1;
+        let mut text = encode(&RequestFrame { id, request });
+        text.push('\n');
+        self.writer.write_all(text.as_bytes()).map_err(|error| self.lost(error.to_string()))?;
+        Ok(id)
+    }
+
+    /// Reads one frame; positions pushes with truth are kept as the latest.
+    fn read_frame(&mut self) -> Result<ResponseFrame, ClientError> {
+        self.line.clear();
+        match self.reader.read_line(&mut self.line) {
+            Ok(0) => Err(self.lost("the monitor closed the observer connection")),
+            Ok(_) => {
+                let frame: ResponseFrame = serde_json::from_str(self.line.trim_end())
+                    .map_err(|error| ClientError::Protocol(format!("bad frame from the monitor: {error}")))?;
+                if let (None, Response::Positions { observation, truth: Some(truth) }) = (frame.id, &frame.response) {
+                    self.latest = Some(TruthFrame {
+                        step: observation.step,
+                        time_ns: observation.time_ns,
+                        robots: truth.robots.clone(),
+                        ball: truth.ball,
+                        observation: observation.clone(),
+                    });
+                }
+                Ok(frame)
+            }
+            Err(error) => Err(self.lost(error.to_string())),
+        }
+    }
+
+    /// Sends `request` and reads until its reply, keeping the pushes that arrive in between.
+    fn request(&mut self, request: Request) -> Result<Response, ClientError> {
+        let kind = request.kind();
+        let id = self.send(request)?;
+        loop {
+            let frame = self.read_frame()?;
+            if frame.id == Some(id) {
+                return match frame.response {
+                    Response::Error { code, message } => Err(ClientError::Refused { request: kind, code, message }),
+                    response => Ok(response),
+                };
+            }
+        }
+    }
+}
+
+impl GroundTruth for TcpGroundTruth {
+    fn truth_at(&mut self, step: u64) -> Result<Option<TruthFrame>, ClientError> {
+        self.reads += 1;
+        if self.reads.is_multiple_of(PING_EVERY) {
+            // The pong is read (and skipped) with the pushes below.
+            self.send(Request::Ping)?;
+        }
+        while self.latest.as_ref().is_none_or(|frame| frame.step < step) {
+            if let Response::Error { code, message } = self.read_frame()?.response {
+                return Err(ClientError::Refused { request: "subscribe", code, message });
+            }
+        }
+        Ok(self.latest.clone())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Body;
+    use monitor_server::{BackgroundServer, Config};
+    use sim::{WalkingCommand, World, WorldConfig};
+
+
+    #[test]
+    fn the_local_truth_is_the_worlds() {
+        let world = World::new(WorldConfig::default(), 3).unwrap();
+        let mut link = LocalLink::new(world, false);
+        let mut truth = LocalGroundTruth::new(link.clone());
+        link.walk(WalkingCommand::MoveForward).unwrap();
+        let frame = truth.truth_at(1).unwrap().unwrap();
+        assert_eq!(frame.step, 1);
+        let pose = link.with_world(|world| world.robot_pose(RobotId(0)).unwrap());
+        assert_eq!(frame.robots[0], pose);
+        assert_eq!(frame.observation.step, 1);
+    }
+
+    #[test]
+    fn the_tcp_truth_follows_the_robots_steps() {
+        let server = BackgroundServer::start(Config { seed: 5, ..Config::default() }).unwrap();
+        let link = LinkConfig::new(server.address());
+        let mut body = crate::TcpBody::connect(link.clone(), None).unwrap();
+        let mut truth = TcpGroundTruth::connect(&link).unwrap();
+        for step in 1..=5 {
+            let sensed = body.walk(WalkingCommand::LeftTurn).unwrap();
+            assert_eq!(sensed.step, step);
+            let frame = truth.truth_at(sensed.step).unwrap().unwrap();
+            assert_eq!((frame.step, frame.time_ns), (sensed.step, sensed.time_ns));
+            assert_eq!(frame.robots.len(), 1);
+        }
+    }
+}

@@ -1,0 +1,513 @@
+//! The learning loop: the three layers run period by period, each run of a learned behaviour evaluates one
+//! individual of its GA, and the state is checkpointed after every run.
+//!
+//! The robot learns where things are only through its [`Body`] (onboard readings) and its [`Monitor`] (the
+//! overhead camera's positions); it never sees the simulated world itself.
+
+use fuzzy::Controller;
+use ga::Candidate;
+use nalgebra::Point2;
+use rand::Rng;
+use sim::{BallSighting, OnboardReadings, OverheadObservation, Pose, RobotId, WalkingCommand};
+
+use crate::{
+    Behaviours, Body, Checkpoint, ClientError, CognitionState, ControlPeriodRecord, DiscardedRun, Fitness,
+    LearnedBehaviour, LearningConfig, LearningObserver, LearningState, LearningSummary, Monitor, Predicates,
+    RunDirectory, RunEnd, RunRecord, Schedule, Sensed, TransitionRecord, homing_command, transition,
+};
+
+/// The run in progress.
+#[derive(Debug, Clone)]
+struct ActiveRun {
+    behaviour: LearnedBehaviour,
+    /// The individual evaluated; `None` for a stand-in run of a behaviour that is not learning.
+    candidate: Option<Candidate>,
+    start_time_ns: u64,
+    start_pose: Option<Pose>,
+    /// Position-reaching's target.
+    target: Point2<f64>,
+}
+
+/// How the end of a run went.
+enum RunOutcome {
+    /// Scored (or a stand-in run, finished).
+    Finished,
+    /// No valid monitor reading at the end: the run is run again.
+    Redo,
+}
+
+/// The robot's learning: its layers, its GA populations, and the links it learns through.
+///
+/// # Examples
+///
+/// A short learning over the in-process link (the TCP links are used the same way):
+///
+/// ```
+/// use robot_client::{LearnedBehaviour, Learner, LearningConfig, LocalLink, NoopObserver, Schedule};
+///
+/// let config = LearningConfig {
+///     generations: 1,
+///     ga: ga::GaConfig { population_size: 2, ..ga::GaConfig::default() },
+///     schedule: Schedule::Alone { behaviour: LearnedBehaviour::BallChasing },
+///     max_run_time_s: 5.0,
+///     ..LearningConfig::default()
+/// };
+/// let world = sim::World::new(sim::WorldConfig::noiseless(), 1).unwrap();
+/// let link = LocalLink::new(world, false);
+/// let mut learner = Learner::new(config, None, link.clone(), link, NoopObserver, None).unwrap();
+/// let summary = learner.run().unwrap();
+/// assert_eq!(summary.behaviours[0].generations, 1);
+/// assert_eq!(summary.runs_scored, 2);
+/// ```
+#[derive(Debug)]
+pub struct Learner<B, M, O> {
+    config: LearningConfig,
+    behaviours: Behaviours,
+    body: B,
+    monitor: M,
+    observer: O,
+    directory: Option<RunDirectory>,
+    state: LearningState,
+    /// The state as of the last checkpoint: what a lost connection rolls back to.
+    saved: LearningState,
+    controllers: [Controller; 2],
+    active: Option<ActiveRun>,
+    stop_after_runs: Option<u64>,
+    runs_this_process: u64,
+    time_ns: u64,
+}
+
+impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
+    /// Prepares a learning under `config`, from `state` (a resumed checkpoint's) or from scratch, writing its
+    /// controllers and checkpoints into `directory` when given.
+    ///
+    /// # Errors
+    ///
+    /// Any error of [`LearningConfig::validate`] or [`LearningState::new`].
+    pub fn new(
+        config: LearningConfig,
+        state: Option<LearningState>,
+        body: B,
+        monitor: M,
+        observer: O,
+        directory: Option<RunDirectory>,
+    ) -> Result<Self, ClientError> {
+        let behaviours = config.validate()?;
+        let state = match state {
+            Some(state) => state,
+            None => LearningState::new(&config, &behaviours)?,
+        };
+        let controllers = [
+            behaviours.template(LearnedBehaviour::BallChasing).clone(),
+            behaviours.template(LearnedBehaviour::PositionReaching).clone(),
+        ];
+        Ok(Learner {
+            config,
+            behaviours,
+            body,
+            monitor,
+            observer,
+            directory,
+            saved: state.clone(),
+            state,
+            controllers,
+            active: None,
+            stop_after_runs: None,
+            runs_this_process: 0,
+            time_ns: 0,
+        })
+    }
+
+    /// Stops after `runs` scored runs of this process, right after their checkpoint (for tests and for scheduled
+    /// battery changes; continue with a resume).
+    #[must_use]
+    pub fn stop_after_runs(mut self, runs: Option<u64>) -> Self {
+        self.stop_after_runs = runs;
+        self
+    }
+
+    /// The learning's state now.
+    #[must_use]
+    pub fn state(&self) -> &LearningState {
+        &self.state
+    }
+
+    /// The observer, e.g. to read what it gathered.
+    #[must_use]
+    pub fn observer(&self) -> &O {
+        &self.observer
+    }
+
+    /// Runs the learning until every learned behaviour has done its generations (or the stop-after count), and
+    /// summarises it.
+    ///
+    /// A lost connection is reconnected (with the links' backoff) and the run it interrupted is run again from
+    /// the last checkpoint's state, never scored from partial data.
+    ///
+    /// # Errors
+    ///
+    /// [`ClientError::PlacementNotAllowed`] for the episodic schedule on a monitor without placement, a
+    /// reconnection that failed, a refused request, or a file that could not be written.
+    pub fn run(&mut self) -> Result<LearningSummary, ClientError> {
+        if self.config.schedule.needs_placement() && !self.monitor.session().placement_allowed {
+            return Err(ClientError::PlacementNotAllowed { address: "the monitor".into() });
+        }
+        self.state.robot = Some(self.body.robot());
+        self.saved.robot = self.state.robot;
+        self.observer.on_session(self.monitor.session(), &self.config);
+        self.checkpoint()?;
+        let finished = loop {
+            match self.run_periods() {
+                Ok(finished) => break finished,
+                Err(error) if error.is_connection_lost() => {
+                    tracing::warn!(%error, "the link to the monitor dropped; reconnecting and running the run again");
+                    let behaviour = self.active.take().map(|run| run.behaviour);
+                    self.observer.on_discarded_run(&DiscardedRun {
+                        behaviour,
+                        reason: error.to_string(),
+                        time_ns: self.time_ns,
+                    });
+                    self.body.reconnect()?;
+                    self.monitor.reconnect()?;
+                    self.saved.runs_discarded += 1;
+                    self.state = self.saved.clone();
+                    self.observer.on_session(self.monitor.session(), &self.config);
+                }
+                Err(error) => return Err(error),
+            }
+        };
+        let summary = LearningSummary::from_state(&self.state, finished, self.time_ns);
+        if let Some(directory) = &self.directory {
+            for behaviour in LearnedBehaviour::ALL {
+                if let Some(engine) = self.state.engine(behaviour) {
+                    directory.write_history(behaviour, engine.history())?;
+                }
+            }
+            directory.write_summary(&summary)?;
+        }
+        self.observer.on_finish(&summary);
+        Ok(summary)
+    }
+
+    /// Runs control periods until the learning is finished (`true`) or stopped early (`false`).
+    fn run_periods(&mut self) -> Result<bool, ClientError> {
+        let mut sensed = self.body.sense()?;
+        self.time_ns = sensed.time_ns;
+        loop {
+            if self.state.is_finished(self.config.generations) {
+                return Ok(true);
+            }
+            if self.stop_after_runs.is_some_and(|runs| self.runs_this_process >= runs) {
+                return Ok(false);
+            }
+            if self.state.episode_pending {
+                sensed = self.place_episode()?;
+            }
+            if self.active.is_none()
+                && let Some(behaviour) = self.state.cognition.behaviour().learned()
+            {
+                self.start_run(behaviour, &sensed)?;
+            }
+            sensed = self.control_period(sensed)?;
+        }
+    }
+
+    /// Episodic schedule: places the robot and the ball at random and sets up the next episode's behaviour.
+    fn place_episode(&mut self) -> Result<Sensed, ClientError> {
+        let generations = self.config.generations;
+        let mut behaviour = self.state.next_episode;
+        if !self.state.is_learning(behaviour, generations) {
+            behaviour = behaviour.other();
+        }
+        let other = behaviour.other();
+        self.state.next_episode = if self.state.is_learning(other, generations) { other } else { behaviour };
+        let pitch = &self.monitor.session().pitch;
+        let margin = self.config.placement_margin_mm;
+        let (hl, hw) = ((pitch.length / 2.0 - margin).max(0.0), (pitch.width / 2.0 - margin).max(0.0));
+        let rng = &mut self.state.rng;
+        let mut point = || Point2::new(rng.random_range(-hl..=hl), rng.random_range(-hw..=hw));
+        let start = point();
+        // The ball within the camera's range of the robot, but not at its feet (a bounded number of draws).
+        let mut ball = point();
+        for _ in 0..100 {
+            let distance = (ball - start).norm();
+            if (500.0..=2500.0).contains(&distance) {
+                break;
+            }
+            ball = point();
+        }
+        let heading = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
+        let robot = self.body.robot();
+        self.monitor.place_robot(robot, Pose { position: start, heading })?;
+        self.monitor.place_ball(ball)?;
+        self.state.cognition = match behaviour {
+            LearnedBehaviour::BallChasing => CognitionState::BallSearching,
+            LearnedBehaviour::PositionReaching => CognitionState::PositionReaching,
+        };
+        self.state.search.restart();
+        self.state.last_ball = None;
+        self.state.pose_estimate = None;
+        self.state.episode_pending = false;
+        self.body.sense()
+    }
+
+    /// Starts a run of `behaviour`: the next individual of its GA, or a stand-in when it is not learning.
+    fn start_run(&mut self, behaviour: LearnedBehaviour, sensed: &Sensed) -> Result<(), ClientError> {
+        let learning = self.state.is_learning(behaviour, self.config.generations);
+        let candidate = if learning { self.state.engine(behaviour).map(ga::Engine::ask) } else { None };
+        if let Some(candidate) = &candidate {
+            self.controllers[behaviour.index()].set_consequents(candidate.chromosome.genes())?;
+        }
+        let observation = self.monitor.positions()?;
+        let start_pose = robot_pose(&observation, self.body.robot());
+        if start_pose.is_some() {
+            self.state.pose_estimate = start_pose;
+        }
+        let targets = &self.config.targets;
+        let target = targets[self.state.target_index % targets.len()];
+        self.active =
+            Some(ActiveRun { behaviour, candidate, start_time_ns: sensed.time_ns, start_pose, target });
+        Ok(())
+    }
+
+    /// One control period: decide, walk, sense, step the state machine, and end the run if it ended.
+    fn control_period(&mut self, sensed: Sensed) -> Result<Sensed, ClientError> {
+        let readings = sensed.readings;
+        let before = self.state.cognition;
+        let obstacle_now = obstacle_found(&readings, self.config.obstacle_range_mm);
+        let (command, inputs) = match (before, &self.active) {
+            (CognitionState::BallSearching, _) => (self.state.search.command(&readings, obstacle_now), Vec::new()),
+            (CognitionState::ObstacleAvoiding { .. }, _) => (self.state.avoid.command(&readings), Vec::new()),
+            (CognitionState::BallChasing, Some(run)) => {
+                let inputs = ball_chasing_inputs(&readings, self.state.last_ball);
+                let command = if run.candidate.is_some() {
+                    self.behaviours.walking_layer().command(&self.controllers[0], &inputs)
+                } else {
+                    homing_command(inputs[1])
+                };
+                (command, inputs.to_vec())
+            }
+            (CognitionState::PositionReaching, Some(run)) => {
+                let inputs = position_reaching_inputs(self.state.pose_estimate, run.target);
+                let command = if run.candidate.is_some() {
+                    self.behaviours.walking_layer().command(&self.controllers[1], &inputs)
+                } else {
+                    homing_command(inputs[1])
+                };
+                (command, inputs.to_vec())
+            }
+            // A run state always has its run started by `run_periods`.
+            (CognitionState::BallChasing | CognitionState::PositionReaching, None) => {
+                (WalkingCommand::Stop, Vec::new())
+            }
+        };
+        let mut sensed = self.walk(command)?;
+        let readings = sensed.readings;
+        self.state.search.observe(&readings);
+        if readings.ball.is_some() {
+            self.state.last_ball = readings.ball;
+        }
+        let mut monitor_pose = None;
+        if before == CognitionState::PositionReaching {
+            let observation = self.monitor.positions()?;
+            monitor_pose = robot_pose(&observation, self.body.robot());
+            if monitor_pose.is_some() {
+                self.state.pose_estimate = monitor_pose;
+            }
+        }
+        let elapsed_s = self.active.as_ref().map_or(0.0, |run| (sensed.time_ns - run.start_time_ns) as f64 * 1e-9);
+        let timed_out = elapsed_s >= self.config.max_run_time_s;
+        let target_near = match (&self.active, self.state.pose_estimate) {
+            (Some(run), Some(pose)) if before == CognitionState::PositionReaching => {
+                pose.distance_to(run.target) <= self.config.target_near_mm
+            }
+            _ => false,
+        };
+        let predicates = Predicates {
+            ball_found: readings.ball.is_some(),
+            obstacle_found: match before {
+                CognitionState::ObstacleAvoiding { .. } => !self.state.avoid.is_clear(),
+                _ => obstacle_found(&readings, self.config.obstacle_range_mm),
+            },
+            ball_near: readings.ball.is_some_and(|ball| ball.distance <= self.config.ball_near_mm),
+            target_near,
+            chasing_timed_out: before == CognitionState::BallChasing && timed_out,
+            reaching_timed_out: before == CognitionState::PositionReaching && timed_out,
+        };
+        self.observer.on_control_period(&ControlPeriodRecord {
+            step: sensed.step,
+            time_ns: sensed.time_ns,
+            behaviour: before.behaviour(),
+            inputs,
+            command,
+            readings,
+            monitor_pose,
+        });
+        let step = transition(before, predicates);
+        if let Some(end) = step.run_ended {
+            // A run state always has an active run: `run_periods` starts it before the period.
+            let run = self.active.take().ok_or_else(|| ClientError::Protocol("a run ended that never started".into()))?;
+            if let RunOutcome::Redo = self.finish_run(run, end, &mut sensed)? {
+                return Ok(sensed);
+            }
+        }
+        if step.next != before {
+            self.observer.on_transition(&TransitionRecord {
+                time_ns: sensed.time_ns,
+                from: before,
+                to: step.next,
+                run_ended: step.run_ended,
+            });
+            match step.next {
+                CognitionState::ObstacleAvoiding { .. } => {
+                    let left = self.state.search.last_seen_left();
+                    self.state.avoid.start(left);
+                }
+                CognitionState::BallSearching => self.state.search.restart(),
+                CognitionState::BallChasing | CognitionState::PositionReaching => {}
+            }
+        }
+        self.state.cognition = step.next;
+        if step.run_ended.is_some() {
+            if matches!(self.config.schedule, Schedule::Episodic { .. }) {
+                self.state.episode_pending = true;
+            }
+            self.checkpoint()?;
+        }
+        Ok(sensed)
+    }
+
+    /// Walks one period and passes on the world's events.
+    fn walk(&mut self, command: WalkingCommand) -> Result<Sensed, ClientError> {
+        let sensed = self.body.walk(command)?;
+        self.time_ns = sensed.time_ns;
+        for event in self.body.drain_events() {
+            self.observer.on_event(&event);
+        }
+        Ok(sensed)
+    }
+
+    /// Ends a run: asks the monitor where things are (again, after a missed detection), scores and reports it.
+    fn finish_run(&mut self, run: ActiveRun, end: RunEnd, sensed: &mut Sensed) -> Result<RunOutcome, ClientError> {
+        let end_time_ns = sensed.time_ns;
+        let elapsed_s = (end_time_ns - run.start_time_ns) as f64 * 1e-9;
+        let Some(candidate) = run.candidate else {
+            // A stand-in run of a behaviour that is not learning: nothing to score.
+            self.advance_target(run.behaviour);
+            return Ok(RunOutcome::Finished);
+        };
+        let robot = self.body.robot();
+        let mut misses = 0;
+        let (pose, goal) = loop {
+            let observation = self.monitor.positions()?;
+            let pose = robot_pose(&observation, robot);
+            let goal = match run.behaviour {
+                LearnedBehaviour::BallChasing => observation.ball,
+                LearnedBehaviour::PositionReaching => Some(run.target),
+            };
+            if let (Some(pose), Some(goal)) = (pose, goal) {
+                break (pose, goal);
+            }
+            misses += 1;
+            if misses > self.config.detection_retries {
+                tracing::warn!(behaviour = %run.behaviour, "no monitor detection at the end of the run; running it again");
+                self.state.runs_discarded += 1;
+                self.observer.on_discarded_run(&DiscardedRun {
+                    behaviour: Some(run.behaviour),
+                    reason: format!("no detection of the robot and its goal in {misses} monitor frames"),
+                    time_ns: sensed.time_ns,
+                });
+                return Ok(RunOutcome::Redo);
+            }
+            *sensed = self.walk(WalkingCommand::Stop)?;
+        };
+        self.state.pose_estimate = Some(pose);
+        self.advance_target(run.behaviour);
+        let fitness = Fitness::evaluate(
+            pose.distance_to(goal),
+            pose.bearing_to(goal).to_degrees(),
+            elapsed_s,
+            self.config.max_run_time_s,
+        );
+        let engine = self
+            .state
+            .engine_mut(run.behaviour)
+            .ok_or_else(|| ClientError::Protocol("a learning run of a behaviour without a GA".into()))?;
+        tracing::debug!(
+            behaviour = %run.behaviour,
+            generation = candidate.generation,
+            individual = candidate.index,
+            ?end,
+            fitness = fitness.value,
+            distance_mm = fitness.distance_mm,
+            angle_deg = fitness.angle_deg,
+            time_s = fitness.time_s,
+            "run scored"
+        );
+        let closed = engine.tell(candidate.index, fitness.value)?;
+        let history = engine.history().to_vec();
+        self.state.runs_scored += 1;
+        self.runs_this_process += 1;
+        self.observer.on_run(&RunRecord {
+            behaviour: run.behaviour,
+            generation: candidate.generation,
+            individual: candidate.index,
+            chromosome: candidate.chromosome,
+            fitness,
+            end,
+            start_pose: run.start_pose,
+            end_pose: pose,
+            goal,
+            start_time_ns: run.start_time_ns,
+            end_time_ns,
+        });
+        if let Some(stats) = closed {
+            if let Some(directory) = &self.directory {
+                let controller = self.behaviours.controller(run.behaviour, stats.best_chromosome.genes())?;
+                directory.write_controller(run.behaviour, stats.generation, &controller)?;
+                directory.write_history(run.behaviour, &history)?;
+            }
+            self.observer.on_generation(run.behaviour, &stats);
+        }
+        Ok(RunOutcome::Finished)
+    }
+
+    fn advance_target(&mut self, behaviour: LearnedBehaviour) {
+        if behaviour == LearnedBehaviour::PositionReaching {
+            self.state.target_index = (self.state.target_index + 1) % self.config.targets.len();
+        }
+    }
+
+    /// Saves the state: in memory (for a lost connection) and, with a directory, on disk.
+    fn checkpoint(&mut self) -> Result<(), ClientError> {
+        self.saved = self.state.clone();
+        if let Some(directory) = &self.directory {
+            Checkpoint::new(self.config.clone(), self.state.clone()).save(&directory.checkpoint_path())?;
+        }
+        Ok(())
+    }
+}
+
+/// The robot's pose in a monitor frame, if it was detected.
+pub(crate) fn robot_pose(observation: &OverheadObservation, robot: RobotId) -> Option<Pose> {
+    observation.robots.iter().find(|sighting| sighting.robot == robot).and_then(|sighting| sighting.pose)
+}
+
+/// p2 from the onboard sensors: the infrared range below `range_mm`, or bumped.
+pub(crate) fn obstacle_found(readings: &OnboardReadings, range_mm: f64) -> bool {
+    readings.bumped || readings.infrared_range.is_some_and(|range| range < range_mm)
+}
+
+/// Ball-chasing's feature states: ball distance (mm), ball angle and goal angle (degrees); the last sighting
+/// stands in while the ball is unseen (far and straight ahead if it was never seen).
+pub(crate) fn ball_chasing_inputs(readings: &OnboardReadings, last: Option<BallSighting>) -> [f64; 3] {
+    let (distance, angle) =
+        readings.ball.or(last).map_or((3000.0, 0.0), |ball| (ball.distance, ball.bearing.to_degrees()));
+    [distance, angle, readings.goal_bearing.to_degrees()]
+}
+
+/// Position-reaching's feature states: target distance (mm) and target angle (degrees) from the pose estimate
+/// (far and straight ahead without one).
+pub(crate) fn position_reaching_inputs(pose: Option<Pose>, target: Point2<f64>) -> [f64; 2] {
+    pose.map_or([3000.0, 0.0], |pose| [pose.distance_to(target), pose.bearing_to(target).to_degrees()])
+}

@@ -1,0 +1,114 @@
+//! Everything the learning must remember between two control periods that matters beyond one run: both GA
+//! engines (with their generators), the cognition layer's state, the counters, the client's generator, the
+//! target index and the heuristics' memory. It is what a checkpoint saves.
+
+use ga::{Engine, GaConfig};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use sim::{BallSighting, Pose, RobotId};
+
+use crate::{
+    BallSearching, Behaviours, ClientError, CognitionState, LearnedBehaviour, LearningConfig, ObstacleAvoiding,
+};
+
+/// The learning's state as of the end of a run (or the start), serialisable as it is.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct LearningState {
+    /// Ball-chasing's GA, when it is learned.
+    pub ball_chasing: Option<Engine>,
+    /// Position-reaching's GA, when it is learned.
+    pub position_reaching: Option<Engine>,
+    /// The cognition layer's state.
+    pub cognition: CognitionState,
+    /// The client's own generator (episodic placement).
+    pub rng: ChaCha8Rng,
+    /// The index of position-reaching's current target.
+    pub target_index: usize,
+    /// How many runs were scored so far.
+    pub runs_scored: u64,
+    /// How many runs were discarded and run again (lost connection, missed detections).
+    pub runs_discarded: u64,
+    /// The body this robot owns, once known (reclaimed on reconnection and resume).
+    pub robot: Option<RobotId>,
+    /// The ball-searching heuristic's memory.
+    pub search: BallSearching,
+    /// The obstacle-avoiding heuristic's state.
+    pub avoid: ObstacleAvoiding,
+    /// The last onboard sighting of the ball (ball-chasing uses it while the ball is unseen).
+    pub last_ball: Option<BallSighting>,
+    /// The last pose the monitor reported (position-reaching uses it after a missed detection).
+    pub pose_estimate: Option<Pose>,
+    /// Episodic schedule: the next episode's placement is still to be done.
+    pub episode_pending: bool,
+    /// Episodic schedule: the behaviour of the next episode.
+    pub next_episode: LearnedBehaviour,
+}
+
+impl LearningState {
+    /// The state before the first run: fresh populations, the cognition layer in ball-searching.
+    ///
+    /// The client's generator is seeded with `config.seed`; each engine's seed is drawn from it.
+    ///
+    /// # Errors
+    ///
+    /// [`ClientError::Ga`] if the GA refuses the settings.
+    pub fn new(config: &LearningConfig, behaviours: &Behaviours) -> Result<LearningState, ClientError> {
+        let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
+        let learned = config.schedule.learned();
+        let mut engine = |behaviour: LearnedBehaviour, ga: GaConfig| -> Result<Option<Engine>, ClientError> {
+            let seed: u64 = rng.random();
+            if !learned.contains(&behaviour) {
+                return Ok(None);
+            }
+            Ok(Some(Engine::new(ga, behaviours.rule_count(behaviour), behaviours.singleton_count(), seed)?))
+        };
+        let ball_chasing = engine(LearnedBehaviour::BallChasing, config.ga)?;
+        let position_reaching = engine(LearnedBehaviour::PositionReaching, config.ga)?;
+        Ok(LearningState {
+            ball_chasing,
+            position_reaching,
+            cognition: CognitionState::BallSearching,
+            rng,
+            target_index: 0,
+            runs_scored: 0,
+            runs_discarded: 0,
+            robot: None,
+            search: BallSearching::new(config.search),
+            avoid: ObstacleAvoiding::new(config.avoid),
+            last_ball: None,
+            pose_estimate: None,
+            episode_pending: config.schedule.needs_placement(),
+            next_episode: learned[0],
+        })
+    }
+
+    /// The GA of `behaviour`, if it is learned.
+    #[must_use]
+    pub fn engine(&self, behaviour: LearnedBehaviour) -> Option<&Engine> {
+        match behaviour {
+            LearnedBehaviour::BallChasing => self.ball_chasing.as_ref(),
+            LearnedBehaviour::PositionReaching => self.position_reaching.as_ref(),
+        }
+    }
+
+    /// The GA of `behaviour`, mutably, if it is learned.
+    pub fn engine_mut(&mut self, behaviour: LearnedBehaviour) -> Option<&mut Engine> {
+        match behaviour {
+            LearnedBehaviour::BallChasing => self.ball_chasing.as_mut(),
+            LearnedBehaviour::PositionReaching => self.position_reaching.as_mut(),
+        }
+    }
+
+    /// Whether `behaviour` is being learned: it has a GA that has not done `generations` yet.
+    #[must_use]
+    pub fn is_learning(&self, behaviour: LearnedBehaviour, generations: usize) -> bool {
+        self.engine(behaviour).is_some_and(|engine| engine.generation() < generations)
+    }
+
+    /// Whether every learned behaviour has done its `generations`.
+    #[must_use]
+    pub fn is_finished(&self, generations: usize) -> bool {
+        LearnedBehaviour::ALL.into_iter().all(|behaviour| !self.is_learning(behaviour, generations))
+    }
+}

@@ -1,0 +1,264 @@
+//! The review's PNG figures, after the paper's: per behaviour, the mean fitness per generation with a band of ± one
+//! standard deviation (Figs. 6, 8, 10, 12), and a run's trajectory on the drawn pitch with the ball and the target
+//! (Figs. 7, 9, 11, 13). Text uses DejaVu Sans, embedded in the binary, so no system font is needed.
+
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+
+use crate::mcap_log::named_colour;
+use crate::{LearnedBehaviour, LogError, Review, RunChoice, RunMessage};
+
+/// The figures' size, in pixels.
+const SIZE: (u32, u32) = (1000, 720);
+/// The font family the figures use (DejaVu Sans, registered from the embedded bytes).
+const FONT: &str = "sans-serif";
+
+fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        // The embedded DejaVu Sans is a valid TrueType font; a failure would only lose the text.
+        let _ = plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular());
+    });
+}
+
+fn plot_error(path: &Path) -> impl Fn(&dyn std::fmt::Display) -> LogError + '_ {
+    move |error| LogError::Plot { path: path.to_owned(), reason: error.to_string() }
+}
+
+fn title(behaviour: LearnedBehaviour) -> &'static str {
+    match behaviour {
+        LearnedBehaviour::BallChasing => "Ball-chasing",
+        LearnedBehaviour::PositionReaching => "Position-reaching",
+    }
+}
+
+/// Writes the figures of `review` into `dir` (created if missing): `fitness_<behaviour>.png` for each behaviour
+/// with a closed generation, and `trajectory_<behaviour>[_g<G>_i<I>].png` for each chosen run (by default each
+/// behaviour's best individual of its last generation, its last run). Returns the files written.
+///
+/// # Errors
+///
+/// [`LogError::Io`] when the directory cannot be created, [`LogError::Plot`] when a figure cannot be drawn or
+/// saved, or a chosen run is not in the log.
+pub fn write_plots(review: &Review, dir: &Path, choices: &[RunChoice]) -> Result<Vec<PathBuf>, LogError> {
+    register_font();
+    std::fs::create_dir_all(dir).map_err(|error| LogError::io(dir, error))?;
+    let mut written = Vec::new();
+    for behaviour in review.behaviours() {
+        if !review.generations_of(behaviour).is_empty() {
+            let path = dir.join(format!("fitness_{behaviour}.png"));
+            fitness_figure(review, behaviour, &path)?;
+            written.push(path);
+        }
+    }
+    let mut runs: Vec<(PathBuf, &RunMessage)> = Vec::new();
+    if choices.is_empty() {
+        for behaviour in review.behaviours() {
+            if let Some(run) = review.default_run(behaviour) {
+                runs.push((dir.join(format!("trajectory_{behaviour}.png")), run));
+            }
+        }
+    } else {
+        for choice in choices {
+            let path = dir.join(format!("trajectory_{}_g{}_i{}.png", choice.behaviour, choice.generation, choice.individual));
+            let run = review.run(*choice).ok_or_else(|| LogError::Plot {
+                path: path.clone(),
+                reason: format!(
+                    "the log has no run of {} generation {} individual {}",
+                    choice.behaviour, choice.generation, choice.individual
+                ),
+            })?;
+            runs.push((path, run));
+        }
+    }
+    for (path, run) in runs {
+        trajectory_figure(review, run, &path)?;
+        written.push(path);
+    }
+    Ok(written)
+}
+
+/// Mean fitness per generation with a ± one standard deviation band, and the best of each generation.
+fn fitness_figure(review: &Review, behaviour: LearnedBehaviour, path: &Path) -> Result<(), LogError> {
+    let error = plot_error(path);
+    let generations = review.generations_of(behaviour);
+    let root = BitMapBackend::new(path, SIZE).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| error(&e))?;
+    let last = generations.last().map_or(1.0, |g| g.generation as f64).max(1.0);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(format!("{}: fitness per generation (mean ± 1 std)", title(behaviour)), (FONT, 28))
+        .margin(20)
+        .x_label_area_size(55)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0.0..last, 0.0..1.0)
+        .map_err(|e| error(&e))?;
+    chart
+        .configure_mesh()
+        .x_desc("generation")
+        .y_desc("fitness f (dimensionless, 0–1)")
+        .label_style((FONT, 16))
+        .axis_desc_style((FONT, 18))
+        .draw()
+        .map_err(|e| error(&e))?;
+    let band_colour = RGBColor(70, 110, 200);
+    let upper = generations.iter().map(|g| (g.generation as f64, (g.mean + g.std_dev).min(1.0)));
+    let lower = generations.iter().rev().map(|g| (g.generation as f64, (g.mean - g.std_dev).max(0.0)));
+    chart
+        .draw_series(std::iter::once(Polygon::new(upper.chain(lower).collect::<Vec<_>>(), band_colour.mix(0.25).filled())))
+        .map_err(|e| error(&e))?
+        .label("mean ± 1 std")
+        .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 24, y + 6)], band_colour.mix(0.25).filled()));
+    chart
+        .draw_series(LineSeries::new(generations.iter().map(|g| (g.generation as f64, g.mean)), band_colour.stroke_width(3)))
+        .map_err(|e| error(&e))?
+        .label("mean")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], band_colour.stroke_width(3)));
+    let best = RGBColor(200, 60, 40);
+    chart
+        .draw_series(LineSeries::new(generations.iter().map(|g| (g.generation as f64, g.max)), best.stroke_width(1)))
+        .map_err(|e| error(&e))?
+        .label("best (max)")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], best.stroke_width(1)));
+    chart
+        .configure_series_labels()
+        .label_font((FONT, 16))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()
+        .map_err(|e| error(&e))?;
+    root.present().map_err(|e| error(&e))
+}
+
+fn rgb((r, g, b): (f64, f64, f64)) -> RGBColor {
+    let byte = |c: f64| (c.clamp(0.0, 1.0) * 255.0).round() as u8;
+    RGBColor(byte(r), byte(g), byte(b))
+}
+
+/// The pitch (outline, halfway line, goals, landmarks) on a chart in metres.
+fn draw_pitch<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>,
+    review: &Review,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let pitch = &review.pitch;
+    let (hl, hw) = (pitch.length / 2000.0, pitch.width / 2000.0);
+    let line = RGBColor(60, 60, 60);
+    chart.draw_series(std::iter::once(Rectangle::new([(-hl, -hw), (hl, hw)], line.stroke_width(2))))?;
+    chart.draw_series(std::iter::once(PathElement::new(vec![(0.0, -hw), (0.0, hw)], line.stroke_width(1))))?;
+    let (gw, depth) = (pitch.goal_width / 2000.0, pitch.goal_depth / 1000.0);
+    for (sign, colour) in [(1.0, "yellow"), (-1.0, "sky_blue")] {
+        let (x0, x1) = (sign * hl, sign * (hl + depth));
+        let points = vec![(x0, -gw), (x1, -gw), (x1, gw), (x0, gw)];
+        chart.draw_series(std::iter::once(PathElement::new(points, rgb(named_colour(colour)).stroke_width(4))))?;
+    }
+    for landmark in &pitch.landmarks {
+        let centre = (landmark.position.x / 1000.0, landmark.position.y / 1000.0);
+        let top = rgb(named_colour(&landmark.colours[0]));
+        let bottom = rgb(named_colour(&landmark.colours[1]));
+        chart.draw_series([Circle::new(centre, 9, bottom.filled()), Circle::new(centre, 5, top.filled())])?;
+    }
+    Ok(())
+}
+
+/// One run's trajectory on the pitch: the robot's path with its start and end, the ball's, and the goal.
+fn trajectory_figure(review: &Review, run: &RunMessage, path: &Path) -> Result<(), LogError> {
+    let error = plot_error(path);
+    let behaviour: LearnedBehaviour = run.behaviour.parse().map_err(|e: String| error(&e))?;
+    let trajectory = review.trajectory(run);
+    let root: DrawingArea<BitMapBackend<'_>, Shift> = BitMapBackend::new(path, SIZE).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| error(&e))?;
+    let pitch = &review.pitch;
+    let (xr, yr) = ((pitch.length / 2.0 + pitch.goal_depth) / 1000.0 + 0.15, pitch.width / 2000.0 + 0.15);
+    let source = if trajectory.truth { "true path" } else { "monitor's path" };
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!(
+                "{}: generation {}, individual {} — f = {:.3} ({})",
+                title(behaviour),
+                run.generation,
+                run.individual,
+                run.fitness.value,
+                run.end.replace('_', " ")
+            ),
+            (FONT, 24),
+        )
+        .margin(20)
+        .x_label_area_size(55)
+        .y_label_area_size(65)
+        .build_cartesian_2d(-xr..xr, -yr..yr)
+        .map_err(|e| error(&e))?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("x (m), towards the opponent goal")
+        .y_desc("y (m), to the left")
+        .label_style((FONT, 16))
+        .axis_desc_style((FONT, 18))
+        .draw()
+        .map_err(|e| error(&e))?;
+    draw_pitch(&mut chart, review).map_err(|e| error(&e))?;
+    let metres = |x: f64, y: f64| (x / 1000.0, y / 1000.0);
+    let robot_colour = RGBColor(30, 80, 200);
+    let ball_colour = RGBColor(240, 120, 0);
+    let goal_colour = RGBColor(200, 0, 0);
+    let points: Vec<(f64, f64)> = trajectory.robot.iter().map(|p| metres(p.position.x, p.position.y)).collect();
+    chart
+        .draw_series(LineSeries::new(points.clone(), robot_colour.stroke_width(3)))
+        .map_err(|e| error(&e))?
+        .label(format!("robot ({source})"))
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], robot_colour.stroke_width(3)));
+    let start = run.start_pose.map(|p| metres(p.x_mm, p.y_mm)).or_else(|| points.first().copied());
+    if let Some(start) = start {
+        chart
+            .draw_series(std::iter::once(Circle::new(start, 7, robot_colour.filled())))
+            .map_err(|e| error(&e))?
+            .label("start")
+            .legend(move |(x, y)| Circle::new((x + 12, y), 6, robot_colour.filled()));
+    }
+    let end = run.end_pose;
+    let (ex, ey) = metres(end.x_mm, end.y_mm);
+    let heading = end.heading_deg.to_radians();
+    let nose = (ex + 0.25 * heading.cos(), ey + 0.25 * heading.sin());
+    chart
+        .draw_series([
+            PathElement::new(vec![(ex, ey), nose], BLACK.stroke_width(3)),
+        ])
+        .map_err(|e| error(&e))?;
+    chart
+        .draw_series(std::iter::once(TriangleMarker::new((ex, ey), 9, BLACK.filled())))
+        .map_err(|e| error(&e))?
+        .label("end (line: heading)")
+        .legend(move |(x, y)| TriangleMarker::new((x + 12, y), 6, BLACK.filled()));
+    let balls: Vec<(f64, f64)> = trajectory.ball.iter().map(|p| metres(p.x, p.y)).collect();
+    if let Some(last) = balls.last().copied() {
+        chart
+            .draw_series(LineSeries::new(balls, ball_colour.stroke_width(2)))
+            .map_err(|e| error(&e))?
+            .label("ball")
+            .legend(move |(x, y)| Circle::new((x + 12, y), 5, ball_colour.filled()));
+        chart.draw_series(std::iter::once(Circle::new(last, 6, ball_colour.filled()))).map_err(|e| error(&e))?;
+    }
+    let goal = metres(run.goal.x_mm, run.goal.y_mm);
+    let goal_label = match behaviour {
+        LearnedBehaviour::BallChasing => "ball at the end (monitor)",
+        LearnedBehaviour::PositionReaching => "target",
+    };
+    chart
+        .draw_series(std::iter::once(Cross::new(goal, 9, goal_colour.stroke_width(3))))
+        .map_err(|e| error(&e))?
+        .label(goal_label)
+        .legend(move |(x, y)| Cross::new((x + 12, y), 6, goal_colour.stroke_width(3)));
+    chart
+        .configure_series_labels()
+        .label_font((FONT, 15))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::LowerRight)
+        .draw()
+        .map_err(|e| error(&e))?;
+    root.present().map_err(|e| error(&e))
+}

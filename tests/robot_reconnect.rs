@@ -1,0 +1,82 @@
+//! A monitor server stopped mid-run and started again on the same port: the client reconnects, runs the
+//! interrupted run again and finishes.
+
+use std::sync::mpsc;
+
+use monitor_server::BackgroundServer;
+use robot_client::{
+    Connection, ControlPeriodRecord, DiscardedRun, LearnOptions, LearningObserver, learn,
+};
+
+use crate::util::{BALL_CHASING_ALONE, link, server_config, small_learning, temporary_dir};
+
+/// Pauses the client at one control period until the test has restarted the server.
+struct PauseAt {
+    period: u64,
+    seen: u64,
+    paused: mpsc::Sender<()>,
+    resume: mpsc::Receiver<()>,
+    discarded: mpsc::Sender<DiscardedRun>,
+}
+
+impl LearningObserver for PauseAt {
+    fn on_control_period(&mut self, _record: &ControlPeriodRecord) {
+        self.seen += 1;
+        if self.seen == self.period {
+            self.paused.send(()).unwrap();
+            self.resume.recv().unwrap();
+        }
+    }
+
+    fn on_discarded_run(&mut self, record: &DiscardedRun) {
+        self.discarded.send(record.clone()).unwrap();
+    }
+}
+
+#[test]
+fn the_client_reconnects_to_a_restarted_server_and_finishes() {
+    let server = BackgroundServer::start(server_config(3, false)).unwrap();
+    let address = server.address();
+    let out = temporary_dir("reconnect");
+    let (paused_tx, paused) = mpsc::channel();
+    let (resume, resume_rx) = mpsc::channel();
+    let (discarded_tx, discarded) = mpsc::channel();
+    let observer = PauseAt {
+        period: 150,
+        seen: 0,
+        paused: paused_tx,
+        resume: resume_rx,
+        discarded: discarded_tx,
+    };
+    let options = LearnOptions {
+        config: small_learning(3, 2, BALL_CHASING_ALONE),
+        connection: Connection::Remote(link(address)),
+        out: Some(out.clone()),
+        resume: None,
+        stop_after_runs: None,
+    };
+    let client = std::thread::spawn(move || learn(options, observer));
+
+    paused.recv().expect("the client reaches the pause");
+    server.stop();
+    let restarted =
+        BackgroundServer::start_on(address, server_config(3, false)).expect("the same port again");
+    resume.send(()).unwrap();
+
+    let outcome = client
+        .join()
+        .unwrap()
+        .expect("the client finishes after reconnecting");
+    assert!(outcome.summary.finished);
+    assert_eq!(
+        outcome.summary.runs_scored, 8,
+        "every individual scored once, none from partial data"
+    );
+    assert!(outcome.summary.runs_discarded >= 1);
+    let record = discarded
+        .try_recv()
+        .expect("the interrupted run was discarded");
+    assert!(record.reason.contains("lost"), "{}", record.reason);
+    drop(restarted);
+    std::fs::remove_dir_all(out).unwrap();
+}
