@@ -566,3 +566,6 @@ impl<W: Write + Seek, G> Drop for McapLogger<W, G> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests;
