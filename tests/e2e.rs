@@ -2,6 +2,7 @@
 
 mod robot_fsm_and_fitness;
 mod robot_learning;
+mod robot_log;
 mod robot_reconnect;
 mod robot_resume;
 mod server_protocol;

@@ -17,6 +17,7 @@ fn a_short_learning_produces_populations_statistics_controllers_and_a_checkpoint
         out: Some(out.clone()),
         resume: None,
         stop_after_runs: None,
+        log: false,
     };
     let outcome = learn(options, NoopObserver).expect("the learning runs");
     assert!(outcome.summary.finished);

@@ -54,6 +54,7 @@ fn the_client_reconnects_to_a_restarted_server_and_finishes() {
         out: Some(out.clone()),
         resume: None,
         stop_after_runs: None,
+        log: false,
     };
     let client = std::thread::spawn(move || learn(options, observer));
 

@@ -19,6 +19,7 @@ fn options(
         out: (!resume).then(|| out.to_owned()),
         resume: resume.then(|| out.to_owned()),
         stop_after_runs,
+        log: false,
     }
 }
 

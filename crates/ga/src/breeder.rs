@@ -4,7 +4,7 @@ use rand::Rng;
 use rand::distr::{Bernoulli, Distribution};
 use rand_chacha::ChaCha8Rng;
 
-use crate::{Chromosome, GaConfig, Selection};
+use crate::{Chromosome, GaConfig, Mutation, Selection};
 
 /// Scratch buffers for breeding, kept between generations so that breeding does not allocate
 /// once they have grown. They carry no state: a fresh `Breeder` breeds exactly the same
@@ -73,7 +73,14 @@ impl Breeder {
             crossover(first[0].genes_mut(), second[0].genes_mut(), &p_c, rng);
         }
         for child in &mut self.next[elites..] {
-            mutate(child.genes_mut(), alleles, &p_m, rng);
+            match config.mutation {
+                Mutation::PerGene => {
+                    mutate(child.genes_mut(), alleles, &p_m, rng);
+                }
+                Mutation::OneGenePerOffspring => {
+                    mutate_one_gene(child.genes_mut(), alleles, &p_m, rng);
+                }
+            }
         }
         std::mem::swap(population, &mut self.next);
     }
@@ -184,6 +191,17 @@ pub(crate) fn mutate(
         }
     }
     redrawn
+}
+
+/// One-gene mutation: with probability `p_m`, one gene chosen uniformly is replaced by an allele drawn uniformly
+/// from all of `0..alleles` (possibly the same one). Returns whether a gene was redrawn.
+pub(crate) fn mutate_one_gene(genes: &mut [usize], alleles: usize, p_m: &Bernoulli, rng: &mut ChaCha8Rng) -> bool {
+    if genes.is_empty() || !p_m.sample(rng) {
+        return false;
+    }
+    let gene = rng.random_range(0..genes.len());
+    genes[gene] = rng.random_range(0..alleles);
+    true
 }
 
 #[cfg(test)]

@@ -30,6 +30,21 @@ impl Default for Selection {
     }
 }
 
+/// How an offspring is mutated; the paper's sentence ("the mutation is taken for one gene of an offspring with the
+/// mutation probability p_m") reads either way.
+///
+/// Serialises as `"per_gene"` or `"one_gene_per_offspring"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Mutation {
+    /// Each gene of an offspring, with probability p_m, is redrawn (on average `p_m · M` genes per offspring).
+    #[default]
+    PerGene,
+    /// With probability p_m, one gene of the offspring, chosen uniformly, is redrawn (at most one gene per
+    /// offspring, so a population can converge to identical genes, as the paper observed).
+    OneGenePerOffspring,
+}
+
 /// The settings of the GA; [`Default`] gives the paper's (section 4.3) where it fixes them.
 ///
 /// The fields have no invariant of their own; an [`Engine`](crate::Engine) validates the whole
@@ -64,6 +79,8 @@ pub struct GaConfig {
     pub elite_count: usize,
     /// How parents are chosen (the paper: fitness-proportional).
     pub selection: Selection,
+    /// How p_m is applied: per gene (default) or to one gene per offspring.
+    pub mutation: Mutation,
 }
 
 impl Default for GaConfig {
@@ -75,6 +92,7 @@ impl Default for GaConfig {
             mutation_probability: 0.1,
             elite_count: 1,
             selection: Selection::Roulette,
+            mutation: Mutation::PerGene,
         }
     }
 }

@@ -26,7 +26,9 @@
 //! 4. **Mutation.** Each gene of each offspring, with probability p_m, is replaced by an allele
 //!    drawn uniformly from all K — "randomly chooses one fuzzy singleton from the allowed set";
 //!    the draw may return the current allele, so a gene changes with probability
-//!    `p_m (K − 1) / K`.
+//!    `p_m (K − 1) / K`. With [`Mutation::OneGenePerOffspring`] instead, each offspring, with
+//!    probability p_m, has one gene (chosen uniformly) redrawn: the other reading of the paper's
+//!    "the mutation is taken for one gene of an offspring with the mutation probability p_m".
 //! 5. **Elitism.** The next generation is the E best individuals, best first (the lower index
 //!    among equal fitness), copied unchanged into slots `0..E`, followed by the N − E
 //!    offspring. The elites are evaluated again in the next generation like everyone else: a
@@ -73,6 +75,6 @@ mod generation_stats;
 pub use self::candidate::Candidate;
 pub use self::chromosome::Chromosome;
 pub use self::engine::Engine;
-pub use self::ga_config::{GaConfig, Selection};
+pub use self::ga_config::{GaConfig, Mutation, Selection};
 pub use self::ga_error::GaError;
 pub use self::generation_stats::GenerationStats;

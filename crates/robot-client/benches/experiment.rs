@@ -9,19 +9,27 @@ use std::time::Duration;
 use criterion::{Criterion, criterion_group, criterion_main};
 use monitor_server::BackgroundServer;
 use robot_client::{
-    LearnedBehaviour, Learner, LearningConfig, LearningSummary, LinkConfig, LocalLink, NoopObserver, Schedule,
-    TcpBody, TcpMonitor,
+    LearnedBehaviour, Learner, LearningConfig, LearningSummary, LinkConfig, LocalLink,
+    NoopObserver, Schedule, TcpBody, TcpMonitor,
 };
 use sim::{World, WorldConfig};
 
 /// The paper's setting (population 10, p_c 0.2, p_m 0.1, 30 generations), ball-chasing alone.
 fn experiment() -> LearningConfig {
-    LearningConfig { schedule: Schedule::Alone { behaviour: LearnedBehaviour::BallChasing }, ..LearningConfig::default() }
+    LearningConfig {
+        schedule: Schedule::Alone {
+            behaviour: LearnedBehaviour::BallChasing,
+        },
+        ..LearningConfig::default()
+    }
 }
 
 fn over_tcp() -> LearningSummary {
-    let server = BackgroundServer::start(monitor_server::Config { seed: 1, ..monitor_server::Config::default() })
-        .expect("the embedded server starts");
+    let server = BackgroundServer::start(monitor_server::Config {
+        seed: 1,
+        ..monitor_server::Config::default()
+    })
+    .expect("the embedded server starts");
     let link = LinkConfig::new(server.address());
     let body = TcpBody::connect(link.clone(), None).expect("a body");
     let monitor = TcpMonitor::connect(link).expect("a monitor");
@@ -34,7 +42,10 @@ fn over_tcp() -> LearningSummary {
 }
 
 fn in_process() -> LearningSummary {
-    let link = LocalLink::new(World::new(WorldConfig::default(), 1).expect("a world"), false);
+    let link = LocalLink::new(
+        World::new(WorldConfig::default(), 1).expect("a world"),
+        false,
+    );
     Learner::new(experiment(), None, link.clone(), link, NoopObserver, None)
         .expect("a valid setting")
         .run()
@@ -43,7 +54,10 @@ fn in_process() -> LearningSummary {
 
 fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("experiment/ball_chasing_alone_30x10");
-    group.sample_size(10).warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(3));
+    group
+        .sample_size(10)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(3));
     group.bench_function("tcp_lockstep", |b| b.iter(|| black_box(over_tcp())));
     group.bench_function("in_process", |b| b.iter(|| black_box(in_process())));
     group.finish();

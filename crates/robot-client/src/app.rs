@@ -14,10 +14,15 @@ use sim::{Pose, WalkingCommand, World, WorldConfig};
 
 use crate::learner::{ball_chasing_inputs, obstacle_found, position_reaching_inputs, robot_pose};
 use crate::{
-    BallSearching, Behaviours, Body, Checkpoint, ClientError, Fitness, LearnedBehaviour, Learner, LearningConfig,
-    LearningObserver, LearningSummary, LinkConfig, LocalLink, Monitor, ReconnectPolicy, RunDirectory, RunEnd,
-    TcpBody, TcpMonitor, WalkingLayer,
+    BallSearching, Behaviours, Body, Checkpoint, ClientError, Fitness, LearnedBehaviour, Learner,
+    LearningConfig, LearningObserver, LearningSummary, LinkConfig, LocalLink, Monitor,
+    ReconnectPolicy, RunDirectory, RunEnd, TcpBody, TcpMonitor, WalkingLayer,
 };
+use crate::{GroundTruth, LocalGroundTruth, McapLogger, NoGroundTruth, TcpGroundTruth};
+
+/// The name of a learning's MCAP log in its run directory (a resumed learning's later parts are `log-1.mcap`,
+/// `log-2.mcap`, ...: an MCAP file cannot be appended to once its summary is written).
+pub const LOG_FILE: &str = "log.mcap";
 
 /// Where the monitor is, and so how the robot reaches the world.
 #[derive(Debug, Clone)]
@@ -56,6 +61,8 @@ pub struct LearnOptions {
     pub resume: Option<PathBuf>,
     /// Stop after this many scored runs of this process, right after their checkpoint.
     pub stop_after_runs: Option<u64>,
+    /// Write the MCAP log ([`LOG_FILE`] in the run directory), with the ground truth where the monitor has one.
+    pub log: bool,
 }
 
 /// What [`learn`] ended with.
@@ -65,6 +72,8 @@ pub struct LearnOutcome {
     pub summary: LearningSummary,
     /// Where the controllers, the checkpoint and the summary are.
     pub directory: PathBuf,
+    /// The MCAP log written, if [`LearnOptions::log`] asked for one.
+    pub log: Option<PathBuf>,
 }
 
 /// Runs a learning (or continues one) and writes its results into the run directory.
@@ -74,7 +83,10 @@ pub struct LearnOutcome {
 /// A bad setting, an unreadable checkpoint, an embedded server that cannot start, a monitor that cannot be
 /// reached (or reached again), one that refuses a needed request (placement for the episodic schedule), or an
 /// output file that cannot be written.
-pub fn learn(options: LearnOptions, observer: impl LearningObserver) -> Result<LearnOutcome, ClientError> {
+pub fn learn(
+    options: LearnOptions,
+    observer: impl LearningObserver,
+) -> Result<LearnOutcome, ClientError> {
     let (config, state, directory) = match &options.resume {
         Some(dir) => {
             let directory = RunDirectory::create(dir)?;
@@ -93,10 +105,77 @@ pub fn learn(options: LearnOptions, observer: impl LearningObserver) -> Result<L
     let root = directory.root().to_owned();
     let placement = config.schedule.needs_placement();
     let robot = state.as_ref().and_then(|state| state.robot);
-    let summary = with_links(&options.connection, placement, robot, |body, monitor| {
-        Learner::new(config, state, body, monitor, observer, Some(directory))?.stop_after_runs(options.stop_after_runs).run()
-    })?;
-    Ok(LearnOutcome { summary, directory: root })
+    let log = options.log.then(|| free_log_path(&root));
+    let summary = with_links_and_truth(
+        &options.connection,
+        placement,
+        robot,
+        |body, monitor, truth| match &log {
+            Some(path) => {
+                let logger = McapLogger::create(path, truth.open())
+                    .map_err(|error| ClientError::io(path, std::io::Error::other(error)))?;
+                let mut learner = Learner::new(
+                    config,
+                    state,
+                    body,
+                    monitor,
+                    (observer, logger),
+                    Some(directory),
+                )?
+                .stop_after_runs(options.stop_after_runs);
+                let summary = learner.run();
+                if let Some(error) = learner.observer().1.error() {
+                    tracing::warn!(%error, "the MCAP log is incomplete");
+                }
+                summary
+            }
+            None => Learner::new(config, state, body, monitor, observer, Some(directory))?
+                .stop_after_runs(options.stop_after_runs)
+                .run(),
+        },
+    )?;
+    Ok(LearnOutcome {
+        summary,
+        directory: root,
+        log,
+    })
+}
+
+/// The first of `log.mcap`, `log-1.mcap`, `log-2.mcap`, ... that does not exist in `root` (so a resumed
+/// learning keeps the logs of its earlier parts).
+fn free_log_path(root: &std::path::Path) -> PathBuf {
+    let first = root.join(LOG_FILE);
+    if !first.exists() {
+        return first;
+    }
+    (1..)
+        .map(|k| root.join(format!("log-{k}.mcap")))
+        .find(|path| !path.exists())
+        .unwrap_or(first)
+}
+
+/// Where the log's ground truth can be read, given to a job by [`with_links_and_truth`].
+enum TruthSource<'a> {
+    /// A monitor server: an observer connection of the log's own (a real monitor without truth refuses it).
+    Tcp(&'a LinkConfig),
+    /// The in-process world.
+    Local(&'a LocalLink),
+}
+
+impl TruthSource<'_> {
+    /// Opens the source; a monitor that refuses the ground truth leaves the log without it, with a warning.
+    fn open(&self) -> Box<dyn GroundTruth> {
+        match self {
+            TruthSource::Tcp(link) => match TcpGroundTruth::connect(link) {
+                Ok(truth) => Box::new(truth),
+                Err(error) => {
+                    tracing::warn!(%error, "the MCAP log goes without the ground truth");
+                    Box::new(NoGroundTruth)
+                }
+            },
+            TruthSource::Local(link) => Box::new(LocalGroundTruth::new((*link).clone())),
+        }
+    }
 }
 
 /// Runs `job` over the body and monitor of `connection` (the embedded server, if any, lives while it runs).
@@ -106,8 +185,24 @@ fn with_links<R>(
     robot: Option<sim::RobotId>,
     job: impl FnOnce(&mut dyn Body, &mut dyn Monitor) -> Result<R, ClientError>,
 ) -> Result<R, ClientError> {
+    with_links_and_truth(connection, placement, robot, |body, monitor, _| {
+        job(body, monitor)
+    })
+}
+
+/// As [`with_links`], and tells the job where the ground truth of the log can be read.
+fn with_links_and_truth<R>(
+    connection: &Connection,
+    placement: bool,
+    robot: Option<sim::RobotId>,
+    job: impl FnOnce(&mut dyn Body, &mut dyn Monitor, TruthSource<'_>) -> Result<R, ClientError>,
+) -> Result<R, ClientError> {
     match connection {
-        Connection::Embedded { world, seed, reconnect } => {
+        Connection::Embedded {
+            world,
+            seed,
+            reconnect,
+        } => {
             let server = BackgroundServer::start(monitor_server::Config {
                 world: world.clone(),
                 seed: *seed,
@@ -116,10 +211,14 @@ fn with_links<R>(
                 ..monitor_server::Config::default()
             })?;
             tracing::info!(address = %server.address(), "embedded monitor server started");
-            let link = LinkConfig { address: server.address(), token: None, reconnect: *reconnect };
+            let link = LinkConfig {
+                address: server.address(),
+                token: None,
+                reconnect: *reconnect,
+            };
             let mut body = TcpBody::connect(link.clone(), robot)?;
-            let mut monitor = TcpMonitor::connect(link)?;
-            let result = job(&mut body, &mut monitor);
+            let mut monitor = TcpMonitor::connect(link.clone())?;
+            let result = job(&mut body, &mut monitor, TruthSource::Tcp(&link));
             drop((body, monitor));
             server.stop();
             result
@@ -127,12 +226,12 @@ fn with_links<R>(
         Connection::Remote(link) => {
             let mut body = TcpBody::connect(link.clone(), robot)?;
             let mut monitor = TcpMonitor::connect(link.clone())?;
-            job(&mut body, &mut monitor)
+            job(&mut body, &mut monitor, TruthSource::Tcp(link))
         }
         Connection::InProcess { world, seed } => {
             let link = LocalLink::new(World::new(world.clone(), *seed)?, placement);
-            let (mut body, mut monitor) = (link.clone(), link);
-            job(&mut body, &mut monitor)
+            let (mut body, mut monitor) = (link.clone(), link.clone());
+            job(&mut body, &mut monitor, TruthSource::Local(&link))
         }
     }
 }
@@ -189,21 +288,32 @@ pub struct TestReport {
 /// for a monitor without placement, or any link error.
 pub fn test_controller(options: &TestOptions) -> Result<TestReport, ClientError> {
     options.config.validate()?;
-    with_links(&options.connection, true, None, |body, monitor| run_test(options, body, monitor))
+    with_links(&options.connection, true, None, |body, monitor| {
+        run_test(options, body, monitor)
+    })
 }
 
-fn run_test(options: &TestOptions, body: &mut dyn Body, monitor: &mut dyn Monitor) -> Result<TestReport, ClientError> {
+fn run_test(
+    options: &TestOptions,
+    body: &mut dyn Body,
+    monitor: &mut dyn Monitor,
+) -> Result<TestReport, ClientError> {
     let config = &options.config;
     let controller = &options.controller;
     let behaviour = Behaviours::behaviour_of(controller).ok_or_else(|| {
-        ClientError::Behaviours("the controller's inputs are neither ball-chasing's nor position-reaching's".into())
+        ClientError::Behaviours(
+            "the controller's inputs are neither ball-chasing's nor position-reaching's".into(),
+        )
     })?;
     let commands = controller
         .singletons()
         .iter()
         .map(|singleton| {
             singleton.name.parse::<WalkingCommand>().map_err(|_| {
-                ClientError::Behaviours(format!("singleton `{}` is not a walking command", singleton.name))
+                ClientError::Behaviours(format!(
+                    "singleton `{}` is not a walking command",
+                    singleton.name
+                ))
             })
         })
         .collect::<Result<Vec<_>, _>>()?;
@@ -211,13 +321,20 @@ fn run_test(options: &TestOptions, body: &mut dyn Body, monitor: &mut dyn Monito
     let pitch = monitor.session().pitch.clone();
     let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
     let margin = config.placement_margin_mm;
-    let (hl, hw) = ((pitch.length / 2.0 - margin).max(0.0), (pitch.width / 2.0 - margin).max(0.0));
-    let point = |rng: &mut ChaCha8Rng| Point2::new(rng.random_range(-hl..=hl), rng.random_range(-hw..=hw));
+    let (hl, hw) = (
+        (pitch.length / 2.0 - margin).max(0.0),
+        (pitch.width / 2.0 - margin).max(0.0),
+    );
+    let point =
+        |rng: &mut ChaCha8Rng| Point2::new(rng.random_range(-hl..=hl), rng.random_range(-hw..=hw));
     let start_pose = match options.start {
         Some(pose) => pose,
         None => {
             let position = point(&mut rng);
-            Pose { position, heading: rng.random_range(-std::f64::consts::PI..std::f64::consts::PI) }
+            Pose {
+                position,
+                heading: rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
+            }
         }
     };
     let ball_start = match options.ball {
@@ -235,7 +352,9 @@ fn run_test(options: &TestOptions, body: &mut dyn Body, monitor: &mut dyn Monito
     };
     let target = options.target.unwrap_or(config.targets[0]);
     if !monitor.session().placement_allowed {
-        return Err(ClientError::PlacementNotAllowed { address: "the monitor".into() });
+        return Err(ClientError::PlacementNotAllowed {
+            address: "the monitor".into(),
+        });
     }
     let robot = body.robot();
     monitor.place_robot(robot, start_pose)?;
@@ -258,8 +377,13 @@ fn run_test(options: &TestOptions, body: &mut dyn Body, monitor: &mut dyn Monito
     let mut path = Vec::new();
     let end = loop {
         let command = match behaviour {
-            LearnedBehaviour::BallChasing => walking.command(controller, &ball_chasing_inputs(&sensed.readings, last_ball)),
-            LearnedBehaviour::PositionReaching => walking.command(controller, &position_reaching_inputs(estimate, target)),
+            LearnedBehaviour::BallChasing => walking.command(
+                controller,
+                &ball_chasing_inputs(&sensed.readings, last_ball),
+            ),
+            LearnedBehaviour::PositionReaching => {
+                walking.command(controller, &position_reaching_inputs(estimate, target))
+            }
         };
         sensed = body.walk(command)?;
         let readings = sensed.readings;
@@ -272,7 +396,9 @@ fn run_test(options: &TestOptions, body: &mut dyn Body, monitor: &mut dyn Monito
         }
         let elapsed_s = (sensed.time_ns - start_time_ns) as f64 * 1e-9;
         let reached = match behaviour {
-            LearnedBehaviour::BallChasing => readings.ball.is_some_and(|ball| ball.distance <= config.ball_near_mm),
+            LearnedBehaviour::BallChasing => readings
+                .ball
+                .is_some_and(|ball| ball.distance <= config.ball_near_mm),
             LearnedBehaviour::PositionReaching => {
                 estimate.is_some_and(|pose| pose.distance_to(target) <= config.target_near_mm)
             }
@@ -307,7 +433,12 @@ fn run_test(options: &TestOptions, body: &mut dyn Body, monitor: &mut dyn Monito
         }
     }
     let fitness = scored.map(|(pose, goal)| {
-        Fitness::evaluate(pose.distance_to(goal), pose.bearing_to(goal).to_degrees(), elapsed_s, config.max_run_time_s)
+        Fitness::evaluate(
+            pose.distance_to(goal),
+            pose.bearing_to(goal).to_degrees(),
+            elapsed_s,
+            config.max_run_time_s,
+        )
     });
     Ok(TestReport {
         behaviour,

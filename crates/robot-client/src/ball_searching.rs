@@ -15,7 +15,10 @@ pub struct SearchConfig {
 
 impl Default for SearchConfig {
     fn default() -> Self {
-        SearchConfig { turn_periods: 70, walk_periods: 15 }
+        SearchConfig {
+            turn_periods: 70,
+            walk_periods: 15,
+        }
     }
 }
 
@@ -53,7 +56,12 @@ impl BallSearching {
     /// A search that has never seen the ball (it turns left first).
     #[must_use]
     pub fn new(config: SearchConfig) -> BallSearching {
-        BallSearching { config, last_seen_left: true, walking: false, periods: 0 }
+        BallSearching {
+            config,
+            last_seen_left: true,
+            walking: false,
+            periods: 0,
+        }
     }
 
     /// Remembers the side of the ball if it is seen; called every period, whatever behaviour runs.
@@ -77,14 +85,26 @@ impl BallSearching {
 
     /// The walking command for the next period; `obstacle` (p2) turns instead of walking into it.
     pub fn command(&mut self, _readings: &OnboardReadings, obstacle: bool) -> WalkingCommand {
-        let turn = if self.last_seen_left { WalkingCommand::LeftTurn } else { WalkingCommand::RightTurn };
+        let turn = if self.last_seen_left {
+            WalkingCommand::LeftTurn
+        } else {
+            WalkingCommand::RightTurn
+        };
         self.periods += 1;
-        let limit = if self.walking { self.config.walk_periods } else { self.config.turn_periods };
+        let limit = if self.walking {
+            self.config.walk_periods
+        } else {
+            self.config.turn_periods
+        };
         if self.periods > limit {
             self.walking = !self.walking;
             self.periods = 1;
         }
-        if self.walking && !obstacle { WalkingCommand::MoveForward } else { turn }
+        if self.walking && !obstacle {
+            WalkingCommand::MoveForward
+        } else {
+            turn
+        }
     }
 }
 
@@ -96,7 +116,10 @@ mod tests {
 
     fn readings(ball_bearing: Option<f64>) -> OnboardReadings {
         OnboardReadings {
-            ball: ball_bearing.map(|bearing| BallSighting { distance: 1000.0, bearing }),
+            ball: ball_bearing.map(|bearing| BallSighting {
+                distance: 1000.0,
+                bearing,
+            }),
             goal_bearing: 0.0,
             infrared_range: None,
             bumped: false,
@@ -106,25 +129,44 @@ mod tests {
     #[test]
     fn turns_towards_the_side_the_ball_was_last_seen() {
         let mut search = BallSearching::new(SearchConfig::default());
-        assert_eq!(search.command(&readings(None), false), WalkingCommand::LeftTurn, "left when never seen");
+        assert_eq!(
+            search.command(&readings(None), false),
+            WalkingCommand::LeftTurn,
+            "left when never seen"
+        );
         search.observe(&readings(Some(-0.3)));
         search.observe(&readings(None));
-        assert_eq!(search.command(&readings(None), false), WalkingCommand::RightTurn);
+        assert_eq!(
+            search.command(&readings(None), false),
+            WalkingCommand::RightTurn
+        );
         search.observe(&readings(Some(0.2)));
-        assert_eq!(search.command(&readings(None), false), WalkingCommand::LeftTurn);
+        assert_eq!(
+            search.command(&readings(None), false),
+            WalkingCommand::LeftTurn
+        );
     }
 
     #[test]
     fn walks_on_after_a_full_turn_but_not_into_an_obstacle() {
-        let config = SearchConfig { turn_periods: 3, walk_periods: 2 };
+        let config = SearchConfig {
+            turn_periods: 3,
+            walk_periods: 2,
+        };
         let mut search = BallSearching::new(config);
-        let commands: Vec<_> = (0..7).map(|_| search.command(&readings(None), false)).collect();
+        let commands: Vec<_> = (0..7)
+            .map(|_| search.command(&readings(None), false))
+            .collect();
         use WalkingCommand::{LeftTurn as T, MoveForward as F};
         assert_eq!(commands, [T, T, T, F, F, T, T]);
         let mut search = BallSearching::new(config);
         for _ in 0..3 {
             search.command(&readings(None), false);
         }
-        assert_eq!(search.command(&readings(None), true), T, "an obstacle ahead: turn instead");
+        assert_eq!(
+            search.command(&readings(None), true),
+            T,
+            "an obstacle ahead: turn instead"
+        );
     }
 }

@@ -71,7 +71,10 @@ pub enum LearnedBehaviour {
 
 impl LearnedBehaviour {
     /// Both learned behaviours, ball-chasing first.
-    pub const ALL: [LearnedBehaviour; 2] = [LearnedBehaviour::BallChasing, LearnedBehaviour::PositionReaching];
+    pub const ALL: [LearnedBehaviour; 2] = [
+        LearnedBehaviour::BallChasing,
+        LearnedBehaviour::PositionReaching,
+    ];
 
     /// The snake_case name, as in files, directories and logs.
     #[must_use]
@@ -118,7 +121,9 @@ impl FromStr for LearnedBehaviour {
         match s.replace('-', "_").as_str() {
             "ball_chasing" => Ok(LearnedBehaviour::BallChasing),
             "position_reaching" => Ok(LearnedBehaviour::PositionReaching),
-            _ => Err(format!("`{s}` is not a learned behaviour (expected ball-chasing or position-reaching)")),
+            _ => Err(format!(
+                "`{s}` is not a learned behaviour (expected ball-chasing or position-reaching)"
+            )),
         }
     }
 }

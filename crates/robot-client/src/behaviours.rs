@@ -69,8 +69,8 @@ impl Behaviours {
     /// after a walking command, inputs that are not named as the robot fills them, or a definition the fuzzy crate
     /// refuses.
     pub fn from_json(json: &str) -> Result<Behaviours, ClientError> {
-        let file: BehavioursFile =
-            serde_json::from_str(json).map_err(|error| ClientError::Behaviours(error.to_string()))?;
+        let file: BehavioursFile = serde_json::from_str(json)
+            .map_err(|error| ClientError::Behaviours(error.to_string()))?;
         Behaviours::from_file(file)
     }
 
@@ -82,10 +82,16 @@ impl Behaviours {
     pub fn from_file(file: BehavioursFile) -> Result<Behaviours, ClientError> {
         let bad = |message: String| Err(ClientError::Behaviours(message));
         if file.format != FORMAT {
-            return bad(format!("`format` is `{}`, expected `{FORMAT}`", file.format));
+            return bad(format!(
+                "`format` is `{}`, expected `{FORMAT}`",
+                file.format
+            ));
         }
         if file.version != 1 {
-            return bad(format!("`version` is {}, this build reads version 1", file.version));
+            return bad(format!(
+                "`version` is {}, this build reads version 1",
+                file.version
+            ));
         }
         let commands = file
             .singletons
@@ -100,15 +106,25 @@ impl Behaviours {
                 })
             })
             .collect::<Result<Vec<_>, _>>()?;
-        let build = |which: &str, inputs: &BehaviourInputs, names: &[&str]| -> Result<Controller, ClientError> {
-            let given: Vec<&str> = inputs.inputs.iter().map(|input| input.name.as_str()).collect();
+        let build = |which: &str,
+                     inputs: &BehaviourInputs,
+                     names: &[&str]|
+         -> Result<Controller, ClientError> {
+            let given: Vec<&str> = inputs
+                .inputs
+                .iter()
+                .map(|input| input.name.as_str())
+                .collect();
             if given != names {
                 return Err(ClientError::Behaviours(format!(
                     "{which} must have the inputs {names:?} in this order, found {given:?}"
                 )));
             }
             let rules: usize = inputs.inputs.iter().map(|input| input.sets.len()).product();
-            let stop = commands.iter().position(|&c| c == WalkingCommand::Stop).unwrap_or(0);
+            let stop = commands
+                .iter()
+                .position(|&c| c == WalkingCommand::Stop)
+                .unwrap_or(0);
             Controller::new(ControllerDefinition {
                 inputs: inputs.inputs.clone(),
                 output_dimensions: file.output_dimensions.clone(),
@@ -119,8 +135,17 @@ impl Behaviours {
             .map_err(|error| ClientError::Behaviours(format!("{which}: {error}")))
         };
         let ball_chasing = build("ball_chasing", &file.ball_chasing, &BALL_CHASING_INPUTS)?;
-        let position_reaching = build("position_reaching", &file.position_reaching, &POSITION_REACHING_INPUTS)?;
-        Ok(Behaviours { walking: WalkingLayer::new(commands), ball_chasing, position_reaching, file })
+        let position_reaching = build(
+            "position_reaching",
+            &file.position_reaching,
+            &POSITION_REACHING_INPUTS,
+        )?;
+        Ok(Behaviours {
+            walking: WalkingLayer::new(commands),
+            ball_chasing,
+            position_reaching,
+            file,
+        })
     }
 
     /// The embedded default file ([`DEFAULT_BEHAVIOURS_JSON`]).
@@ -130,7 +155,8 @@ impl Behaviours {
     /// Never: the embedded file is checked by the crate's tests.
     #[must_use]
     pub fn paper_default() -> Behaviours {
-        Behaviours::from_json(DEFAULT_BEHAVIOURS_JSON).expect("the embedded behaviours file is valid")
+        Behaviours::from_json(DEFAULT_BEHAVIOURS_JSON)
+            .expect("the embedded behaviours file is valid")
     }
 
     /// The file these behaviours were read from.
@@ -171,7 +197,11 @@ impl Behaviours {
     /// # Errors
     ///
     /// [`ClientError::Fuzzy`] if there is not one consequent per rule or one is not a singleton index.
-    pub fn controller(&self, behaviour: LearnedBehaviour, consequents: &[usize]) -> Result<Controller, ClientError> {
+    pub fn controller(
+        &self,
+        behaviour: LearnedBehaviour,
+        consequents: &[usize],
+    ) -> Result<Controller, ClientError> {
         let mut controller = self.template(behaviour).clone();
         controller.set_consequents(consequents)?;
         Ok(controller)
@@ -182,7 +212,10 @@ impl Behaviours {
     /// # Errors
     ///
     /// As [`Behaviours::controller`].
-    pub fn ball_chasing_controller(&self, consequents: &[usize]) -> Result<Controller, ClientError> {
+    pub fn ball_chasing_controller(
+        &self,
+        consequents: &[usize],
+    ) -> Result<Controller, ClientError> {
         self.controller(LearnedBehaviour::BallChasing, consequents)
     }
 
@@ -191,14 +224,21 @@ impl Behaviours {
     /// # Errors
     ///
     /// As [`Behaviours::controller`].
-    pub fn position_reaching_controller(&self, consequents: &[usize]) -> Result<Controller, ClientError> {
+    pub fn position_reaching_controller(
+        &self,
+        consequents: &[usize],
+    ) -> Result<Controller, ClientError> {
         self.controller(LearnedBehaviour::PositionReaching, consequents)
     }
 
     /// Which learned behaviour a saved controller belongs to, judged by its input names, if either.
     #[must_use]
     pub fn behaviour_of(controller: &Controller) -> Option<LearnedBehaviour> {
-        let names: Vec<&str> = controller.inputs().iter().map(|input| input.name.as_str()).collect();
+        let names: Vec<&str> = controller
+            .inputs()
+            .iter()
+            .map(|input| input.name.as_str())
+            .collect();
         if names == BALL_CHASING_INPUTS {
             Some(LearnedBehaviour::BallChasing)
         } else if names == POSITION_REACHING_INPUTS {
@@ -236,7 +276,11 @@ mod tests {
         assert_eq!((degree(0, 299.0), degree(0, 1000.0)), (1.0, 0.0));
         assert_eq!((degree(1, 1000.0), degree(2, 2000.0)), (1.0, 1.0));
         let angle = &template.inputs()[1];
-        assert_eq!(angle.sets[0].membership.degree(90.0), 1.0, "left is positive");
+        assert_eq!(
+            angle.sets[0].membership.degree(90.0),
+            1.0,
+            "left is positive"
+        );
         assert_eq!(angle.sets[2].membership.degree(-90.0), 1.0);
         assert_eq!(angle.sets[1].membership.degree(22.5), 0.5);
     }
@@ -244,7 +288,9 @@ mod tests {
     fn check_refused(edit: impl FnOnce(&mut serde_json::Value), needle: &str) {
         let mut value: serde_json::Value = serde_json::from_str(DEFAULT_BEHAVIOURS_JSON).unwrap();
         edit(&mut value);
-        let error = Behaviours::from_json(&value.to_string()).expect_err(needle).to_string();
+        let error = Behaviours::from_json(&value.to_string())
+            .expect_err(needle)
+            .to_string();
         assert!(error.contains(needle), "{error} should mention {needle}");
     }
 
@@ -253,8 +299,14 @@ mod tests {
         check_refused(|v| v["format"] = "other".into(), "format");
         check_refused(|v| v["version"] = 2.into(), "version");
         check_refused(|v| v["singletons"][0]["name"] = "jump".into(), "jump");
-        check_refused(|v| v["ball_chasing"]["inputs"][0]["name"] = "distance".into(), "ball_chasing");
-        check_refused(|v| v["position_reaching"]["inputs"][1]["max"] = (-200.0).into(), "position_reaching");
+        check_refused(
+            |v| v["ball_chasing"]["inputs"][0]["name"] = "distance".into(),
+            "ball_chasing",
+        );
+        check_refused(
+            |v| v["position_reaching"]["inputs"][1]["max"] = (-200.0).into(),
+            "position_reaching",
+        );
         check_refused(|v| v["extra"] = 1.into(), "extra");
     }
 
@@ -263,8 +315,14 @@ mod tests {
         let behaviours = Behaviours::paper_default();
         let controller = behaviours.ball_chasing_controller(&[1; 27]).unwrap();
         let loaded = Controller::from_json(&controller.to_json_pretty()).unwrap();
-        assert_eq!(Behaviours::behaviour_of(&loaded), Some(LearnedBehaviour::BallChasing));
+        assert_eq!(
+            Behaviours::behaviour_of(&loaded),
+            Some(LearnedBehaviour::BallChasing)
+        );
         let reaching = behaviours.position_reaching_controller(&[1; 9]).unwrap();
-        assert_eq!(Behaviours::behaviour_of(&reaching), Some(LearnedBehaviour::PositionReaching));
+        assert_eq!(
+            Behaviours::behaviour_of(&reaching),
+            Some(LearnedBehaviour::PositionReaching)
+        );
     }
 }

@@ -30,7 +30,12 @@ impl Checkpoint {
     /// A checkpoint of `state` under `config`.
     #[must_use]
     pub fn new(config: LearningConfig, state: LearningState) -> Checkpoint {
-        Checkpoint { format: FORMAT.into(), version: 1, config, state }
+        Checkpoint {
+            format: FORMAT.into(),
+            version: 1,
+            config,
+            state,
+        }
     }
 
     /// Writes the checkpoint to `path` atomically: a temporary file beside it, flushed to disk, then renamed
@@ -45,9 +50,12 @@ impl Checkpoint {
             reason: error.to_string(),
         })?;
         let temporary = path.with_extension("json.tmp");
-        let mut file = File::create(&temporary).map_err(|error| ClientError::io(&temporary, error))?;
-        file.write_all(text.as_bytes()).map_err(|error| ClientError::io(&temporary, error))?;
-        file.sync_all().map_err(|error| ClientError::io(&temporary, error))?;
+        let mut file =
+            File::create(&temporary).map_err(|error| ClientError::io(&temporary, error))?;
+        file.write_all(text.as_bytes())
+            .map_err(|error| ClientError::io(&temporary, error))?;
+        file.sync_all()
+            .map_err(|error| ClientError::io(&temporary, error))?;
         drop(file);
         fs::rename(&temporary, path).map_err(|error| ClientError::io(path, error))?;
         if let Some(directory) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
@@ -67,15 +75,22 @@ impl Checkpoint {
     /// checkpoint of this version.
     pub fn load(path: &Path) -> Result<Checkpoint, ClientError> {
         let text = fs::read_to_string(path).map_err(|error| ClientError::io(path, error))?;
-        let bad = |reason: String| ClientError::Checkpoint { path: path.to_owned(), reason };
-        let checkpoint: Checkpoint = serde_json::from_str(&text).map_err(|error| bad(error.to_string()))?;
+        let bad = |reason: String| ClientError::Checkpoint {
+            path: path.to_owned(),
+            reason,
+        };
+        let checkpoint: Checkpoint =
+            serde_json::from_str(&text).map_err(|error| bad(error.to_string()))?;
         if checkpoint.format != FORMAT || checkpoint.version != 1 {
             return Err(bad(format!(
                 "format `{}` version {}, expected `{FORMAT}` version 1",
                 checkpoint.format, checkpoint.version
             )));
         }
-        checkpoint.config.validate().map_err(|error| bad(error.to_string()))?;
+        checkpoint
+            .config
+            .validate()
+            .map_err(|error| bad(error.to_string()))?;
         Ok(checkpoint)
     }
 }
@@ -96,7 +111,10 @@ mod tests {
 
     #[test]
     fn a_checkpoint_round_trips_bit_for_bit() {
-        let config = LearningConfig { seed: 11, ..LearningConfig::default() };
+        let config = LearningConfig {
+            seed: 11,
+            ..LearningConfig::default()
+        };
         let behaviours = config.validate().unwrap();
         let mut state = LearningState::new(&config, &behaviours).unwrap();
         // Score a few individuals with awkward fitness values, and move the state on.
@@ -105,16 +123,24 @@ mod tests {
             let candidate = engine.ask();
             engine.tell(candidate.index, value).unwrap();
         }
-        state.cognition = CognitionState::ObstacleAvoiding { then: LearnedBehaviour::BallChasing };
+        state.cognition = CognitionState::ObstacleAvoiding {
+            then: LearnedBehaviour::BallChasing,
+        };
         state.target_index = 3;
         state.runs_scored = 4;
         let checkpoint = Checkpoint::new(config, state);
         let dir = temporary_dir("checkpoint");
         let path = dir.join("checkpoint.json");
         checkpoint.save(&path).unwrap();
-        assert!(!path.with_extension("json.tmp").exists(), "the temporary file was renamed");
+        assert!(
+            !path.with_extension("json.tmp").exists(),
+            "the temporary file was renamed"
+        );
         let loaded = Checkpoint::load(&path).unwrap();
-        assert_eq!(serde_json::to_string(&loaded).unwrap(), serde_json::to_string(&checkpoint).unwrap());
+        assert_eq!(
+            serde_json::to_string(&loaded).unwrap(),
+            serde_json::to_string(&checkpoint).unwrap()
+        );
         // The restored engine continues exactly as the original.
         let mut original = checkpoint.state.ball_chasing.clone().unwrap();
         let mut restored = loaded.state.ball_chasing.unwrap();
@@ -134,8 +160,14 @@ mod tests {
         let dir = temporary_dir("broken");
         let path = dir.join("checkpoint.json");
         fs::write(&path, "{\"format\": \"robot-client-checkpoint\"").unwrap();
-        assert!(matches!(Checkpoint::load(&path), Err(ClientError::Checkpoint { .. })));
-        assert!(matches!(Checkpoint::load(&dir.join("missing.json")), Err(ClientError::Io { .. })));
+        assert!(matches!(
+            Checkpoint::load(&path),
+            Err(ClientError::Checkpoint { .. })
+        ));
+        assert!(matches!(
+            Checkpoint::load(&dir.join("missing.json")),
+            Err(ClientError::Io { .. })
+        ));
         fs::remove_dir_all(dir).unwrap();
     }
 }

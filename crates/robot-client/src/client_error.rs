@@ -99,6 +99,9 @@ impl ClientError {
 
     /// Wraps an IO error with the path it concerns.
     pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> ClientError {
-        ClientError::Io { path: path.into(), source }
+        ClientError::Io {
+            path: path.into(),
+            source,
+        }
     }
 }

@@ -112,16 +112,30 @@ pub struct Transition {
 /// ```
 #[must_use]
 pub fn transition(state: CognitionState, p: Predicates) -> Transition {
-    let stay = Transition { next: state, run_ended: None };
-    let chase_or_search = if p.ball_found { CognitionState::BallChasing } else { CognitionState::BallSearching };
+    let stay = Transition {
+        next: state,
+        run_ended: None,
+    };
+    let chase_or_search = if p.ball_found {
+        CognitionState::BallChasing
+    } else {
+        CognitionState::BallSearching
+    };
     let ended = |reason: RunEnd, then: LearnedBehaviour, clear: CognitionState| Transition {
-        next: if p.obstacle_found { CognitionState::ObstacleAvoiding { then } } else { clear },
+        next: if p.obstacle_found {
+            CognitionState::ObstacleAvoiding { then }
+        } else {
+            clear
+        },
         run_ended: Some(reason),
     };
     match state {
         CognitionState::BallSearching => {
             if p.ball_found {
-                Transition { next: CognitionState::BallChasing, run_ended: None }
+                Transition {
+                    next: CognitionState::BallChasing,
+                    run_ended: None,
+                }
             } else {
                 stay
             }
@@ -158,7 +172,10 @@ pub fn transition(state: CognitionState, p: Predicates) -> Transition {
                     LearnedBehaviour::BallChasing => chase_or_search,
                     LearnedBehaviour::PositionReaching => CognitionState::PositionReaching,
                 };
-                Transition { next, run_ended: None }
+                Transition {
+                    next,
+                    run_ended: None,
+                }
             }
         }
     }
@@ -171,8 +188,12 @@ mod tests {
     const BS: CognitionState = CognitionState::BallSearching;
     const BC: CognitionState = CognitionState::BallChasing;
     const PR: CognitionState = CognitionState::PositionReaching;
-    const OA_PR: CognitionState = CognitionState::ObstacleAvoiding { then: LearnedBehaviour::PositionReaching };
-    const OA_BC: CognitionState = CognitionState::ObstacleAvoiding { then: LearnedBehaviour::BallChasing };
+    const OA_PR: CognitionState = CognitionState::ObstacleAvoiding {
+        then: LearnedBehaviour::PositionReaching,
+    };
+    const OA_BC: CognitionState = CognitionState::ObstacleAvoiding {
+        then: LearnedBehaviour::BallChasing,
+    };
 
     /// Parses `"p1 p3"` into predicates.
     fn predicates(text: &str) -> Predicates {
@@ -235,14 +256,24 @@ mod tests {
     fn every_arrow_of_the_state_machine() {
         for &(from, given, to, run_ended) in TABLE {
             let got = transition(from, predicates(given));
-            assert_eq!(got, Transition { next: to, run_ended }, "from {from:?} with [{given}]");
+            assert_eq!(
+                got,
+                Transition {
+                    next: to,
+                    run_ended
+                },
+                "from {from:?} with [{given}]"
+            );
         }
     }
 
     #[test]
     fn every_state_is_covered_by_the_table() {
         for state in [BS, BC, PR, OA_PR, OA_BC] {
-            assert!(TABLE.iter().any(|row| row.0 == state && row.2 != state), "{state:?} has no way out");
+            assert!(
+                TABLE.iter().any(|row| row.0 == state && row.2 != state),
+                "{state:?} has no way out"
+            );
         }
     }
 }

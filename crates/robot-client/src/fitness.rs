@@ -42,7 +42,13 @@ impl Fitness {
     /// ```
     #[must_use]
     pub fn evaluate(distance_mm: f64, angle_deg: f64, time_s: f64, max_time_s: f64) -> Fitness {
-        let factor = |x: f64| if x.is_finite() { x.clamp(0.0, 1.0) } else { 0.0 };
+        let factor = |x: f64| {
+            if x.is_finite() {
+                x.clamp(0.0, 1.0)
+            } else {
+                0.0
+            }
+        };
         let distance_factor = factor(1.0 - distance_mm / FITNESS_DISTANCE_MM);
         let angle_factor = factor(1.0 - angle_deg.abs() / 180.0);
         let time_factor = factor(1.0 - time_s / max_time_s);
@@ -85,11 +91,21 @@ mod tests {
 
     #[test]
     fn factors_are_clamped_to_the_unit_interval() {
-        check(4500.0, 10.0, 1.0, 30.0, (0.0, 1.0 - 10.0 / 180.0, 1.0 - 1.0 / 30.0));
+        check(
+            4500.0,
+            10.0,
+            1.0,
+            30.0,
+            (0.0, 1.0 - 10.0 / 180.0, 1.0 - 1.0 / 30.0),
+        );
         check(100.0, 0.0, 31.0, 30.0, (1.0 - 100.0 / 3000.0, 1.0, 0.0));
         check(100.0, 270.0, 0.0, 30.0, (1.0 - 100.0 / 3000.0, 0.0, 1.0));
         check(-50.0, 0.0, -1.0, 30.0, (1.0, 1.0, 1.0));
         check(f64::NAN, 0.0, 0.0, 30.0, (0.0, 1.0, 1.0));
-        assert_eq!(Fitness::evaluate(100.0, 0.0, 30.0, 30.0).value, 0.0, "a timed-out run scores 0");
+        assert_eq!(
+            Fitness::evaluate(100.0, 0.0, 30.0, 30.0).value,
+            0.0,
+            "a timed-out run scores 0"
+        );
     }
 }

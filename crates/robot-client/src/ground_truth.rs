@@ -6,7 +6,9 @@ use std::io::{BufRead, BufReader, Write};
 use std::net::{SocketAddr, TcpStream};
 use std::time::Duration;
 
-use monitor_server::protocol::{PROTOCOL_VERSION, Request, RequestFrame, Response, ResponseFrame, Role, encode};
+use monitor_server::protocol::{
+    PROTOCOL_VERSION, Request, RequestFrame, Response, ResponseFrame, Role, encode,
+};
 use nalgebra::Point2;
 use sim::{OverheadObservation, Pose, RobotId};
 
@@ -38,6 +40,18 @@ pub trait GroundTruth {
     /// [`ClientError::ConnectionLost`] when the source's link dropped, [`ClientError::Protocol`] for a frame that
     /// makes no sense.
     fn truth_at(&mut self, step: u64) -> Result<Option<TruthFrame>, ClientError>;
+}
+
+impl<T: GroundTruth + ?Sized> GroundTruth for &mut T {
+    fn truth_at(&mut self, step: u64) -> Result<Option<TruthFrame>, ClientError> {
+        (**self).truth_at(step)
+    }
+}
+
+impl<T: GroundTruth + ?Sized> GroundTruth for Box<T> {
+    fn truth_at(&mut self, step: u64) -> Result<Option<TruthFrame>, ClientError> {
+        (**self).truth_at(step)
+    }
 }
 
 /// No ground truth (a real robot): the log holds only what the robot and the monitor reported.
@@ -110,11 +124,16 @@ impl TcpGroundTruth {
     /// server refuses the session or the subscription (e.g. a real monitor with no ground truth).
     pub fn connect(link: &LinkConfig) -> Result<TcpGroundTruth, ClientError> {
         let address = link.address;
-        let lost = |error: std::io::Error| ClientError::ConnectionLost { address: address.to_string(), reason: error.to_string() };
+        let lost = |error: std::io::Error| ClientError::ConnectionLost {
+            address: address.to_string(),
+            reason: error.to_string(),
+        };
         let stream = TcpStream::connect(address).map_err(lost)?;
         stream.set_nodelay(true).map_err(lost)?;
         // A generous bound so that a monitor that stopped pushing fails the log, not the learning.
-        stream.set_read_timeout(Some(Duration::from_secs(30))).map_err(lost)?;
+        stream
+            .set_read_timeout(Some(Duration::from_secs(30)))
+            .map_err(lost)?;
         let writer = stream.try_clone().map_err(lost)?;
         let mut source = TcpGroundTruth {
             address,
@@ -125,19 +144,36 @@ impl TcpGroundTruth {
             reads: 0,
             latest: None,
         };
-        let hello = Request::Hello { version: PROTOCOL_VERSION, role: Role::Observer, token: link.token.clone(), robot: None };
+        let hello = Request::Hello {
+            version: PROTOCOL_VERSION,
+            role: Role::Observer,
+            token: link.token.clone(),
+            robot: None,
+        };
         match source.request(hello)? {
             Response::Welcome { .. } => {}
-            other => return Err(ClientError::Protocol(format!("expected `welcome`, got {other:?}"))),
+            other => {
+                return Err(ClientError::Protocol(format!(
+                    "expected `welcome`, got {other:?}"
+                )));
+            }
         }
-        match source.request(Request::Subscribe { every_steps: 1, truth: true })? {
+        match source.request(Request::Subscribe {
+            every_steps: 1,
+            truth: true,
+        })? {
             Response::Subscribed { .. } => Ok(source),
-            other => Err(ClientError::Protocol(format!("expected `subscribed`, got {other:?}"))),
+            other => Err(ClientError::Protocol(format!(
+                "expected `subscribed`, got {other:?}"
+            ))),
         }
     }
 
     fn lost(&self, reason: impl Into<String>) -> ClientError {
-        ClientError::ConnectionLost { address: self.address.to_string(), reason: reason.into() }
+        ClientError::ConnectionLost {
+            address: self.address.to_string(),
+            reason: reason.into(),
+        }
     }
 
     fn send(&mut self, request: Request) -> Result<u64, ClientError> {
@@ -145,7 +181,9 @@ impl TcpGroundTruth {
         self.next_id += 1;
         let mut text = encode(&RequestFrame { id, request });
         text.push('\n');
-        self.writer.write_all(text.as_bytes()).map_err(|error| self.lost(error.to_string()))?;
+        self.writer
+            .write_all(text.as_bytes())
+            .map_err(|error| self.lost(error.to_string()))?;
         Ok(id)
     }
 
@@ -155,9 +193,18 @@ impl TcpGroundTruth {
         match self.reader.read_line(&mut self.line) {
             Ok(0) => Err(self.lost("the monitor closed the observer connection")),
             Ok(_) => {
-                let frame: ResponseFrame = serde_json::from_str(self.line.trim_end())
-                    .map_err(|error| ClientError::Protocol(format!("bad frame from the monitor: {error}")))?;
-                if let (None, Response::Positions { observation, truth: Some(truth) }) = (frame.id, &frame.response) {
+                let frame: ResponseFrame =
+                    serde_json::from_str(self.line.trim_end()).map_err(|error| {
+                        ClientError::Protocol(format!("bad frame from the monitor: {error}"))
+                    })?;
+                if let (
+                    None,
+                    Response::Positions {
+                        observation,
+                        truth: Some(truth),
+                    },
+                ) = (frame.id, &frame.response)
+                {
                     self.latest = Some(TruthFrame {
                         step: observation.step,
                         time_ns: observation.time_ns,
@@ -180,7 +227,11 @@ impl TcpGroundTruth {
             let frame = self.read_frame()?;
             if frame.id == Some(id) {
                 return match frame.response {
-                    Response::Error { code, message } => Err(ClientError::Refused { request: kind, code, message }),
+                    Response::Error { code, message } => Err(ClientError::Refused {
+                        request: kind,
+                        code,
+                        message,
+                    }),
                     response => Ok(response),
                 };
             }
@@ -197,7 +248,11 @@ impl GroundTruth for TcpGroundTruth {
         }
         while self.latest.as_ref().is_none_or(|frame| frame.step < step) {
             if let Response::Error { code, message } = self.read_frame()?.response {
-                return Err(ClientError::Refused { request: "subscribe", code, message });
+                return Err(ClientError::Refused {
+                    request: "subscribe",
+                    code,
+                    message,
+                });
             }
         }
         Ok(self.latest.clone())
@@ -210,7 +265,6 @@ mod tests {
     use crate::Body;
     use monitor_server::{BackgroundServer, Config};
     use sim::{WalkingCommand, World, WorldConfig};
-
 
     #[test]
     fn the_local_truth_is_the_worlds() {
@@ -227,7 +281,11 @@ mod tests {
 
     #[test]
     fn the_tcp_truth_follows_the_robots_steps() {
-        let server = BackgroundServer::start(Config { seed: 5, ..Config::default() }).unwrap();
+        let server = BackgroundServer::start(Config {
+            seed: 5,
+            ..Config::default()
+        })
+        .unwrap();
         let link = LinkConfig::new(server.address());
         let mut body = crate::TcpBody::connect(link.clone(), None).unwrap();
         let mut truth = TcpGroundTruth::connect(&link).unwrap();

@@ -11,9 +11,10 @@ use rand::Rng;
 use sim::{BallSighting, OnboardReadings, OverheadObservation, Pose, RobotId, WalkingCommand};
 
 use crate::{
-    Behaviours, Body, Checkpoint, ClientError, CognitionState, ControlPeriodRecord, DiscardedRun, Fitness,
-    LearnedBehaviour, LearningConfig, LearningObserver, LearningState, LearningSummary, Monitor, Predicates,
-    RunDirectory, RunEnd, RunRecord, Schedule, Sensed, TransitionRecord, homing_command, transition,
+    Behaviours, Body, Checkpoint, ClientError, CognitionState, ControlPeriodRecord, DiscardedRun,
+    Fitness, LearnedBehaviour, LearningConfig, LearningObserver, LearningState, LearningSummary,
+    Monitor, Predicates, RunDirectory, RunEnd, RunRecord, Schedule, Sensed, TransitionRecord,
+    homing_command, transition,
 };
 
 /// The run in progress.
@@ -99,7 +100,9 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
         };
         let controllers = [
             behaviours.template(LearnedBehaviour::BallChasing).clone(),
-            behaviours.template(LearnedBehaviour::PositionReaching).clone(),
+            behaviours
+                .template(LearnedBehaviour::PositionReaching)
+                .clone(),
         ];
         Ok(Learner {
             config,
@@ -150,11 +153,14 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
     /// reconnection that failed, a refused request, or a file that could not be written.
     pub fn run(&mut self) -> Result<LearningSummary, ClientError> {
         if self.config.schedule.needs_placement() && !self.monitor.session().placement_allowed {
-            return Err(ClientError::PlacementNotAllowed { address: "the monitor".into() });
+            return Err(ClientError::PlacementNotAllowed {
+                address: "the monitor".into(),
+            });
         }
         self.state.robot = Some(self.body.robot());
         self.saved.robot = self.state.robot;
-        self.observer.on_session(self.monitor.session(), &self.config);
+        self.observer
+            .on_session(self.monitor.session(), &self.config);
         self.checkpoint()?;
         let finished = loop {
             match self.run_periods() {
@@ -171,7 +177,8 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
                     self.monitor.reconnect()?;
                     self.saved.runs_discarded += 1;
                     self.state = self.saved.clone();
-                    self.observer.on_session(self.monitor.session(), &self.config);
+                    self.observer
+                        .on_session(self.monitor.session(), &self.config);
                 }
                 Err(error) => return Err(error),
             }
@@ -197,7 +204,10 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
             if self.state.is_finished(self.config.generations) {
                 return Ok(true);
             }
-            if self.stop_after_runs.is_some_and(|runs| self.runs_this_process >= runs) {
+            if self
+                .stop_after_runs
+                .is_some_and(|runs| self.runs_this_process >= runs)
+            {
                 return Ok(false);
             }
             if self.state.episode_pending {
@@ -220,10 +230,17 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
             behaviour = behaviour.other();
         }
         let other = behaviour.other();
-        self.state.next_episode = if self.state.is_learning(other, generations) { other } else { behaviour };
+        self.state.next_episode = if self.state.is_learning(other, generations) {
+            other
+        } else {
+            behaviour
+        };
         let pitch = &self.monitor.session().pitch;
         let margin = self.config.placement_margin_mm;
-        let (hl, hw) = ((pitch.length / 2.0 - margin).max(0.0), (pitch.width / 2.0 - margin).max(0.0));
+        let (hl, hw) = (
+            (pitch.length / 2.0 - margin).max(0.0),
+            (pitch.width / 2.0 - margin).max(0.0),
+        );
         let rng = &mut self.state.rng;
         let mut point = || Point2::new(rng.random_range(-hl..=hl), rng.random_range(-hw..=hw));
         let start = point();
@@ -238,7 +255,13 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
         }
         let heading = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
         let robot = self.body.robot();
-        self.monitor.place_robot(robot, Pose { position: start, heading })?;
+        self.monitor.place_robot(
+            robot,
+            Pose {
+                position: start,
+                heading,
+            },
+        )?;
         self.monitor.place_ball(ball)?;
         self.state.cognition = match behaviour {
             LearnedBehaviour::BallChasing => CognitionState::BallSearching,
@@ -252,9 +275,17 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
     }
 
     /// Starts a run of `behaviour`: the next individual of its GA, or a stand-in when it is not learning.
-    fn start_run(&mut self, behaviour: LearnedBehaviour, sensed: &Sensed) -> Result<(), ClientError> {
+    fn start_run(
+        &mut self,
+        behaviour: LearnedBehaviour,
+        sensed: &Sensed,
+    ) -> Result<(), ClientError> {
         let learning = self.state.is_learning(behaviour, self.config.generations);
-        let candidate = if learning { self.state.engine(behaviour).map(ga::Engine::ask) } else { None };
+        let candidate = if learning {
+            self.state.engine(behaviour).map(ga::Engine::ask)
+        } else {
+            None
+        };
         if let Some(candidate) = &candidate {
             self.controllers[behaviour.index()].set_consequents(candidate.chromosome.genes())?;
         }
@@ -265,8 +296,13 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
         }
         let targets = &self.config.targets;
         let target = targets[self.state.target_index % targets.len()];
-        self.active =
-            Some(ActiveRun { behaviour, candidate, start_time_ns: sensed.time_ns, start_pose, target });
+        self.active = Some(ActiveRun {
+            behaviour,
+            candidate,
+            start_time_ns: sensed.time_ns,
+            start_pose,
+            target,
+        });
         Ok(())
     }
 
@@ -276,12 +312,19 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
         let before = self.state.cognition;
         let obstacle_now = obstacle_found(&readings, self.config.obstacle_range_mm);
         let (command, inputs) = match (before, &self.active) {
-            (CognitionState::BallSearching, _) => (self.state.search.command(&readings, obstacle_now), Vec::new()),
-            (CognitionState::ObstacleAvoiding { .. }, _) => (self.state.avoid.command(&readings), Vec::new()),
+            (CognitionState::BallSearching, _) => (
+                self.state.search.command(&readings, obstacle_now),
+                Vec::new(),
+            ),
+            (CognitionState::ObstacleAvoiding { .. }, _) => {
+                (self.state.avoid.command(&readings), Vec::new())
+            }
             (CognitionState::BallChasing, Some(run)) => {
                 let inputs = ball_chasing_inputs(&readings, self.state.last_ball);
                 let command = if run.candidate.is_some() {
-                    self.behaviours.walking_layer().command(&self.controllers[0], &inputs)
+                    self.behaviours
+                        .walking_layer()
+                        .command(&self.controllers[0], &inputs)
                 } else {
                     homing_command(inputs[1])
                 };
@@ -290,7 +333,9 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
             (CognitionState::PositionReaching, Some(run)) => {
                 let inputs = position_reaching_inputs(self.state.pose_estimate, run.target);
                 let command = if run.candidate.is_some() {
-                    self.behaviours.walking_layer().command(&self.controllers[1], &inputs)
+                    self.behaviours
+                        .walking_layer()
+                        .command(&self.controllers[1], &inputs)
                 } else {
                     homing_command(inputs[1])
                 };
@@ -315,7 +360,9 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
                 self.state.pose_estimate = monitor_pose;
             }
         }
-        let elapsed_s = self.active.as_ref().map_or(0.0, |run| (sensed.time_ns - run.start_time_ns) as f64 * 1e-9);
+        let elapsed_s = self.active.as_ref().map_or(0.0, |run| {
+            (sensed.time_ns - run.start_time_ns) as f64 * 1e-9
+        });
         let timed_out = elapsed_s >= self.config.max_run_time_s;
         let target_near = match (&self.active, self.state.pose_estimate) {
             (Some(run), Some(pose)) if before == CognitionState::PositionReaching => {
@@ -329,7 +376,9 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
                 CognitionState::ObstacleAvoiding { .. } => !self.state.avoid.is_clear(),
                 _ => obstacle_found(&readings, self.config.obstacle_range_mm),
             },
-            ball_near: readings.ball.is_some_and(|ball| ball.distance <= self.config.ball_near_mm),
+            ball_near: readings
+                .ball
+                .is_some_and(|ball| ball.distance <= self.config.ball_near_mm),
             target_near,
             chasing_timed_out: before == CognitionState::BallChasing && timed_out,
             reaching_timed_out: before == CognitionState::PositionReaching && timed_out,
@@ -346,7 +395,10 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
         let step = transition(before, predicates);
         if let Some(end) = step.run_ended {
             // A run state always has an active run: `run_periods` starts it before the period.
-            let run = self.active.take().ok_or_else(|| ClientError::Protocol("a run ended that never started".into()))?;
+            let run = self
+                .active
+                .take()
+                .ok_or_else(|| ClientError::Protocol("a run ended that never started".into()))?;
             if let RunOutcome::Redo = self.finish_run(run, end, &mut sensed)? {
                 return Ok(sensed);
             }
@@ -388,7 +440,12 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
     }
 
     /// Ends a run: asks the monitor where things are (again, after a missed detection), scores and reports it.
-    fn finish_run(&mut self, run: ActiveRun, end: RunEnd, sensed: &mut Sensed) -> Result<RunOutcome, ClientError> {
+    fn finish_run(
+        &mut self,
+        run: ActiveRun,
+        end: RunEnd,
+        sensed: &mut Sensed,
+    ) -> Result<RunOutcome, ClientError> {
         let end_time_ns = sensed.time_ns;
         let elapsed_s = (end_time_ns - run.start_time_ns) as f64 * 1e-9;
         let Some(candidate) = run.candidate else {
@@ -414,7 +471,9 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
                 self.state.runs_discarded += 1;
                 self.observer.on_discarded_run(&DiscardedRun {
                     behaviour: Some(run.behaviour),
-                    reason: format!("no detection of the robot and its goal in {misses} monitor frames"),
+                    reason: format!(
+                        "no detection of the robot and its goal in {misses} monitor frames"
+                    ),
                     time_ns: sensed.time_ns,
                 });
                 return Ok(RunOutcome::Redo);
@@ -429,10 +488,9 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
             elapsed_s,
             self.config.max_run_time_s,
         );
-        let engine = self
-            .state
-            .engine_mut(run.behaviour)
-            .ok_or_else(|| ClientError::Protocol("a learning run of a behaviour without a GA".into()))?;
+        let engine = self.state.engine_mut(run.behaviour).ok_or_else(|| {
+            ClientError::Protocol("a learning run of a behaviour without a GA".into())
+        })?;
         tracing::debug!(
             behaviour = %run.behaviour,
             generation = candidate.generation,
@@ -463,7 +521,9 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
         });
         if let Some(stats) = closed {
             if let Some(directory) = &self.directory {
-                let controller = self.behaviours.controller(run.behaviour, stats.best_chromosome.genes())?;
+                let controller = self
+                    .behaviours
+                    .controller(run.behaviour, stats.best_chromosome.genes())?;
                 directory.write_controller(run.behaviour, stats.generation, &controller)?;
                 directory.write_history(run.behaviour, &history)?;
             }
@@ -482,7 +542,8 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
     fn checkpoint(&mut self) -> Result<(), ClientError> {
         self.saved = self.state.clone();
         if let Some(directory) = &self.directory {
-            Checkpoint::new(self.config.clone(), self.state.clone()).save(&directory.checkpoint_path())?;
+            Checkpoint::new(self.config.clone(), self.state.clone())
+                .save(&directory.checkpoint_path())?;
         }
         Ok(())
     }
@@ -490,24 +551,40 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
 
 /// The robot's pose in a monitor frame, if it was detected.
 pub(crate) fn robot_pose(observation: &OverheadObservation, robot: RobotId) -> Option<Pose> {
-    observation.robots.iter().find(|sighting| sighting.robot == robot).and_then(|sighting| sighting.pose)
+    observation
+        .robots
+        .iter()
+        .find(|sighting| sighting.robot == robot)
+        .and_then(|sighting| sighting.pose)
 }
 
 /// p2 from the onboard sensors: the infrared range below `range_mm`, or bumped.
 pub(crate) fn obstacle_found(readings: &OnboardReadings, range_mm: f64) -> bool {
-    readings.bumped || readings.infrared_range.is_some_and(|range| range < range_mm)
+    readings.bumped
+        || readings
+            .infrared_range
+            .is_some_and(|range| range < range_mm)
 }
 
 /// Ball-chasing's feature states: ball distance (mm), ball angle and goal angle (degrees); the last sighting
 /// stands in while the ball is unseen (far and straight ahead if it was never seen).
-pub(crate) fn ball_chasing_inputs(readings: &OnboardReadings, last: Option<BallSighting>) -> [f64; 3] {
-    let (distance, angle) =
-        readings.ball.or(last).map_or((3000.0, 0.0), |ball| (ball.distance, ball.bearing.to_degrees()));
+pub(crate) fn ball_chasing_inputs(
+    readings: &OnboardReadings,
+    last: Option<BallSighting>,
+) -> [f64; 3] {
+    let (distance, angle) = readings.ball.or(last).map_or((3000.0, 0.0), |ball| {
+        (ball.distance, ball.bearing.to_degrees())
+    });
     [distance, angle, readings.goal_bearing.to_degrees()]
 }
 
 /// Position-reaching's feature states: target distance (mm) and target angle (degrees) from the pose estimate
 /// (far and straight ahead without one).
 pub(crate) fn position_reaching_inputs(pose: Option<Pose>, target: Point2<f64>) -> [f64; 2] {
-    pose.map_or([3000.0, 0.0], |pose| [pose.distance_to(target), pose.bearing_to(target).to_degrees()])
+    pose.map_or([3000.0, 0.0], |pose| {
+        [
+            pose.distance_to(target),
+            pose.bearing_to(target).to_degrees(),
+        ]
+    })
 }

@@ -34,8 +34,13 @@ impl Schedule {
     #[must_use]
     pub fn learned(self) -> Vec<LearnedBehaviour> {
         match self {
-            Schedule::Alternating | Schedule::Episodic { behaviour: None } => LearnedBehaviour::ALL.to_vec(),
-            Schedule::Alone { behaviour } | Schedule::Episodic { behaviour: Some(behaviour) } => vec![behaviour],
+            Schedule::Alternating | Schedule::Episodic { behaviour: None } => {
+                LearnedBehaviour::ALL.to_vec()
+            }
+            Schedule::Alone { behaviour }
+            | Schedule::Episodic {
+                behaviour: Some(behaviour),
+            } => vec![behaviour],
         }
     }
 
@@ -107,7 +112,12 @@ impl Default for LearningConfig {
 /// centre line.
 #[must_use]
 pub fn default_targets() -> Vec<Point2<f64>> {
-    vec![Point2::new(1000.0, 700.0), Point2::new(-1000.0, 700.0), Point2::new(-1000.0, -700.0), Point2::new(1000.0, -700.0)]
+    vec![
+        Point2::new(1000.0, 700.0),
+        Point2::new(-1000.0, 700.0),
+        Point2::new(-1000.0, -700.0),
+        Point2::new(1000.0, -700.0),
+    ]
 }
 
 impl LearningConfig {
@@ -118,7 +128,12 @@ impl LearningConfig {
     /// [`ClientError::InvalidConfig`] naming the first bad setting, [`ClientError::Ga`] for bad GA settings,
     /// [`ClientError::Behaviours`] for a bad behaviours file.
     pub fn validate(&self) -> Result<Behaviours, ClientError> {
-        let invalid = |field: &'static str, reason: &str| Err(ClientError::InvalidConfig { field, reason: reason.into() });
+        let invalid = |field: &'static str, reason: &str| {
+            Err(ClientError::InvalidConfig {
+                field,
+                reason: reason.into(),
+            })
+        };
         self.ga.validate()?;
         if self.generations == 0 {
             return invalid("generations", "must be at least 1");
@@ -127,8 +142,16 @@ impl LearningConfig {
         if !positive(self.max_run_time_s) {
             return invalid("max_run_time_s", "must be a positive number of seconds");
         }
-        if self.targets.is_empty() || self.targets.iter().any(|t| !(t.x.is_finite() && t.y.is_finite())) {
-            return invalid("targets", "must hold at least one point with finite coordinates");
+        if self.targets.is_empty()
+            || self
+                .targets
+                .iter()
+                .any(|t| !(t.x.is_finite() && t.y.is_finite()))
+        {
+            return invalid(
+                "targets",
+                "must hold at least one point with finite coordinates",
+            );
         }
         for (field, value) in [
             ("ball_near_mm", self.ball_near_mm),
@@ -172,13 +195,18 @@ mod tests {
         check_refused(|c| c.targets.clear(), "targets");
         check_refused(|c| c.targets[0].x = f64::NAN, "targets");
         check_refused(|c| c.ball_near_mm = -1.0, "ball_near_mm");
-        check_refused(|c| c.placement_margin_mm = f64::INFINITY, "placement_margin_mm");
+        check_refused(
+            |c| c.placement_margin_mm = f64::INFINITY,
+            "placement_margin_mm",
+        );
         check_refused(|c| c.ga.population_size = 0, "population_size");
     }
 
     #[test]
     fn schedules_say_what_they_learn() {
-        let alone = Schedule::Alone { behaviour: LearnedBehaviour::PositionReaching };
+        let alone = Schedule::Alone {
+            behaviour: LearnedBehaviour::PositionReaching,
+        };
         assert_eq!(alone.learned(), [LearnedBehaviour::PositionReaching]);
         assert!(!alone.needs_placement());
         assert!(Schedule::Episodic { behaviour: None }.needs_placement());

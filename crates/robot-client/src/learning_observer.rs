@@ -5,8 +5,8 @@ use ga::GenerationStats;
 use monitor_server::protocol::SessionFacts;
 
 use crate::{
-    ControlPeriodRecord, DiscardedRun, LearnedBehaviour, LearningConfig, LearningSummary, RunRecord, TimedEvent,
-    TransitionRecord,
+    ControlPeriodRecord, DiscardedRun, LearnedBehaviour, LearningConfig, LearningSummary,
+    RunRecord, TimedEvent, TransitionRecord,
 };
 
 /// Receives what the learning loop does, as it does it; every method does nothing by default.

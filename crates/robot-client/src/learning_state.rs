@@ -9,7 +9,8 @@ use serde::{Deserialize, Serialize};
 use sim::{BallSighting, Pose, RobotId};
 
 use crate::{
-    BallSearching, Behaviours, ClientError, CognitionState, LearnedBehaviour, LearningConfig, ObstacleAvoiding,
+    BallSearching, Behaviours, ClientError, CognitionState, LearnedBehaviour, LearningConfig,
+    ObstacleAvoiding,
 };
 
 /// The learning's state as of the end of a run (or the start), serialisable as it is.
@@ -53,16 +54,25 @@ impl LearningState {
     /// # Errors
     ///
     /// [`ClientError::Ga`] if the GA refuses the settings.
-    pub fn new(config: &LearningConfig, behaviours: &Behaviours) -> Result<LearningState, ClientError> {
+    pub fn new(
+        config: &LearningConfig,
+        behaviours: &Behaviours,
+    ) -> Result<LearningState, ClientError> {
         let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
         let learned = config.schedule.learned();
-        let mut engine = |behaviour: LearnedBehaviour, ga: GaConfig| -> Result<Option<Engine>, ClientError> {
-            let seed: u64 = rng.random();
-            if !learned.contains(&behaviour) {
-                return Ok(None);
-            }
-            Ok(Some(Engine::new(ga, behaviours.rule_count(behaviour), behaviours.singleton_count(), seed)?))
-        };
+        let mut engine =
+            |behaviour: LearnedBehaviour, ga: GaConfig| -> Result<Option<Engine>, ClientError> {
+                let seed: u64 = rng.random();
+                if !learned.contains(&behaviour) {
+                    return Ok(None);
+                }
+                Ok(Some(Engine::new(
+                    ga,
+                    behaviours.rule_count(behaviour),
+                    behaviours.singleton_count(),
+                    seed,
+                )?))
+            };
         let ball_chasing = engine(LearnedBehaviour::BallChasing, config.ga)?;
         let position_reaching = engine(LearnedBehaviour::PositionReaching, config.ga)?;
         Ok(LearningState {
@@ -103,12 +113,15 @@ impl LearningState {
     /// Whether `behaviour` is being learned: it has a GA that has not done `generations` yet.
     #[must_use]
     pub fn is_learning(&self, behaviour: LearnedBehaviour, generations: usize) -> bool {
-        self.engine(behaviour).is_some_and(|engine| engine.generation() < generations)
+        self.engine(behaviour)
+            .is_some_and(|engine| engine.generation() < generations)
     }
 
     /// Whether every learned behaviour has done its `generations`.
     #[must_use]
     pub fn is_finished(&self, generations: usize) -> bool {
-        LearnedBehaviour::ALL.into_iter().all(|behaviour| !self.is_learning(behaviour, generations))
+        LearnedBehaviour::ALL
+            .into_iter()
+            .all(|behaviour| !self.is_learning(behaviour, generations))
     }
 }

@@ -74,14 +74,20 @@ impl LearningSummary {
     /// The summary of one behaviour, if it was learned.
     #[must_use]
     pub fn behaviour(&self, behaviour: LearnedBehaviour) -> Option<&BehaviourSummary> {
-        self.behaviours.iter().find(|summary| summary.behaviour == behaviour)
+        self.behaviours
+            .iter()
+            .find(|summary| summary.behaviour == behaviour)
     }
 }
 
 impl fmt::Display for LearningSummary {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let number = |x: Option<f64>| x.map_or_else(|| "-".to_owned(), |x| format!("{x:.3}"));
-        writeln!(f, "{:<18} {:>11} {:>8} {:>10} {:>9} {:>9}", "behaviour", "generations", "best", "first mean", "last mean", "last std")?;
+        writeln!(
+            f,
+            "{:<18} {:>11} {:>8} {:>10} {:>9} {:>9}",
+            "behaviour", "generations", "best", "first mean", "last mean", "last std"
+        )?;
         for b in &self.behaviours {
             writeln!(
                 f,
@@ -100,7 +106,11 @@ impl fmt::Display for LearningSummary {
             self.runs_scored,
             self.runs_discarded,
             self.simulated_time_s,
-            if self.finished { "" } else { " (stopped before the end)" }
+            if self.finished {
+                ""
+            } else {
+                " (stopped before the end)"
+            }
         )
     }
 }

@@ -72,11 +72,25 @@ pub use self::run_directory::RunDirectory;
 pub use self::tcp_link::{LinkConfig, ReconnectPolicy, TcpBody, TcpMonitor};
 pub use self::walking_layer::WalkingLayer;
 
-pub use self::ground_truth::{GroundTruth, LocalGroundTruth, NoGroundTruth, TcpGroundTruth, TruthFrame};
+pub use self::ground_truth::{
+    GroundTruth, LocalGroundTruth, NoGroundTruth, TcpGroundTruth, TruthFrame,
+};
 pub use self::log_error::LogError;
 pub use self::log_schema::{
-    ControlPeriodMessage, FitnessMessage, GenerationMessage, PointMm, PoseMm, ReadingsMessage, RunMessage, Time, topics,
+    ControlPeriodMessage, FitnessMessage, GenerationMessage, PointMm, PoseMm, ReadingsMessage,
+    RunMessage, Time, topics,
 };
 pub use self::mcap_log::{LEARNING_METADATA, McapLogger};
+pub use self::app::LOG_FILE;
 pub use self::plots::write_plots;
-pub use self::review::{Readable, Review, ReviewArgs, ReviewOutcome, RunChoice, Trajectory, review};
+pub use self::review::{
+    Readable, Review, ReviewArgs, ReviewOutcome, RunChoice, Trajectory, review,
+};
+
+// The paper's experiments over many seeds, with baselines.
+mod experiment;
+
+pub use self::experiment::{
+    BehaviourOutcome, Condition, Disturbance, ExperimentConfig, ExperimentResults, MannWhitney, Method, SeedOutcome,
+    hand_written_consequents, run_experiment,
+};

@@ -38,7 +38,13 @@ impl LocalLink {
             step: world.step_count(),
             placement_allowed: allow_placement,
         };
-        LocalLink { shared: Rc::new(RefCell::new(Shared { world, events: Vec::new() })), facts }
+        LocalLink {
+            shared: Rc::new(RefCell::new(Shared {
+                world,
+                events: Vec::new(),
+            })),
+            facts,
+        }
     }
 
     /// Reads the world directly (ground truth, for tests).
@@ -47,7 +53,11 @@ impl LocalLink {
     }
 
     fn sensed(world: &World) -> Result<Sensed, ClientError> {
-        Ok(Sensed { step: world.step_count(), time_ns: world.time_ns(), readings: *world.onboard_readings(RobotId(0))? })
+        Ok(Sensed {
+            step: world.step_count(),
+            time_ns: world.time_ns(),
+            readings: *world.onboard_readings(RobotId(0))?,
+        })
     }
 }
 
@@ -57,7 +67,13 @@ impl Body for LocalLink {
         shared.world.set_command(RobotId(0), command)?;
         let report = shared.world.step();
         let (step, time_ns) = (shared.world.step_count(), shared.world.time_ns());
-        shared.events.extend(report.events.into_iter().map(|event| TimedEvent { step, time_ns, event }));
+        shared
+            .events
+            .extend(report.events.into_iter().map(|event| TimedEvent {
+                step,
+                time_ns,
+                event,
+            }));
         LocalLink::sensed(&shared.world)
     }
 
@@ -89,14 +105,18 @@ impl Monitor for LocalLink {
 
     fn place_robot(&mut self, robot: RobotId, pose: Pose) -> Result<(), ClientError> {
         if !self.facts.placement_allowed {
-            return Err(ClientError::PlacementNotAllowed { address: "in-process".into() });
+            return Err(ClientError::PlacementNotAllowed {
+                address: "in-process".into(),
+            });
         }
         Ok(self.shared.borrow_mut().world.set_robot_pose(robot, pose)?)
     }
 
     fn place_ball(&mut self, position: Point2<f64>) -> Result<(), ClientError> {
         if !self.facts.placement_allowed {
-            return Err(ClientError::PlacementNotAllowed { address: "in-process".into() });
+            return Err(ClientError::PlacementNotAllowed {
+                address: "in-process".into(),
+            });
         }
         Ok(self.shared.borrow_mut().world.set_ball_position(position)?)
     }

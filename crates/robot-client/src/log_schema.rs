@@ -13,7 +13,10 @@ use schemars::generate::SchemaSettings;
 use serde::{Deserialize, Serialize};
 use sim::Pose;
 
-use crate::{BALL_CHASING_INPUTS, Behaviour, ControlPeriodRecord, LearnedBehaviour, POSITION_REACHING_INPUTS, RunRecord};
+use crate::{
+    BALL_CHASING_INPUTS, Behaviour, ControlPeriodRecord, LearnedBehaviour,
+    POSITION_REACHING_INPUTS, RunRecord,
+};
 
 /// The topics of the log, each with its schema name.
 pub mod topics {
@@ -55,7 +58,8 @@ pub(crate) mod schema_names {
 /// Foxglove's JSON Schema of `foxglove.SceneUpdate` (from `@foxglove/schemas` 2.1.0).
 pub(crate) const SCENE_UPDATE_SCHEMA: &str = include_str!("../schemas/foxglove/SceneUpdate.json");
 /// Foxglove's JSON Schema of `foxglove.FrameTransforms`.
-pub(crate) const FRAME_TRANSFORMS_SCHEMA: &str = include_str!("../schemas/foxglove/FrameTransforms.json");
+pub(crate) const FRAME_TRANSFORMS_SCHEMA: &str =
+    include_str!("../schemas/foxglove/FrameTransforms.json");
 /// Foxglove's JSON Schema of `foxglove.PoseInFrame`.
 pub(crate) const POSE_IN_FRAME_SCHEMA: &str = include_str!("../schemas/foxglove/PoseInFrame.json");
 /// Foxglove's JSON Schema of `foxglove.Log`.
@@ -63,7 +67,9 @@ pub(crate) const LOG_SCHEMA: &str = include_str!("../schemas/foxglove/Log.json")
 
 /// The JSON Schema of one of our own message types, every sub-schema inlined (no `$ref`), as JSON text.
 pub(crate) fn own_schema<T: JsonSchema>() -> String {
-    let generator = SchemaSettings::draft2020_12().with(|settings| settings.inline_subschemas = true).into_generator();
+    let generator = SchemaSettings::draft2020_12()
+        .with(|settings| settings.inline_subschemas = true)
+        .into_generator();
     generator.into_root_schema_for::<T>().to_value().to_string()
 }
 
@@ -83,7 +89,10 @@ impl Time {
     /// The time of `ns` nanoseconds of the simulation clock.
     #[must_use]
     pub fn from_ns(ns: u64) -> Time {
-        Time { sec: u32::try_from(ns / 1_000_000_000).unwrap_or(u32::MAX), nsec: (ns % 1_000_000_000) as u32 }
+        Time {
+            sec: u32::try_from(ns / 1_000_000_000).unwrap_or(u32::MAX),
+            nsec: (ns % 1_000_000_000) as u32,
+        }
     }
 }
 
@@ -105,7 +114,12 @@ pub(crate) struct Quaternion {
 impl Quaternion {
     /// A rotation by `yaw` radians about +z.
     pub(crate) fn yaw(yaw: f64) -> Quaternion {
-        Quaternion { x: 0.0, y: 0.0, z: (yaw / 2.0).sin(), w: (yaw / 2.0).cos() }
+        Quaternion {
+            x: 0.0,
+            y: 0.0,
+            z: (yaw / 2.0).sin(),
+            w: (yaw / 2.0).cos(),
+        }
     }
 
     /// The rotation about +z this quaternion stands for, in radians.
@@ -123,7 +137,14 @@ pub(crate) struct FoxglovePose {
 impl FoxglovePose {
     /// A pose on the pitch, from mm and a heading in radians, at height `z` metres.
     pub(crate) fn on_pitch(x_mm: f64, y_mm: f64, heading: f64, z: f64) -> FoxglovePose {
-        FoxglovePose { position: Vector3 { x: x_mm / 1000.0, y: y_mm / 1000.0, z }, orientation: Quaternion::yaw(heading) }
+        FoxglovePose {
+            position: Vector3 {
+                x: x_mm / 1000.0,
+                y: y_mm / 1000.0,
+                z,
+            },
+            orientation: Quaternion::yaw(heading),
+        }
     }
 
     pub(crate) fn from_pose(pose: Pose) -> FoxglovePose {
@@ -132,7 +153,11 @@ impl FoxglovePose {
 
     /// Back to the crate's units (mm, rad).
     pub(crate) fn to_pose(self) -> Pose {
-        Pose::new(self.position.x * 1000.0, self.position.y * 1000.0, self.orientation.to_yaw())
+        Pose::new(
+            self.position.x * 1000.0,
+            self.position.y * 1000.0,
+            self.orientation.to_yaw(),
+        )
     }
 }
 
@@ -176,7 +201,14 @@ pub(crate) struct Log {
 
 impl Log {
     pub(crate) fn new(time_ns: u64, level: LogLevel, name: &str, message: String) -> Log {
-        Log { timestamp: Time::from_ns(time_ns), level: level as u8, message, name: name.to_owned(), file: String::new(), line: 0 }
+        Log {
+            timestamp: Time::from_ns(time_ns),
+            level: level as u8,
+            message,
+            name: name.to_owned(),
+            file: String::new(),
+            line: 0,
+        }
     }
 }
 
@@ -324,7 +356,11 @@ pub struct PoseMm {
 
 impl From<Pose> for PoseMm {
     fn from(pose: Pose) -> PoseMm {
-        PoseMm { x_mm: pose.position.x, y_mm: pose.position.y, heading_deg: pose.heading.to_degrees() }
+        PoseMm {
+            x_mm: pose.position.x,
+            y_mm: pose.position.y,
+            heading_deg: pose.heading.to_degrees(),
+        }
     }
 }
 
@@ -392,7 +428,11 @@ impl From<&ControlPeriodRecord> for ControlPeriodMessage {
             Behaviour::PositionReaching => &POSITION_REACHING_INPUTS,
             Behaviour::BallSearching | Behaviour::ObstacleAvoiding => &[],
         };
-        let inputs = names.iter().zip(&record.inputs).map(|(name, value)| ((*name).to_owned(), *value)).collect();
+        let inputs = names
+            .iter()
+            .zip(&record.inputs)
+            .map(|(name, value)| ((*name).to_owned(), *value))
+            .collect();
         let r = &record.readings;
         ControlPeriodMessage {
             timestamp: Time::from_ns(record.time_ns),
@@ -480,10 +520,16 @@ impl From<&RunRecord> for RunMessage {
                 angle_deg: f.angle_deg,
                 time_s: f.time_s,
             },
-            end: serde_json::to_value(record.end).ok().and_then(|v| v.as_str().map(str::to_owned)).unwrap_or_default(),
+            end: serde_json::to_value(record.end)
+                .ok()
+                .and_then(|v| v.as_str().map(str::to_owned))
+                .unwrap_or_default(),
             start_pose: record.start_pose.map(PoseMm::from),
             end_pose: record.end_pose.into(),
-            goal: PointMm { x_mm: record.goal.x, y_mm: record.goal.y },
+            goal: PointMm {
+                x_mm: record.goal.x,
+                y_mm: record.goal.y,
+            },
             start_time_ns: record.start_time_ns,
             end_time_ns: record.end_time_ns,
         }
@@ -516,7 +562,11 @@ pub struct GenerationMessage {
 impl GenerationMessage {
     /// The message for `stats` of `behaviour`, closed at `time_ns`.
     #[must_use]
-    pub fn new(behaviour: LearnedBehaviour, stats: &GenerationStats, time_ns: u64) -> GenerationMessage {
+    pub fn new(
+        behaviour: LearnedBehaviour,
+        stats: &GenerationStats,
+        time_ns: u64,
+    ) -> GenerationMessage {
         GenerationMessage {
             timestamp: Time::from_ns(time_ns),
             behaviour: behaviour.name().to_owned(),
@@ -551,7 +601,11 @@ mod tests {
 
     #[test]
     fn own_schemas_are_self_contained() {
-        for schema in [own_schema::<RunMessage>(), own_schema::<GenerationMessage>(), own_schema::<ControlPeriodMessage>()] {
+        for schema in [
+            own_schema::<RunMessage>(),
+            own_schema::<GenerationMessage>(),
+            own_schema::<ControlPeriodMessage>(),
+        ] {
             assert!(!schema.contains("$ref"), "{schema}");
             let value: serde_json::Value = serde_json::from_str(&schema).unwrap();
             assert_eq!(value["type"], "object");
@@ -560,11 +614,58 @@ mod tests {
 
     #[test]
     fn time_and_yaw_round_trip() {
-        assert_eq!(Time::from_ns(2_500_000_001), Time { sec: 2, nsec: 500_000_001 });
+        assert_eq!(
+            Time::from_ns(2_500_000_001),
+            Time {
+                sec: 2,
+                nsec: 500_000_001
+            }
+        );
         for heading in [-3.0, -1.0, 0.0, 0.5, 3.1] {
             let pose = FoxglovePose::from_pose(Pose::new(1500.0, -700.0, heading)).to_pose();
             assert!((pose.heading - heading).abs() < 1e-12);
             assert!((pose.position.x - 1500.0).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn the_foxglove_layout_names_only_topics_of_the_log() {
+        let layout: serde_json::Value =
+            serde_json::from_str(include_str!("../foxglove/layout.json")).unwrap();
+        let known = [
+            topics::PITCH,
+            topics::BODIES,
+            topics::TF,
+            topics::TRUTH_ROBOT,
+            topics::TRUTH_BALL,
+            topics::MONITOR_ROBOT,
+            topics::MONITOR_BALL,
+            topics::LOG,
+            topics::CONTROL_PERIOD,
+            topics::RUN,
+            topics::GENERATION,
+        ];
+        let mut named = Vec::new();
+        for panel in layout["configById"].as_object().unwrap().values() {
+            if let Some(topics) = panel["topics"].as_object() {
+                named.extend(topics.keys().cloned());
+            }
+            for path in panel["paths"].as_array().into_iter().flatten() {
+                let value = path["value"].as_str().unwrap();
+                named.push(value[..value.find(['{', '.']).unwrap()].to_owned());
+            }
+            for key in ["topicToRender", "topicPath"] {
+                if let Some(topic) = panel[key].as_str() {
+                    named.push(topic.to_owned());
+                }
+            }
+        }
+        assert!(named.len() >= 10);
+        for topic in named {
+            assert!(
+                known.contains(&topic.as_str()),
+                "{topic} is not a topic of the log"
+            );
         }
     }
 }

@@ -1,7 +1,8 @@
 //! The `robot-client` binary: parses the command line, starts logging, and calls into the library.
 //!
 //! `robot-client` alone runs the whole learning of the paper with an embedded monitor server; `test` runs a
-//! saved controller once; `show` prints a controller's rules, evaluates it and exports it to FLL.
+//! saved controller once; `show` prints a controller's rules, evaluates it and exports it to FLL; `experiment` runs
+//! the paper's experiments over many seeds with baselines.
 
 use std::net::{SocketAddr, ToSocketAddrs};
 use std::path::PathBuf;
@@ -11,10 +12,12 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use nalgebra::Point2;
 use robot_client::{
-    Behaviours, Connection, LearnOptions, LearnedBehaviour, LearningConfig, LinkConfig, Progress, ProgressMode,
-    ReconnectPolicy, Schedule, TestOptions, learn, test_controller,
+    Behaviours, Connection, LearnOptions, LearnedBehaviour, LearningConfig, LinkConfig, Progress,
+    ProgressMode, ReconnectPolicy, Schedule, TestOptions, learn, test_controller,
 };
 use sim::{Pose, WorldConfig};
+
+mod experiment_args;
 
 /// The robot of "GA-based Learning in Behaviour Based Robotics" (Gu, Hu, Reynolds, Tsang, 2003): it learns
 /// ball-chasing and position-reaching on-line, talking to the global monitor over TCP.
@@ -35,6 +38,12 @@ enum Command {
     Test(TestArgs),
     /// Print a controller's rules in words, evaluate it at given inputs, export it to FLL.
     Show(ShowArgs),
+    /// Review a learning's MCAP log: its configuration and, per behaviour, the table of generations; `--plots`
+    /// writes the figures.
+    Review(robot_client::ReviewArgs),
+    /// Run the paper's simulated experiments over many seeds with baselines; write a results table, CSV files and
+    /// figures.
+    Experiment(experiment_args::ExperimentArgs),
 }
 
 /// Where the monitor is.
@@ -75,7 +84,11 @@ impl MonitorArgs {
             initial_delay: Duration::from_millis(self.reconnect_delay_ms),
             max_delay: Duration::from_millis(self.reconnect_max_delay_ms),
         };
-        let world = if self.noiseless { WorldConfig::noiseless() } else { WorldConfig::default() };
+        let world = if self.noiseless {
+            WorldConfig::noiseless()
+        } else {
+            WorldConfig::default()
+        };
         let seed = self.world_seed.unwrap_or(seed);
         Ok(match &self.monitor {
             Some(address) => {
@@ -83,11 +96,21 @@ impl MonitorArgs {
                     .to_socket_addrs()
                     .with_context(|| format!("cannot resolve the monitor address `{address}`"))?
                     .next()
-                    .with_context(|| format!("the monitor address `{address}` resolves to nothing"))?;
-                Connection::Remote(LinkConfig { address, token: self.token.clone(), reconnect })
+                    .with_context(|| {
+                        format!("the monitor address `{address}` resolves to nothing")
+                    })?;
+                Connection::Remote(LinkConfig {
+                    address,
+                    token: self.token.clone(),
+                    reconnect,
+                })
             }
             None if self.in_process => Connection::InProcess { world, seed },
-            None => Connection::Embedded { world, seed, reconnect },
+            None => Connection::Embedded {
+                world,
+                seed,
+                reconnect,
+            },
         })
     }
 }
@@ -125,6 +148,10 @@ struct LearnArgs {
     /// How many of the best individuals are copied unchanged into the next generation (paper: 1).
     #[arg(long, default_value_t = 1, value_name = "N")]
     elite: usize,
+    /// How p_m is applied: to every gene of an offspring (`per-gene`), or to one gene of each offspring
+    /// (`one-gene-per-offspring`); the paper's sentence reads either way.
+    #[arg(long, value_enum, default_value_t = MutationArg::PerGene)]
+    mutation_scheme: MutationArg,
     /// How runs follow one another.
     #[arg(long, value_enum, default_value_t = ScheduleArg::Alternating)]
     schedule: ScheduleArg,
@@ -159,20 +186,33 @@ struct LearnArgs {
     /// No progress display.
     #[arg(long, short)]
     quiet: bool,
+    /// Write no MCAP log (by default the learning is logged to log.mcap in the output directory).
+    #[arg(long)]
+    no_log: bool,
+}
+
+/// How the GA applies its mutation probability.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum MutationArg {
+    PerGene,
+    OneGenePerOffspring,
 }
 
 impl LearnArgs {
     fn config(&self) -> Result<LearningConfig> {
         let schedule = match (self.schedule, self.behaviour) {
             (ScheduleArg::Alternating, None) => Schedule::Alternating,
-            (ScheduleArg::Alternating, Some(_)) => bail!("--behaviour goes with --schedule alone or episodic"),
+            (ScheduleArg::Alternating, Some(_)) => {
+                bail!("--behaviour goes with --schedule alone or episodic")
+            }
             (ScheduleArg::Alone, Some(behaviour)) => Schedule::Alone { behaviour },
             (ScheduleArg::Alone, None) => bail!("--schedule alone needs --behaviour"),
             (ScheduleArg::Episodic, behaviour) => Schedule::Episodic { behaviour },
         };
         let behaviours = match &self.behaviours {
             Some(path) => {
-                let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+                let text = std::fs::read_to_string(path)
+                    .with_context(|| format!("cannot read {}", path.display()))?;
                 Behaviours::from_json(&text)?.file().clone()
             }
             None => Behaviours::paper_default().file().clone(),
@@ -185,12 +225,20 @@ impl LearnArgs {
                 crossover_probability: self.crossover,
                 mutation_probability: self.mutation,
                 elite_count: self.elite,
+                mutation: match self.mutation_scheme {
+                    MutationArg::PerGene => ga::Mutation::PerGene,
+                    MutationArg::OneGenePerOffspring => ga::Mutation::OneGenePerOffspring,
+                },
                 ..ga::GaConfig::default()
             },
             generations: self.generations,
             schedule,
             max_run_time_s: self.max_run_time,
-            targets: if self.targets.is_empty() { defaults.targets.clone() } else { self.targets.clone() },
+            targets: if self.targets.is_empty() {
+                defaults.targets.clone()
+            } else {
+                self.targets.clone()
+            },
             detection_retries: self.detection_retries,
             behaviours,
             ..defaults
@@ -243,10 +291,16 @@ struct ShowArgs {
 fn parse_numbers(text: &str, count: usize) -> Result<Vec<f64>, String> {
     let numbers = text
         .split(',')
-        .map(|part| part.trim().parse::<f64>().map_err(|error| format!("`{part}`: {error}")))
+        .map(|part| {
+            part.trim()
+                .parse::<f64>()
+                .map_err(|error| format!("`{part}`: {error}"))
+        })
         .collect::<Result<Vec<_>, _>>()?;
     if numbers.len() != count || numbers.iter().any(|x| !x.is_finite()) {
-        return Err(format!("expected {count} finite comma-separated numbers, got `{text}`"));
+        return Err(format!(
+            "expected {count} finite comma-separated numbers, got `{text}`"
+        ));
     }
     Ok(numbers)
 }
@@ -258,7 +312,10 @@ fn parse_point(text: &str) -> Result<Point2<f64>, String> {
 
 fn parse_pose(text: &str) -> Result<Pose, String> {
     let n = parse_numbers(text, 3)?;
-    Ok(Pose { position: Point2::new(n[0], n[1]), heading: n[2].to_radians() })
+    Ok(Pose {
+        position: Point2::new(n[0], n[1]),
+        heading: n[2].to_radians(),
+    })
 }
 
 fn main() -> Result<()> {
@@ -272,7 +329,19 @@ fn main() -> Result<()> {
         Some(Command::Learn(args)) => run_learn(&args),
         Some(Command::Test(args)) => run_test(&args),
         Some(Command::Show(args)) => run_show(&args),
+        Some(Command::Review(args)) => run_review(&args),
+        Some(Command::Experiment(args)) => experiment_args::run(&args),
     }
+}
+
+/// Prints the review of a log and the figures written.
+fn run_review(args: &robot_client::ReviewArgs) -> anyhow::Result<()> {
+    let outcome = robot_client::review(args)?;
+    print!("{}", outcome.review);
+    for figure in &outcome.figures {
+        println!("wrote {}", figure.display());
+    }
+    Ok(())
 }
 
 fn run_learn(args: &LearnArgs) -> Result<()> {
@@ -284,10 +353,14 @@ fn run_learn(args: &LearnArgs) -> Result<()> {
         out: args.out.clone(),
         resume: args.resume.clone(),
         stop_after_runs: args.stop_after_runs,
+        log: !args.no_log,
     };
     let outcome = learn(options, Progress::new(ProgressMode::detect(args.quiet)))?;
     println!("{}", outcome.summary);
     println!("results in {}", outcome.directory.display());
+    if let Some(log) = &outcome.log {
+        println!("log in {} (open it in Foxglove, or `robot-client review`)", log.display());
+    }
     Ok(())
 }
 
@@ -295,7 +368,10 @@ fn run_test(args: &TestArgs) -> Result<()> {
     let text = std::fs::read_to_string(&args.controller)
         .with_context(|| format!("cannot read {}", args.controller.display()))?;
     let controller = fuzzy::Controller::from_json(&text)?;
-    let config = LearningConfig { max_run_time_s: args.max_run_time, ..LearningConfig::default() };
+    let config = LearningConfig {
+        max_run_time_s: args.max_run_time,
+        ..LearningConfig::default()
+    };
     let mut reached = 0;
     let mut fitness_sum = 0.0;
     for run in 0..args.runs {
@@ -313,7 +389,10 @@ fn run_test(args: &TestArgs) -> Result<()> {
         let start = report.start_pose;
         let fitness = report.fitness.map_or(0.0, |f| f.value);
         fitness_sum += fitness;
-        if matches!(report.end, robot_client::RunEnd::BallReached | robot_client::RunEnd::TargetReached) {
+        if matches!(
+            report.end,
+            robot_client::RunEnd::BallReached | robot_client::RunEnd::TargetReached
+        ) {
             reached += 1;
         }
         println!(
@@ -342,7 +421,12 @@ fn run_test(args: &TestArgs) -> Result<()> {
         );
         if args.path {
             for pose in &report.path {
-                println!("{:.1},{:.1},{:.1}", pose.position.x, pose.position.y, pose.heading.to_degrees());
+                println!(
+                    "{:.1},{:.1},{:.1}",
+                    pose.position.x,
+                    pose.position.y,
+                    pose.heading.to_degrees()
+                );
             }
         }
     }
@@ -361,8 +445,11 @@ fn run_show(args: &ShowArgs) -> Result<()> {
     let text = std::fs::read_to_string(&args.controller)
         .with_context(|| format!("cannot read {}", args.controller.display()))?;
     let controller = fuzzy::Controller::from_json(&text)?;
-    let inputs: Vec<String> =
-        controller.inputs().iter().map(|i| format!("{} [{}, {}]", i.name, i.min, i.max)).collect();
+    let inputs: Vec<String> = controller
+        .inputs()
+        .iter()
+        .map(|i| format!("{} [{}, {}]", i.name, i.min, i.max))
+        .collect();
     println!("inputs: {}", inputs.join(", "));
     for (m, rule) in controller.rules_in_words().iter().enumerate() {
         println!("rule {:>2}: {rule}", m + 1);
@@ -371,19 +458,28 @@ fn run_show(args: &ShowArgs) -> Result<()> {
         let values = parse_numbers(at, controller.inputs().len()).map_err(anyhow::Error::msg)?;
         match controller.infer(&values) {
             Some(output) => {
-                let singleton = &controller.singletons()[controller.nearest_singleton(&output)].name;
-                println!("at {values:?}: crisp output {:?} → walking command {singleton}", output.as_slice());
+                let singleton =
+                    &controller.singletons()[controller.nearest_singleton(&output)].name;
+                println!(
+                    "at {values:?}: crisp output {:?} → walking command {singleton}",
+                    output.as_slice()
+                );
             }
             None => println!("at {values:?}: no rule fires → walking command stop"),
         }
     }
     if let Some(path) = &args.fll {
-        let name = args.controller.file_stem().and_then(|s| s.to_str()).unwrap_or("controller");
+        let name = args
+            .controller
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or("controller");
         let fll = controller.to_fll(name);
         if path.as_os_str() == "-" {
             print!("{fll}");
         } else {
-            std::fs::write(path, fll).with_context(|| format!("cannot write {}", path.display()))?;
+            std::fs::write(path, fll)
+                .with_context(|| format!("cannot write {}", path.display()))?;
             println!("FLL written to {}", path.display());
         }
     }

@@ -19,13 +19,15 @@ use serde::Serialize;
 use sim::{Pitch, Pose, RobotId, WorldEvent};
 
 use crate::log_schema::{
-    Color, ControlPeriodMessage, CubePrimitive, CylinderPrimitive, FoxglovePose, FrameTransform, FrameTransforms,
-    GenerationMessage, LinePrimitive, Log, LogLevel, Point3, PoseInFrame, RunMessage, SceneEntity,
-    SceneUpdate, SpherePrimitive, TextPrimitive, Time, Vector3, own_schema, schema_names, topics,
+    Color, ControlPeriodMessage, CubePrimitive, CylinderPrimitive, FoxglovePose, FrameTransform,
+    FrameTransforms, GenerationMessage, LinePrimitive, Log, LogLevel, Point3, PoseInFrame,
+    RunMessage, SceneEntity, SceneUpdate, SpherePrimitive, TextPrimitive, Time, Vector3,
+    own_schema, schema_names, topics,
 };
 use crate::{
-    ControlPeriodRecord, DiscardedRun, GroundTruth, LearnedBehaviour, LearningConfig, LearningObserver, LearningSummary,
-    LogError, RunRecord, TimedEvent, TransitionRecord, TruthFrame,
+    ControlPeriodRecord, DiscardedRun, GroundTruth, LearnedBehaviour, LearningConfig,
+    LearningObserver, LearningSummary, LogError, RunRecord, TimedEvent, TransitionRecord,
+    TruthFrame,
 };
 
 /// The name of the metadata record that describes the learning (configuration, seed, version, GA settings).
@@ -65,24 +67,44 @@ struct Channels {
 
 impl Channels {
     fn register<W: Write + Seek>(writer: &mut Writer<W>) -> Result<Channels, LogError> {
-        let scene = writer.add_schema(schema_names::SCENE_UPDATE, "jsonschema", crate::log_schema::SCENE_UPDATE_SCHEMA.as_bytes())?;
+        let scene = writer.add_schema(
+            schema_names::SCENE_UPDATE,
+            "jsonschema",
+            crate::log_schema::SCENE_UPDATE_SCHEMA.as_bytes(),
+        )?;
         let tf = writer.add_schema(
             schema_names::FRAME_TRANSFORMS,
             "jsonschema",
             crate::log_schema::FRAME_TRANSFORMS_SCHEMA.as_bytes(),
         )?;
-        let pose = writer.add_schema(schema_names::POSE_IN_FRAME, "jsonschema", crate::log_schema::POSE_IN_FRAME_SCHEMA.as_bytes())?;
-        let log = writer.add_schema(schema_names::LOG, "jsonschema", crate::log_schema::LOG_SCHEMA.as_bytes())?;
+        let pose = writer.add_schema(
+            schema_names::POSE_IN_FRAME,
+            "jsonschema",
+            crate::log_schema::POSE_IN_FRAME_SCHEMA.as_bytes(),
+        )?;
+        let log = writer.add_schema(
+            schema_names::LOG,
+            "jsonschema",
+            crate::log_schema::LOG_SCHEMA.as_bytes(),
+        )?;
         let control = writer.add_schema(
             schema_names::CONTROL_PERIOD,
             "jsonschema",
             own_schema::<ControlPeriodMessage>().as_bytes(),
         )?;
-        let run = writer.add_schema(schema_names::RUN, "jsonschema", own_schema::<RunMessage>().as_bytes())?;
-        let generation =
-            writer.add_schema(schema_names::GENERATION, "jsonschema", own_schema::<GenerationMessage>().as_bytes())?;
+        let run = writer.add_schema(
+            schema_names::RUN,
+            "jsonschema",
+            own_schema::<RunMessage>().as_bytes(),
+        )?;
+        let generation = writer.add_schema(
+            schema_names::GENERATION,
+            "jsonschema",
+            own_schema::<GenerationMessage>().as_bytes(),
+        )?;
         let none = BTreeMap::new();
-        let mut channel = |schema: u16, topic: &str| writer.add_channel(schema, topic, "json", &none);
+        let mut channel =
+            |schema: u16, topic: &str| writer.add_channel(schema, topic, "json", &none);
         Ok(Channels {
             pitch: channel(scene, topics::PITCH)?,
             bodies: channel(scene, topics::BODIES)?,
@@ -130,6 +152,8 @@ pub struct McapLogger<W: Write + Seek, G> {
     sequence: u32,
     time_ns: u64,
     sessions: u32,
+    /// The message being encoded, reused so that encoding allocates nothing in the steady state.
+    buffer: Vec<u8>,
     error: Option<LogError>,
 }
 
@@ -168,9 +192,15 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
         let options = WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
             .profile("")
-            .library(concat!("robot-client ", env!("CARGO_PKG_VERSION"), " (mcap 0.26)"))
+            .library(concat!(
+                "robot-client ",
+                env!("CARGO_PKG_VERSION"),
+                " (mcap 0.26)"
+            ))
             // One thread: the machine's cores belong to the simulation, and the bytes stay the same run to run.
-            .compression_threads(0);
+            .compression_threads(0)
+            // zstd's fastest level: a log is written far more often than it is read, and it still compresses ~8×.
+            .compression_level(1);
         let mut writer = options.create(writer)?;
         let channels = Channels::register(&mut writer)?;
         Ok(McapLogger {
@@ -181,6 +211,7 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
             sequence: 0,
             time_ns: 0,
             sessions: 0,
+            buffer: Vec::with_capacity(4096),
             error: None,
         })
     }
@@ -221,21 +252,36 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
     }
 
     fn write<T: Serialize>(&mut self, channel: u16, time_ns: u64, message: &T) {
-        let Some(writer) = self.writer.as_mut() else { return };
-        let data = match serde_json::to_vec(message) {
-            Ok(data) => data,
+        let Some(writer) = self.writer.as_mut() else {
+            return;
+        };
+        self.buffer.clear();
+        match serde_json::to_writer(&mut self.buffer, message) {
+            Ok(()) => {}
             Err(error) => {
-                return self.keep(Err(LogError::BadMessage { topic: format!("channel {channel}"), reason: error.to_string() }));
+                return self.keep(Err(LogError::BadMessage {
+                    topic: format!("channel {channel}"),
+                    reason: error.to_string(),
+                }));
             }
         };
         self.sequence = self.sequence.wrapping_add(1);
-        let header = MessageHeader { channel_id: channel, sequence: self.sequence, log_time: time_ns, publish_time: time_ns };
-        let result = writer.write_to_known_channel(&header, &data);
+        let header = MessageHeader {
+            channel_id: channel,
+            sequence: self.sequence,
+            log_time: time_ns,
+            publish_time: time_ns,
+        };
+        let result = writer.write_to_known_channel(&header, &self.buffer);
         self.keep(result.map_err(LogError::from));
     }
 
     fn log(&mut self, time_ns: u64, level: LogLevel, name: &str, message: String) {
-        self.write(self.channels.log, time_ns, &Log::new(time_ns, level, name, message));
+        self.write(
+            self.channels.log,
+            time_ns,
+            &Log::new(time_ns, level, name, message),
+        );
     }
 
     /// Closes the current chunk, so that everything so far is readable even if the process dies.
@@ -252,21 +298,38 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
         fields.insert("version".to_owned(), env!("CARGO_PKG_VERSION").to_owned());
         fields.insert("seed".to_owned(), config.seed.to_string());
         fields.insert("generations".to_owned(), config.generations.to_string());
-        fields.insert("population_size".to_owned(), config.ga.population_size.to_string());
-        fields.insert("crossover_probability".to_owned(), config.ga.crossover_probability.to_string());
-        fields.insert("mutation_probability".to_owned(), config.ga.mutation_probability.to_string());
+        fields.insert(
+            "population_size".to_owned(),
+            config.ga.population_size.to_string(),
+        );
+        fields.insert(
+            "crossover_probability".to_owned(),
+            config.ga.crossover_probability.to_string(),
+        );
+        fields.insert(
+            "mutation_probability".to_owned(),
+            config.ga.mutation_probability.to_string(),
+        );
         fields.insert("elite_count".to_owned(), config.ga.elite_count.to_string());
         fields.insert("ga".to_owned(), json(&config.ga));
         fields.insert("schedule".to_owned(), json(&config.schedule));
         fields.insert("config".to_owned(), json(config));
         fields.insert("session".to_owned(), json(facts));
-        let Some(writer) = self.writer.as_mut() else { return };
-        let result = writer.write_metadata(&Metadata { name: LEARNING_METADATA.to_owned(), metadata: fields });
+        let Some(writer) = self.writer.as_mut() else {
+            return;
+        };
+        let result = writer.write_metadata(&Metadata {
+            name: LEARNING_METADATA.to_owned(),
+            metadata: fields,
+        });
         self.keep(result.map_err(LogError::from));
     }
 
     fn write_pitch(&mut self, time_ns: u64, pitch: &Pitch, config: &LearningConfig) {
-        let update = SceneUpdate { deletions: Vec::new(), entities: pitch_entities(time_ns, pitch, &config.targets) };
+        let update = SceneUpdate {
+            deletions: Vec::new(),
+            entities: pitch_entities(time_ns, pitch, &config.targets),
+        };
         self.write(self.channels.pitch, time_ns, &update);
     }
 
@@ -279,12 +342,20 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
                 body.cubes.push(CubePrimitive {
                     pose: FoxglovePose::on_pitch(0.0, 0.0, 0.0, h / 2.0),
                     size: Vector3 { x: l, y: w, z: h },
-                    color: if i == self.robot.index() { Color::rgb(0.1, 0.3, 0.9) } else { Color::rgb(0.5, 0.5, 0.5) },
+                    color: if i == self.robot.index() {
+                        Color::rgb(0.1, 0.3, 0.9)
+                    } else {
+                        Color::rgb(0.5, 0.5, 0.5)
+                    },
                 });
                 // A nose showing the heading.
                 body.cubes.push(CubePrimitive {
                     pose: FoxglovePose::on_pitch(l * 500.0, 0.0, 0.0, h),
-                    size: Vector3 { x: 0.06, y: 0.06, z: 0.04 },
+                    size: Vector3 {
+                        x: 0.06,
+                        y: 0.06,
+                        z: 0.04,
+                    },
                     color: Color::rgb(1.0, 1.0, 1.0),
                 });
                 body
@@ -293,11 +364,22 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
         let mut ball = SceneEntity::new(time_ns, BALL_FRAME, BALL_FRAME, true);
         ball.spheres.push(SpherePrimitive {
             pose: FoxglovePose::on_pitch(0.0, 0.0, 0.0, BALL_DIAMETER / 2.0),
-            size: Vector3 { x: BALL_DIAMETER, y: BALL_DIAMETER, z: BALL_DIAMETER },
+            size: Vector3 {
+                x: BALL_DIAMETER,
+                y: BALL_DIAMETER,
+                z: BALL_DIAMETER,
+            },
             color: Color::rgb(1.0, 0.45, 0.0),
         });
         entities.push(ball);
-        self.write(self.channels.bodies, time_ns, &SceneUpdate { deletions: Vec::new(), entities });
+        self.write(
+            self.channels.bodies,
+            time_ns,
+            &SceneUpdate {
+                deletions: Vec::new(),
+                entities,
+            },
+        );
     }
 
     /// Asks the truth source for the period's truth; a failing source is dropped with a warning.
@@ -309,14 +391,23 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
                 self.truth = None;
                 let error = LogError::GroundTruth(error);
                 tracing::warn!(%error, "the MCAP log goes on without the ground truth");
-                self.log(time_ns, LogLevel::Warning, "ground_truth", format!("{error}; the log goes on without the truth"));
+                self.log(
+                    time_ns,
+                    LogLevel::Warning,
+                    "ground_truth",
+                    format!("{error}; the log goes on without the truth"),
+                );
                 None
             }
         }
     }
 
     fn pose_message(time_ns: u64, pose: Pose) -> PoseInFrame {
-        PoseInFrame { timestamp: Time::from_ns(time_ns), frame_id: WORLD_FRAME.to_owned(), pose: FoxglovePose::from_pose(pose) }
+        PoseInFrame {
+            timestamp: Time::from_ns(time_ns),
+            frame_id: WORLD_FRAME.to_owned(),
+            pose: FoxglovePose::from_pose(pose),
+        }
     }
 
     fn transform(time_ns: u64, child: String, pose: Pose) -> FrameTransform {
@@ -338,7 +429,11 @@ fn json<T: Serialize>(value: &T) -> String {
 }
 
 fn point(x_mm: f64, y_mm: f64, z: f64) -> Point3 {
-    Point3 { x: x_mm / 1000.0, y: y_mm / 1000.0, z }
+    Point3 {
+        x: x_mm / 1000.0,
+        y: y_mm / 1000.0,
+        z,
+    }
 }
 
 fn line(kind: u8, points: Vec<Point3>, thickness: f64, color: Color) -> LinePrimitive {
@@ -370,38 +465,77 @@ pub(crate) fn named_colour(name: &str) -> (f64, f64, f64) {
 
 /// The pitch as scene entities in the world frame, in metres: ground, outline, halfway line, goals, landmarks,
 /// targets.
-fn pitch_entities(time_ns: u64, pitch: &Pitch, targets: &[nalgebra::Point2<f64>]) -> Vec<SceneEntity> {
+fn pitch_entities(
+    time_ns: u64,
+    pitch: &Pitch,
+    targets: &[nalgebra::Point2<f64>],
+) -> Vec<SceneEntity> {
     let (hl, hw) = (pitch.length / 2.0, pitch.width / 2.0);
     let white = Color::rgb(1.0, 1.0, 1.0);
     let mut field = SceneEntity::new(time_ns, WORLD_FRAME, "field", false);
     field.cubes.push(CubePrimitive {
         pose: FoxglovePose::on_pitch(0.0, 0.0, 0.0, -0.005),
-        size: Vector3 { x: pitch.length / 1000.0 + 0.2, y: pitch.width / 1000.0 + 0.2, z: 0.01 },
+        size: Vector3 {
+            x: pitch.length / 1000.0 + 0.2,
+            y: pitch.width / 1000.0 + 0.2,
+            z: 0.01,
+        },
         color: Color::rgb(0.2, 0.55, 0.25),
     });
-    let corners = vec![point(hl, hw, 0.001), point(-hl, hw, 0.001), point(-hl, -hw, 0.001), point(hl, -hw, 0.001)];
+    let corners = vec![
+        point(hl, hw, 0.001),
+        point(-hl, hw, 0.001),
+        point(-hl, -hw, 0.001),
+        point(hl, -hw, 0.001),
+    ];
     field.lines.push(line(1, corners, 0.02, white));
-    field.lines.push(line(2, vec![point(0.0, -hw, 0.001), point(0.0, hw, 0.001)], 0.02, white));
+    field.lines.push(line(
+        2,
+        vec![point(0.0, -hw, 0.001), point(0.0, hw, 0.001)],
+        0.02,
+        white,
+    ));
     let mut entities = vec![field];
-    for (id, sign, colour) in [("opponent_goal", 1.0, "yellow"), ("own_goal", -1.0, "sky_blue")] {
+    for (id, sign, colour) in [
+        ("opponent_goal", 1.0, "yellow"),
+        ("own_goal", -1.0, "sky_blue"),
+    ] {
         let (r, g, b) = named_colour(colour);
         let mut goal = SceneEntity::new(time_ns, WORLD_FRAME, id, false);
-        let (x0, x1, gw) = (sign * hl, sign * (hl + pitch.goal_depth), pitch.goal_width / 2.0);
+        let (x0, x1, gw) = (
+            sign * hl,
+            sign * (hl + pitch.goal_depth),
+            pitch.goal_width / 2.0,
+        );
         goal.lines.push(line(
             0,
-            vec![point(x0, -gw, 0.002), point(x1, -gw, 0.002), point(x1, gw, 0.002), point(x0, gw, 0.002)],
+            vec![
+                point(x0, -gw, 0.002),
+                point(x1, -gw, 0.002),
+                point(x1, gw, 0.002),
+                point(x0, gw, 0.002),
+            ],
             0.03,
             Color::rgb(r, g, b),
         ));
         goal.cubes.push(CubePrimitive {
             pose: FoxglovePose::on_pitch((x0 + x1) / 2.0, 0.0, 0.0, GOAL_HEIGHT / 2.0),
-            size: Vector3 { x: pitch.goal_depth / 1000.0, y: pitch.goal_width / 1000.0, z: GOAL_HEIGHT },
+            size: Vector3 {
+                x: pitch.goal_depth / 1000.0,
+                y: pitch.goal_width / 1000.0,
+                z: GOAL_HEIGHT,
+            },
             color: Color { r, g, b, a: 0.35 },
         });
         entities.push(goal);
     }
     for landmark in &pitch.landmarks {
-        let mut entity = SceneEntity::new(time_ns, WORLD_FRAME, &format!("landmark:{}", landmark.name), false);
+        let mut entity = SceneEntity::new(
+            time_ns,
+            WORLD_FRAME,
+            &format!("landmark:{}", landmark.name),
+            false,
+        );
         let (x, y) = (landmark.position.x, landmark.position.y);
         for (k, colour) in landmark.colours.iter().enumerate() {
             let (r, g, b) = named_colour(colour);
@@ -409,7 +543,11 @@ fn pitch_entities(time_ns: u64, pitch: &Pitch, targets: &[nalgebra::Point2<f64>]
             let z = if k == 0 { 0.15 } else { 0.05 };
             entity.cylinders.push(CylinderPrimitive {
                 pose: FoxglovePose::on_pitch(x, y, 0.0, z),
-                size: Vector3 { x: 0.1, y: 0.1, z: 0.1 },
+                size: Vector3 {
+                    x: 0.1,
+                    y: 0.1,
+                    z: 0.1,
+                },
                 bottom_scale: 1.0,
                 top_scale: 1.0,
                 color: Color::rgb(r, g, b),
@@ -431,7 +569,12 @@ fn pitch_entities(time_ns: u64, pitch: &Pitch, targets: &[nalgebra::Point2<f64>]
         let red = Color::rgb(0.9, 0.1, 0.1);
         entity.lines.push(line(
             2,
-            vec![point(x - d, y - d, 0.003), point(x + d, y + d, 0.003), point(x - d, y + d, 0.003), point(x + d, y - d, 0.003)],
+            vec![
+                point(x - d, y - d, 0.003),
+                point(x + d, y + d, 0.003),
+                point(x - d, y + d, 0.003),
+                point(x + d, y - d, 0.003),
+            ],
             0.02,
             red,
         ));
@@ -458,53 +601,121 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
             self.write_metadata(facts, config);
             self.write_pitch(time_ns, &facts.pitch, config);
             self.write_bodies(time_ns, facts.robot_count);
-            self.log(time_ns, LogLevel::Info, "session", format!("learning started: seed {}, {} generations", config.seed, config.generations));
+            self.log(
+                time_ns,
+                LogLevel::Info,
+                "session",
+                format!(
+                    "learning started: seed {}, {} generations",
+                    config.seed, config.generations
+                ),
+            );
         } else {
-            self.log(time_ns, LogLevel::Warning, "session", format!("session reopened at step {}", facts.step));
+            self.log(
+                time_ns,
+                LogLevel::Warning,
+                "session",
+                format!("session reopened at step {}", facts.step),
+            );
         }
     }
 
     fn on_control_period(&mut self, record: &ControlPeriodRecord) {
         let time_ns = record.time_ns;
         self.time_ns = time_ns;
-        self.write(self.channels.control_period, time_ns, &ControlPeriodMessage::from(record));
+        self.write(
+            self.channels.control_period,
+            time_ns,
+            &ControlPeriodMessage::from(record),
+        );
         let robot = self.robot;
         let (tf_poses, monitor_robot, monitor_ball) = match self.truth_at(record.step, time_ns) {
             Some(frame) => {
                 if let Some(pose) = frame.robots.get(robot.index()) {
-                    self.write(self.channels.truth_robot, time_ns, &Self::pose_message(time_ns, *pose));
+                    self.write(
+                        self.channels.truth_robot,
+                        time_ns,
+                        &Self::pose_message(time_ns, *pose),
+                    );
                 }
-                let ball = Pose { position: frame.ball, heading: 0.0 };
-                self.write(self.channels.truth_ball, time_ns, &Self::pose_message(time_ns, ball));
-                let mut poses: Vec<(String, Pose)> =
-                    frame.robots.iter().enumerate().map(|(i, pose)| (robot_frame(RobotId(i as u32)), *pose)).collect();
+                let ball = Pose {
+                    position: frame.ball,
+                    heading: 0.0,
+                };
+                self.write(
+                    self.channels.truth_ball,
+                    time_ns,
+                    &Self::pose_message(time_ns, ball),
+                );
+                let mut poses: Vec<(String, Pose)> = frame
+                    .robots
+                    .iter()
+                    .enumerate()
+                    .map(|(i, pose)| (robot_frame(RobotId(i as u32)), *pose))
+                    .collect();
                 poses.push((BALL_FRAME.to_owned(), ball));
-                let seen = frame.observation.robots.iter().find(|s| s.robot == robot).and_then(|s| s.pose);
+                let seen = frame
+                    .observation
+                    .robots
+                    .iter()
+                    .find(|s| s.robot == robot)
+                    .and_then(|s| s.pose);
                 (poses, seen.or(record.monitor_pose), frame.observation.ball)
             }
             // No truth (a real robot): the frames follow what the monitor reported.
             None => {
-                let poses = record.monitor_pose.map(|pose| (robot_frame(robot), pose)).into_iter().collect();
+                let poses = record
+                    .monitor_pose
+                    .map(|pose| (robot_frame(robot), pose))
+                    .into_iter()
+                    .collect();
                 (poses, record.monitor_pose, None)
             }
         };
         if let Some(pose) = monitor_robot {
-            self.write(self.channels.monitor_robot, time_ns, &Self::pose_message(time_ns, pose));
+            self.write(
+                self.channels.monitor_robot,
+                time_ns,
+                &Self::pose_message(time_ns, pose),
+            );
         }
         if let Some(ball) = monitor_ball {
-            self.write(self.channels.monitor_ball, time_ns, &Self::pose_message(time_ns, Pose { position: ball, heading: 0.0 }));
+            self.write(
+                self.channels.monitor_ball,
+                time_ns,
+                &Self::pose_message(
+                    time_ns,
+                    Pose {
+                        position: ball,
+                        heading: 0.0,
+                    },
+                ),
+            );
         }
         if !tf_poses.is_empty() {
-            let transforms = tf_poses.into_iter().map(|(child, pose)| Self::transform(time_ns, child, pose)).collect();
+            let transforms = tf_poses
+                .into_iter()
+                .map(|(child, pose)| Self::transform(time_ns, child, pose))
+                .collect();
             self.write(self.channels.tf, time_ns, &FrameTransforms { transforms });
         }
     }
 
     fn on_transition(&mut self, record: &TransitionRecord) {
         let ended = record.run_ended.map_or_else(String::new, |end| {
-            format!(" (run ended: {})", serde_json::to_value(end).ok().and_then(|v| v.as_str().map(str::to_owned)).unwrap_or_default())
+            format!(
+                " (run ended: {})",
+                serde_json::to_value(end)
+                    .ok()
+                    .and_then(|v| v.as_str().map(str::to_owned))
+                    .unwrap_or_default()
+            )
         });
-        let message = format!("{} → {}{ended}", record.from.behaviour(), record.to.behaviour());
+        let message = format!(
+            "{} → {}{ended}",
+            record.from.behaviour(),
+            record.to.behaviour()
+        );
         self.log(record.time_ns, LogLevel::Info, "cognition", message);
     }
 
@@ -527,21 +738,41 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
         let f = &record.fitness;
         let text = format!(
             "{} generation {} individual {}: fitness {:.3} = {:.3} × {:.3} × {:.3} ({})",
-            record.behaviour, record.generation, record.individual, f.value, f.distance_factor, f.angle_factor,
-            f.time_factor, message.end
+            record.behaviour,
+            record.generation,
+            record.individual,
+            f.value,
+            f.distance_factor,
+            f.angle_factor,
+            f.time_factor,
+            message.end
         );
         self.log(time_ns, LogLevel::Info, "learning", text);
         self.flush();
     }
 
     fn on_discarded_run(&mut self, record: &DiscardedRun) {
-        let which = record.behaviour.map_or_else(|| "a run".to_owned(), |b| format!("a {b} run"));
-        self.log(record.time_ns, LogLevel::Warning, "learning", format!("{which} was discarded and will be run again: {}", record.reason));
+        let which = record
+            .behaviour
+            .map_or_else(|| "a run".to_owned(), |b| format!("a {b} run"));
+        self.log(
+            record.time_ns,
+            LogLevel::Warning,
+            "learning",
+            format!(
+                "{which} was discarded and will be run again: {}",
+                record.reason
+            ),
+        );
     }
 
     fn on_generation(&mut self, behaviour: LearnedBehaviour, stats: &GenerationStats) {
         let time_ns = self.time_ns;
-        self.write(self.channels.generation, time_ns, &GenerationMessage::new(behaviour, stats, time_ns));
+        self.write(
+            self.channels.generation,
+            time_ns,
+            &GenerationMessage::new(behaviour, stats, time_ns),
+        );
         let text = format!(
             "{behaviour} generation {} closed: mean {:.3}, std {:.3}, min {:.3}, max {:.3}",
             stats.generation, stats.mean, stats.std_dev, stats.min, stats.max
@@ -551,8 +782,19 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
     }
 
     fn on_finish(&mut self, summary: &LearningSummary) {
-        let time_ns = self.time_ns.max((summary.simulated_time_s * 1e9).round() as u64);
-        let text = format!("learning {}: {} runs scored, {} discarded", if summary.finished { "finished" } else { "stopped" }, summary.runs_scored, summary.runs_discarded);
+        let time_ns = self
+            .time_ns
+            .max((summary.simulated_time_s * 1e9).round() as u64);
+        let text = format!(
+            "learning {}: {} runs scored, {} discarded",
+            if summary.finished {
+                "finished"
+            } else {
+                "stopped"
+            },
+            summary.runs_scored,
+            summary.runs_discarded
+        );
         self.log(time_ns, LogLevel::Info, "learning", text);
         self.close();
     }

@@ -21,7 +21,12 @@ pub struct AvoidConfig {
 
 impl Default for AvoidConfig {
     fn default() -> Self {
-        AvoidConfig { clearance_mm: 500.0, min_turn_periods: 5, forward_periods: 5, max_periods: 100 }
+        AvoidConfig {
+            clearance_mm: 500.0,
+            min_turn_periods: 5,
+            forward_periods: 5,
+            max_periods: 100,
+        }
     }
 }
 
@@ -55,7 +60,13 @@ impl ObstacleAvoiding {
     /// A heuristic with nothing to avoid yet (clear until [`ObstacleAvoiding::start`]).
     #[must_use]
     pub fn new(config: AvoidConfig) -> ObstacleAvoiding {
-        ObstacleAvoiding { config, turn_left: true, periods: 0, forward_left: 0, clear: true }
+        ObstacleAvoiding {
+            config,
+            turn_left: true,
+            periods: 0,
+            forward_left: 0,
+            clear: true,
+        }
     }
 
     /// Starts an avoidance, turning left or right.
@@ -74,13 +85,20 @@ impl ObstacleAvoiding {
 
     /// The walking command for the next period, given the latest onboard readings.
     pub fn command(&mut self, readings: &OnboardReadings) -> WalkingCommand {
-        let turn = if self.turn_left { WalkingCommand::LeftTurn } else { WalkingCommand::RightTurn };
+        let turn = if self.turn_left {
+            WalkingCommand::LeftTurn
+        } else {
+            WalkingCommand::RightTurn
+        };
         self.periods += 1;
         if self.periods > self.config.max_periods {
             self.clear = true;
             return WalkingCommand::Stop;
         }
-        let blocked = readings.bumped || readings.infrared_range.is_some_and(|range| range < self.config.clearance_mm);
+        let blocked = readings.bumped
+            || readings
+                .infrared_range
+                .is_some_and(|range| range < self.config.clearance_mm);
         if blocked || self.periods <= self.config.min_turn_periods {
             self.forward_left = self.config.forward_periods;
             return turn;
@@ -100,22 +118,32 @@ mod tests {
     use super::*;
 
     fn readings(infrared: Option<f64>, bumped: bool) -> OnboardReadings {
-        OnboardReadings { ball: None, goal_bearing: 0.0, infrared_range: infrared, bumped }
+        OnboardReadings {
+            ball: None,
+            goal_bearing: 0.0,
+            infrared_range: infrared,
+            bumped,
+        }
     }
 
     #[test]
     fn turns_until_clear_then_walks_forward_then_is_done() {
-        let config = AvoidConfig { clearance_mm: 500.0, min_turn_periods: 2, forward_periods: 2, max_periods: 100 };
+        let config = AvoidConfig {
+            clearance_mm: 500.0,
+            min_turn_periods: 2,
+            forward_periods: 2,
+            max_periods: 100,
+        };
         let mut avoid = ObstacleAvoiding::new(config);
         avoid.start(true);
         use WalkingCommand::{LeftTurn as T, MoveForward as F};
         let script = [
-            (readings(None, false), T, false),      // the minimum turn
-            (readings(None, false), T, false),      // the minimum turn
-            (readings(Some(150.0), true), T, false), // still blocked
+            (readings(None, false), T, false),        // the minimum turn
+            (readings(None, false), T, false),        // the minimum turn
+            (readings(Some(150.0), true), T, false),  // still blocked
             (readings(Some(450.0), false), T, false), // within the clearance
             (readings(Some(800.0), false), F, false), // clear: forward
-            (readings(None, false), F, true),       // the last forward period
+            (readings(None, false), F, true),         // the last forward period
         ];
         for (i, (seen, expected, clear)) in script.into_iter().enumerate() {
             assert_eq!(avoid.command(&seen), expected, "period {i}");
@@ -125,28 +153,60 @@ mod tests {
 
     #[test]
     fn an_obstacle_during_the_forward_walk_turns_again() {
-        let config = AvoidConfig { clearance_mm: 500.0, min_turn_periods: 0, forward_periods: 3, max_periods: 100 };
+        let config = AvoidConfig {
+            clearance_mm: 500.0,
+            min_turn_periods: 0,
+            forward_periods: 3,
+            max_periods: 100,
+        };
         let mut avoid = ObstacleAvoiding::new(config);
         avoid.start(false);
-        assert_eq!(avoid.command(&readings(None, false)), WalkingCommand::MoveForward);
-        assert_eq!(avoid.command(&readings(None, true)), WalkingCommand::RightTurn);
-        assert_eq!(avoid.command(&readings(None, false)), WalkingCommand::MoveForward);
-        assert_eq!(avoid.command(&readings(None, false)), WalkingCommand::MoveForward);
-        assert!(!avoid.is_clear(), "the forward walk restarted after the bump");
-        assert_eq!(avoid.command(&readings(None, false)), WalkingCommand::MoveForward);
+        assert_eq!(
+            avoid.command(&readings(None, false)),
+            WalkingCommand::MoveForward
+        );
+        assert_eq!(
+            avoid.command(&readings(None, true)),
+            WalkingCommand::RightTurn
+        );
+        assert_eq!(
+            avoid.command(&readings(None, false)),
+            WalkingCommand::MoveForward
+        );
+        assert_eq!(
+            avoid.command(&readings(None, false)),
+            WalkingCommand::MoveForward
+        );
+        assert!(
+            !avoid.is_clear(),
+            "the forward walk restarted after the bump"
+        );
+        assert_eq!(
+            avoid.command(&readings(None, false)),
+            WalkingCommand::MoveForward
+        );
         assert!(avoid.is_clear());
     }
 
     #[test]
     fn gives_up_when_stuck() {
-        let config = AvoidConfig { max_periods: 3, ..AvoidConfig::default() };
+        let config = AvoidConfig {
+            max_periods: 3,
+            ..AvoidConfig::default()
+        };
         let mut avoid = ObstacleAvoiding::new(config);
         avoid.start(true);
         for _ in 0..3 {
-            assert_eq!(avoid.command(&readings(Some(100.0), true)), WalkingCommand::LeftTurn);
+            assert_eq!(
+                avoid.command(&readings(Some(100.0), true)),
+                WalkingCommand::LeftTurn
+            );
             assert!(!avoid.is_clear());
         }
-        assert_eq!(avoid.command(&readings(Some(100.0), true)), WalkingCommand::Stop);
+        assert_eq!(
+            avoid.command(&readings(Some(100.0), true)),
+            WalkingCommand::Stop
+        );
         assert!(avoid.is_clear());
     }
 }

@@ -26,7 +26,10 @@ fn register_font() {
 }
 
 fn plot_error(path: &Path) -> impl Fn(&dyn std::fmt::Display) -> LogError + '_ {
-    move |error| LogError::Plot { path: path.to_owned(), reason: error.to_string() }
+    move |error| LogError::Plot {
+        path: path.to_owned(),
+        reason: error.to_string(),
+    }
 }
 
 fn title(behaviour: LearnedBehaviour) -> &'static str {
@@ -44,7 +47,11 @@ fn title(behaviour: LearnedBehaviour) -> &'static str {
 ///
 /// [`LogError::Io`] when the directory cannot be created, [`LogError::Plot`] when a figure cannot be drawn or
 /// saved, or a chosen run is not in the log.
-pub fn write_plots(review: &Review, dir: &Path, choices: &[RunChoice]) -> Result<Vec<PathBuf>, LogError> {
+pub fn write_plots(
+    review: &Review,
+    dir: &Path,
+    choices: &[RunChoice],
+) -> Result<Vec<PathBuf>, LogError> {
     register_font();
     std::fs::create_dir_all(dir).map_err(|error| LogError::io(dir, error))?;
     let mut written = Vec::new();
@@ -64,7 +71,10 @@ pub fn write_plots(review: &Review, dir: &Path, choices: &[RunChoice]) -> Result
         }
     } else {
         for choice in choices {
-            let path = dir.join(format!("trajectory_{}_g{}_i{}.png", choice.behaviour, choice.generation, choice.individual));
+            let path = dir.join(format!(
+                "trajectory_{}_g{}_i{}.png",
+                choice.behaviour, choice.generation, choice.individual
+            ));
             let run = review.run(*choice).ok_or_else(|| LogError::Plot {
                 path: path.clone(),
                 reason: format!(
@@ -83,21 +93,33 @@ pub fn write_plots(review: &Review, dir: &Path, choices: &[RunChoice]) -> Result
 }
 
 /// Mean fitness per generation with a ± one standard deviation band, and the best of each generation.
-fn fitness_figure(review: &Review, behaviour: LearnedBehaviour, path: &Path) -> Result<(), LogError> {
+fn fitness_figure(
+    review: &Review,
+    behaviour: LearnedBehaviour,
+    path: &Path,
+) -> Result<(), LogError> {
     let error = plot_error(path);
     let generations = review.generations_of(behaviour);
     let root = BitMapBackend::new(path, SIZE).into_drawing_area();
     root.fill(&WHITE).map_err(|e| error(&e))?;
-    let last = generations.last().map_or(1.0, |g| g.generation as f64).max(1.0);
+    let last = generations.last().map_or(1, |g| g.generation as i32).max(1);
     let mut chart = ChartBuilder::on(&root)
-        .caption(format!("{}: fitness per generation (mean ± 1 std)", title(behaviour)), (FONT, 28))
+        .caption(
+            format!(
+                "{}: fitness per generation (mean ± 1 std)",
+                title(behaviour)
+            ),
+            (FONT, 28),
+        )
         .margin(20)
         .x_label_area_size(55)
         .y_label_area_size(70)
-        .build_cartesian_2d(0.0..last, 0.0..1.0)
+        .build_cartesian_2d(0..last, 0.0..1.0)
         .map_err(|e| error(&e))?;
     chart
         .configure_mesh()
+        .x_labels((last as usize + 1).min(16))
+        .light_line_style(WHITE)
         .x_desc("generation")
         .y_desc("fitness f (dimensionless, 0–1)")
         .label_style((FONT, 16))
@@ -105,21 +127,42 @@ fn fitness_figure(review: &Review, behaviour: LearnedBehaviour, path: &Path) -> 
         .draw()
         .map_err(|e| error(&e))?;
     let band_colour = RGBColor(70, 110, 200);
-    let upper = generations.iter().map(|g| (g.generation as f64, (g.mean + g.std_dev).min(1.0)));
-    let lower = generations.iter().rev().map(|g| (g.generation as f64, (g.mean - g.std_dev).max(0.0)));
+    let upper = generations
+        .iter()
+        .map(|g| (g.generation as i32, (g.mean + g.std_dev).min(1.0)));
+    let lower = generations
+        .iter()
+        .rev()
+        .map(|g| (g.generation as i32, (g.mean - g.std_dev).max(0.0)));
     chart
-        .draw_series(std::iter::once(Polygon::new(upper.chain(lower).collect::<Vec<_>>(), band_colour.mix(0.25).filled())))
+        .draw_series(std::iter::once(Polygon::new(
+            upper.chain(lower).collect::<Vec<_>>(),
+            band_colour.mix(0.25).filled(),
+        )))
         .map_err(|e| error(&e))?
         .label("mean ± 1 std")
-        .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 24, y + 6)], band_colour.mix(0.25).filled()));
+        .legend(move |(x, y)| {
+            Rectangle::new(
+                [(x, y - 6), (x + 24, y + 6)],
+                band_colour.mix(0.25).filled(),
+            )
+        });
     chart
-        .draw_series(LineSeries::new(generations.iter().map(|g| (g.generation as f64, g.mean)), band_colour.stroke_width(3)))
+        .draw_series(LineSeries::new(
+            generations.iter().map(|g| (g.generation as i32, g.mean)),
+            band_colour.stroke_width(3),
+        ))
         .map_err(|e| error(&e))?
         .label("mean")
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], band_colour.stroke_width(3)));
+        .legend(move |(x, y)| {
+            PathElement::new(vec![(x, y), (x + 24, y)], band_colour.stroke_width(3))
+        });
     let best = RGBColor(200, 60, 40);
     chart
-        .draw_series(LineSeries::new(generations.iter().map(|g| (g.generation as f64, g.max)), best.stroke_width(1)))
+        .draw_series(LineSeries::new(
+            generations.iter().map(|g| (g.generation as i32, g.max)),
+            best.stroke_width(1),
+        ))
         .map_err(|e| error(&e))?
         .label("best (max)")
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], best.stroke_width(1)));
@@ -141,25 +184,41 @@ fn rgb((r, g, b): (f64, f64, f64)) -> RGBColor {
 
 /// The pitch (outline, halfway line, goals, landmarks) on a chart in metres.
 fn draw_pitch<DB: DrawingBackend>(
-    chart: &mut ChartContext<'_, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>,
+    chart: &mut ChartContext<
+        '_,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
     review: &Review,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let pitch = &review.pitch;
     let (hl, hw) = (pitch.length / 2000.0, pitch.width / 2000.0);
     let line = RGBColor(60, 60, 60);
-    chart.draw_series(std::iter::once(Rectangle::new([(-hl, -hw), (hl, hw)], line.stroke_width(2))))?;
-    chart.draw_series(std::iter::once(PathElement::new(vec![(0.0, -hw), (0.0, hw)], line.stroke_width(1))))?;
+    chart.draw_series(std::iter::once(Rectangle::new(
+        [(-hl, -hw), (hl, hw)],
+        line.stroke_width(2),
+    )))?;
+    chart.draw_series(std::iter::once(PathElement::new(
+        vec![(0.0, -hw), (0.0, hw)],
+        line.stroke_width(1),
+    )))?;
     let (gw, depth) = (pitch.goal_width / 2000.0, pitch.goal_depth / 1000.0);
     for (sign, colour) in [(1.0, "yellow"), (-1.0, "sky_blue")] {
         let (x0, x1) = (sign * hl, sign * (hl + depth));
         let points = vec![(x0, -gw), (x1, -gw), (x1, gw), (x0, gw)];
-        chart.draw_series(std::iter::once(PathElement::new(points, rgb(named_colour(colour)).stroke_width(4))))?;
+        chart.draw_series(std::iter::once(PathElement::new(
+            points,
+            rgb(named_colour(colour)).stroke_width(4),
+        )))?;
     }
     for landmark in &pitch.landmarks {
         let centre = (landmark.position.x / 1000.0, landmark.position.y / 1000.0);
         let top = rgb(named_colour(&landmark.colours[0]));
         let bottom = rgb(named_colour(&landmark.colours[1]));
-        chart.draw_series([Circle::new(centre, 9, bottom.filled()), Circle::new(centre, 5, top.filled())])?;
+        chart.draw_series([
+            Circle::new(centre, 9, bottom.filled()),
+            Circle::new(centre, 5, top.filled()),
+        ])?;
     }
     Ok(())
 }
@@ -169,11 +228,19 @@ fn trajectory_figure(review: &Review, run: &RunMessage, path: &Path) -> Result<(
     let error = plot_error(path);
     let behaviour: LearnedBehaviour = run.behaviour.parse().map_err(|e: String| error(&e))?;
     let trajectory = review.trajectory(run);
-    let root: DrawingArea<BitMapBackend<'_>, Shift> = BitMapBackend::new(path, SIZE).into_drawing_area();
+    let root: DrawingArea<BitMapBackend<'_>, Shift> =
+        BitMapBackend::new(path, SIZE).into_drawing_area();
     root.fill(&WHITE).map_err(|e| error(&e))?;
     let pitch = &review.pitch;
-    let (xr, yr) = ((pitch.length / 2.0 + pitch.goal_depth) / 1000.0 + 0.15, pitch.width / 2000.0 + 0.15);
-    let source = if trajectory.truth { "true path" } else { "monitor's path" };
+    let (xr, yr) = (
+        (pitch.length / 2.0 + pitch.goal_depth) / 1000.0 + 0.15,
+        pitch.width / 2000.0 + 0.15,
+    );
+    let source = if trajectory.truth {
+        "true path"
+    } else {
+        "monitor's path"
+    };
     let mut chart = ChartBuilder::on(&root)
         .caption(
             format!(
@@ -205,16 +272,32 @@ fn trajectory_figure(review: &Review, run: &RunMessage, path: &Path) -> Result<(
     let robot_colour = RGBColor(30, 80, 200);
     let ball_colour = RGBColor(240, 120, 0);
     let goal_colour = RGBColor(200, 0, 0);
-    let points: Vec<(f64, f64)> = trajectory.robot.iter().map(|p| metres(p.position.x, p.position.y)).collect();
+    let points: Vec<(f64, f64)> = trajectory
+        .robot
+        .iter()
+        .map(|p| metres(p.position.x, p.position.y))
+        .collect();
     chart
-        .draw_series(LineSeries::new(points.clone(), robot_colour.stroke_width(3)))
+        .draw_series(LineSeries::new(
+            points.clone(),
+            robot_colour.stroke_width(3),
+        ))
         .map_err(|e| error(&e))?
         .label(format!("robot ({source})"))
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], robot_colour.stroke_width(3)));
-    let start = run.start_pose.map(|p| metres(p.x_mm, p.y_mm)).or_else(|| points.first().copied());
+        .legend(move |(x, y)| {
+            PathElement::new(vec![(x, y), (x + 24, y)], robot_colour.stroke_width(3))
+        });
+    let start = run
+        .start_pose
+        .map(|p| metres(p.x_mm, p.y_mm))
+        .or_else(|| points.first().copied());
     if let Some(start) = start {
         chart
-            .draw_series(std::iter::once(Circle::new(start, 7, robot_colour.filled())))
+            .draw_series(std::iter::once(Circle::new(
+                start,
+                7,
+                robot_colour.filled(),
+            )))
             .map_err(|e| error(&e))?
             .label("start")
             .legend(move |(x, y)| Circle::new((x + 12, y), 6, robot_colour.filled()));
@@ -224,12 +307,17 @@ fn trajectory_figure(review: &Review, run: &RunMessage, path: &Path) -> Result<(
     let heading = end.heading_deg.to_radians();
     let nose = (ex + 0.25 * heading.cos(), ey + 0.25 * heading.sin());
     chart
-        .draw_series([
-            PathElement::new(vec![(ex, ey), nose], BLACK.stroke_width(3)),
-        ])
+        .draw_series([PathElement::new(
+            vec![(ex, ey), nose],
+            BLACK.stroke_width(3),
+        )])
         .map_err(|e| error(&e))?;
     chart
-        .draw_series(std::iter::once(TriangleMarker::new((ex, ey), 9, BLACK.filled())))
+        .draw_series(std::iter::once(TriangleMarker::new(
+            (ex, ey),
+            9,
+            BLACK.filled(),
+        )))
         .map_err(|e| error(&e))?
         .label("end (line: heading)")
         .legend(move |(x, y)| TriangleMarker::new((x + 12, y), 6, BLACK.filled()));
@@ -240,7 +328,9 @@ fn trajectory_figure(review: &Review, run: &RunMessage, path: &Path) -> Result<(
             .map_err(|e| error(&e))?
             .label("ball")
             .legend(move |(x, y)| Circle::new((x + 12, y), 5, ball_colour.filled()));
-        chart.draw_series(std::iter::once(Circle::new(last, 6, ball_colour.filled()))).map_err(|e| error(&e))?;
+        chart
+            .draw_series(std::iter::once(Circle::new(last, 6, ball_colour.filled())))
+            .map_err(|e| error(&e))?;
     }
     let goal = metres(run.goal.x_mm, run.goal.y_mm);
     let goal_label = match behaviour {
@@ -248,7 +338,11 @@ fn trajectory_figure(review: &Review, run: &RunMessage, path: &Path) -> Result<(
         LearnedBehaviour::PositionReaching => "target",
     };
     chart
-        .draw_series(std::iter::once(Cross::new(goal, 9, goal_colour.stroke_width(3))))
+        .draw_series(std::iter::once(Cross::new(
+            goal,
+            9,
+            goal_colour.stroke_width(3),
+        )))
         .map_err(|e| error(&e))?
         .label(goal_label)
         .legend(move |(x, y)| Cross::new((x + 12, y), 6, goal_colour.stroke_width(3)));

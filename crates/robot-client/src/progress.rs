@@ -61,7 +61,10 @@ impl Progress {
     }
 
     fn bar(&self, behaviour: LearnedBehaviour) -> Option<&ProgressBar> {
-        self.bars.iter().find(|(b, _)| *b == behaviour).map(|(_, bar)| bar)
+        self.bars
+            .iter()
+            .find(|(b, _)| *b == behaviour)
+            .map(|(_, bar)| bar)
     }
 
     fn message(&self, behaviour: LearnedBehaviour, generation: usize, individual: usize) -> String {
@@ -89,7 +92,9 @@ impl LearningObserver for Progress {
             .progress_chars("=> ");
         for behaviour in config.schedule.learned() {
             let total = (config.generations * config.ga.population_size) as u64;
-            let bar = self.multi.add(ProgressBar::new(total).with_style(style.clone()));
+            let bar = self
+                .multi
+                .add(ProgressBar::new(total).with_style(style.clone()));
             bar.set_prefix(behaviour.name());
             self.bars.push((behaviour, bar));
         }

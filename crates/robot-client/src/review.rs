@@ -14,7 +14,10 @@ use nalgebra::Point2;
 use sim::{Pitch, Pose};
 
 use crate::log_schema::PoseInFrame;
-use crate::{GenerationMessage, LEARNING_METADATA, LearnedBehaviour, LearningConfig, LogError, RunMessage, topics};
+use crate::{
+    GenerationMessage, LEARNING_METADATA, LearnedBehaviour, LearningConfig, LogError, RunMessage,
+    topics,
+};
 
 /// The `review` subcommand: a learning's MCAP log, and what to draw from it.
 #[derive(Debug, Clone, PartialEq, clap::Args)]
@@ -51,7 +54,10 @@ impl FromStr for RunChoice {
         let [behaviour, generation, individual] = parts[..] else {
             return Err(format!("`{s}` is not BEHAVIOUR:GENERATION:INDIVIDUAL"));
         };
-        let number = |text: &str, what: &str| text.parse::<usize>().map_err(|_| format!("`{text}` is not a {what}"));
+        let number = |text: &str, what: &str| {
+            text.parse::<usize>()
+                .map_err(|_| format!("`{text}` is not a {what}"))
+        };
         Ok(RunChoice {
             behaviour: behaviour.parse()?,
             generation: number(generation, "generation number")?,
@@ -150,7 +156,10 @@ struct Gathered {
 }
 
 fn decode<T: serde::de::DeserializeOwned>(topic: &str, data: &[u8]) -> Result<T, LogError> {
-    serde_json::from_slice(data).map_err(|error| LogError::BadMessage { topic: topic.to_owned(), reason: error.to_string() })
+    serde_json::from_slice(data).map_err(|error| LogError::BadMessage {
+        topic: topic.to_owned(),
+        reason: error.to_string(),
+    })
 }
 
 impl Gathered {
@@ -162,7 +171,8 @@ impl Gathered {
 
     fn message(&mut self, topic: &str, log_time: u64, data: &[u8]) -> Result<(), LogError> {
         self.messages += 1;
-        let pose = |data: &[u8]| decode::<PoseInFrame>(topic, data).map(|message| message.pose.to_pose());
+        let pose =
+            |data: &[u8]| decode::<PoseInFrame>(topic, data).map(|message| message.pose.to_pose());
         match topic {
             topics::GENERATION => self.generations.push(decode(topic, data)?),
             topics::RUN => self.runs.push(decode(topic, data)?),
@@ -195,13 +205,20 @@ fn read_indexed(bytes: &[u8], summary: &Summary) -> Result<Gathered, LogError> {
 }
 
 /// Takes one record of the data section (or of a chunk).
-fn take_record(record: Record<'_>, channels: &mut HashMap<u16, String>, gathered: &mut Gathered) -> Result<(), LogError> {
+fn take_record(
+    record: Record<'_>,
+    channels: &mut HashMap<u16, String>,
+    gathered: &mut Gathered,
+) -> Result<(), LogError> {
     match record {
         Record::Channel(channel) => {
             channels.insert(channel.id, channel.topic);
         }
         Record::Message { header, data } => {
-            let topic = channels.get(&header.channel_id).cloned().unwrap_or_default();
+            let topic = channels
+                .get(&header.channel_id)
+                .cloned()
+                .unwrap_or_default();
             gathered.message(&topic, header.log_time, &data)?;
         }
         Record::Metadata(metadata) => gathered.metadata(&metadata.name, &metadata.metadata),
@@ -222,21 +239,35 @@ fn read_sequential(bytes: &[u8]) -> Result<(Gathered, String), LogError> {
     for record in reader {
         let record = match record {
             Ok(record) => record,
-            Err(error) => return Ok((gathered, format!("the file is cut or damaged after its last complete record ({error})"))),
+            Err(error) => {
+                return Ok((
+                    gathered,
+                    format!("the file is cut or damaged after its last complete record ({error})"),
+                ));
+            }
         };
         match record {
-            Record::DataEnd(_) => return Ok((gathered, "the data section is whole but the summary is missing".to_owned())),
+            Record::DataEnd(_) => {
+                return Ok((
+                    gathered,
+                    "the data section is whole but the summary is missing".to_owned(),
+                ));
+            }
             Record::Chunk { header, data } => {
                 let chunk = match ChunkReader::new(header, &data) {
                     Ok(chunk) => chunk,
-                    Err(error) => return Ok((gathered, format!("a chunk could not be opened ({error})"))),
+                    Err(error) => {
+                        return Ok((gathered, format!("a chunk could not be opened ({error})")));
+                    }
                 };
                 // A chunk is taken whole or not at all.
                 let mut records = Vec::new();
                 for record in chunk {
                     match record {
                         Ok(record) => records.push(record),
-                        Err(error) => return Ok((gathered, format!("a chunk is damaged ({error})"))),
+                        Err(error) => {
+                            return Ok((gathered, format!("a chunk is damaged ({error})")));
+                        }
                     }
                 }
                 for record in records {
@@ -246,7 +277,10 @@ fn read_sequential(bytes: &[u8]) -> Result<(Gathered, String), LogError> {
             other => take_record(other, &mut channels, &mut gathered)?,
         }
     }
-    Ok((gathered, "the file ends before its data end record".to_owned()))
+    Ok((
+        gathered,
+        "the file ends before its data end record".to_owned(),
+    ))
 }
 
 impl Review {
@@ -272,10 +306,14 @@ impl Review {
     /// As [`Review::read`].
     pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<Review, LogError> {
         if !bytes.starts_with(mcap::MAGIC) {
-            return Err(LogError::NotMcap { path: path.to_owned() });
+            return Err(LogError::NotMcap {
+                path: path.to_owned(),
+            });
         }
         let indexed = match Summary::read(bytes) {
-            Ok(Some(summary)) if !summary.chunk_indexes.is_empty() => read_indexed(bytes, &summary).ok(),
+            Ok(Some(summary)) if !summary.chunk_indexes.is_empty() => {
+                read_indexed(bytes, &summary).ok()
+            }
             _ => None,
         };
         let (gathered, readable) = match indexed {
@@ -290,10 +328,17 @@ impl Review {
                 Readable::Whole => String::new(),
                 Readable::Sequential { stopped } => format!("; reading stopped: {stopped}"),
             };
-            return Err(LogError::NotALearningLog { path: path.to_owned(), detail });
+            return Err(LogError::NotALearningLog {
+                path: path.to_owned(),
+                detail,
+            });
         };
-        let config = metadata.get("config").and_then(|text| serde_json::from_str::<LearningConfig>(text).ok());
-        let session = metadata.get("session").and_then(|text| serde_json::from_str::<SessionFacts>(text).ok());
+        let config = metadata
+            .get("config")
+            .and_then(|text| serde_json::from_str::<LearningConfig>(text).ok());
+        let session = metadata
+            .get("session")
+            .and_then(|text| serde_json::from_str::<SessionFacts>(text).ok());
         Ok(Review {
             path: path.to_owned(),
             config,
@@ -313,7 +358,10 @@ impl Review {
     /// The closed generations of `behaviour`, in order.
     #[must_use]
     pub fn generations_of(&self, behaviour: LearnedBehaviour) -> Vec<&GenerationMessage> {
-        self.generations.iter().filter(|g| g.behaviour == behaviour.name()).collect()
+        self.generations
+            .iter()
+            .filter(|g| g.behaviour == behaviour.name())
+            .collect()
     }
 
     /// The behaviours the log has generations or runs of, ball-chasing first.
@@ -321,7 +369,10 @@ impl Review {
     pub fn behaviours(&self) -> Vec<LearnedBehaviour> {
         LearnedBehaviour::ALL
             .into_iter()
-            .filter(|b| self.generations.iter().any(|g| g.behaviour == b.name()) || self.runs.iter().any(|r| r.behaviour == b.name()))
+            .filter(|b| {
+                self.generations.iter().any(|g| g.behaviour == b.name())
+                    || self.runs.iter().any(|r| r.behaviour == b.name())
+            })
             .collect()
     }
 
@@ -329,7 +380,9 @@ impl Review {
     #[must_use]
     pub fn run(&self, choice: RunChoice) -> Option<&RunMessage> {
         self.runs.iter().rev().find(|run| {
-            run.behaviour == choice.behaviour.name() && run.generation == choice.generation && run.individual == choice.individual
+            run.behaviour == choice.behaviour.name()
+                && run.generation == choice.generation
+                && run.individual == choice.individual
         })
     }
 
@@ -338,7 +391,11 @@ impl Review {
     #[must_use]
     pub fn default_run(&self, behaviour: LearnedBehaviour) -> Option<&RunMessage> {
         match self.generations_of(behaviour).last() {
-            Some(last) => self.run(RunChoice { behaviour, generation: last.generation, individual: last.best_index }),
+            Some(last) => self.run(RunChoice {
+                behaviour,
+                generation: last.generation,
+                individual: last.best_index,
+            }),
             None => self
                 .runs
                 .iter()
@@ -352,11 +409,22 @@ impl Review {
     pub fn trajectory(&self, run: &RunMessage) -> Trajectory {
         let during = |time: u64| (run.start_time_ns..=run.end_time_ns).contains(&time);
         let truth = !self.truth_robot.is_empty();
-        let (robots, balls) =
-            if truth { (&self.truth_robot, &self.truth_ball) } else { (&self.monitor_robot, &self.monitor_ball) };
+        let (robots, balls) = if truth {
+            (&self.truth_robot, &self.truth_ball)
+        } else {
+            (&self.monitor_robot, &self.monitor_ball)
+        };
         Trajectory {
-            robot: robots.iter().filter(|(t, _)| during(*t)).map(|(_, pose)| *pose).collect(),
-            ball: balls.iter().filter(|(t, _)| during(*t)).map(|(_, point)| *point).collect(),
+            robot: robots
+                .iter()
+                .filter(|(t, _)| during(*t))
+                .map(|(_, pose)| *pose)
+                .collect(),
+            ball: balls
+                .iter()
+                .filter(|(t, _)| during(*t))
+                .map(|(_, point)| *point)
+                .collect(),
             truth,
         }
     }
@@ -366,7 +434,12 @@ impl fmt::Display for Review {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let field = |key: &str| self.metadata.get(key).map_or("-", String::as_str);
         writeln!(f, "{}", self.path.display())?;
-        writeln!(f, "  program       {} {}", field("program"), field("version"))?;
+        writeln!(
+            f,
+            "  program       {} {}",
+            field("program"),
+            field("version")
+        )?;
         writeln!(f, "  seed          {}", field("seed"))?;
         writeln!(f, "  generations   {}", field("generations"))?;
         writeln!(
@@ -381,17 +454,37 @@ impl fmt::Display for Review {
         if let Some(config) = &self.config {
             writeln!(f, "  max run time  {} s", config.max_run_time_s)?;
         }
-        writeln!(f, "  runs          {} scored, {} messages", self.runs.len(), self.messages)?;
+        writeln!(
+            f,
+            "  runs          {} scored, {} messages",
+            self.runs.len(),
+            self.messages
+        )?;
         if let Readable::Sequential { stopped } = &self.readable {
-            writeln!(f, "  note          no usable summary: read sequentially; {stopped}")?;
+            writeln!(
+                f,
+                "  note          no usable summary: read sequentially; {stopped}"
+            )?;
         }
         for behaviour in self.behaviours() {
             writeln!(f)?;
             writeln!(f, "{behaviour}")?;
-            writeln!(f, "{:>10} {:>7} {:>7} {:>7} {:>7}  best individual and chromosome", "generation", "mean", "std", "min", "max")?;
+            writeln!(
+                f,
+                "{:>10} {:>7} {:>7} {:>7} {:>7}  best individual and chromosome",
+                "generation", "mean", "std", "min", "max"
+            )?;
             for g in self.generations_of(behaviour) {
-                let genes: String = g.best_chromosome.iter().map(|gene| char::from_digit(*gene as u32 % 36, 36).unwrap_or('?')).collect();
-                writeln!(f, "{:>10} {:>7.3} {:>7.3} {:>7.3} {:>7.3}  #{} {genes}", g.generation, g.mean, g.std_dev, g.min, g.max, g.best_index)?;
+                let genes: String = g
+                    .best_chromosome
+                    .iter()
+                    .map(|gene| char::from_digit(*gene as u32 % 36, 36).unwrap_or('?'))
+                    .collect();
+                writeln!(
+                    f,
+                    "{:>10} {:>7.3} {:>7.3} {:>7.3} {:>7.3}  #{} {genes}",
+                    g.generation, g.mean, g.std_dev, g.min, g.max, g.best_index
+                )?;
             }
         }
         Ok(())

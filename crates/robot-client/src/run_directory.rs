@@ -73,7 +73,9 @@ impl RunDirectory {
     /// Where the best controller of `behaviour` in `generation` is kept.
     #[must_use]
     pub fn controller_path(&self, behaviour: LearnedBehaviour, generation: usize) -> PathBuf {
-        self.root.join(behaviour.name()).join(format!("gen-{generation:03}.json"))
+        self.root
+            .join(behaviour.name())
+            .join(format!("gen-{generation:03}.json"))
     }
 
     /// Saves the best controller of a generation.
@@ -97,7 +99,11 @@ impl RunDirectory {
     /// # Errors
     ///
     /// [`ClientError::Io`] if it cannot be written.
-    pub fn write_history(&self, behaviour: LearnedBehaviour, history: &[GenerationStats]) -> Result<(), ClientError> {
+    pub fn write_history(
+        &self,
+        behaviour: LearnedBehaviour,
+        history: &[GenerationStats],
+    ) -> Result<(), ClientError> {
         let path = self.root.join(behaviour.name()).join("history.json");
         write(&path, &to_json(history))
     }

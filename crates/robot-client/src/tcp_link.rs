@@ -6,7 +6,8 @@ use std::net::{SocketAddr, TcpStream};
 use std::time::Duration;
 
 use monitor_server::protocol::{
-    ErrorCode, PROTOCOL_VERSION, Request, RequestFrame, Response, ResponseFrame, Role, SessionFacts, encode,
+    ErrorCode, PROTOCOL_VERSION, Request, RequestFrame, Response, ResponseFrame, Role,
+    SessionFacts, encode,
 };
 use nalgebra::Point2;
 use sim::{OverheadObservation, Pose, RobotId, WalkingCommand};
@@ -27,7 +28,11 @@ pub struct ReconnectPolicy {
 impl Default for ReconnectPolicy {
     /// Ten attempts, waiting 100 ms, 200 ms, … up to 2 s between them (about 12 s in all).
     fn default() -> Self {
-        ReconnectPolicy { attempts: 10, initial_delay: Duration::from_millis(100), max_delay: Duration::from_secs(2) }
+        ReconnectPolicy {
+            attempts: 10,
+            initial_delay: Duration::from_millis(100),
+            max_delay: Duration::from_secs(2),
+        }
     }
 }
 
@@ -46,7 +51,11 @@ impl LinkConfig {
     /// A link to `address` without a token and with the default reconnection policy.
     #[must_use]
     pub fn new(address: SocketAddr) -> LinkConfig {
-        LinkConfig { address, token: None, reconnect: ReconnectPolicy::default() }
+        LinkConfig {
+            address,
+            token: None,
+            reconnect: ReconnectPolicy::default(),
+        }
     }
 }
 
@@ -66,12 +75,23 @@ struct Connection {
 
 impl Connection {
     /// Connects and opens the session with `hello`.
-    fn open(link: &LinkConfig, role: Role, robot: Option<RobotId>) -> Result<Connection, ClientError> {
+    fn open(
+        link: &LinkConfig,
+        role: Role,
+        robot: Option<RobotId>,
+    ) -> Result<Connection, ClientError> {
         let address = link.address;
-        let lost = |reason: String| ClientError::ConnectionLost { address: address.to_string(), reason };
+        let lost = |reason: String| ClientError::ConnectionLost {
+            address: address.to_string(),
+            reason,
+        };
         let stream = TcpStream::connect(address).map_err(|error| lost(error.to_string()))?;
-        stream.set_nodelay(true).map_err(|error| lost(error.to_string()))?;
-        let writer = stream.try_clone().map_err(|error| lost(error.to_string()))?;
+        stream
+            .set_nodelay(true)
+            .map_err(|error| lost(error.to_string()))?;
+        let writer = stream
+            .try_clone()
+            .map_err(|error| lost(error.to_string()))?;
         let placeholder = SessionFacts {
             robot: None,
             robot_count: 0,
@@ -92,19 +112,29 @@ impl Connection {
             facts: placeholder,
             broken: false,
         };
-        let hello = Request::Hello { version: PROTOCOL_VERSION, role, token: link.token.clone(), robot };
+        let hello = Request::Hello {
+            version: PROTOCOL_VERSION,
+            role,
+            token: link.token.clone(),
+            robot,
+        };
         match connection.request(hello)? {
             Response::Welcome { session, .. } => {
                 connection.facts = session;
                 Ok(connection)
             }
-            other => Err(ClientError::Protocol(format!("expected `welcome`, got {other:?}"))),
+            other => Err(ClientError::Protocol(format!(
+                "expected `welcome`, got {other:?}"
+            ))),
         }
     }
 
     fn lost(&mut self, reason: impl Into<String>) -> ClientError {
         self.broken = true;
-        ClientError::ConnectionLost { address: self.address.to_string(), reason: reason.into() }
+        ClientError::ConnectionLost {
+            address: self.address.to_string(),
+            reason: reason.into(),
+        }
     }
 
     /// Sends one request and waits for its reply, keeping the events pushed in between.
@@ -130,7 +160,10 @@ impl Connection {
             let frame: ResponseFrame = match serde_json::from_str(self.line.trim_end()) {
                 Ok(frame) => frame,
                 Err(error) => {
-                    return Err(ClientError::Protocol(format!("undecodable frame {:?}: {error}", self.line.trim_end())));
+                    return Err(ClientError::Protocol(format!(
+                        "undecodable frame {:?}: {error}",
+                        self.line.trim_end()
+                    )));
                 }
             };
             match (frame.id, frame.response) {
@@ -138,13 +171,28 @@ impl Connection {
                     if closes_connection(code) {
                         return Err(self.lost(message));
                     }
-                    return Err(ClientError::Refused { request: kind, code, message });
+                    return Err(ClientError::Refused {
+                        request: kind,
+                        code,
+                        message,
+                    });
                 }
                 (Some(reply), response) if reply == id => return Ok(response),
                 (Some(_), _) => {}
-                (None, Response::Event { step, time_ns, event }) => {
+                (
+                    None,
+                    Response::Event {
+                        step,
+                        time_ns,
+                        event,
+                    },
+                ) => {
                     if self.keep_events {
-                        self.events.push(TimedEvent { step, time_ns, event });
+                        self.events.push(TimedEvent {
+                            step,
+                            time_ns,
+                            event,
+                        });
                     }
                 }
                 (None, Response::Error { code, message }) if closes_connection(code) => {
@@ -160,11 +208,18 @@ impl Connection {
 ///
 /// A version mismatch or a wrong token also closes, but retrying cannot help, so those are refusals.
 fn closes_connection(code: ErrorCode) -> bool {
-    matches!(code, ErrorCode::ShuttingDown | ErrorCode::IdleTimeout | ErrorCode::FrameTooLarge)
+    matches!(
+        code,
+        ErrorCode::ShuttingDown | ErrorCode::IdleTimeout | ErrorCode::FrameTooLarge
+    )
 }
 
 /// Opens a connection again and again, with backoff, until it succeeds or the policy is used up.
-fn reconnect(link: &LinkConfig, role: Role, robot: Option<RobotId>) -> Result<Connection, ClientError> {
+fn reconnect(
+    link: &LinkConfig,
+    role: Role,
+    robot: Option<RobotId>,
+) -> Result<Connection, ClientError> {
     let policy = link.reconnect;
     let mut delay = policy.initial_delay;
     let mut last = String::from("no attempt was made");
@@ -179,13 +234,21 @@ fn reconnect(link: &LinkConfig, role: Role, robot: Option<RobotId>) -> Result<Co
                 return Ok(connection);
             }
             // The server may not have noticed the old connection's end yet: its body is still owned.
-            Err(ClientError::Refused { code: ErrorCode::NoBody, message, .. }) => last = message,
+            Err(ClientError::Refused {
+                code: ErrorCode::NoBody,
+                message,
+                ..
+            }) => last = message,
             Err(ClientError::ConnectionLost { reason, .. }) => last = reason,
             Err(other) => return Err(other),
         }
         tracing::warn!(attempt, address = %link.address, reason = %last, "reconnecting to the monitor failed");
     }
-    Err(ClientError::ReconnectFailed { address: link.address.to_string(), attempts: policy.attempts, reason: last })
+    Err(ClientError::ReconnectFailed {
+        address: link.address.to_string(),
+        attempts: policy.attempts,
+        reason: last,
+    })
 }
 
 /// The robot's body in simulation, over a `role: robot` connection to the monitor server.
@@ -209,7 +272,11 @@ impl TcpBody {
             .facts
             .robot
             .ok_or_else(|| ClientError::Protocol("the welcome of a robot names no body".into()))?;
-        Ok(TcpBody { link, connection, robot })
+        Ok(TcpBody {
+            link,
+            connection,
+            robot,
+        })
     }
 
     /// The facts of the body's session.
@@ -222,17 +289,31 @@ impl TcpBody {
 impl Body for TcpBody {
     fn walk(&mut self, command: WalkingCommand) -> Result<Sensed, ClientError> {
         match self.connection.request(Request::Walk { command })? {
-            Response::Walked { step, time_ns, readings } => Ok(Sensed { step, time_ns, readings }),
-            other => Err(ClientError::Protocol(format!("expected `walked`, got {other:?}"))),
+            Response::Walked {
+                step,
+                time_ns,
+                readings,
+            } => Ok(Sensed {
+                step,
+                time_ns,
+                readings,
+            }),
+            other => Err(ClientError::Protocol(format!(
+                "expected `walked`, got {other:?}"
+            ))),
         }
     }
 
     fn sense(&mut self) -> Result<Sensed, ClientError> {
         match self.connection.request(Request::Readings)? {
-            Response::Readings { step, readings } => {
-                Ok(Sensed { step, time_ns: step * self.connection.facts.control_period_ns, readings })
-            }
-            other => Err(ClientError::Protocol(format!("expected `readings`, got {other:?}"))),
+            Response::Readings { step, readings } => Ok(Sensed {
+                step,
+                time_ns: step * self.connection.facts.control_period_ns,
+                readings,
+            }),
+            other => Err(ClientError::Protocol(format!(
+                "expected `readings`, got {other:?}"
+            ))),
         }
     }
 
@@ -281,11 +362,15 @@ impl TcpMonitor {
 
     fn placed(&mut self, request: Request) -> Result<(), ClientError> {
         if !self.connection.facts.placement_allowed {
-            return Err(ClientError::PlacementNotAllowed { address: self.link.address.to_string() });
+            return Err(ClientError::PlacementNotAllowed {
+                address: self.link.address.to_string(),
+            });
         }
         match self.connection.request(request)? {
             Response::Placed { .. } => Ok(()),
-            other => Err(ClientError::Protocol(format!("expected `placed`, got {other:?}"))),
+            other => Err(ClientError::Protocol(format!(
+                "expected `placed`, got {other:?}"
+            ))),
         }
     }
 }
@@ -294,7 +379,9 @@ impl Monitor for TcpMonitor {
     fn positions(&mut self) -> Result<OverheadObservation, ClientError> {
         match self.connection.request(Request::Positions)? {
             Response::Positions { observation, .. } => Ok(observation),
-            other => Err(ClientError::Protocol(format!("expected `positions`, got {other:?}"))),
+            other => Err(ClientError::Protocol(format!(
+                "expected `positions`, got {other:?}"
+            ))),
         }
     }
 

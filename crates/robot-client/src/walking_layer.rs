@@ -72,7 +72,11 @@ mod tests {
     use crate::Behaviours;
 
     /// A position-reaching controller with every rule `consequent` except rule `rule`, which is `special`.
-    fn controller(rule: usize, special: WalkingCommand, consequent: WalkingCommand) -> (Behaviours, Controller) {
+    fn controller(
+        rule: usize,
+        special: WalkingCommand,
+        consequent: WalkingCommand,
+    ) -> (Behaviours, Controller) {
         let behaviours = Behaviours::paper_default();
         let mut genes = [consequent.index(); 9];
         genes[rule] = special.index();
@@ -89,11 +93,31 @@ mod tests {
     #[test]
     fn a_single_fired_rule_gives_its_command() {
         // Rule order: distance (near, medium, far) × angle (left, centre, right), angle fastest.
-        check([2500.0, 0.0], 7, WalkingCommand::MoveForward, WalkingCommand::MoveForward);
-        check([2500.0, 90.0], 6, WalkingCommand::LeftTurn, WalkingCommand::LeftTurn);
-        check([100.0, -90.0], 2, WalkingCommand::RightForward, WalkingCommand::RightForward);
+        check(
+            [2500.0, 0.0],
+            7,
+            WalkingCommand::MoveForward,
+            WalkingCommand::MoveForward,
+        );
+        check(
+            [2500.0, 90.0],
+            6,
+            WalkingCommand::LeftTurn,
+            WalkingCommand::LeftTurn,
+        );
+        check(
+            [100.0, -90.0],
+            2,
+            WalkingCommand::RightForward,
+            WalkingCommand::RightForward,
+        );
         // Another rule fires: every other rule says stop.
-        check([2500.0, 90.0], 7, WalkingCommand::MoveForward, WalkingCommand::Stop);
+        check(
+            [2500.0, 90.0],
+            7,
+            WalkingCommand::MoveForward,
+            WalkingCommand::Stop,
+        );
     }
 
     #[test]
@@ -105,7 +129,9 @@ mod tests {
         genes[6] = WalkingCommand::LeftTurn.index();
         genes[7] = WalkingCommand::MoveForward.index();
         let controller = behaviours.position_reaching_controller(&genes).unwrap();
-        let got = behaviours.walking_layer().command(&controller, &[2500.0, 22.5]);
+        let got = behaviours
+            .walking_layer()
+            .command(&controller, &[2500.0, 22.5]);
         assert_eq!(got, WalkingCommand::LeftForward);
     }
 
@@ -113,13 +139,21 @@ mod tests {
     fn nothing_fired_means_stop() {
         let behaviours = Behaviours::paper_default();
         let controller = behaviours.position_reaching_controller(&[0; 9]).unwrap();
-        assert_eq!(behaviours.walking_layer().command(&controller, &[f64::NAN, 0.0]), WalkingCommand::Stop);
+        assert_eq!(
+            behaviours
+                .walking_layer()
+                .command(&controller, &[f64::NAN, 0.0]),
+            WalkingCommand::Stop
+        );
     }
 
     #[test]
     fn singletons_map_to_their_commands_in_order() {
         let behaviours = Behaviours::paper_default();
         assert_eq!(behaviours.walking_layer().commands(), &WalkingCommand::ALL);
-        assert_eq!(behaviours.walking_layer().singleton_command(3), WalkingCommand::LeftTurn);
+        assert_eq!(
+            behaviours.walking_layer().singleton_command(3),
+            WalkingCommand::LeftTurn
+        );
     }
 }

@@ -124,6 +124,34 @@ fn mutation_redraws_genes_at_rate_p_m_uniformly_over_all_alleles() {
     );
 }
 
+/// The chi-square critical value for 8 degrees of freedom at p = 0.001.
+const CHI2_8: f64 = 26.12;
+
+#[test]
+fn one_gene_mutation_redraws_one_uniform_gene_at_rate_p_m() {
+    let mut rng = rng();
+    let p_m = Bernoulli::new(0.1).unwrap();
+    let chromosomes = 20_000;
+    let mut redrawn = 0;
+    let mut positions = vec![0usize; 9];
+    for _ in 0..chromosomes {
+        let mut genes = vec![6; 9];
+        if mutate_one_gene(&mut genes, 6, &p_m, &mut rng) {
+            redrawn += 1;
+        }
+        // The redrawn allele is in 0..6, so the one changed gene is the one that is no longer 6.
+        let changed: Vec<usize> = (0..9).filter(|&i| genes[i] != 6).collect();
+        assert!(changed.len() <= 1, "{genes:?}");
+        for i in changed {
+            positions[i] += 1;
+        }
+    }
+    assert_rate("redraw", redrawn, chromosomes, 0.1);
+    let expected = vec![redrawn as f64 / 9.0; 9];
+    let chi2 = chi_square(&positions, &expected);
+    assert!(chi2 < CHI2_8, "mutated positions not uniform: chi2 {chi2}, {positions:?}");
+}
+
 #[test]
 fn mutation_extremes() {
     let mut rng = rng();

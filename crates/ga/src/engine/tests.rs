@@ -1,7 +1,7 @@
 //! Tests of the engine: ask/tell, refusals, elitism, convergence and restore.
 
 use super::*;
-use crate::Selection;
+use crate::{Mutation, Selection};
 
 /// M and K of the paper's ball-chasing behaviour: 27 rules, 6 walking commands.
 const M: usize = 27;
@@ -262,6 +262,7 @@ fn elitism_keeps_the_best_unchanged() {
             crossover_probability: 0.9,
             mutation_probability: 0.5,
             selection,
+            mutation: if elite_count == 3 { Mutation::OneGenePerOffspring } else { Mutation::PerGene },
         };
         let mut engine = Engine::new(config, M, K, 5).unwrap();
         for _ in 0..30 {

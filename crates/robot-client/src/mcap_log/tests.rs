@@ -8,8 +8,8 @@ use ga::GenerationStats;
 
 use crate::log_schema::schema_names;
 use crate::{
-    LearnedBehaviour, Learner, LearningConfig, LearningObserver, LocalGroundTruth, LocalLink, LogError, McapLogger,
-    Readable, Review, Schedule, topics,
+    LearnedBehaviour, Learner, LearningConfig, LearningObserver, LocalGroundTruth, LocalLink,
+    LogError, McapLogger, Readable, Review, Schedule, topics,
 };
 
 /// Gathers the generation statistics the learning reports.
@@ -26,20 +26,35 @@ fn short_config() -> LearningConfig {
     LearningConfig {
         seed: 11,
         generations: 2,
-        ga: ga::GaConfig { population_size: 3, ..ga::GaConfig::default() },
+        ga: ga::GaConfig {
+            population_size: 3,
+            ..ga::GaConfig::default()
+        },
         schedule: Schedule::Alternating,
         max_run_time_s: 8.0,
         ..LearningConfig::default()
     }
 }
 
+/// A learning's log and the generation statistics it reported.
+type Learning = (Vec<u8>, Vec<(LearnedBehaviour, GenerationStats)>);
+
 /// Runs a short learning of both behaviours and returns its log and the statistics it reported.
-fn short_learning() -> (Vec<u8>, Vec<(LearnedBehaviour, GenerationStats)>) {
+fn short_learning() -> Learning {
     let world = sim::World::new(sim::WorldConfig::default(), 4).unwrap();
     let link = LocalLink::new(world, false);
     let mut bytes = Vec::new();
-    let logger = McapLogger::new(Cursor::new(&mut bytes), LocalGroundTruth::new(link.clone())).unwrap();
-    let mut learner = Learner::new(short_config(), None, link.clone(), link, (logger, Generations::default()), None).unwrap();
+    let logger =
+        McapLogger::new(Cursor::new(&mut bytes), LocalGroundTruth::new(link.clone())).unwrap();
+    let mut learner = Learner::new(
+        short_config(),
+        None,
+        link.clone(),
+        link,
+        (logger, Generations::default()),
+        None,
+    )
+    .unwrap();
     let summary = learner.run().unwrap();
     assert!(summary.finished);
     let generations = learner.observer().1.0.clone();
@@ -49,21 +64,30 @@ fn short_learning() -> (Vec<u8>, Vec<(LearnedBehaviour, GenerationStats)>) {
 }
 
 /// One learning for all the checks (it is the slow part).
-fn learning() -> &'static (Vec<u8>, Vec<(LearnedBehaviour, GenerationStats)>) {
-    static LEARNING: std::sync::OnceLock<(Vec<u8>, Vec<(LearnedBehaviour, GenerationStats)>)> = std::sync::OnceLock::new();
+fn learning() -> &'static Learning {
+    static LEARNING: std::sync::OnceLock<Learning> = std::sync::OnceLock::new();
     LEARNING.get_or_init(short_learning)
 }
 
 #[test]
 fn the_summary_lists_every_topic_with_its_schema() {
     let (bytes, _) = learning();
-    let summary = mcap::read::Summary::read(bytes).unwrap().expect("a summary section");
+    let summary = mcap::read::Summary::read(bytes)
+        .unwrap()
+        .expect("a summary section");
     let listed: BTreeMap<String, (String, String, String)> = summary
         .channels
         .values()
         .map(|channel| {
             let schema = channel.schema.as_ref().expect("every channel has a schema");
-            (channel.topic.clone(), (schema.name.clone(), schema.encoding.clone(), channel.message_encoding.clone()))
+            (
+                channel.topic.clone(),
+                (
+                    schema.name.clone(),
+                    schema.encoding.clone(),
+                    channel.message_encoding.clone(),
+                ),
+            )
         })
         .collect();
     let expected = [
@@ -81,16 +105,33 @@ fn the_summary_lists_every_topic_with_its_schema() {
     ];
     assert_eq!(listed.len(), expected.len(), "{listed:?}");
     for (topic, schema) in expected {
-        assert_eq!(listed[topic], (schema.to_owned(), "jsonschema".to_owned(), "json".to_owned()), "{topic}");
+        assert_eq!(
+            listed[topic],
+            (
+                schema.to_owned(),
+                "jsonschema".to_owned(),
+                "json".to_owned()
+            ),
+            "{topic}"
+        );
     }
     let stats = summary.stats.expect("statistics");
     let counts = &stats.channel_message_counts;
     for channel in summary.channels.values() {
-        assert!(counts.get(&channel.id).copied().unwrap_or(0) > 0, "no message on {}", channel.topic);
+        assert!(
+            counts.get(&channel.id).copied().unwrap_or(0) > 0,
+            "no message on {}",
+            channel.topic
+        );
     }
     // Chunks closed at least once per generation (here after every run), zstd-compressed, and indexed.
     assert!(summary.chunk_indexes.len() >= 4 * 3);
-    assert!(summary.chunk_indexes.iter().all(|chunk| chunk.compression == "zstd"));
+    assert!(
+        summary
+            .chunk_indexes
+            .iter()
+            .all(|chunk| chunk.compression == "zstd")
+    );
     assert_eq!(summary.metadata_indexes.len(), 1);
 }
 
@@ -102,18 +143,43 @@ fn the_review_reads_back_the_learnings_statistics() {
     let read: Vec<_> = review
         .generations
         .iter()
-        .map(|g| (g.behaviour.clone(), g.generation, g.mean, g.std_dev, g.min, g.max, g.best_index, g.best_chromosome.clone()))
+        .map(|g| {
+            (
+                g.behaviour.clone(),
+                g.generation,
+                g.mean,
+                g.std_dev,
+                g.min,
+                g.max,
+                g.best_index,
+                g.best_chromosome.clone(),
+            )
+        })
         .collect();
     let learned: Vec<_> = generations
         .iter()
-        .map(|(b, s)| (b.name().to_owned(), s.generation, s.mean, s.std_dev, s.min, s.max, s.best_index, s.best_chromosome.genes().to_vec()))
+        .map(|(b, s)| {
+            (
+                b.name().to_owned(),
+                s.generation,
+                s.mean,
+                s.std_dev,
+                s.min,
+                s.max,
+                s.best_index,
+                s.best_chromosome.genes().to_vec(),
+            )
+        })
         .collect();
     assert_eq!(read, learned);
     assert_eq!(review.runs.len(), 12);
     assert_eq!(review.config.as_ref(), Some(&short_config()));
     assert_eq!(review.metadata["seed"], "11");
     let table = review.to_string();
-    assert!(table.contains("ball_chasing") && table.contains("position_reaching"), "{table}");
+    assert!(
+        table.contains("ball_chasing") && table.contains("position_reaching"),
+        "{table}"
+    );
     // Each run's path is the truth of its control periods.
     let run = review.default_run(LearnedBehaviour::BallChasing).unwrap();
     let trajectory = review.trajectory(run);
@@ -135,10 +201,16 @@ fn every_message_validates_against_its_schema_and_follows_the_simulation_clock()
         });
         let value: serde_json::Value = serde_json::from_slice(&message.data).unwrap();
         if let Err(error) = validator.validate(&value) {
-            panic!("{} message does not match its schema: {error}\n{value}", channel.topic);
+            panic!(
+                "{} message does not match its schema: {error}\n{value}",
+                channel.topic
+            );
         }
         assert_eq!(message.log_time, message.publish_time);
-        let stamp = value.get("timestamp").or_else(|| value.pointer("/transforms/0/timestamp")).or_else(|| value.pointer("/entities/0/timestamp"));
+        let stamp = value
+            .get("timestamp")
+            .or_else(|| value.pointer("/transforms/0/timestamp"))
+            .or_else(|| value.pointer("/entities/0/timestamp"));
         let stamp = stamp.unwrap_or_else(|| panic!("{} has no timestamp", channel.topic));
         let ns = stamp["sec"].as_u64().unwrap() * 1_000_000_000 + stamp["nsec"].as_u64().unwrap();
         assert_eq!(ns, message.log_time, "{}", channel.topic);
@@ -165,16 +237,32 @@ fn a_truncated_copy_is_read_up_to_its_last_complete_chunk() {
         let cut = &bytes[..bytes.len() * percent / 100];
         match Review::from_bytes(Path::new("cut.mcap"), cut) {
             Ok(review) => {
-                assert!(matches!(review.readable, Readable::Sequential { .. }), "{percent}%");
-                assert_eq!(review.runs[..], whole.runs[..review.runs.len()], "{percent}%: a prefix of the runs");
-                assert_eq!(review.generations[..], whole.generations[..review.generations.len()]);
+                assert!(
+                    matches!(review.readable, Readable::Sequential { .. }),
+                    "{percent}%"
+                );
+                assert_eq!(
+                    review.runs[..],
+                    whole.runs[..review.runs.len()],
+                    "{percent}%: a prefix of the runs"
+                );
+                assert_eq!(
+                    review.generations[..],
+                    whole.generations[..review.generations.len()]
+                );
                 assert!(review.runs.len() >= previous_runs);
                 previous_runs = review.runs.len();
             }
-            Err(error) => assert!(matches!(error, LogError::NotALearningLog { .. }), "{percent}%: {error}"),
+            Err(error) => assert!(
+                matches!(error, LogError::NotALearningLog { .. }),
+                "{percent}%: {error}"
+            ),
         }
     }
-    assert!(previous_runs >= 10, "a copy cut at 95% keeps most runs ({previous_runs})");
+    assert!(
+        previous_runs >= 10,
+        "a copy cut at 95% keeps most runs ({previous_runs})"
+    );
     // Cut a few bytes short of the end: everything but the summary is there.
     let review = Review::from_bytes(Path::new("cut.mcap"), &bytes[..bytes.len() - 30]).unwrap();
     assert_eq!(review.generations, whole.generations);
@@ -202,7 +290,10 @@ fn variety(path: &Path) -> (usize, f64) {
     let image = image::open(path).unwrap().to_rgb8();
     let colours: std::collections::HashSet<[u8; 3]> = image.pixels().map(|p| p.0).collect();
     let coloured = image.pixels().filter(|p| p.0 != [255, 255, 255]).count();
-    (colours.len(), coloured as f64 / f64::from(image.width() * image.height()))
+    (
+        colours.len(),
+        coloured as f64 / f64::from(image.width() * image.height()),
+    )
 }
 
 #[test]
@@ -211,36 +302,45 @@ fn the_plots_are_written_and_not_blank() {
     let review = Review::from_bytes(Path::new("learning.mcap"), bytes).unwrap();
     let dir = std::env::temp_dir().join(format!("robot-client-plots-{}", std::process::id()));
     let written = crate::write_plots(&review, &dir, &[]).unwrap();
-    let names: Vec<String> = written.iter().map(|p| p.file_name().unwrap().to_string_lossy().into_owned()).collect();
+    let names: Vec<String> = written
+        .iter()
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
     assert_eq!(
         names,
-        ["fitness_ball_chasing.png", "fitness_position_reaching.png", "trajectory_ball_chasing.png", "trajectory_position_reaching.png"]
+        [
+            "fitness_ball_chasing.png",
+            "fitness_position_reaching.png",
+            "trajectory_ball_chasing.png",
+            "trajectory_position_reaching.png"
+        ]
     );
     for path in &written {
         let (colours, coloured) = variety(path);
-        assert!(colours > 20 && coloured > 0.02, "{}: {colours} colours, {coloured:.3} coloured", path.display());
+        assert!(
+            colours > 20 && coloured > 0.02,
+            "{}: {colours} colours, {coloured:.3} coloured",
+            path.display()
+        );
     }
     let choice = "position-reaching:1:2".parse().unwrap();
     let chosen = crate::write_plots(&review, &dir, &[choice]).unwrap();
     assert!(chosen[2].ends_with("trajectory_position_reaching_g1_i2.png"));
     let missing = "ball-chasing:9:0".parse().unwrap();
-    assert!(matches!(crate::write_plots(&review, &dir, &[missing]), Err(LogError::Plot { .. })));
+    assert!(matches!(
+        crate::write_plots(&review, &dir, &[missing]),
+        Err(LogError::Plot { .. })
+    ));
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn run_choices_parse() {
     let choice: crate::RunChoice = "ball_chasing:29:3".parse().unwrap();
-    assert_eq!((choice.behaviour, choice.generation, choice.individual), (LearnedBehaviour::BallChasing, 29, 3));
+    assert_eq!(
+        (choice.behaviour, choice.generation, choice.individual),
+        (LearnedBehaviour::BallChasing, 29, 3)
+    );
     assert!("ball_chasing:29".parse::<crate::RunChoice>().is_err());
     assert!("kicking:1:2".parse::<crate::RunChoice>().is_err());
-}
-
-#[test]
-fn zz_dump_for_manual_checks() {
-    let (bytes, _) = learning();
-    std::fs::write("/tmp/mcapwork/learning.mcap", bytes).unwrap();
-    let review = Review::from_bytes(Path::new("learning.mcap"), bytes).unwrap();
-    println!("{review}");
-    crate::write_plots(&review, Path::new("/tmp/mcapwork/plots"), &[]).unwrap();
 }

@@ -1,0 +1,252 @@
+//! The experiment's PNG figures, after the paper's: per condition and behaviour, every method's fitness per
+//! generation with a ± one standard deviation band across seeds (Figs. 6, 8, 10, 12), and a test run of the
+//! paper GA's best controller on the pitch (Figs. 7, 11).
+//!
+//! Both use the review's plotting stack (plotters with the embedded DejaVu Sans): the trajectory is drawn by the
+//! review's own [`write_plots`] from a one-run [`Review`] built here, so it looks exactly like a learning's.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+
+use super::report::{Curves, curves};
+use super::{BehaviourOutcome, ExperimentResults, Method};
+use crate::{ClientError, LearnedBehaviour, Readable, Review, RunMessage, RunRecord, write_plots};
+
+/// The fitness figure's size, in pixels: two panels, one above the other.
+const SIZE: (u32, u32) = (900, 860);
+/// The font family the figures use: the review registers DejaVu Sans under this name; so does [`register_font`]
+/// (the review's registration is private to it).
+const FONT: &str = "sans-serif";
+
+fn register_font() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        // The embedded DejaVu Sans is a valid TrueType font; a failure would only lose the text.
+        let _ = plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular());
+    });
+}
+
+fn colour(method: Method) -> RGBColor {
+    match method {
+        Method::Ga => RGBColor(40, 90, 200),
+        Method::GaTournament => RGBColor(30, 150, 70),
+        Method::RandomSearch => RGBColor(230, 120, 20),
+        Method::HandWritten => RGBColor(190, 30, 40),
+    }
+}
+
+fn figure_error(path: &Path, reason: &dyn std::fmt::Display) -> ClientError {
+    ClientError::io(
+        path,
+        std::io::Error::other(format!("the figure could not be drawn: {reason}")),
+    )
+}
+
+/// Writes every figure of `results` into `dir`; returns the files written.
+pub(crate) fn write_figures(
+    results: &ExperimentResults,
+    dir: &Path,
+) -> Result<Vec<PathBuf>, ClientError> {
+    register_font();
+    std::fs::create_dir_all(dir).map_err(|error| ClientError::io(dir, error))?;
+    let mut written = Vec::new();
+    let config = &results.config;
+    for (c, condition) in config.conditions().iter().enumerate() {
+        for behaviour in results.behaviours_of(c) {
+            let series: Vec<(Method, Curves)> = config
+                .methods
+                .iter()
+                .map(|&method| (method, curves(&results.cell(c, behaviour, method))))
+                .filter(|(_, curves)| !curves.mean.is_empty())
+                .collect();
+            let path = dir.join(format!("fitness_{}_{behaviour}.png", condition.name()));
+            let title = format!(
+                "{}, {} ({} seeds)",
+                behaviour_title(behaviour),
+                condition.title(),
+                config.seeds
+            );
+            fitness_figure(&path, &title, &series)?;
+            written.push(path);
+            // The paper GA's best controller (the seed whose controller reached most test starts), else the first
+            // method's.
+            let method = if config.methods.contains(&Method::Ga) {
+                Method::Ga
+            } else {
+                config.methods[0]
+            };
+            let cell = results.cell(c, behaviour, method);
+            let best = cell
+                .iter()
+                .enumerate()
+                .max_by(|(i, a), (j, b)| a.1.test_successes.cmp(&b.1.test_successes).then(j.cmp(i)));
+            if let Some((_, (seed, outcome))) = best {
+                let path = dir.join(format!("trajectory_{}_{behaviour}.png", condition.name()));
+                if trajectory_figure(results, c, *seed, outcome, &path)? {
+                    written.push(path);
+                }
+            }
+        }
+    }
+    Ok(written)
+}
+
+fn behaviour_title(behaviour: LearnedBehaviour) -> &'static str {
+    match behaviour {
+        LearnedBehaviour::BallChasing => "Ball-chasing",
+        LearnedBehaviour::PositionReaching => "Position-reaching",
+    }
+}
+
+/// Two panels: above, each method's mean fitness per generation (mean across seeds ± one std band); below, the
+/// best fitness so far (likewise).
+fn fitness_figure(path: &Path, title: &str, series: &[(Method, Curves)]) -> Result<(), ClientError> {
+    let error = |e: &dyn std::fmt::Display| figure_error(path, e);
+    let root = BitMapBackend::new(path, SIZE).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| error(&e))?;
+    let root = root
+        .titled(title, (FONT, 24))
+        .map_err(|e| error(&e))?;
+    let (upper, lower) = root.split_vertically(SIZE.1 / 2 - 20);
+    let last = series
+        .iter()
+        .map(|(_, c)| c.mean.len())
+        .max()
+        .unwrap_or(1)
+        .saturating_sub(1)
+        .max(1) as i32;
+    let panels: [(&plotters::drawing::DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>, &str, fn(&Curves) -> &[(f64, f64)]); 2] = [
+        (&upper, "mean fitness of the generation (mean ± 1 std across seeds)", |c| &c.mean),
+        (&lower, "best fitness so far (mean ± 1 std across seeds)", |c| &c.best_so_far),
+    ];
+    for (area, caption, pick) in panels {
+        let mut chart = ChartBuilder::on(area)
+            .caption(caption, (FONT, 18))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0..last, 0.0..1.0)
+            .map_err(|e| error(&e))?;
+        chart
+            .configure_mesh()
+            .x_labels((last as usize + 1).min(16))
+            .light_line_style(WHITE)
+            .x_desc("generation")
+            .y_desc("fitness f (0–1)")
+            .label_style((FONT, 14))
+            .axis_desc_style((FONT, 15))
+            .draw()
+            .map_err(|e| error(&e))?;
+        for (method, curves) in series {
+            let points = pick(curves);
+            let c = colour(*method);
+            let upper = points
+                .iter()
+                .enumerate()
+                .map(|(g, (m, s))| (g as i32, (m + s).min(1.0)));
+            let lower = points
+                .iter()
+                .enumerate()
+                .rev()
+                .map(|(g, (m, s))| (g as i32, (m - s).max(0.0)));
+            chart
+                .draw_series(std::iter::once(Polygon::new(
+                    upper.chain(lower).collect::<Vec<_>>(),
+                    c.mix(0.15).filled(),
+                )))
+                .map_err(|e| error(&e))?;
+            chart
+                .draw_series(LineSeries::new(
+                    points.iter().enumerate().map(|(g, (m, _))| (g as i32, *m)),
+                    c.stroke_width(3),
+                ))
+                .map_err(|e| error(&e))?
+                .label(method.label())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3)));
+        }
+        chart
+            .configure_series_labels()
+            .label_font((FONT, 14))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperLeft)
+            .draw()
+            .map_err(|e| error(&e))?;
+    }
+    root.present().map_err(|e| error(&e))
+}
+
+/// The first test run of `outcome`'s controller, drawn by the review's trajectory figure; `false` when the monitor
+/// could not score that run (nothing drawn).
+fn trajectory_figure(
+    results: &ExperimentResults,
+    condition: usize,
+    seed: u64,
+    outcome: &BehaviourOutcome,
+    path: &Path,
+) -> Result<bool, ClientError> {
+    let report = &outcome.first_test;
+    let (Some(end_pose), Some(goal), Some(fitness)) = (report.end_pose, report.goal, report.fitness) else {
+        return Ok(false);
+    };
+    let period_ns = results.config.world.timing.control_period_ns;
+    let best_generation = outcome
+        .history
+        .iter()
+        .filter(|s| s.max == outcome.best_fitness)
+        .map(|s| (s.generation, s.best_index))
+        .next()
+        .unwrap_or((0, 0));
+    let end_time_ns = period_ns * report.path.len().max(1) as u64;
+    let record = RunRecord {
+        behaviour: outcome.behaviour,
+        generation: best_generation.0,
+        individual: best_generation.1,
+        chromosome: outcome.best_chromosome.clone(),
+        fitness,
+        end: report.end,
+        start_pose: Some(report.start_pose),
+        end_pose,
+        goal,
+        start_time_ns: 0,
+        end_time_ns,
+    };
+    let condition_name = results.config.conditions()[condition].name();
+    let review = Review {
+        path: path.to_owned(),
+        metadata: BTreeMap::from([
+            ("seed".to_owned(), seed.to_string()),
+            ("condition".to_owned(), condition_name.clone()),
+        ]),
+        config: None,
+        pitch: results.config.world.pitch.clone(),
+        generations: Vec::new(),
+        runs: vec![RunMessage::from(&record)],
+        truth_robot: Vec::new(),
+        truth_ball: Vec::new(),
+        monitor_robot: std::iter::once(report.start_pose)
+            .chain(report.path.iter().copied())
+            .enumerate()
+            .map(|(i, pose)| (i as u64 * period_ns, pose))
+            .collect(),
+        // The ball where it was placed, and for ball-chasing where the monitor saw it at the end.
+        monitor_ball: match outcome.behaviour {
+            LearnedBehaviour::BallChasing => vec![(0, report.ball_start), (end_time_ns, goal)],
+            LearnedBehaviour::PositionReaching => vec![(0, report.ball_start)],
+        },
+        messages: 0,
+        readable: Readable::Whole,
+    };
+    let scratch = path.with_extension("parts");
+    let drawn = write_plots(&review, &scratch, &[]).map_err(|e| figure_error(path, &e))?;
+    let source = drawn
+        .into_iter()
+        .next()
+        .ok_or_else(|| figure_error(path, &"the review drew no trajectory"))?;
+    std::fs::rename(&source, path).map_err(|error| ClientError::io(path, error))?;
+    std::fs::remove_dir_all(&scratch).map_err(|error| ClientError::io(&scratch, error))?;
+    Ok(true)
+}

@@ -1,0 +1,124 @@
+//! The experiment on a tiny budget: it completes, every method gets the same budget, and it is deterministic.
+
+use super::*;
+use crate::Behaviours;
+
+/// Two seeds, two generations of four, a 4 s maximum run time, four test starts, both schedules.
+fn tiny(methods: Vec<Method>, disturbance: Option<Disturbance>) -> ExperimentConfig {
+    ExperimentConfig {
+        seeds: 2,
+        learning: LearningConfig {
+            generations: 2,
+            ga: GaConfig {
+                population_size: 4,
+                ..GaConfig::default()
+            },
+            max_run_time_s: 4.0,
+            ..LearningConfig::default()
+        },
+        methods,
+        disturbance,
+        test_starts: 4,
+        threads: 2,
+        ..ExperimentConfig::default()
+    }
+}
+
+#[test]
+fn every_method_gets_the_same_budget_and_the_hand_written_flc_never_changes() {
+    let config = tiny(Method::ALL.to_vec(), None);
+    let results = run_experiment(&config, &|_, _, _| {}).unwrap();
+    assert_eq!(results.outcomes.len(), 2 * 4 * 2, "conditions × methods × seeds");
+    let behaviours = Behaviours::paper_default();
+    for outcome in &results.outcomes {
+        assert_eq!(outcome.runs_scored, 2 * 2 * 4, "{outcome:?}");
+        assert_eq!(outcome.behaviours.len(), 2);
+        for b in &outcome.behaviours {
+            assert_eq!(b.history.len(), 2);
+            assert!((0.0..=1.0).contains(&b.best_fitness));
+            assert!(b.test_successes <= 4);
+            if outcome.method == Method::HandWritten {
+                let hand = hand_written_consequents(&behaviours, b.behaviour).unwrap();
+                assert_eq!(b.best_chromosome.genes(), &hand[..]);
+            }
+        }
+    }
+    // Random search really draws new chromosomes every generation (nothing is inherited).
+    let random = results
+        .outcomes
+        .iter()
+        .find(|o| o.method == Method::RandomSearch)
+        .unwrap();
+    let history = &random.behaviours[0].history;
+    assert_ne!(history[0].best_chromosome, history[1].best_chromosome);
+}
+
+#[test]
+fn the_same_seeds_give_the_same_results_whatever_the_threads() {
+    let mut config = tiny(vec![Method::Ga, Method::RandomSearch], Some(Disturbance::default()));
+    config.schedules = vec![Schedule::Episodic { behaviour: None }];
+    let one = run_experiment(&ExperimentConfig { threads: 1, ..config.clone() }, &|_, _, _| {}).unwrap();
+    let two = run_experiment(&config, &|_, _, _| {}).unwrap();
+    assert_eq!(one.outcomes, two.outcomes);
+    assert_eq!(one.results_markdown(), two.results_markdown());
+    assert_eq!(one.generations_csv(), two.generations_csv());
+    assert_eq!(one.outcomes.len(), 2 * 2 * 2, "plain and disturbed × methods × seeds");
+    // The disturbed world is another world: its learnings differ from the plain ones.
+    assert_ne!(one.outcomes[0].behaviours, one.outcomes[4].behaviours);
+}
+
+#[test]
+fn disturbance_and_conditions() {
+    let world = WorldConfig::default();
+    let disturbed = Disturbance::default().apply(&world);
+    assert_eq!(disturbed.camera.position_std_mm, 30.0);
+    assert!((disturbed.camera.heading_std - 6f64.to_radians()).abs() < 1e-15);
+    assert_eq!(
+        (disturbed.camera.miss_probability, disturbed.motion.slip.probability),
+        (0.15, 0.10)
+    );
+    let config = ExperimentConfig::default();
+    let names: Vec<String> = config.conditions().iter().map(Condition::name).collect();
+    assert_eq!(
+        names,
+        ["alternating", "episodic", "alternating_disturbed", "episodic_disturbed"]
+    );
+    assert_eq!(config.world_of(config.conditions()[3]), disturbed);
+    config.validate().unwrap();
+    assert_eq!((config.seeds, config.learning.generations, config.learning.ga.population_size), (10, 30, 10));
+}
+
+#[test]
+fn bad_settings_are_refused_by_name() {
+    let check = |edit: &dyn Fn(&mut ExperimentConfig), field: &str| {
+        let mut config = ExperimentConfig::default();
+        edit(&mut config);
+        let error = config.validate().unwrap_err().to_string();
+        assert!(error.contains(field), "{error} should name {field}");
+    };
+    check(&|c| c.seeds = 0, "seeds");
+    check(&|c| c.methods.clear(), "methods");
+    check(&|c| c.schedules.clear(), "schedules");
+    check(&|c| c.test_starts = 0, "test_starts");
+    check(&|c| c.tournament_size = 0, "tournament_size");
+    check(&|c| c.first_seed = u64::MAX, "first_seed");
+    check(&|c| c.learning.generations = 0, "generations");
+    check(
+        &|c| {
+            c.disturbance = Some(Disturbance {
+                miss_probability: 2.0,
+                ..Disturbance::default()
+            })
+        },
+        "miss_probability",
+    );
+}
+
+#[test]
+fn methods_parse_by_name() {
+    for method in Method::ALL {
+        assert_eq!(method.name().parse::<Method>(), Ok(method));
+    }
+    assert_eq!("random-search".parse::<Method>(), Ok(Method::RandomSearch));
+    assert!("annealing".parse::<Method>().unwrap_err().contains("annealing"));
+}

@@ -1,0 +1,43 @@
+"""Checks an MCAP log with the official `mcap` Python library (PyPI `mcap`), in place of the `mcap doctor` CLI,
+which no package registry ships: the summary, statistics and indexes, every chunk's CRC, every message's
+time order and channel, and the same reading sequentially (as a reader of a cut file would).
+
+Usage: python3 check_mcap.py FILE.mcap
+"""
+
+import sys
+
+from mcap.reader import make_reader
+from mcap.stream_reader import StreamReader
+from mcap.records import Chunk, DataEnd, Footer, Statistics
+
+
+def main(path: str) -> int:
+    with open(path, "rb") as stream:
+        reader = make_reader(stream, validate_crcs=True)
+        summary = reader.get_summary()
+        assert summary is not None, "no summary section"
+        stats = summary.statistics
+        assert stats is not None, "no statistics record"
+        assert summary.chunk_indexes, "no chunk index"
+        assert set(summary.channels) == set(stats.channel_message_counts), "a channel without a count"
+        last = 0
+        count = 0
+        for schema, channel, message in reader.iter_messages(log_time_order=False):
+            assert schema is not None and schema.encoding == "jsonschema", channel.topic
+            assert channel.message_encoding == "json", channel.topic
+            assert message.log_time >= stats.message_start_time and message.log_time <= stats.message_end_time
+            count += 1
+            last = max(last, message.log_time)
+        assert count == stats.message_count, (count, stats.message_count)
+        metadata = list(reader.iter_metadata())
+        assert [m.name for m in metadata] == ["learning"], metadata
+    with open(path, "rb") as stream:
+        kinds = [type(record) for record in StreamReader(stream, skip_magic=False, emit_chunks=True, validate_crcs=True).records]
+        assert DataEnd in kinds and Footer in kinds and Chunk in kinds and Statistics in kinds
+    print(f"{path}: ok ({count} messages, {len(summary.chunk_indexes)} chunks, {len(summary.channels)} channels)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1]))

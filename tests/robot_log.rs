@@ -1,0 +1,61 @@
+//! The MCAP log of a short learning over TCP, written through the same entry point the binary uses, reads back
+//! with the statistics the run directory holds.
+
+use robot_client::{
+    Connection, LOG_FILE, LearnOptions, LearnedBehaviour, NoopObserver, Readable, Review,
+    Schedule, learn,
+};
+
+use crate::util::{link, small_learning, start_server, temporary_dir};
+
+/// The alternating schedule, population 4, two generations each, against a monitor server over TCP, logged.
+#[test]
+fn a_short_learning_over_tcp_writes_a_log_that_reviews_as_its_history() {
+    let server = start_server(7, false);
+    let out = temporary_dir("log");
+    let options = LearnOptions {
+        config: small_learning(7, 2, Schedule::Alternating),
+        connection: Connection::Remote(link(server.address())),
+        out: Some(out.clone()),
+        resume: None,
+        stop_after_runs: None,
+        log: true,
+    };
+    let outcome = learn(options, NoopObserver).expect("the learning runs");
+    assert!(outcome.summary.finished);
+    let path = out.join(LOG_FILE);
+    assert_eq!(outcome.log.as_deref(), Some(path.as_path()));
+    assert!(path.exists(), "{} is written", path.display());
+
+    let review = Review::read(&path).expect("the log reads back");
+    assert_eq!(review.readable, Readable::Whole);
+    assert_eq!(review.metadata["seed"], "7");
+    assert_eq!(review.runs.len(), 16, "2 behaviours × 2 generations × 4");
+    assert!(
+        !review.truth_robot.is_empty() && !review.truth_ball.is_empty(),
+        "a simulated monitor serves the ground truth"
+    );
+    assert!(!review.monitor_robot.is_empty());
+    for behaviour in LearnedBehaviour::ALL {
+        let text = std::fs::read_to_string(out.join(behaviour.name()).join("history.json"))
+            .expect("the history is written");
+        let history: Vec<ga::GenerationStats> =
+            serde_json::from_str(&text).expect("the history parses");
+        let logged: Vec<_> = review
+            .generations
+            .iter()
+            .filter(|g| g.behaviour == behaviour.name())
+            .collect();
+        assert_eq!(logged.len(), history.len(), "{behaviour}: one message per generation");
+        assert_eq!(history.len(), 2);
+        for (message, stats) in logged.iter().zip(&history) {
+            assert_eq!(message.generation, stats.generation);
+            assert_eq!(message.mean, stats.mean);
+            assert_eq!(message.std_dev, stats.std_dev);
+            assert_eq!(message.min, stats.min);
+            assert_eq!(message.max, stats.max);
+            assert_eq!(message.best_index, stats.best_index);
+            assert_eq!(message.best_chromosome, stats.best_chromosome.genes());
+        }
+    }
+}
