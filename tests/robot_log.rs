@@ -2,8 +2,8 @@
 //! with the statistics the run directory holds.
 
 use robot_client::{
-    Connection, LOG_FILE, LearnOptions, LearnedBehaviour, NoopObserver, Readable, Review,
-    Schedule, learn,
+    Connection, LOG_FILE, LearnOptions, LearnedBehaviour, NoopObserver, Readable, Review, Schedule,
+    learn,
 };
 
 use crate::util::{link, small_learning, start_server, temporary_dir};
@@ -46,7 +46,11 @@ fn a_short_learning_over_tcp_writes_a_log_that_reviews_as_its_history() {
             .iter()
             .filter(|g| g.behaviour == behaviour.name())
             .collect();
-        assert_eq!(logged.len(), history.len(), "{behaviour}: one message per generation");
+        assert_eq!(
+            logged.len(),
+            history.len(),
+            "{behaviour}: one message per generation"
+        );
         assert_eq!(history.len(), 2);
         for (message, stats) in logged.iter().zip(&history) {
             assert_eq!(message.generation, stats.generation);

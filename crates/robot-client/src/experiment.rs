@@ -36,8 +36,9 @@ use sim::{World, WorldConfig};
 pub use self::hand_written::hand_written_consequents;
 pub use self::mann_whitney::MannWhitney;
 use crate::{
-    ClientError, Connection, LearnedBehaviour, Learner, LearningConfig, LearningState, LocalLink,
-    NoopObserver, RunEnd, Schedule, TestOptions, TestReport, test_controller,
+    ClientError, Connection, LearnedBehaviour, Learner, LearningConfig, LearningObserver,
+    LearningState, LocalLink, RunEnd, RunRecord, Schedule, TestOptions, TestReport,
+    test_controller,
 };
 
 /// A way of choosing the consequents of a learned behaviour's rules.
@@ -252,7 +253,10 @@ impl Default for ExperimentConfig {
             first_seed: 1,
             learning: LearningConfig::default(),
             world: WorldConfig::default(),
-            schedules: vec![Schedule::Alternating, Schedule::Episodic { behaviour: None }],
+            schedules: vec![
+                Schedule::Alternating,
+                Schedule::Episodic { behaviour: None },
+            ],
             methods: Method::ALL.to_vec(),
             disturbance: Some(Disturbance::default()),
             test_starts: 100,
@@ -320,7 +324,11 @@ impl ExperimentConfig {
         if self.test_starts == 0 {
             return invalid("test_starts", "must be at least 1");
         }
-        if self.test_seed.checked_add(self.test_starts as u64).is_none() {
+        if self
+            .test_seed
+            .checked_add(self.test_starts as u64)
+            .is_none()
+        {
             return invalid("test_seed", "the test seed range overflows u64");
         }
         if self.tournament_size == 0 {
@@ -361,6 +369,53 @@ pub struct BehaviourOutcome {
     pub test_mean_fitness: f64,
     /// Its test run from the first test start (for the trajectory figure).
     pub first_test: TestReport,
+    /// How the learning's runs ended.
+    pub run_ends: RunEnds,
+}
+
+/// How the scored runs of a learning ended, counted by reason, with the fitness they scored.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct RunEnds {
+    /// Runs that reached the ball or the target.
+    pub reached: u64,
+    /// Runs that used up the maximum time (they score 0: the time factor is 0).
+    pub timed_out: u64,
+    /// Runs cut short by an obstacle (scored at that moment).
+    pub obstacle: u64,
+    /// The sum of the fitness of the runs that reached.
+    pub reached_fitness: f64,
+    /// The sum of the fitness of the runs cut short by an obstacle.
+    pub obstacle_fitness: f64,
+}
+
+impl RunEnds {
+    /// All runs counted.
+    #[must_use]
+    pub fn total(&self) -> u64 {
+        self.reached + self.timed_out + self.obstacle
+    }
+}
+
+/// Counts how each learned behaviour's scored runs ended.
+#[derive(Debug, Default)]
+struct RunEndTally([RunEnds; 2]);
+
+impl LearningObserver for RunEndTally {
+    fn on_run(&mut self, record: &RunRecord) {
+        let ends = &mut self.0[record.behaviour.index()];
+        let fitness = record.fitness.value;
+        match record.end {
+            RunEnd::BallReached | RunEnd::TargetReached => {
+                ends.reached += 1;
+                ends.reached_fitness += fitness;
+            }
+            RunEnd::TimedOut => ends.timed_out += 1,
+            RunEnd::Obstacle => {
+                ends.obstacle += 1;
+                ends.obstacle_fitness += fitness;
+            }
+        }
+    }
 }
 
 /// One learning: a method, a condition and a seed.
@@ -460,7 +515,8 @@ pub fn run_experiment(
                         break;
                     }
                     let (condition, method, seed) = jobs[index];
-                    let result = run_learning(config, conditions[condition], condition, method, seed);
+                    let result =
+                        run_learning(config, conditions[condition], condition, method, seed);
                     match &result {
                         Ok(outcome) => {
                             let count = done.fetch_add(1, Ordering::Relaxed) + 1;
@@ -536,16 +592,23 @@ fn run_learning(
         World::new(world.clone(), seed)?,
         condition.schedule.needs_placement(),
     );
-    let mut learner = Learner::new(learning.clone(), Some(state), link.clone(), link, NoopObserver, None)?;
+    let mut learner = Learner::new(
+        learning.clone(),
+        Some(state),
+        link.clone(),
+        link,
+        RunEndTally::default(),
+        None,
+    )?;
     let summary = learner.run()?;
     let mut outcomes = Vec::new();
     for behaviour in condition.schedule.learned() {
         let Some(engine) = learner.state().engine(behaviour) else {
             continue;
         };
-        let best = engine.best_ever().ok_or_else(|| {
-            ClientError::Protocol(format!("{behaviour} closed no generation"))
-        })?;
+        let best = engine
+            .best_ever()
+            .ok_or_else(|| ClientError::Protocol(format!("{behaviour} closed no generation")))?;
         let controller = behaviours.controller(behaviour, best.best_chromosome.genes())?;
         let mut successes = 0;
         let mut fitness_sum = 0.0;
@@ -581,6 +644,7 @@ fn run_learning(
                 field: "test_starts",
                 reason: "must be at least 1".into(),
             })?,
+            run_ends: learner.observer().0[behaviour.index()],
         });
     }
     Ok(SeedOutcome {

@@ -46,7 +46,9 @@ mod mcap_log;
 mod plots;
 mod review;
 
-pub use self::app::{Connection, LearnOptions, LearnOutcome, TestOptions, TestReport, learn, test_controller};
+pub use self::app::{
+    Connection, LearnOptions, LearnOutcome, TestOptions, TestReport, learn, test_controller,
+};
 pub use self::ball_searching::{BallSearching, SearchConfig};
 pub use self::behaviour::{Behaviour, LearnedBehaviour};
 pub use self::behaviours::{
@@ -72,6 +74,7 @@ pub use self::run_directory::RunDirectory;
 pub use self::tcp_link::{LinkConfig, ReconnectPolicy, TcpBody, TcpMonitor};
 pub use self::walking_layer::WalkingLayer;
 
+pub use self::app::LOG_FILE;
 pub use self::ground_truth::{
     GroundTruth, LocalGroundTruth, NoGroundTruth, TcpGroundTruth, TruthFrame,
 };
@@ -81,7 +84,6 @@ pub use self::log_schema::{
     RunMessage, Time, topics,
 };
 pub use self::mcap_log::{LEARNING_METADATA, McapLogger};
-pub use self::app::LOG_FILE;
 pub use self::plots::write_plots;
 pub use self::review::{
     Readable, Review, ReviewArgs, ReviewOutcome, RunChoice, Trajectory, review,
@@ -91,6 +93,6 @@ pub use self::review::{
 mod experiment;
 
 pub use self::experiment::{
-    BehaviourOutcome, Condition, Disturbance, ExperimentConfig, ExperimentResults, MannWhitney, Method, SeedOutcome,
-    hand_written_consequents, run_experiment,
+    BehaviourOutcome, Condition, Disturbance, ExperimentConfig, ExperimentResults, MannWhitney,
+    Method, RunEnds, SeedOutcome, hand_written_consequents, run_experiment,
 };

@@ -5,6 +5,7 @@
 //! Foxglove messages are in SI units (metres, radians, a `{sec, nsec}` time); the learning's own messages keep the
 //! paper's units (millimetres and degrees) and say so in their field names.
 
+use std::borrow::Cow;
 use std::collections::BTreeMap;
 
 use ga::GenerationStats;
@@ -24,12 +25,10 @@ pub mod topics {
     pub const PITCH: &str = "/pitch";
     /// The robot's body and the ball as 3-D entities attached to their frames (`foxglove.SceneUpdate`, once).
     pub const BODIES: &str = "/bodies";
-    /// The frames: `world` → `robot_<id>` and `world` → `ball`, true poses (`foxglove.FrameTransforms`).
+    /// The frames, every control period: `world` → `robot_<id>` for every robot and `world` → `ball`, the
+    /// true poses (`foxglove.FrameTransforms`); this is where the ground truth is. Without a ground truth (a real
+    /// robot) only `world` → `robot_<id>` of this robot, as the monitor reported it, and no `ball` frame.
     pub const TF: &str = "/tf";
-    /// The robot's true pose (`foxglove.PoseInFrame`, frame `world`).
-    pub const TRUTH_ROBOT: &str = "/truth/robot";
-    /// The ball's true position (`foxglove.PoseInFrame`, identity orientation).
-    pub const TRUTH_BALL: &str = "/truth/ball";
     /// The robot's pose as the monitor reported it (`foxglove.PoseInFrame`; absent when it missed the robot).
     pub const MONITOR_ROBOT: &str = "/monitor/robot";
     /// The ball's position as the monitor reported it (`foxglove.PoseInFrame`; absent when it missed the ball).
@@ -96,6 +95,17 @@ impl Time {
     }
 }
 
+/// `value` rounded to a multiple of `1 / scale`: the log keeps what is meaningful (a micrometre on the pitch, a
+/// ten-millionth of a quaternion component) and its JSON numbers stay short, which is most of the log's cost.
+pub(crate) fn rounded(value: f64, scale: f64) -> f64 {
+    (value * scale).round() / scale
+}
+
+/// Positions in metres are logged to the micrometre.
+const METRE_SCALE: f64 = 1e6;
+/// Quaternion components are logged to 1e-7.
+const QUATERNION_SCALE: f64 = 1e7;
+
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub(crate) struct Vector3 {
     pub(crate) x: f64,
@@ -114,11 +124,12 @@ pub(crate) struct Quaternion {
 impl Quaternion {
     /// A rotation by `yaw` radians about +z.
     pub(crate) fn yaw(yaw: f64) -> Quaternion {
+        let (sin, cos) = (yaw / 2.0).sin_cos();
         Quaternion {
             x: 0.0,
             y: 0.0,
-            z: (yaw / 2.0).sin(),
-            w: (yaw / 2.0).cos(),
+            z: rounded(sin, QUATERNION_SCALE),
+            w: rounded(cos, QUATERNION_SCALE),
         }
     }
 
@@ -135,13 +146,13 @@ pub(crate) struct FoxglovePose {
 }
 
 impl FoxglovePose {
-    /// A pose on the pitch, from mm and a heading in radians, at height `z` metres.
+    /// A pose on the pitch, from mm and a heading in radians, at height `z` metres (rounded to the micrometre).
     pub(crate) fn on_pitch(x_mm: f64, y_mm: f64, heading: f64, z: f64) -> FoxglovePose {
         FoxglovePose {
             position: Vector3 {
-                x: x_mm / 1000.0,
-                y: y_mm / 1000.0,
-                z,
+                x: rounded(x_mm / 1000.0, METRE_SCALE),
+                y: rounded(y_mm / 1000.0, METRE_SCALE),
+                z: rounded(z, METRE_SCALE),
             },
             orientation: Quaternion::yaw(heading),
         }
@@ -164,22 +175,28 @@ impl FoxglovePose {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub(crate) struct PoseInFrame {
     pub(crate) timestamp: Time,
-    pub(crate) frame_id: String,
+    pub(crate) frame_id: Cow<'static, str>,
     pub(crate) pose: FoxglovePose,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub(crate) struct FrameTransform {
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(crate) struct FrameTransform<'a> {
     pub(crate) timestamp: Time,
-    pub(crate) parent_frame_id: String,
-    pub(crate) child_frame_id: String,
+    pub(crate) parent_frame_id: Cow<'a, str>,
+    pub(crate) child_frame_id: Cow<'a, str>,
     pub(crate) translation: Vector3,
     pub(crate) rotation: Quaternion,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub(crate) struct FrameTransforms {
-    pub(crate) transforms: Vec<FrameTransform>,
+    pub(crate) transforms: Vec<FrameTransform<'static>>,
+}
+
+/// A `foxglove.FrameTransforms` written from a borrowed list (the logger reuses one list every period).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub(crate) struct FrameTransformsRef<'a> {
+    pub(crate) transforms: &'a [FrameTransform<'static>],
 }
 
 /// Foxglove's log levels.
@@ -354,12 +371,15 @@ pub struct PoseMm {
     pub heading_deg: f64,
 }
 
+/// The learning's own numbers (mm, degrees, the behaviours' inputs) are logged to 1e-4 of their unit.
+const OWN_SCALE: f64 = 1e4;
+
 impl From<Pose> for PoseMm {
     fn from(pose: Pose) -> PoseMm {
         PoseMm {
-            x_mm: pose.position.x,
-            y_mm: pose.position.y,
-            heading_deg: pose.heading.to_degrees(),
+            x_mm: rounded(pose.position.x, OWN_SCALE),
+            y_mm: rounded(pose.position.y, OWN_SCALE),
+            heading_deg: rounded(pose.heading.to_degrees(), OWN_SCALE),
         }
     }
 }
@@ -407,14 +427,14 @@ pub struct ControlPeriodMessage {
     pub step: u64,
     /// The behaviour that chose the command (`ball_searching`, `ball_chasing`, `position_reaching`,
     /// `obstacle_avoiding`).
-    pub behaviour: String,
+    pub behaviour: Cow<'static, str>,
     /// The walking command executed (`move_forward`, `left_forward`, `right_forward`, `left_turn`, `right_turn`,
     /// `stop`).
-    pub command: String,
+    pub command: Cow<'static, str>,
     /// The command's index in the paper's order (0 move forward … 5 stop), for plotting.
     pub command_index: u8,
     /// The behaviour's feature states by input name (mm and degrees); empty for the heuristics.
-    pub inputs: BTreeMap<String, f64>,
+    pub inputs: BTreeMap<Cow<'static, str>, f64>,
     /// The onboard readings after the period.
     pub readings: ReadingsMessage,
     /// The robot's pose as the monitor reported it, when the robot asked in this period.
@@ -431,22 +451,24 @@ impl From<&ControlPeriodRecord> for ControlPeriodMessage {
         let inputs = names
             .iter()
             .zip(&record.inputs)
-            .map(|(name, value)| ((*name).to_owned(), *value))
+            .map(|(name, value)| (Cow::Borrowed(*name), rounded(*value, OWN_SCALE)))
             .collect();
         let r = &record.readings;
         ControlPeriodMessage {
             timestamp: Time::from_ns(record.time_ns),
             step: record.step,
-            behaviour: record.behaviour.name().to_owned(),
-            command: record.command.name().to_owned(),
+            behaviour: Cow::Borrowed(record.behaviour.name()),
+            command: Cow::Borrowed(record.command.name()),
             command_index: record.command.index() as u8,
             inputs,
             readings: ReadingsMessage {
                 ball_seen: r.ball.is_some(),
-                ball_distance_mm: r.ball.map(|ball| ball.distance),
-                ball_bearing_deg: r.ball.map(|ball| ball.bearing.to_degrees()),
-                goal_bearing_deg: r.goal_bearing.to_degrees(),
-                infrared_range_mm: r.infrared_range,
+                ball_distance_mm: r.ball.map(|ball| rounded(ball.distance, OWN_SCALE)),
+                ball_bearing_deg: r
+                    .ball
+                    .map(|ball| rounded(ball.bearing.to_degrees(), OWN_SCALE)),
+                goal_bearing_deg: rounded(r.goal_bearing.to_degrees(), OWN_SCALE),
+                infrared_range_mm: r.infrared_range.map(|range| rounded(range, OWN_SCALE)),
                 bumped: r.bumped,
             },
             monitor_pose: record.monitor_pose.map(PoseMm::from),
@@ -621,11 +643,16 @@ mod tests {
                 nsec: 500_000_001
             }
         );
+        // Logged to the micrometre and to 1e-7 per quaternion component (≤ 3e-7 rad).
         for heading in [-3.0, -1.0, 0.0, 0.5, 3.1] {
-            let pose = FoxglovePose::from_pose(Pose::new(1500.0, -700.0, heading)).to_pose();
-            assert!((pose.heading - heading).abs() < 1e-12);
+            let pose = FoxglovePose::from_pose(Pose::new(1_500.000_4, -700.0, heading)).to_pose();
+            assert!((pose.heading - heading).abs() < 1e-6, "{heading}");
             assert!((pose.position.x - 1500.0).abs() < 1e-9);
+            assert!((pose.position.y + 700.0).abs() < 1e-9);
         }
+        let pose = FoxglovePose::from_pose(Pose::new(1_234.567_891_234, 0.0, 1.234_567_891));
+        assert_eq!(pose.position.x, 1.234_568);
+        assert_eq!(pose.orientation.w, 0.815_453_6);
     }
 
     #[test]
@@ -636,8 +663,6 @@ mod tests {
             topics::PITCH,
             topics::BODIES,
             topics::TF,
-            topics::TRUTH_ROBOT,
-            topics::TRUTH_BALL,
             topics::MONITOR_ROBOT,
             topics::MONITOR_BALL,
             topics::LOG,

@@ -359,7 +359,10 @@ fn run_learn(args: &LearnArgs) -> Result<()> {
     println!("{}", outcome.summary);
     println!("results in {}", outcome.directory.display());
     if let Some(log) = &outcome.log {
-        println!("log in {} (open it in Foxglove, or `robot-client review`)", log.display());
+        println!(
+            "log in {} (open it in Foxglove, or `robot-client review`)",
+            log.display()
+        );
     }
     Ok(())
 }

@@ -6,6 +6,7 @@
 //! and so are the messages' own `timestamp` fields. Chunks are closed after every scored run and every
 //! generation, so a client killed mid-run leaves a file readable up to its last run.
 
+use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::{BufWriter, Seek, Write};
@@ -20,7 +21,7 @@ use sim::{Pitch, Pose, RobotId, WorldEvent};
 
 use crate::log_schema::{
     Color, ControlPeriodMessage, CubePrimitive, CylinderPrimitive, FoxglovePose, FrameTransform,
-    FrameTransforms, GenerationMessage, LinePrimitive, Log, LogLevel, Point3, PoseInFrame,
+    FrameTransformsRef, GenerationMessage, LinePrimitive, Log, LogLevel, Point3, PoseInFrame,
     RunMessage, SceneEntity, SceneUpdate, SpherePrimitive, TextPrimitive, Time, Vector3,
     own_schema, schema_names, topics,
 };
@@ -44,9 +45,17 @@ const BALL_DIAMETER: f64 = 0.08;
 /// The goals' height (paper: 30 cm), in metres.
 const GOAL_HEIGHT: f64 = 0.30;
 
+/// The frames of the first robots, so that naming them every period allocates nothing.
+const ROBOT_FRAMES: [&str; 8] = [
+    "robot_0", "robot_1", "robot_2", "robot_3", "robot_4", "robot_5", "robot_6", "robot_7",
+];
+
 /// The frame of robot `id`.
-fn robot_frame(id: RobotId) -> String {
-    format!("robot_{}", id.0)
+fn robot_frame(id: RobotId) -> Cow<'static, str> {
+    ROBOT_FRAMES.get(id.index()).map_or_else(
+        || Cow::Owned(format!("robot_{}", id.0)),
+        |name| Cow::Borrowed(*name),
+    )
 }
 
 /// The channel ids of every topic.
@@ -55,8 +64,6 @@ struct Channels {
     pitch: u16,
     bodies: u16,
     tf: u16,
-    truth_robot: u16,
-    truth_ball: u16,
     monitor_robot: u16,
     monitor_ball: u16,
     log: u16,
@@ -109,8 +116,6 @@ impl Channels {
             pitch: channel(scene, topics::PITCH)?,
             bodies: channel(scene, topics::BODIES)?,
             tf: channel(tf, topics::TF)?,
-            truth_robot: channel(pose, topics::TRUTH_ROBOT)?,
-            truth_ball: channel(pose, topics::TRUTH_BALL)?,
             monitor_robot: channel(pose, topics::MONITOR_ROBOT)?,
             monitor_ball: channel(pose, topics::MONITOR_BALL)?,
             log: channel(log, topics::LOG)?,
@@ -154,6 +159,8 @@ pub struct McapLogger<W: Write + Seek, G> {
     sessions: u32,
     /// The message being encoded, reused so that encoding allocates nothing in the steady state.
     buffer: Vec<u8>,
+    /// The period's frames, reused likewise.
+    transforms: Vec<FrameTransform<'static>>,
     error: Option<LogError>,
 }
 
@@ -212,6 +219,7 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
             time_ns: 0,
             sessions: 0,
             buffer: Vec::with_capacity(4096),
+            transforms: Vec::new(),
             error: None,
         })
     }
@@ -405,16 +413,16 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
     fn pose_message(time_ns: u64, pose: Pose) -> PoseInFrame {
         PoseInFrame {
             timestamp: Time::from_ns(time_ns),
-            frame_id: WORLD_FRAME.to_owned(),
+            frame_id: Cow::Borrowed(WORLD_FRAME),
             pose: FoxglovePose::from_pose(pose),
         }
     }
 
-    fn transform(time_ns: u64, child: String, pose: Pose) -> FrameTransform {
+    fn transform(time_ns: u64, child: Cow<'static, str>, pose: Pose) -> FrameTransform<'static> {
         let p = FoxglovePose::from_pose(pose);
         FrameTransform {
             timestamp: Time::from_ns(time_ns),
-            parent_frame_id: WORLD_FRAME.to_owned(),
+            parent_frame_id: Cow::Borrowed(WORLD_FRAME),
             child_frame_id: child,
             translation: p.position,
             rotation: p.orientation,
@@ -629,49 +637,48 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
             &ControlPeriodMessage::from(record),
         );
         let robot = self.robot;
-        let (tf_poses, monitor_robot, monitor_ball) = match self.truth_at(record.step, time_ns) {
+        let mut transforms = std::mem::take(&mut self.transforms);
+        transforms.clear();
+        let (monitor_robot, monitor_ball) = match self.truth_at(record.step, time_ns) {
+            // The true poses are the frames: every robot's, and the ball's.
             Some(frame) => {
-                if let Some(pose) = frame.robots.get(robot.index()) {
-                    self.write(
-                        self.channels.truth_robot,
-                        time_ns,
-                        &Self::pose_message(time_ns, *pose),
-                    );
-                }
+                transforms.extend(frame.robots.iter().enumerate().map(|(i, pose)| {
+                    Self::transform(time_ns, robot_frame(RobotId(i as u32)), *pose)
+                }));
                 let ball = Pose {
                     position: frame.ball,
                     heading: 0.0,
                 };
-                self.write(
-                    self.channels.truth_ball,
-                    time_ns,
-                    &Self::pose_message(time_ns, ball),
-                );
-                let mut poses: Vec<(String, Pose)> = frame
-                    .robots
-                    .iter()
-                    .enumerate()
-                    .map(|(i, pose)| (robot_frame(RobotId(i as u32)), *pose))
-                    .collect();
-                poses.push((BALL_FRAME.to_owned(), ball));
+                transforms.push(Self::transform(time_ns, Cow::Borrowed(BALL_FRAME), ball));
                 let seen = frame
                     .observation
                     .robots
                     .iter()
                     .find(|s| s.robot == robot)
                     .and_then(|s| s.pose);
-                (poses, seen.or(record.monitor_pose), frame.observation.ball)
+                (seen.or(record.monitor_pose), frame.observation.ball)
             }
-            // No truth (a real robot): the frames follow what the monitor reported.
+            // No truth (a real robot): the robot's frame follows what the monitor reported, and there is no ball
+            // frame (which is how a reader tells the two apart).
             None => {
-                let poses = record
-                    .monitor_pose
-                    .map(|pose| (robot_frame(robot), pose))
-                    .into_iter()
-                    .collect();
-                (poses, record.monitor_pose, None)
+                transforms.extend(
+                    record
+                        .monitor_pose
+                        .map(|pose| Self::transform(time_ns, robot_frame(robot), pose)),
+                );
+                (record.monitor_pose, None)
             }
         };
+        if !transforms.is_empty() {
+            self.write(
+                self.channels.tf,
+                time_ns,
+                &FrameTransformsRef {
+                    transforms: &transforms,
+                },
+            );
+        }
+        self.transforms = transforms;
         if let Some(pose) = monitor_robot {
             self.write(
                 self.channels.monitor_robot,
@@ -691,13 +698,6 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
                     },
                 ),
             );
-        }
-        if !tf_poses.is_empty() {
-            let transforms = tf_poses
-                .into_iter()
-                .map(|(child, pose)| Self::transform(time_ns, child, pose))
-                .collect();
-            self.write(self.channels.tf, time_ns, &FrameTransforms { transforms });
         }
     }
 

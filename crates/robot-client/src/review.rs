@@ -13,7 +13,7 @@ use monitor_server::protocol::SessionFacts;
 use nalgebra::Point2;
 use sim::{Pitch, Pose};
 
-use crate::log_schema::PoseInFrame;
+use crate::log_schema::{FoxglovePose, FrameTransforms, PoseInFrame};
 use crate::{
     GenerationMessage, LEARNING_METADATA, LearnedBehaviour, LearningConfig, LogError, RunMessage,
     topics,
@@ -148,7 +148,8 @@ struct Gathered {
     metadata: Option<BTreeMap<String, String>>,
     generations: Vec<GenerationMessage>,
     runs: Vec<RunMessage>,
-    truth_robot: Vec<(u64, Pose)>,
+    /// The true poses of every robot frame on `/tf`, by frame name.
+    truth_robots: BTreeMap<String, Vec<(u64, Pose)>>,
     truth_ball: Vec<(u64, Point2<f64>)>,
     monitor_robot: Vec<(u64, Pose)>,
     monitor_ball: Vec<(u64, Point2<f64>)>,
@@ -163,6 +164,29 @@ fn decode<T: serde::de::DeserializeOwned>(topic: &str, data: &[u8]) -> Result<T,
 }
 
 impl Gathered {
+    /// Takes the true poses of one `/tf` message: frames that hold a `ball` frame are the ground truth (without
+    /// it, the robot's frame is only the monitor's report, which `/monitor/robot` already holds).
+    fn frames(&mut self, log_time: u64, frames: FrameTransforms) {
+        if !frames.transforms.iter().any(|t| t.child_frame_id == "ball") {
+            return;
+        }
+        for transform in frames.transforms {
+            let pose = FoxglovePose {
+                position: transform.translation,
+                orientation: transform.rotation,
+            }
+            .to_pose();
+            if transform.child_frame_id == "ball" {
+                self.truth_ball.push((log_time, pose.position));
+            } else {
+                self.truth_robots
+                    .entry(transform.child_frame_id.into_owned())
+                    .or_default()
+                    .push((log_time, pose));
+            }
+        }
+    }
+
     fn metadata(&mut self, name: &str, fields: &BTreeMap<String, String>) {
         if name == LEARNING_METADATA && self.metadata.is_none() {
             self.metadata = Some(fields.clone());
@@ -176,8 +200,7 @@ impl Gathered {
         match topic {
             topics::GENERATION => self.generations.push(decode(topic, data)?),
             topics::RUN => self.runs.push(decode(topic, data)?),
-            topics::TRUTH_ROBOT => self.truth_robot.push((log_time, pose(data)?)),
-            topics::TRUTH_BALL => self.truth_ball.push((log_time, pose(data)?.position)),
+            topics::TF => self.frames(log_time, decode(topic, data)?),
             topics::MONITOR_ROBOT => self.monitor_robot.push((log_time, pose(data)?)),
             topics::MONITOR_BALL => self.monitor_ball.push((log_time, pose(data)?.position)),
             _ => {}
@@ -339,6 +362,14 @@ impl Review {
         let session = metadata
             .get("session")
             .and_then(|text| serde_json::from_str::<SessionFacts>(text).ok());
+        let robot = session
+            .as_ref()
+            .and_then(|facts| facts.robot)
+            .map_or(0, |robot| robot.0);
+        let mut truth_robots = gathered.truth_robots;
+        let truth_robot = truth_robots
+            .remove(&format!("robot_{robot}"))
+            .unwrap_or_default();
         Ok(Review {
             path: path.to_owned(),
             config,
@@ -346,7 +377,7 @@ impl Review {
             metadata,
             generations: gathered.generations,
             runs: gathered.runs,
-            truth_robot: gathered.truth_robot,
+            truth_robot,
             truth_ball: gathered.truth_ball,
             monitor_robot: gathered.monitor_robot,
             monitor_ball: gathered.monitor_ball,

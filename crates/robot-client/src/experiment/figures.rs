@@ -10,13 +10,14 @@ use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
 use plotters::style::FontStyle;
+use sim::Pose;
 
 use super::report::{Curves, curves};
 use super::{BehaviourOutcome, ExperimentResults, Method};
 use crate::{ClientError, LearnedBehaviour, Readable, Review, RunMessage, RunRecord, write_plots};
 
 /// The fitness figure's size, in pixels: two panels, one above the other.
-const SIZE: (u32, u32) = (900, 860);
+const SIZE: (u32, u32) = (760, 720);
 /// The font family the figures use: the review registers DejaVu Sans under this name; so does [`register_font`]
 /// (the review's registration is private to it).
 const FONT: &str = "sans-serif";
@@ -36,6 +37,32 @@ fn colour(method: Method) -> RGBColor {
         Method::RandomSearch => RGBColor(230, 120, 20),
         Method::HandWritten => RGBColor(190, 30, 40),
     }
+}
+
+/// The trajectory keeps a monitor pose only once the robot is this far from the last kept one, in mm.
+const PATH_STEP_MM: f64 = 40.0;
+
+/// `start` and the poses of `path` that are at least `step_mm` from the last kept pose, and the last pose.
+///
+/// The monitor's noise (10 mm per axis by default) makes the path of a robot turning on the spot zigzag back and
+/// forth; the review draws paths as thick lines whose joins turn such reversals into long spikes. Thinning the path
+/// to steps longer than the noise keeps its shape and drops the zigzag.
+fn thinned(start: Pose, path: &[Pose], step_mm: f64) -> Vec<Pose> {
+    let mut kept = vec![start];
+    for pose in path {
+        if kept
+            .last()
+            .is_some_and(|last| (pose.position - last.position).norm() >= step_mm)
+        {
+            kept.push(*pose);
+        }
+    }
+    if let Some(&last) = path.last()
+        && kept.last() != Some(&last)
+    {
+        kept.push(last);
+    }
+    kept
 }
 
 fn figure_error(path: &Path, reason: &dyn std::fmt::Display) -> ClientError {
@@ -79,10 +106,9 @@ pub(crate) fn write_figures(
                 config.methods[0]
             };
             let cell = results.cell(c, behaviour, method);
-            let best = cell
-                .iter()
-                .enumerate()
-                .max_by(|(i, a), (j, b)| a.1.test_successes.cmp(&b.1.test_successes).then(j.cmp(i)));
+            let best = cell.iter().enumerate().max_by(|(i, a), (j, b)| {
+                a.1.test_successes.cmp(&b.1.test_successes).then(j.cmp(i))
+            });
             if let Some((_, (seed, outcome))) = best {
                 let path = dir.join(format!("trajectory_{}_{behaviour}.png", condition.name()));
                 if trajectory_figure(results, c, *seed, outcome, &path)? {
@@ -103,13 +129,15 @@ fn behaviour_title(behaviour: LearnedBehaviour) -> &'static str {
 
 /// Two panels: above, each method's mean fitness per generation (mean across seeds ± one std band); below, the
 /// best fitness so far (likewise).
-fn fitness_figure(path: &Path, title: &str, series: &[(Method, Curves)]) -> Result<(), ClientError> {
+fn fitness_figure(
+    path: &Path,
+    title: &str,
+    series: &[(Method, Curves)],
+) -> Result<(), ClientError> {
     let error = |e: &dyn std::fmt::Display| figure_error(path, e);
     let root = BitMapBackend::new(path, SIZE).into_drawing_area();
     root.fill(&WHITE).map_err(|e| error(&e))?;
-    let root = root
-        .titled(title, (FONT, 24))
-        .map_err(|e| error(&e))?;
+    let root = root.titled(title, (FONT, 24)).map_err(|e| error(&e))?;
     let (upper, lower) = root.split_vertically(SIZE.1 / 2 - 20);
     let last = series
         .iter()
@@ -118,11 +146,18 @@ fn fitness_figure(path: &Path, title: &str, series: &[(Method, Curves)]) -> Resu
         .unwrap_or(1)
         .saturating_sub(1)
         .max(1) as i32;
-    let panels: [(&plotters::drawing::DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>, &str, fn(&Curves) -> &[(f64, f64)]); 2] = [
-        (&upper, "mean fitness of the generation (mean ± 1 std across seeds)", |c| &c.mean),
-        (&lower, "best fitness so far (mean ± 1 std across seeds)", |c| &c.best_so_far),
-    ];
-    for (area, caption, pick) in panels {
+    for (area, caption, best_so_far) in [
+        (
+            &upper,
+            "mean fitness of the generation (mean ± 1 std across seeds)",
+            false,
+        ),
+        (
+            &lower,
+            "best fitness so far (mean ± 1 std across seeds)",
+            true,
+        ),
+    ] {
         let mut chart = ChartBuilder::on(area)
             .caption(caption, (FONT, 18))
             .margin(12)
@@ -141,7 +176,11 @@ fn fitness_figure(path: &Path, title: &str, series: &[(Method, Curves)]) -> Resu
             .draw()
             .map_err(|e| error(&e))?;
         for (method, curves) in series {
-            let points = pick(curves);
+            let points = if best_so_far {
+                &curves.best_so_far
+            } else {
+                &curves.mean
+            };
             let c = colour(*method);
             let upper = points
                 .iter()
@@ -165,16 +204,21 @@ fn fitness_figure(path: &Path, title: &str, series: &[(Method, Curves)]) -> Resu
                 ))
                 .map_err(|e| error(&e))?
                 .label(method.label())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3)));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3))
+                });
         }
-        chart
-            .configure_series_labels()
-            .label_font((FONT, 14))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperLeft)
-            .draw()
-            .map_err(|e| error(&e))?;
+        // One legend, in the lower panel's lower right, which the rising best-so-far curves leave free.
+        if best_so_far {
+            chart
+                .configure_series_labels()
+                .label_font((FONT, 14))
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .position(SeriesLabelPosition::LowerRight)
+                .draw()
+                .map_err(|e| error(&e))?;
+        }
     }
     root.present().map_err(|e| error(&e))
 }
@@ -189,7 +233,9 @@ fn trajectory_figure(
     path: &Path,
 ) -> Result<bool, ClientError> {
     let report = &outcome.first_test;
-    let (Some(end_pose), Some(goal), Some(fitness)) = (report.end_pose, report.goal, report.fitness) else {
+    let (Some(end_pose), Some(goal), Some(fitness)) =
+        (report.end_pose, report.goal, report.fitness)
+    else {
         return Ok(false);
     };
     let period_ns = results.config.world.timing.control_period_ns;
@@ -227,8 +273,8 @@ fn trajectory_figure(
         runs: vec![RunMessage::from(&record)],
         truth_robot: Vec::new(),
         truth_ball: Vec::new(),
-        monitor_robot: std::iter::once(report.start_pose)
-            .chain(report.path.iter().copied())
+        monitor_robot: thinned(report.start_pose, &report.path, PATH_STEP_MM)
+            .into_iter()
             .enumerate()
             .map(|(i, pose)| (i as u64 * period_ns, pose))
             .collect(),
@@ -249,4 +295,36 @@ fn trajectory_figure(
     std::fs::rename(&source, path).map_err(|error| ClientError::io(path, error))?;
     std::fs::remove_dir_all(&scratch).map_err(|error| ClientError::io(&scratch, error))?;
     Ok(true)
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::Point2;
+
+    use super::*;
+
+    fn pose(x: f64, y: f64) -> Pose {
+        Pose {
+            position: Point2::new(x, y),
+            heading: 0.0,
+        }
+    }
+
+    #[test]
+    fn a_zigzag_on_the_spot_is_thinned_away_and_the_walk_kept() {
+        let jitter = [pose(5.0, 0.0), pose(-6.0, 3.0), pose(4.0, -5.0)];
+        let walk = [
+            pose(50.0, 0.0),
+            pose(60.0, 0.0),
+            pose(100.0, 0.0),
+            pose(110.0, 2.0),
+        ];
+        let path: Vec<Pose> = jitter.iter().chain(&walk).copied().collect();
+        let kept: Vec<f64> = thinned(pose(0.0, 0.0), &path, 40.0)
+            .iter()
+            .map(|p| p.position.x)
+            .collect();
+        assert_eq!(kept, [0.0, 50.0, 100.0, 110.0]);
+        assert_eq!(thinned(pose(1.0, 1.0), &[], 40.0), [pose(1.0, 1.0)]);
+    }
 }

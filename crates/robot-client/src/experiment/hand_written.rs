@@ -118,7 +118,9 @@ mod tests {
     #[test]
     fn a_file_without_the_names_is_refused() {
         let mut file = Behaviours::paper_default().file().clone();
-        let json = serde_json::to_string(&file).unwrap().replace("\"centre\"", "\"middle\"");
+        let json = serde_json::to_string(&file)
+            .unwrap()
+            .replace("\"centre\"", "\"middle\"");
         file = serde_json::from_str(&json).unwrap();
         let behaviours = Behaviours::from_file(file).unwrap();
         let error = hand_written_consequents(&behaviours, LearnedBehaviour::BallChasing)

@@ -60,7 +60,10 @@ impl MannWhitney {
             }
             // Ranks start+1 ..= end share their mean.
             let mid_rank = (start + 1 + end) as f64 / 2.0;
-            let in_x = pooled[start..end].iter().filter(|(_, from_x)| *from_x).count();
+            let in_x = pooled[start..end]
+                .iter()
+                .filter(|(_, from_x)| *from_x)
+                .count();
             rank_sum_x += mid_rank * in_x as f64;
             let t = (end - start) as f64;
             tie_term += t * t * t - t;
@@ -137,7 +140,11 @@ mod tests {
         let test = MannWhitney::test(&[3.0, 1.0, 2.0], &[6.0, 4.0, 5.0]).unwrap();
         assert_eq!((test.u_x, test.u_y, test.a12), (0.0, 9.0, 0.0));
         assert!(close(test.z, -1.745_743, 1e-5), "{}", test.z);
-        assert!(close(test.p_two_sided, 0.080_856, 1e-6), "{}", test.p_two_sided);
+        assert!(
+            close(test.p_two_sided, 0.080_856, 1e-6),
+            "{}",
+            test.p_two_sided
+        );
         let reverse = MannWhitney::test(&[6.0, 4.0, 5.0], &[3.0, 1.0, 2.0]).unwrap();
         assert_eq!((reverse.u_x, reverse.a12), (9.0, 1.0));
         assert!(close(reverse.z, 1.745_743, 1e-5));
@@ -152,7 +159,11 @@ mod tests {
         let test = MannWhitney::test(&[1.0, 2.0, 2.0], &[2.0, 3.0, 4.0]).unwrap();
         assert_eq!((test.u_x, test.u_y), (1.0, 8.0));
         assert!(close(test.z, -1.391_217, 1e-5), "{}", test.z);
-        assert!(close(test.p_two_sided, 0.164_160, 1e-5), "{}", test.p_two_sided);
+        assert!(
+            close(test.p_two_sided, 0.164_160, 1e-5),
+            "{}",
+            test.p_two_sided
+        );
     }
 
     #[test]

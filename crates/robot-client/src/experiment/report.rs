@@ -4,7 +4,7 @@
 
 use std::fmt::Write as _;
 
-use super::{BehaviourOutcome, ExperimentResults, MannWhitney, Method};
+use super::{BehaviourOutcome, ExperimentResults, MannWhitney, Method, RunEnds};
 use crate::LearnedBehaviour;
 
 /// The mean and the sample standard deviation (n − 1; 0 for a single value) of `values`.
@@ -28,6 +28,8 @@ pub(crate) struct Curves {
     pub(crate) mean: Vec<(f64, f64)>,
     pub(crate) best_so_far: Vec<(f64, f64)>,
     pub(crate) generation_max: Vec<(f64, f64)>,
+    /// The generation's own standard deviation (within the population, as the paper's figures show it).
+    pub(crate) population_std: Vec<(f64, f64)>,
 }
 
 pub(crate) fn curves(cell: &[(u64, &BehaviourOutcome)]) -> Curves {
@@ -41,12 +43,17 @@ pub(crate) fn curves(cell: &[(u64, &BehaviourOutcome)]) -> Curves {
         }
         let means: Vec<f64> = stats.iter().map(|s| s.mean).collect();
         let maxima: Vec<f64> = stats.iter().map(|s| s.max).collect();
+        let spreads: Vec<f64> = stats.iter().map(|s| s.std_dev).collect();
+        curves.population_std.push(mean_std(&spreads));
         curves.mean.push(mean_std(&means));
         curves.best_so_far.push(mean_std(&best));
         curves.generation_max.push(mean_std(&maxima));
     }
     curves
 }
+
+/// A per-seed value of a learning's outcome, as the significance tests compare them.
+type Measure = fn(&BehaviourOutcome) -> f64;
 
 fn pm((mean, std): (f64, f64)) -> String {
     format!("{mean:.3} ± {std:.3}")
@@ -117,7 +124,10 @@ impl ExperimentResults {
         let _ = writeln!(
             md,
             "Final best: the best single-run fitness of the learning. Last mean: the mean fitness of the last \
-             generation. Test success: the share of the test starts reached. All as mean ± std across seeds.\n"
+             generation. Test success: the share of the test starts reached. All as mean ± std across seeds. The \
+             last column: how the learning's own runs ended, pooled over its seeds (a run that times out scores 0, \
+             its time factor being 0; a run cut short by an obstacle is scored at that moment), and the mean fitness \
+             those that reached and those cut short scored.\n"
         );
         let conditions = config.conditions();
         for (c, condition) in conditions.iter().enumerate() {
@@ -125,9 +135,10 @@ impl ExperimentResults {
             let _ = writeln!(
                 md,
                 "| behaviour | method | final best fitness | last-generation mean fitness | test success rate | \
-                 test mean fitness |"
+                 test mean fitness | learning runs reached / obstacle / timed out | mean fitness of reached / \
+                 obstacle runs |"
             );
-            let _ = writeln!(md, "|---|---|---|---|---|---|");
+            let _ = writeln!(md, "|---|---|---|---|---|---|---|---|");
             for behaviour in self.behaviours_of(c) {
                 for &method in &config.methods {
                     let cell = self.cell(c, behaviour, method);
@@ -138,15 +149,34 @@ impl ExperimentResults {
                         mean_std(&cell.iter().map(|(_, b)| f(b)).collect::<Vec<_>>())
                     };
                     let rate = column(&|b| b.test_successes as f64 / config.test_starts as f64);
+                    let share = |f: fn(&RunEnds) -> u64| {
+                        let runs: u64 = cell.iter().map(|(_, b)| b.run_ends.total()).sum();
+                        let part: u64 = cell.iter().map(|(_, b)| f(&b.run_ends)).sum();
+                        100.0 * part as f64 / runs.max(1) as f64
+                    };
+                    let mean_of = |count: fn(&RunEnds) -> u64, sum: fn(&RunEnds) -> f64| {
+                        let n: u64 = cell.iter().map(|(_, b)| count(&b.run_ends)).sum();
+                        let total: f64 = cell.iter().map(|(_, b)| sum(&b.run_ends)).sum();
+                        if n == 0 {
+                            "-".to_owned()
+                        } else {
+                            format!("{:.3}", total / n as f64)
+                        }
+                    };
                     let _ = writeln!(
                         md,
-                        "| {behaviour} | {} | {} | {} | {:.1} % ± {:.1} | {} |",
+                        "| {behaviour} | {} | {} | {} | {:.1} % ± {:.1} | {} | {:.0} / {:.0} / {:.0} % | {} / {} |",
                         method.label(),
                         pm(column(&|b| b.best_fitness)),
                         pm(column(&|b| b.history.last().map_or(f64::NAN, |s| s.mean))),
                         100.0 * rate.0,
                         100.0 * rate.1,
                         pm(column(&|b| b.test_mean_fitness)),
+                        share(|e| e.reached),
+                        share(|e| e.obstacle),
+                        share(|e| e.timed_out),
+                        mean_of(|e| e.reached, |e| e.reached_fitness),
+                        mean_of(|e| e.obstacle, |e| e.obstacle_fitness),
                     );
                 }
             }
@@ -178,7 +208,10 @@ impl ExperimentResults {
         if comparisons.is_empty() {
             return md;
         }
-        let _ = writeln!(md, "## Significance (two-sided Mann–Whitney U, normal approximation)\n");
+        let _ = writeln!(
+            md,
+            "## Significance (two-sided Mann–Whitney U, normal approximation)\n"
+        );
         let _ = writeln!(
             md,
             "Per-seed values of the first method (x) against the second (y). A12 is the probability that x beats \
@@ -199,9 +232,9 @@ impl ExperimentResults {
             for behaviour in self.behaviours_of(c) {
                 for &(x, y) in &comparisons {
                     let (cx, cy) = (self.cell(c, behaviour, x), self.cell(c, behaviour, y));
-                    let measures: [(&str, &dyn Fn(&BehaviourOutcome) -> f64); 2] = [
-                        ("final best fitness", &|b| b.best_fitness),
-                        ("test successes", &|b| b.test_successes as f64),
+                    let measures: [(&str, Measure); 2] = [
+                        ("final best fitness", |b| b.best_fitness),
+                        ("test successes", |b| b.test_successes as f64),
                     ];
                     for (measure, value) in measures {
                         let xs: Vec<f64> = cx.iter().map(|(_, b)| value(b)).collect();
@@ -230,12 +263,13 @@ impl ExperimentResults {
     }
 
     /// Per condition, behaviour, method and generation: the number of seeds and, as mean and std across them, the
-    /// generation's mean fitness, the best fitness so far, and the generation's best.
+    /// generation's mean fitness, the best fitness so far, the generation's best, and the generation's own standard
+    /// deviation (the spread within the population that the paper's figures show).
     #[must_use]
     pub fn generations_csv(&self) -> String {
         let mut csv = String::from(
             "condition,behaviour,method,generation,seeds,mean_fitness_mean,mean_fitness_std,best_so_far_mean,\
-             best_so_far_std,generation_best_mean,generation_best_std\n",
+             best_so_far_std,generation_best_mean,generation_best_std,population_std_mean,population_std_std\n",
         );
         for (c, condition) in self.config.conditions().iter().enumerate() {
             for behaviour in self.behaviours_of(c) {
@@ -245,7 +279,7 @@ impl ExperimentResults {
                     for g in 0..curves.mean.len() {
                         let _ = writeln!(
                             csv,
-                            "{},{behaviour},{},{g},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
+                            "{},{behaviour},{},{g},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
                             condition.name(),
                             method.name(),
                             cell.len(),
@@ -255,6 +289,8 @@ impl ExperimentResults {
                             curves.best_so_far[g].1,
                             curves.generation_max[g].0,
                             curves.generation_max[g].1,
+                            curves.population_std[g].0,
+                            curves.population_std[g].1,
                         );
                     }
                 }
@@ -269,7 +305,7 @@ impl ExperimentResults {
     pub fn seeds_csv(&self) -> String {
         let mut csv = String::from(
             "condition,behaviour,method,seed,best_fitness,first_mean,last_mean,test_successes,test_starts,\
-             test_mean_fitness,runs_scored,simulated_time_s,best_chromosome\n",
+             test_mean_fitness,runs_reached,runs_obstacle,runs_timed_out,runs_scored,simulated_time_s,best_chromosome\n",
         );
         let conditions = self.config.conditions();
         for outcome in &self.outcomes {
@@ -282,7 +318,7 @@ impl ExperimentResults {
                     .collect();
                 let _ = writeln!(
                     csv,
-                    "{},{},{},{},{:.6},{:.6},{:.6},{},{},{:.6},{},{:.1},{}",
+                    "{},{},{},{},{:.6},{:.6},{:.6},{},{},{:.6},{},{},{},{},{:.1},{}",
                     conditions[outcome.condition].name(),
                     b.behaviour,
                     outcome.method.name(),
@@ -293,6 +329,9 @@ impl ExperimentResults {
                     b.test_successes,
                     self.config.test_starts,
                     b.test_mean_fitness,
+                    b.run_ends.reached,
+                    b.run_ends.obstacle,
+                    b.run_ends.timed_out,
                     outcome.runs_scored,
                     outcome.simulated_time_s,
                     genes.join(" ")
@@ -315,7 +354,74 @@ fn median(values: &[f64]) -> f64 {
 
 #[cfg(test)]
 mod tests {
+    use ga::{Chromosome, GenerationStats};
+    use nalgebra::Point2;
+    use sim::Pose;
+
     use super::*;
+    use crate::{RunEnd, TestReport};
+
+    /// A behaviour outcome whose generations had these (mean, max, std) values.
+    fn outcome(generations: &[(f64, f64, f64)]) -> BehaviourOutcome {
+        let history: Vec<GenerationStats> = generations
+            .iter()
+            .enumerate()
+            .map(|(generation, &(mean, max, std_dev))| GenerationStats {
+                generation,
+                mean,
+                std_dev,
+                min: 0.0,
+                max,
+                best_index: 0,
+                best_chromosome: Chromosome::new(vec![0; 9]),
+            })
+            .collect();
+        let start_pose = Pose {
+            position: Point2::origin(),
+            heading: 0.0,
+        };
+        BehaviourOutcome {
+            behaviour: LearnedBehaviour::PositionReaching,
+            best_fitness: history.iter().map(|s| s.max).fold(0.0, f64::max),
+            best_chromosome: Chromosome::new(vec![0; 9]),
+            history,
+            test_successes: 0,
+            test_mean_fitness: 0.0,
+            first_test: TestReport {
+                behaviour: LearnedBehaviour::PositionReaching,
+                start_pose,
+                ball_start: Point2::origin(),
+                goal: None,
+                end_pose: None,
+                end: RunEnd::TimedOut,
+                fitness: None,
+                path: Vec::new(),
+            },
+            run_ends: RunEnds::default(),
+        }
+    }
+
+    /// Two seeds by hand: generation means (0.1, 0.3) then (0.2, 0.6); maxima (0.5, 0.7) then (0.4, 0.9), so the
+    /// best so far is (0.5, 0.7) then (0.5, 0.9).
+    #[test]
+    fn curves_across_seeds_by_hand() {
+        let a = outcome(&[(0.1, 0.5, 0.2), (0.2, 0.4, 0.1)]);
+        let b = outcome(&[(0.3, 0.7, 0.4), (0.6, 0.9, 0.3)]);
+        let curves = curves(&[(1, &a), (2, &b)]);
+        let close =
+            |x: (f64, f64), y: (f64, f64)| (x.0 - y.0).abs() < 1e-12 && (x.1 - y.1).abs() < 1e-12;
+        let sd = |d: f64| d / 2f64.sqrt(); // the sample std of two values d apart
+        assert!(close(curves.mean[0], (0.2, sd(0.2))), "{:?}", curves.mean);
+        assert!(close(curves.mean[1], (0.4, sd(0.4))));
+        assert!(close(curves.best_so_far[0], (0.6, sd(0.2))));
+        assert!(
+            close(curves.best_so_far[1], (0.7, sd(0.4))),
+            "{:?}",
+            curves.best_so_far
+        );
+        assert!(close(curves.generation_max[1], (0.65, sd(0.5))));
+        assert!(close(curves.population_std[0], (0.3, sd(0.2))));
+    }
 
     #[test]
     fn mean_std_and_median_by_hand() {

@@ -28,7 +28,11 @@ fn tiny(methods: Vec<Method>, disturbance: Option<Disturbance>) -> ExperimentCon
 fn every_method_gets_the_same_budget_and_the_hand_written_flc_never_changes() {
     let config = tiny(Method::ALL.to_vec(), None);
     let results = run_experiment(&config, &|_, _, _| {}).unwrap();
-    assert_eq!(results.outcomes.len(), 2 * 4 * 2, "conditions × methods × seeds");
+    assert_eq!(
+        results.outcomes.len(),
+        2 * 4 * 2,
+        "conditions × methods × seeds"
+    );
     let behaviours = Behaviours::paper_default();
     for outcome in &results.outcomes {
         assert_eq!(outcome.runs_scored, 2 * 2 * 4, "{outcome:?}");
@@ -37,6 +41,11 @@ fn every_method_gets_the_same_budget_and_the_hand_written_flc_never_changes() {
             assert_eq!(b.history.len(), 2);
             assert!((0.0..=1.0).contains(&b.best_fitness));
             assert!(b.test_successes <= 4);
+            assert_eq!(
+                b.run_ends.total(),
+                2 * 4,
+                "every scored run is counted once"
+            );
             if outcome.method == Method::HandWritten {
                 let hand = hand_written_consequents(&behaviours, b.behaviour).unwrap();
                 assert_eq!(b.best_chromosome.genes(), &hand[..]);
@@ -55,14 +64,28 @@ fn every_method_gets_the_same_budget_and_the_hand_written_flc_never_changes() {
 
 #[test]
 fn the_same_seeds_give_the_same_results_whatever_the_threads() {
-    let mut config = tiny(vec![Method::Ga, Method::RandomSearch], Some(Disturbance::default()));
+    let mut config = tiny(
+        vec![Method::Ga, Method::RandomSearch],
+        Some(Disturbance::default()),
+    );
     config.schedules = vec![Schedule::Episodic { behaviour: None }];
-    let one = run_experiment(&ExperimentConfig { threads: 1, ..config.clone() }, &|_, _, _| {}).unwrap();
+    let one = run_experiment(
+        &ExperimentConfig {
+            threads: 1,
+            ..config.clone()
+        },
+        &|_, _, _| {},
+    )
+    .unwrap();
     let two = run_experiment(&config, &|_, _, _| {}).unwrap();
     assert_eq!(one.outcomes, two.outcomes);
     assert_eq!(one.results_markdown(), two.results_markdown());
     assert_eq!(one.generations_csv(), two.generations_csv());
-    assert_eq!(one.outcomes.len(), 2 * 2 * 2, "plain and disturbed × methods × seeds");
+    assert_eq!(
+        one.outcomes.len(),
+        2 * 2 * 2,
+        "plain and disturbed × methods × seeds"
+    );
     // The disturbed world is another world: its learnings differ from the plain ones.
     assert_ne!(one.outcomes[0].behaviours, one.outcomes[4].behaviours);
 }
@@ -74,18 +97,33 @@ fn disturbance_and_conditions() {
     assert_eq!(disturbed.camera.position_std_mm, 30.0);
     assert!((disturbed.camera.heading_std - 6f64.to_radians()).abs() < 1e-15);
     assert_eq!(
-        (disturbed.camera.miss_probability, disturbed.motion.slip.probability),
+        (
+            disturbed.camera.miss_probability,
+            disturbed.motion.slip.probability
+        ),
         (0.15, 0.10)
     );
     let config = ExperimentConfig::default();
     let names: Vec<String> = config.conditions().iter().map(Condition::name).collect();
     assert_eq!(
         names,
-        ["alternating", "episodic", "alternating_disturbed", "episodic_disturbed"]
+        [
+            "alternating",
+            "episodic",
+            "alternating_disturbed",
+            "episodic_disturbed"
+        ]
     );
     assert_eq!(config.world_of(config.conditions()[3]), disturbed);
     config.validate().unwrap();
-    assert_eq!((config.seeds, config.learning.generations, config.learning.ga.population_size), (10, 30, 10));
+    assert_eq!(
+        (
+            config.seeds,
+            config.learning.generations,
+            config.learning.ga.population_size
+        ),
+        (10, 30, 10)
+    );
 }
 
 #[test]
@@ -120,5 +158,10 @@ fn methods_parse_by_name() {
         assert_eq!(method.name().parse::<Method>(), Ok(method));
     }
     assert_eq!("random-search".parse::<Method>(), Ok(Method::RandomSearch));
-    assert!("annealing".parse::<Method>().unwrap_err().contains("annealing"));
+    assert!(
+        "annealing"
+            .parse::<Method>()
+            .unwrap_err()
+            .contains("annealing")
+    );
 }

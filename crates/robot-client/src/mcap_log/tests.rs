@@ -94,8 +94,6 @@ fn the_summary_lists_every_topic_with_its_schema() {
         (topics::PITCH, schema_names::SCENE_UPDATE),
         (topics::BODIES, schema_names::SCENE_UPDATE),
         (topics::TF, schema_names::FRAME_TRANSFORMS),
-        (topics::TRUTH_ROBOT, schema_names::POSE_IN_FRAME),
-        (topics::TRUTH_BALL, schema_names::POSE_IN_FRAME),
         (topics::MONITOR_ROBOT, schema_names::POSE_IN_FRAME),
         (topics::MONITOR_BALL, schema_names::POSE_IN_FRAME),
         (topics::LOG, schema_names::LOG),
