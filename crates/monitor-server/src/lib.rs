@@ -20,5 +20,5 @@ mod world_args;
 pub use background::BackgroundServer;
 pub use config::Config;
 pub use error::ServerError;
-pub use server::run;
+pub use server::{check, run};
 pub use world_args::WorldArgs;

@@ -80,6 +80,7 @@ fn main() -> anyhow::Result<()> {
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()?;
+    monitor_server::check(cli.listen, &config)?;
     runtime.block_on(async {
         let listener = tokio::net::TcpListener::bind(cli.listen)
             .await

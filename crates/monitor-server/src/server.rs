@@ -34,12 +34,25 @@ pub async fn run(
     Ok(())
 }
 
-/// Checks the configuration against the address and builds the world: everything that can refuse to start.
-pub(crate) fn prepare(address: SocketAddr, config: Config) -> Result<Arc<Shared>, ServerError> {
+/// Checks that `config` may serve on `address`: a token beyond loopback, possible settings, a valid world.
+///
+/// [`run`] checks the same; a program can call this first to refuse before it announces anything.
+///
+/// # Errors
+///
+/// As [`run`].
+pub fn check(address: SocketAddr, config: &Config) -> Result<(), ServerError> {
     if !address.ip().is_loopback() && config.token.is_none() {
         return Err(ServerError::TokenRequired(address));
     }
-    validate(&config)?;
+    validate(config)?;
+    config.world.validate()?;
+    Ok(())
+}
+
+/// Checks the configuration against the address and builds the world: everything that can refuse to start.
+pub(crate) fn prepare(address: SocketAddr, config: Config) -> Result<Arc<Shared>, ServerError> {
+    check(address, &config)?;
     let world = World::new(config.world.clone(), config.seed)?;
     let clock = config.clock;
     Ok(Arc::new(Shared {
