@@ -76,7 +76,9 @@ pub struct LearnOutcome {
     pub log: Option<PathBuf>,
 }
 
-/// Runs a learning (or continues one) and writes its results into the run directory.
+/// Runs a learning (or continues one) and writes its results into the run directory, with its MCAP log when
+/// [`LearnOptions::log`] asks for one (the ground truth read over an observer connection of its own, or from the
+/// in-process world).
 ///
 /// # Errors
 ///

@@ -29,7 +29,7 @@ use std::str::FromStr;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
-use ga::{Chromosome, Engine, GaConfig, GenerationStats, Selection};
+use ga::{Chromosome, Engine, GaConfig, GenerationStats, Mutation, Selection};
 use serde::{Deserialize, Serialize};
 use sim::{World, WorldConfig};
 
@@ -99,9 +99,11 @@ impl Method {
                 },
                 ..base
             },
+            // Every gene of every offspring redrawn: nothing inherited, whatever the learning's GA options.
             Method::RandomSearch => GaConfig {
                 crossover_probability: 0.0,
                 mutation_probability: 1.0,
+                mutation: Mutation::PerGene,
                 elite_count: 0,
                 ..base
             },

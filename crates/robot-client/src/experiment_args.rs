@@ -18,6 +18,15 @@ enum ExperimentSchedule {
     Episodic,
 }
 
+/// How the mutation probability applies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum MutationMode {
+    /// Each gene of an offspring is redrawn with probability p_m.
+    PerGene,
+    /// With probability p_m, one gene of the offspring is redrawn.
+    OneGenePerOffspring,
+}
+
 /// The flags of `experiment`; a flag left out takes the library's default (the paper's setting).
 #[derive(Debug, Args)]
 pub(crate) struct ExperimentArgs {
@@ -36,6 +45,12 @@ pub(crate) struct ExperimentArgs {
     /// Individuals per generation (default: the learning's, the paper's 10).
     #[arg(long, value_name = "N")]
     population: Option<usize>,
+    /// The mutation probability p_m (default: the learning's, the paper's 0.1).
+    #[arg(long, value_name = "P")]
+    mutation: Option<f64>,
+    /// How p_m applies (default: the learning's): to each gene, or to one gene per offspring.
+    #[arg(long, value_enum, value_name = "MODE")]
+    mutation_mode: Option<MutationMode>,
     /// T, the maximum time of one run in simulated seconds (default: the learning's).
     #[arg(long, value_name = "S")]
     max_run_time: Option<f64>,
@@ -82,6 +97,12 @@ impl ExperimentArgs {
             generations: self.generations.unwrap_or(learning.generations),
             ga: ga::GaConfig {
                 population_size: self.population.unwrap_or(learning.ga.population_size),
+                mutation_probability: self.mutation.unwrap_or(learning.ga.mutation_probability),
+                mutation: match self.mutation_mode {
+                    None => learning.ga.mutation,
+                    Some(MutationMode::PerGene) => ga::Mutation::PerGene,
+                    Some(MutationMode::OneGenePerOffspring) => ga::Mutation::OneGenePerOffspring,
+                },
                 ..learning.ga
             },
             max_run_time_s: self.max_run_time.unwrap_or(learning.max_run_time_s),

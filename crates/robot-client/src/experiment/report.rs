@@ -84,7 +84,7 @@ impl ExperimentResults {
         let _ = writeln!(md, "# Results of the simulated experiments\n");
         let _ = writeln!(
             md,
-            "Seeds {}..={} ({} per method and condition); {} generations of {} individuals (p_c {}, p_m {}, {} \
+            "Seeds {}..={} ({} per method and condition); {} generations of {} individuals (p_c {}, p_m {} {}, {} \
              elite); maximum run time {} s; every method gets the same {} runs per behaviour and learning. \
              Tournament size {}. Each learning's best controller (its best run's chromosome) is tested from {} \
              seeded random starts (seeds {}..), the same for every method; a test succeeds when the robot reaches \
@@ -96,6 +96,10 @@ impl ExperimentResults {
             ga.population_size,
             ga.crossover_probability,
             ga.mutation_probability,
+            match ga.mutation {
+                ga::Mutation::PerGene => "per gene",
+                ga::Mutation::OneGenePerOffspring => "for one gene per offspring",
+            },
             ga.elite_count,
             learning.max_run_time_s,
             learning.generations * ga.population_size,

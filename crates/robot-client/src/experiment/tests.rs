@@ -165,3 +165,47 @@ fn methods_parse_by_name() {
             .contains("annealing")
     );
 }
+
+/// Random search inherits nothing, even from a GA set to mutate one gene per offspring: after one generation no
+/// chromosome shares more than 16 of its 27 genes with any parent (two uniform chromosomes share 1/K = 1/6 on
+/// average), whereas the paper GA's offspring are near-copies of their parents.
+#[test]
+fn random_search_redraws_every_gene_whatever_the_mutation_mode() {
+    let base = GaConfig {
+        population_size: 30,
+        mutation: Mutation::OneGenePerOffspring,
+        ..GaConfig::default()
+    };
+    let closest_parent = |method: Method| {
+        let mut engine = Engine::new(method.ga_config(base, 2), 27, 6, 7).unwrap();
+        let parents = engine.population().to_vec();
+        for index in 0..30 {
+            engine.tell(index, 0.5).unwrap();
+        }
+        engine
+            .population()
+            .iter()
+            .map(|child| {
+                parents
+                    .iter()
+                    .map(|parent| {
+                        parent
+                            .genes()
+                            .iter()
+                            .zip(child.genes())
+                            .filter(|(a, b)| a == b)
+                            .count()
+                    })
+                    .max()
+                    .unwrap()
+            })
+            .max()
+            .unwrap()
+    };
+    let random = closest_parent(Method::RandomSearch);
+    assert!(random <= 16, "{random}");
+    assert!(
+        closest_parent(Method::Ga) >= 25,
+        "the GA's offspring inherit"
+    );
+}
