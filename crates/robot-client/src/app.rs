@@ -18,7 +18,9 @@ use crate::{
     LearningConfig, LearningObserver, LearningSummary, LinkConfig, LocalLink, Monitor,
     ReconnectPolicy, RunDirectory, RunEnd, TcpBody, TcpMonitor, WalkingLayer,
 };
-use crate::{GroundTruth, LocalGroundTruth, McapLogger, NoGroundTruth, TcpGroundTruth};
+use crate::{
+    GroundTruth, LocalGroundTruth, McapLogger, NoGroundTruth, TcpGroundTruth, ThreadedObserver,
+};
 
 /// The name of a learning's MCAP log in its run directory (a resumed learning's later parts are `log-1.mcap`,
 /// `log-2.mcap`, ...: an MCAP file cannot be appended to once its summary is written).
@@ -112,28 +114,46 @@ pub fn learn(
         &options.connection,
         placement,
         robot,
-        |body, monitor, truth| match &log {
-            Some(path) => {
-                let logger = McapLogger::create(path, truth.open())
-                    .map_err(|error| ClientError::io(path, std::io::Error::other(error)))?;
-                let mut learner = Learner::new(
-                    config,
-                    state,
-                    body,
-                    monitor,
-                    (observer, logger),
-                    Some(directory),
-                )?
-                .stop_after_runs(options.stop_after_runs);
-                let summary = learner.run();
-                if let Some(error) = learner.observer().1.error() {
-                    tracing::warn!(%error, "the MCAP log is incomplete");
+        |body, monitor, truth| {
+            let Some(path) = &log else {
+                return Learner::new(config, state, body, monitor, observer, Some(directory))?
+                    .stop_after_runs(options.stop_after_runs)
+                    .run();
+            };
+            match truth {
+                TruthSource::Tcp(link) => {
+                    // Over TCP the logger runs on its own thread, while the robot waits for the monitor.
+                    let logger = create_log(path, tcp_truth(link))?;
+                    let logger = ThreadedObserver::spawn(move || logger);
+                    let mut learner = Learner::new(
+                        config,
+                        state,
+                        body,
+                        monitor,
+                        (observer, logger),
+                        Some(directory),
+                    )?
+                    .stop_after_runs(options.stop_after_runs);
+                    let summary = learner.run();
+                    warn_if_incomplete(learner.into_observer().1.join().error());
+                    summary
                 }
-                summary
+                TruthSource::Local(link) => {
+                    let logger = create_log(path, LocalGroundTruth::new(link.clone()))?;
+                    let mut learner = Learner::new(
+                        config,
+                        state,
+                        body,
+                        monitor,
+                        (observer, logger),
+                        Some(directory),
+                    )?
+                    .stop_after_runs(options.stop_after_runs);
+                    let summary = learner.run();
+                    warn_if_incomplete(learner.observer().1.error());
+                    summary
+                }
             }
-            None => Learner::new(config, state, body, monitor, observer, Some(directory))?
-                .stop_after_runs(options.stop_after_runs)
-                .run(),
         },
     )?;
     Ok(LearnOutcome {
@@ -164,19 +184,29 @@ enum TruthSource<'a> {
     Local(&'a LocalLink),
 }
 
-impl TruthSource<'_> {
-    /// Opens the source; a monitor that refuses the ground truth leaves the log without it, with a warning.
-    fn open(&self) -> Box<dyn GroundTruth> {
-        match self {
-            TruthSource::Tcp(link) => match TcpGroundTruth::connect(link) {
-                Ok(truth) => Box::new(truth),
-                Err(error) => {
-                    tracing::warn!(%error, "the MCAP log goes without the ground truth");
-                    Box::new(NoGroundTruth)
-                }
-            },
-            TruthSource::Local(link) => Box::new(LocalGroundTruth::new((*link).clone())),
+/// The ground truth over an observer connection of the log's own; a monitor that refuses it (a real one) leaves
+/// the log without it, with a warning.
+fn tcp_truth(link: &LinkConfig) -> Box<dyn GroundTruth + Send> {
+    match TcpGroundTruth::connect(link) {
+        Ok(truth) => Box::new(truth),
+        Err(error) => {
+            tracing::warn!(%error, "the MCAP log goes without the ground truth");
+            Box::new(NoGroundTruth)
         }
+    }
+}
+
+fn create_log<G: GroundTruth>(
+    path: &std::path::Path,
+    truth: G,
+) -> Result<McapLogger<std::io::BufWriter<std::fs::File>, G>, ClientError> {
+    McapLogger::create(path, truth)
+        .map_err(|error| ClientError::io(path, std::io::Error::other(error)))
+}
+
+fn warn_if_incomplete(error: Option<&crate::LogError>) {
+    if let Some(error) = error {
+        tracing::warn!(%error, "the MCAP log is incomplete");
     }
 }
 

@@ -141,6 +141,12 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
         &self.observer
     }
 
+    /// Gives the observer back, e.g. to finish a log it writes.
+    #[must_use]
+    pub fn into_observer(self) -> O {
+        self.observer
+    }
+
     /// Runs the learning until every learned behaviour has done its generations (or the stop-after count), and
     /// summarises it.
     ///

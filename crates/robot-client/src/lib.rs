@@ -36,6 +36,7 @@ mod progress;
 mod records;
 mod run_directory;
 mod tcp_link;
+mod threaded_observer;
 mod walking_layer;
 
 // The MCAP log and its offline review.
@@ -72,6 +73,7 @@ pub use self::progress::{Progress, ProgressMode};
 pub use self::records::{ControlPeriodRecord, DiscardedRun, RunRecord, TransitionRecord};
 pub use self::run_directory::RunDirectory;
 pub use self::tcp_link::{LinkConfig, ReconnectPolicy, TcpBody, TcpMonitor};
+pub use self::threaded_observer::ThreadedObserver;
 pub use self::walking_layer::WalkingLayer;
 
 pub use self::app::LOG_FILE;
