@@ -195,7 +195,12 @@ pub(crate) fn mutate(
 
 /// One-gene mutation: with probability `p_m`, one gene chosen uniformly is replaced by an allele drawn uniformly
 /// from all of `0..alleles` (possibly the same one). Returns whether a gene was redrawn.
-pub(crate) fn mutate_one_gene(genes: &mut [usize], alleles: usize, p_m: &Bernoulli, rng: &mut ChaCha8Rng) -> bool {
+pub(crate) fn mutate_one_gene(
+    genes: &mut [usize],
+    alleles: usize,
+    p_m: &Bernoulli,
+    rng: &mut ChaCha8Rng,
+) -> bool {
     if genes.is_empty() || !p_m.sample(rng) {
         return false;
     }

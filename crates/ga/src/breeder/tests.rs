@@ -149,7 +149,10 @@ fn one_gene_mutation_redraws_one_uniform_gene_at_rate_p_m() {
     assert_rate("redraw", redrawn, chromosomes, 0.1);
     let expected = vec![redrawn as f64 / 9.0; 9];
     let chi2 = chi_square(&positions, &expected);
-    assert!(chi2 < CHI2_8, "mutated positions not uniform: chi2 {chi2}, {positions:?}");
+    assert!(
+        chi2 < CHI2_8,
+        "mutated positions not uniform: chi2 {chi2}, {positions:?}"
+    );
 }
 
 #[test]

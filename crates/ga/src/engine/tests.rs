@@ -262,7 +262,11 @@ fn elitism_keeps_the_best_unchanged() {
             crossover_probability: 0.9,
             mutation_probability: 0.5,
             selection,
-            mutation: if elite_count == 3 { Mutation::OneGenePerOffspring } else { Mutation::PerGene },
+            mutation: if elite_count == 3 {
+                Mutation::OneGenePerOffspring
+            } else {
+                Mutation::PerGene
+            },
         };
         let mut engine = Engine::new(config, M, K, 5).unwrap();
         for _ in 0..30 {
