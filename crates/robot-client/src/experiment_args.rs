@@ -20,7 +20,7 @@ enum ExperimentSchedule {
 
 /// How the mutation probability applies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum MutationMode {
+enum MutationScheme {
     /// Each gene of an offspring is redrawn with probability p_m.
     PerGene,
     /// With probability p_m, one gene of the offspring is redrawn.
@@ -50,7 +50,7 @@ pub(crate) struct ExperimentArgs {
     mutation: Option<f64>,
     /// How p_m applies (default: the learning's): to each gene, or to one gene per offspring.
     #[arg(long, value_enum, value_name = "MODE")]
-    mutation_mode: Option<MutationMode>,
+    mutation_scheme: Option<MutationScheme>,
     /// T, the maximum time of one run in simulated seconds (default: the learning's).
     #[arg(long, value_name = "S")]
     max_run_time: Option<f64>,
@@ -98,10 +98,10 @@ impl ExperimentArgs {
             ga: ga::GaConfig {
                 population_size: self.population.unwrap_or(learning.ga.population_size),
                 mutation_probability: self.mutation.unwrap_or(learning.ga.mutation_probability),
-                mutation: match self.mutation_mode {
+                mutation: match self.mutation_scheme {
                     None => learning.ga.mutation,
-                    Some(MutationMode::PerGene) => ga::Mutation::PerGene,
-                    Some(MutationMode::OneGenePerOffspring) => ga::Mutation::OneGenePerOffspring,
+                    Some(MutationScheme::PerGene) => ga::Mutation::PerGene,
+                    Some(MutationScheme::OneGenePerOffspring) => ga::Mutation::OneGenePerOffspring,
                 },
                 ..learning.ga
             },

@@ -76,7 +76,8 @@ impl MannWhitney {
         let z = if variance > 0.0 {
             let diff = u_x - mean;
             let corrected = diff.signum() * (diff.abs() - 0.5).max(0.0);
-            corrected / variance.sqrt()
+            // Adding 0 turns a −0 (a difference within the continuity correction) into 0.
+            corrected / variance.sqrt() + 0.0
         } else {
             0.0
         };
@@ -170,6 +171,13 @@ mod tests {
     fn identical_samples_show_no_difference_and_bad_samples_none() {
         let test = MannWhitney::test(&[0.5; 4], &[0.5; 6]).unwrap();
         assert_eq!((test.z, test.p_two_sided, test.a12), (0.0, 1.0, 0.5));
+        let within = MannWhitney::test(&[2.0, 3.0], &[1.0, 3.0, 5.0]).unwrap();
+        assert_eq!(within.u_x, 2.5);
+        assert!(
+            within.z.is_sign_positive() && within.z == 0.0,
+            "{}",
+            within.z
+        );
         assert!(MannWhitney::test(&[], &[1.0]).is_none());
         assert!(MannWhitney::test(&[f64::NAN], &[1.0]).is_none());
     }
