@@ -172,26 +172,33 @@ impl Controller {
             "the controller takes {} inputs",
             self.compiled_inputs.len()
         );
-        // One copy of the loop per input count and t-norm, so the compiler unrolls it.
-        match (self.definition.t_norm, inputs.len()) {
-            (TNorm::Minimum, 1) => self.infer_with::<1>(inputs, min),
-            (TNorm::Minimum, 2) => self.infer_with::<2>(inputs, min),
-            (TNorm::Minimum, 3) => self.infer_with::<3>(inputs, min),
-            (TNorm::Minimum, 4) => self.infer_with::<4>(inputs, min),
-            (TNorm::Minimum, 5) => self.infer_with::<5>(inputs, min),
-            (TNorm::Minimum, _) => self.infer_with::<MAX_INPUTS>(inputs, min),
-            (TNorm::Product, 1) => self.infer_with::<1>(inputs, product),
-            (TNorm::Product, 2) => self.infer_with::<2>(inputs, product),
-            (TNorm::Product, 3) => self.infer_with::<3>(inputs, product),
-            (TNorm::Product, 4) => self.infer_with::<4>(inputs, product),
-            (TNorm::Product, 5) => self.infer_with::<5>(inputs, product),
-            (TNorm::Product, _) => self.infer_with::<MAX_INPUTS>(inputs, product),
+        // One copy of the loop per input count, t-norm and (for the walking commands' two) output dimensions, so
+        // the compiler unrolls it.
+        macro_rules! dispatch {
+            ($t_norm:expr, $dimensions:expr) => {
+                match inputs.len() {
+                    1 => self.infer_with::<1, $dimensions>(inputs, $t_norm),
+                    2 => self.infer_with::<2, $dimensions>(inputs, $t_norm),
+                    3 => self.infer_with::<3, $dimensions>(inputs, $t_norm),
+                    4 => self.infer_with::<4, $dimensions>(inputs, $t_norm),
+                    5 => self.infer_with::<5, $dimensions>(inputs, $t_norm),
+                    _ => self.infer_with::<MAX_INPUTS, $dimensions>(inputs, $t_norm),
+                }
+            };
+        }
+        let two_dimensions = self.definition.output_dimensions.len() == 2;
+        match (self.definition.t_norm, two_dimensions) {
+            (TNorm::Minimum, true) => dispatch!(min, 2),
+            (TNorm::Minimum, false) => dispatch!(min, MAX_OUTPUT_DIMENSIONS),
+            (TNorm::Product, true) => dispatch!(product, 2),
+            (TNorm::Product, false) => dispatch!(product, MAX_OUTPUT_DIMENSIONS),
         }
     }
 
-    /// Infers with `N` inputs (`inputs.len() == N`, checked by `infer`).
+    /// Infers with `N` inputs (`inputs.len() == N`, checked by `infer`) into the first `D` output dimensions
+    /// (all of them: `infer` picks `D` 2 only for two-dimensional outputs).
     #[inline(always)]
-    fn infer_with<const N: usize>(
+    fn infer_with<const N: usize, const D: usize>(
         &self,
         inputs: &[f64],
         t_norm: impl Fn(f64, f64) -> f64,
@@ -229,8 +236,8 @@ impl Controller {
                 rule += j * self.strides[i];
             }
             let point = &self.rule_points[rule];
-            for (s, p) in sum.iter_mut().zip(point) {
-                *s += strength * p;
+            for d in 0..D {
+                sum[d] += strength * point[d];
             }
             total += strength;
 
