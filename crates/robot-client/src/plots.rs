@@ -14,10 +14,11 @@ use crate::{LearnedBehaviour, LogError, Review, RunChoice, RunMessage};
 
 /// The figures' size, in pixels.
 const SIZE: (u32, u32) = (1000, 720);
-/// The font family the figures use (DejaVu Sans, registered from the embedded bytes).
-const FONT: &str = "sans-serif";
+/// The font family the figures use (DejaVu Sans, registered from the embedded bytes by [`register_font`]).
+pub(crate) const FONT: &str = "sans-serif";
 
-fn register_font() {
+/// Registers the embedded font under [`FONT`], once: a clean machine may have no system fonts.
+pub(crate) fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         // The embedded DejaVu Sans is a valid TrueType font; a failure would only lose the text.

@@ -9,7 +9,6 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
-use plotters::style::FontStyle;
 use sim::Pose;
 
 use super::report::{Curves, curves};
@@ -18,17 +17,7 @@ use crate::{ClientError, LearnedBehaviour, Readable, Review, RunMessage, RunReco
 
 /// The fitness figure's size, in pixels: two panels, one above the other.
 const SIZE: (u32, u32) = (760, 720);
-/// The font family the figures use: the review registers DejaVu Sans under this name; so does [`register_font`]
-/// (the review's registration is private to it).
-const FONT: &str = "sans-serif";
-
-fn register_font() {
-    static ONCE: std::sync::Once = std::sync::Once::new();
-    ONCE.call_once(|| {
-        // The embedded DejaVu Sans is a valid TrueType font; a failure would only lose the text.
-        let _ = plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular());
-    });
-}
+use crate::plots::{FONT, register_font};
 
 fn colour(method: Method) -> RGBColor {
     match method {
