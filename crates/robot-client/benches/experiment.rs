@@ -1,5 +1,6 @@
 //! Wall time of the paper's whole simulated experiment: ball-chasing alone, 30 generations × 10 individuals,
-//! in lockstep over loopback TCP (an embedded monitor server) and over the in-process link.
+//! in lockstep over loopback TCP (an embedded monitor server; its threads anywhere, or the robot's and the server's
+//! on one core as `learn` runs them) and over the in-process link.
 //!
 //! Run briefly: `cargo bench -p robot-client --bench experiment -- --warm-up-time 1 --measurement-time 3`.
 
@@ -25,6 +26,27 @@ fn experiment() -> LearningConfig {
 }
 
 fn over_tcp() -> LearningSummary {
+    over_tcp_on(None)
+}
+
+/// Over TCP with the robot's and the server's threads on one core, as `learn` runs an embedded monitor.
+fn over_tcp_sharing_a_core() -> LearningSummary {
+    over_tcp_on(core_affinity::get_core_ids().and_then(|cores| cores.first().copied()))
+}
+
+fn over_tcp_on(core: Option<core_affinity::CoreId>) -> LearningSummary {
+    // On a thread of its own, so that pinning it (and the server thread it starts) leaves criterion's alone.
+    std::thread::spawn(move || {
+        if let Some(core) = core {
+            core_affinity::set_for_current(core);
+        }
+        learn_over_tcp()
+    })
+    .join()
+    .expect("the learning thread")
+}
+
+fn learn_over_tcp() -> LearningSummary {
     let server = BackgroundServer::start(monitor_server::Config {
         seed: 1,
         ..monitor_server::Config::default()
@@ -59,6 +81,9 @@ fn bench(c: &mut Criterion) {
         .warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(3));
     group.bench_function("tcp_lockstep", |b| b.iter(|| black_box(over_tcp())));
+    group.bench_function("tcp_lockstep_one_core", |b| {
+        b.iter(|| black_box(over_tcp_sharing_a_core()))
+    });
     group.bench_function("in_process", |b| b.iter(|| black_box(in_process())));
     group.finish();
 }

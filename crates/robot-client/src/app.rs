@@ -12,6 +12,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use sim::{Pose, WalkingCommand, World, WorldConfig};
 
+use crate::core_sharing::{CorePlan, pin_current_thread};
 use crate::learner::{ball_chasing_inputs, obstacle_found, position_reaching_inputs, robot_pose};
 use crate::{
     BallSearching, Behaviours, Body, Checkpoint, ClientError, Fitness, LearnedBehaviour, Learner,
@@ -38,6 +39,10 @@ pub enum Connection {
         seed: u64,
         /// How a lost connection is retried.
         reconnect: ReconnectPolicy,
+        /// Runs the robot's thread and the embedded server's thread on one core, and the MCAP logger on another
+        /// (lockstep turns are then context switches, not wake-ups of an idle core: several times faster on an
+        /// otherwise idle machine). Pins the calling thread for good.
+        share_core: bool,
     },
     /// A running monitor server.
     Remote(LinkConfig),
@@ -121,10 +126,13 @@ pub fn learn(
                     .run();
             };
             match truth {
-                TruthSource::Tcp(link) => {
+                TruthSource::Tcp(link, core) => {
                     // Over TCP the logger runs on its own thread, while the robot waits for the monitor.
                     let logger = create_log(path, tcp_truth(link))?;
-                    let logger = ThreadedObserver::spawn(move || logger);
+                    let logger = ThreadedObserver::spawn(move || {
+                        pin_current_thread(core);
+                        logger
+                    });
                     let mut learner = Learner::new(
                         config,
                         state,
@@ -178,8 +186,9 @@ fn free_log_path(root: &std::path::Path) -> PathBuf {
 
 /// Where the log's ground truth can be read, given to a job by [`with_links_and_truth`].
 enum TruthSource<'a> {
-    /// A monitor server: an observer connection of the log's own (a real monitor without truth refuses it).
-    Tcp(&'a LinkConfig),
+    /// A monitor server: an observer connection of the log's own (a real monitor without truth refuses it), and
+    /// the core the logger should run on.
+    Tcp(&'a LinkConfig, Option<core_affinity::CoreId>),
     /// The in-process world.
     Local(&'a LocalLink),
 }
@@ -234,7 +243,15 @@ fn with_links_and_truth<R>(
             world,
             seed,
             reconnect,
+            share_core,
         } => {
+            let cores = if *share_core {
+                CorePlan::for_this_machine()
+            } else {
+                CorePlan::none()
+            };
+            // Before the server starts, so that its thread inherits the core.
+            pin_current_thread(cores.pair);
             let server = BackgroundServer::start(monitor_server::Config {
                 world: world.clone(),
                 seed: *seed,
@@ -250,7 +267,11 @@ fn with_links_and_truth<R>(
             };
             let mut body = TcpBody::connect(link.clone(), robot)?;
             let mut monitor = TcpMonitor::connect(link.clone())?;
-            let result = job(&mut body, &mut monitor, TruthSource::Tcp(&link));
+            let result = job(
+                &mut body,
+                &mut monitor,
+                TruthSource::Tcp(&link, cores.others),
+            );
             drop((body, monitor));
             server.stop();
             result
@@ -258,7 +279,7 @@ fn with_links_and_truth<R>(
         Connection::Remote(link) => {
             let mut body = TcpBody::connect(link.clone(), robot)?;
             let mut monitor = TcpMonitor::connect(link.clone())?;
-            job(&mut body, &mut monitor, TruthSource::Tcp(link))
+            job(&mut body, &mut monitor, TruthSource::Tcp(link, None))
         }
         Connection::InProcess { world, seed } => {
             let link = LocalLink::new(World::new(world.clone(), *seed)?, placement);

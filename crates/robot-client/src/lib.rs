@@ -22,6 +22,7 @@ mod behaviours;
 mod checkpoint;
 mod client_error;
 mod cognition_state;
+mod core_sharing;
 mod fitness;
 mod homing;
 mod learner;

@@ -110,6 +110,7 @@ impl MonitorArgs {
                 world,
                 seed,
                 reconnect,
+                share_core: true,
             },
         })
     }
