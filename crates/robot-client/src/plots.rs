@@ -8,6 +8,7 @@ use std::sync::Once;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
+use sim::Pose;
 
 use crate::mcap_log::named_colour;
 use crate::{LearnedBehaviour, LogError, Review, RunChoice, RunMessage};
@@ -24,6 +25,29 @@ pub(crate) fn register_font() {
         // The embedded DejaVu Sans is a valid TrueType font; a failure would only lose the text.
         let _ = plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular());
     });
+}
+
+/// `start` and the poses of `path` that are at least `step_mm` from the last kept pose, and the last pose.
+///
+/// The monitor's noise (10 mm per axis by default) makes the path of a robot turning on the spot zigzag back and
+/// forth; paths drawn as thick lines whose joins turn such reversals into long spikes. Thinning the path
+/// to steps longer than the noise keeps its shape and drops the zigzag.
+pub(crate) fn thinned(start: Pose, path: &[Pose], step_mm: f64) -> Vec<Pose> {
+    let mut kept = vec![start];
+    for pose in path {
+        if kept
+            .last()
+            .is_some_and(|last| (pose.position - last.position).norm() >= step_mm)
+        {
+            kept.push(*pose);
+        }
+    }
+    if let Some(&last) = path.last()
+        && kept.last() != Some(&last)
+    {
+        kept.push(last);
+    }
+    kept
 }
 
 fn plot_error(path: &Path) -> impl Fn(&dyn std::fmt::Display) -> LogError + '_ {
@@ -273,8 +297,12 @@ fn trajectory_figure(review: &Review, run: &RunMessage, path: &Path) -> Result<(
     let robot_colour = RGBColor(30, 80, 200);
     let ball_colour = RGBColor(240, 120, 0);
     let goal_colour = RGBColor(200, 0, 0);
-    let points: Vec<(f64, f64)> = trajectory
-        .robot
+    // 40 mm steps: longer than the monitor's noise, so a turn on the spot draws no spikes.
+    let path = match trajectory.robot.split_first() {
+        Some((&first, rest)) => thinned(first, rest, 40.0),
+        None => Vec::new(),
+    };
+    let points: Vec<(f64, f64)> = path
         .iter()
         .map(|p| metres(p.position.x, p.position.y))
         .collect();

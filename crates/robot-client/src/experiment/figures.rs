@@ -9,7 +9,6 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
-use sim::Pose;
 
 use super::report::{Curves, curves};
 use super::{BehaviourOutcome, ExperimentResults, Method};
@@ -17,7 +16,7 @@ use crate::{ClientError, LearnedBehaviour, Readable, Review, RunMessage, RunReco
 
 /// The fitness figure's size, in pixels: two panels, one above the other.
 const SIZE: (u32, u32) = (760, 720);
-use crate::plots::{FONT, register_font};
+use crate::plots::{FONT, register_font, thinned};
 
 fn colour(method: Method) -> RGBColor {
     match method {
@@ -30,29 +29,6 @@ fn colour(method: Method) -> RGBColor {
 
 /// The trajectory keeps a monitor pose only once the robot is this far from the last kept one, in mm.
 const PATH_STEP_MM: f64 = 40.0;
-
-/// `start` and the poses of `path` that are at least `step_mm` from the last kept pose, and the last pose.
-///
-/// The monitor's noise (10 mm per axis by default) makes the path of a robot turning on the spot zigzag back and
-/// forth; the review draws paths as thick lines whose joins turn such reversals into long spikes. Thinning the path
-/// to steps longer than the noise keeps its shape and drops the zigzag.
-fn thinned(start: Pose, path: &[Pose], step_mm: f64) -> Vec<Pose> {
-    let mut kept = vec![start];
-    for pose in path {
-        if kept
-            .last()
-            .is_some_and(|last| (pose.position - last.position).norm() >= step_mm)
-        {
-            kept.push(*pose);
-        }
-    }
-    if let Some(&last) = path.last()
-        && kept.last() != Some(&last)
-    {
-        kept.push(last);
-    }
-    kept
-}
 
 fn figure_error(path: &Path, reason: &dyn std::fmt::Display) -> ClientError {
     ClientError::io(
@@ -291,6 +267,7 @@ mod tests {
     use nalgebra::Point2;
 
     use super::*;
+    use sim::Pose;
 
     fn pose(x: f64, y: f64) -> Pose {
         Pose {
