@@ -120,10 +120,9 @@ pub fn learn(
         placement,
         robot,
         |body, monitor, truth| {
+            let stop = options.stop_after_runs;
             let Some(path) = &log else {
-                return Learner::new(config, state, body, monitor, observer, Some(directory))?
-                    .stop_after_runs(options.stop_after_runs)
-                    .run();
+                return run_learner(config, state, body, monitor, observer, directory, stop)?.0;
             };
             match truth {
                 TruthSource::Tcp(link, core) => {
@@ -133,32 +132,30 @@ pub fn learn(
                         pin_current_thread(core);
                         logger
                     });
-                    let mut learner = Learner::new(
+                    let (summary, (_, logger)) = run_learner(
                         config,
                         state,
                         body,
                         monitor,
                         (observer, logger),
-                        Some(directory),
-                    )?
-                    .stop_after_runs(options.stop_after_runs);
-                    let summary = learner.run();
-                    warn_if_incomplete(learner.into_observer().1.join().error());
+                        directory,
+                        stop,
+                    )?;
+                    warn_if_incomplete(logger.join().error());
                     summary
                 }
                 TruthSource::Local(link) => {
                     let logger = create_log(path, LocalGroundTruth::new(link.clone()))?;
-                    let mut learner = Learner::new(
+                    let (summary, (_, logger)) = run_learner(
                         config,
                         state,
                         body,
                         monitor,
                         (observer, logger),
-                        Some(directory),
-                    )?
-                    .stop_after_runs(options.stop_after_runs);
-                    let summary = learner.run();
-                    warn_if_incomplete(learner.observer().1.error());
+                        directory,
+                        stop,
+                    )?;
+                    warn_if_incomplete(logger.error());
                     summary
                 }
             }
@@ -169,6 +166,22 @@ pub fn learn(
         directory: root,
         log,
     })
+}
+
+/// Runs a learning to its end and gives back its observer with the outcome.
+fn run_learner<O: LearningObserver>(
+    config: LearningConfig,
+    state: Option<crate::LearningState>,
+    body: &mut dyn Body,
+    monitor: &mut dyn Monitor,
+    observer: O,
+    directory: RunDirectory,
+    stop_after_runs: Option<u64>,
+) -> Result<(Result<LearningSummary, ClientError>, O), ClientError> {
+    let mut learner = Learner::new(config, state, body, monitor, observer, Some(directory))?
+        .stop_after_runs(stop_after_runs);
+    let summary = learner.run();
+    Ok((summary, learner.into_observer()))
 }
 
 /// The first of `log.mcap`, `log-1.mcap`, `log-2.mcap`, ... that does not exist in `root` (so a resumed
