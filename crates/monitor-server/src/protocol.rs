@@ -301,24 +301,22 @@ pub fn decode_request(line: &str) -> Result<RequestFrame, DecodeFailure> {
             message: "a frame must be a JSON object".to_owned(),
         });
     };
-    let id = match object.remove("id") {
-        Some(serde_json::Value::Number(number)) if number.as_u64().is_some() => number.as_u64(),
-        Some(other) => {
-            return Err(DecodeFailure {
-                id: None,
-                code: ErrorCode::BadRequest,
-                message: format!("`id` must be a non-negative integer, got {other}"),
-            });
-        }
-        None => {
-            return Err(DecodeFailure {
-                id: None,
-                code: ErrorCode::BadRequest,
-                message: "missing field `id`".to_owned(),
-            });
-        }
+    let bad_id = |message: String| DecodeFailure {
+        id: None,
+        code: ErrorCode::BadRequest,
+        message,
     };
-    let id = id.unwrap_or_default();
+    let id = match object.remove("id") {
+        Some(serde_json::Value::Number(number)) => number
+            .as_u64()
+            .ok_or_else(|| bad_id(format!("`id` must be a non-negative integer, got {number}")))?,
+        Some(other) => {
+            return Err(bad_id(format!(
+                "`id` must be a non-negative integer, got {other}"
+            )));
+        }
+        None => return Err(bad_id("missing field `id`".to_owned())),
+    };
     let request = serde_json::from_value(serde_json::Value::Object(object)).map_err(|error| {
         DecodeFailure {
             id: Some(id),
