@@ -50,6 +50,19 @@ pub(crate) fn thinned(start: Pose, path: &[Pose], step_mm: f64) -> Vec<Pose> {
     kept
 }
 
+/// The outline of a mean ± one standard deviation band over generations, clamped to fitness's [0, 1]: the upper
+/// edge forwards, then the lower edge back.
+pub(crate) fn std_band(points: &[(i32, f64, f64)]) -> Vec<(i32, f64)> {
+    let upper = points
+        .iter()
+        .map(|&(g, mean, std)| (g, (mean + std).min(1.0)));
+    let lower = points
+        .iter()
+        .rev()
+        .map(|&(g, mean, std)| (g, (mean - std).max(0.0)));
+    upper.chain(lower).collect()
+}
+
 fn plot_error(path: &Path) -> impl Fn(&dyn std::fmt::Display) -> LogError + '_ {
     move |error| LogError::Plot {
         path: path.to_owned(),
@@ -152,16 +165,13 @@ fn fitness_figure(
         .draw()
         .map_err(|e| error(&e))?;
     let band_colour = RGBColor(70, 110, 200);
-    let upper = generations
+    let band: Vec<_> = generations
         .iter()
-        .map(|g| (g.generation as i32, (g.mean + g.std_dev).min(1.0)));
-    let lower = generations
-        .iter()
-        .rev()
-        .map(|g| (g.generation as i32, (g.mean - g.std_dev).max(0.0)));
+        .map(|g| (g.generation as i32, g.mean, g.std_dev))
+        .collect();
     chart
         .draw_series(std::iter::once(Polygon::new(
-            upper.chain(lower).collect::<Vec<_>>(),
+            std_band(&band),
             band_colour.mix(0.25).filled(),
         )))
         .map_err(|e| error(&e))?

@@ -16,7 +16,7 @@ use crate::{ClientError, LearnedBehaviour, Readable, Review, RunMessage, RunReco
 
 /// The fitness figure's size, in pixels: two panels, one above the other.
 const SIZE: (u32, u32) = (760, 720);
-use crate::plots::{FONT, register_font, thinned};
+use crate::plots::{FONT, register_font, std_band, thinned};
 
 fn colour(method: Method) -> RGBColor {
     match method {
@@ -147,18 +147,14 @@ fn fitness_figure(
                 &curves.mean
             };
             let c = colour(*method);
-            let upper = points
+            let band: Vec<_> = points
                 .iter()
                 .enumerate()
-                .map(|(g, (m, s))| (g as i32, (m + s).min(1.0)));
-            let lower = points
-                .iter()
-                .enumerate()
-                .rev()
-                .map(|(g, (m, s))| (g as i32, (m - s).max(0.0)));
+                .map(|(g, &(m, s))| (g as i32, m, s))
+                .collect();
             chart
                 .draw_series(std::iter::once(Polygon::new(
-                    upper.chain(lower).collect::<Vec<_>>(),
+                    std_band(&band),
                     c.mix(0.15).filled(),
                 )))
                 .map_err(|e| error(&e))?;
