@@ -7,12 +7,13 @@ use fuzzy::Controller;
 use monitor_server::BackgroundServer;
 use monitor_server::protocol::ClockMode;
 use nalgebra::Point2;
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use sim::{Pose, WalkingCommand, World, WorldConfig};
 
 use crate::core_sharing::{CorePlan, pin_current_thread};
+use crate::episode::random_start;
 use crate::learner::{ball_chasing_inputs, obstacle_found, position_reaching_inputs, robot_pose};
 use crate::{
     BallSearching, Behaviours, Body, Checkpoint, ClientError, Fitness, LearnedBehaviour, Learner,
@@ -386,36 +387,9 @@ fn run_test(
     let walking = WalkingLayer::new(commands);
     let pitch = monitor.session().pitch.clone();
     let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
-    let margin = config.placement_margin_mm;
-    let (hl, hw) = (
-        (pitch.length / 2.0 - margin).max(0.0),
-        (pitch.width / 2.0 - margin).max(0.0),
-    );
-    let point =
-        |rng: &mut ChaCha8Rng| Point2::new(rng.random_range(-hl..=hl), rng.random_range(-hw..=hw));
-    let start_pose = match options.start {
-        Some(pose) => pose,
-        None => {
-            let position = point(&mut rng);
-            Pose {
-                position,
-                heading: rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
-            }
-        }
-    };
-    let ball_start = match options.ball {
-        Some(ball) => ball,
-        None => {
-            let mut ball = point(&mut rng);
-            for _ in 0..100 {
-                if (500.0..=2500.0).contains(&(ball - start_pose.position).norm()) {
-                    break;
-                }
-                ball = point(&mut rng);
-            }
-            ball
-        }
-    };
+    let (random_pose, random_ball) = random_start(&mut rng, &pitch, config.placement_margin_mm);
+    let start_pose = options.start.unwrap_or(random_pose);
+    let ball_start = options.ball.unwrap_or(random_ball);
     let target = options.target.unwrap_or(config.targets[0]);
     if !monitor.session().placement_allowed {
         return Err(ClientError::PlacementNotAllowed {

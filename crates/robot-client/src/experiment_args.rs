@@ -42,15 +42,29 @@ pub(crate) struct ExperimentArgs {
     /// Generations per learned behaviour (default: the learning's, the paper's 30).
     #[arg(long, value_name = "N")]
     generations: Option<usize>,
+    /// Runs that evaluate one individual, their mean fitness told to the GA (default: the learning's, the
+    /// paper's 1).
+    #[arg(long, value_name = "N")]
+    runs_per_individual: Option<usize>,
     /// Individuals per generation (default: the learning's, the paper's 10).
     #[arg(long, value_name = "N")]
     population: Option<usize>,
+    /// The crossover probability p_c (default: the learning's, the paper's 0.2).
+    #[arg(long, value_name = "P")]
+    crossover: Option<f64>,
+    /// How many of the best are copied unchanged into the next generation (default: the learning's, the
+    /// paper's 1).
+    #[arg(long, value_name = "N")]
+    elite: Option<usize>,
     /// The mutation probability p_m (default: the learning's, the paper's 0.1).
     #[arg(long, value_name = "P")]
     mutation: Option<f64>,
     /// How p_m applies (default: the learning's): to each gene, or to one gene per offspring.
     #[arg(long, value_enum, value_name = "MODE")]
     mutation_scheme: Option<MutationScheme>,
+    /// Where the episodic schedule's starts come from (default: the learning's, a start of its own per run).
+    #[arg(long, value_enum, value_name = "MODE")]
+    episode_starts: Option<crate::EpisodeStartsArg>,
     /// T, the maximum time of one run in simulated seconds (default: the learning's).
     #[arg(long, value_name = "S")]
     max_run_time: Option<f64>,
@@ -95,8 +109,13 @@ impl ExperimentArgs {
         let learning = LearningConfig::default();
         let learning = LearningConfig {
             generations: self.generations.unwrap_or(learning.generations),
+            runs_per_individual: self
+                .runs_per_individual
+                .unwrap_or(learning.runs_per_individual),
             ga: ga::GaConfig {
                 population_size: self.population.unwrap_or(learning.ga.population_size),
+                crossover_probability: self.crossover.unwrap_or(learning.ga.crossover_probability),
+                elite_count: self.elite.unwrap_or(learning.ga.elite_count),
                 mutation_probability: self.mutation.unwrap_or(learning.ga.mutation_probability),
                 mutation: match self.mutation_scheme {
                     None => learning.ga.mutation,
@@ -106,6 +125,9 @@ impl ExperimentArgs {
                 ..learning.ga
             },
             max_run_time_s: self.max_run_time.unwrap_or(learning.max_run_time_s),
+            episode_starts: self
+                .episode_starts
+                .map_or(learning.episode_starts, Into::into),
             ..learning
         };
         let schedules = if self.schedules.is_empty() {

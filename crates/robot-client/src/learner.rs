@@ -7,14 +7,14 @@
 use fuzzy::Controller;
 use ga::Candidate;
 use nalgebra::Point2;
-use rand::Rng;
 use sim::{BallSighting, OnboardReadings, OverheadObservation, Pose, RobotId, WalkingCommand};
 
+use crate::episode::{random_start, shared_start_rng};
 use crate::{
     Behaviours, Body, Checkpoint, ClientError, CognitionState, ControlPeriodRecord, DiscardedRun,
-    Fitness, LearnedBehaviour, LearningConfig, LearningObserver, LearningState, LearningSummary,
-    Monitor, Predicates, RunDirectory, RunEnd, RunRecord, Schedule, Sensed, TransitionRecord,
-    homing_command, transition,
+    EpisodeStarts, Fitness, LearnedBehaviour, LearningConfig, LearningObserver, LearningState,
+    LearningSummary, Monitor, Predicates, RunDirectory, RunEnd, RunRecord, Schedule, Sensed,
+    TransitionRecord, homing_command, transition,
 };
 
 /// The run in progress.
@@ -243,31 +243,20 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
         };
         let pitch = &self.monitor.session().pitch;
         let margin = self.config.placement_margin_mm;
-        let (hl, hw) = (
-            (pitch.length / 2.0 - margin).max(0.0),
-            (pitch.width / 2.0 - margin).max(0.0),
-        );
-        let rng = &mut self.state.rng;
-        let mut point = || Point2::new(rng.random_range(-hl..=hl), rng.random_range(-hw..=hw));
-        let start = point();
-        // The ball within the camera's range of the robot, but not at its feet (a bounded number of draws).
-        let mut ball = point();
-        for _ in 0..100 {
-            let distance = (ball - start).norm();
-            if (500.0..=2500.0).contains(&distance) {
-                break;
+        let (start, ball) = match self.config.episode_starts {
+            EpisodeStarts::Independent => random_start(&mut self.state.rng, pitch, margin),
+            EpisodeStarts::Shared => {
+                let generation = self
+                    .state
+                    .engine(behaviour)
+                    .map_or(0, ga::Engine::generation);
+                let trial = self.state.trials[behaviour.index()].runs;
+                let mut rng = shared_start_rng(self.config.seed, behaviour, generation, trial);
+                random_start(&mut rng, pitch, margin)
             }
-            ball = point();
-        }
-        let heading = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
+        };
         let robot = self.body.robot();
-        self.monitor.place_robot(
-            robot,
-            Pose {
-                position: start,
-                heading,
-            },
-        )?;
+        self.monitor.place_robot(robot, start)?;
         self.monitor.place_ball(ball)?;
         self.state.cognition = match behaviour {
             LearnedBehaviour::BallChasing => CognitionState::BallSearching,
@@ -494,6 +483,9 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
             elapsed_s,
             self.config.max_run_time_s,
         );
+        let trials = &mut self.state.trials[run.behaviour.index()];
+        let trial = trials.runs;
+        let individual_fitness = trials.add(fitness.value, self.config.runs_per_individual);
         let engine = self.state.engine_mut(run.behaviour).ok_or_else(|| {
             ClientError::Protocol("a learning run of a behaviour without a GA".into())
         })?;
@@ -508,7 +500,10 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
             time_s = fitness.time_s,
             "run scored"
         );
-        let closed = engine.tell(candidate.index, fitness.value)?;
+        let closed = match individual_fitness {
+            Some(mean) => engine.tell(candidate.index, mean)?,
+            None => None,
+        };
         let history = engine.history().to_vec();
         self.state.runs_scored += 1;
         self.runs_this_process += 1;
@@ -516,8 +511,10 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
             behaviour: run.behaviour,
             generation: candidate.generation,
             individual: candidate.index,
+            trial,
             chromosome: candidate.chromosome,
             fitness,
+            individual_fitness,
             end,
             start_pose: run.start_pose,
             end_pose: pose,

@@ -51,6 +51,19 @@ impl Schedule {
     }
 }
 
+/// Where the episodic schedule's starts come from.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EpisodeStarts {
+    /// Every run gets a start of its own, drawn in turn from the client's generator.
+    #[default]
+    Independent,
+    /// Every individual of a generation gets the same starts (its first run the first start, and so on), drawn
+    /// from the seed, the behaviour, the generation and the run's number: the GA then compares individuals on
+    /// equal terms, not on the luck of their starts.
+    Shared,
+}
+
 /// Everything that decides the learning; `Default` is the paper's setting (PAPER-NOTES.md for what it leaves
 /// open).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -62,6 +75,10 @@ pub struct LearningConfig {
     pub ga: GaConfig,
     /// Generations per learned behaviour (paper: 30 in simulation).
     pub generations: usize,
+    /// How many runs evaluate one individual; the GA is told their mean fitness (paper: 1, each run evaluates one
+    /// individual). More runs average out the start each run happens to get, at that many times the runs.
+    #[serde(default = "one_run")]
+    pub runs_per_individual: usize,
     /// How runs follow one another.
     pub schedule: Schedule,
     /// T, the maximum time of one run, in seconds of simulated time (*assumed* 30).
@@ -79,6 +96,9 @@ pub struct LearningConfig {
     pub detection_retries: u32,
     /// Episodic placement keeps the robot and the ball this far inside the field's edges, in mm.
     pub placement_margin_mm: f64,
+    /// Where the episodic schedule's starts come from (the other schedules never place anything).
+    #[serde(default)]
+    pub episode_starts: EpisodeStarts,
     /// The ball-searching heuristic.
     pub search: SearchConfig,
     /// The obstacle-avoiding heuristic.
@@ -93,6 +113,7 @@ impl Default for LearningConfig {
             seed: 2003,
             ga: GaConfig::default(),
             generations: 30,
+            runs_per_individual: 1,
             schedule: Schedule::Alternating,
             max_run_time_s: 30.0,
             targets: default_targets(),
@@ -101,11 +122,17 @@ impl Default for LearningConfig {
             obstacle_range_mm: 200.0,
             detection_retries: 5,
             placement_margin_mm: 300.0,
+            episode_starts: EpisodeStarts::Independent,
             search: SearchConfig::default(),
             avoid: AvoidConfig::default(),
             behaviours: Behaviours::paper_default().file().clone(),
         }
     }
+}
+
+/// The paper's one run per individual (and what a checkpoint written before the setting existed means).
+fn one_run() -> usize {
+    1
 }
 
 /// Four targets spread over the pitch, one in each quarter, 1000 mm from the halfway line and 700 mm from the
@@ -137,6 +164,9 @@ impl LearningConfig {
         self.ga.validate()?;
         if self.generations == 0 {
             return invalid("generations", "must be at least 1");
+        }
+        if self.runs_per_individual == 0 {
+            return invalid("runs_per_individual", "must be at least 1");
         }
         let positive = |x: f64| x.is_finite() && x > 0.0;
         if !positive(self.max_run_time_s) {
@@ -191,6 +221,7 @@ mod tests {
     #[test]
     fn bad_settings_are_refused_by_name() {
         check_refused(|c| c.generations = 0, "generations");
+        check_refused(|c| c.runs_per_individual = 0, "runs_per_individual");
         check_refused(|c| c.max_run_time_s = 0.0, "max_run_time_s");
         check_refused(|c| c.targets.clear(), "targets");
         check_refused(|c| c.targets[0].x = f64::NAN, "targets");

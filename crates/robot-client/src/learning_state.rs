@@ -44,6 +44,45 @@ pub struct LearningState {
     pub episode_pending: bool,
     /// Episodic schedule: the behaviour of the next episode.
     pub next_episode: LearnedBehaviour,
+    /// The runs so far of each behaviour's current individual (indexed by [`LearnedBehaviour::index`]), when an
+    /// individual is evaluated by more than one run.
+    #[serde(default)]
+    pub trials: [Trials; 2],
+}
+
+/// The runs that evaluated the current individual so far; the GA is told their mean when they are complete.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Trials {
+    /// How many runs of the individual were scored.
+    pub runs: usize,
+    /// The sum of their fitness values.
+    pub fitness_sum: f64,
+}
+
+impl Trials {
+    /// Adds a run's fitness; returns the mean fitness when this was the last of `runs_per_individual` runs (and
+    /// starts over for the next individual), `None` while runs remain.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use robot_client::Trials;
+    ///
+    /// let mut trials = Trials::default();
+    /// assert_eq!(trials.add(0.25, 2), None);
+    /// assert_eq!(trials.add(0.75, 2), Some(0.5));
+    /// assert_eq!(trials, Trials::default());
+    /// ```
+    pub fn add(&mut self, fitness: f64, runs_per_individual: usize) -> Option<f64> {
+        self.runs += 1;
+        self.fitness_sum += fitness;
+        if self.runs < runs_per_individual {
+            return None;
+        }
+        let mean = self.fitness_sum / self.runs as f64;
+        *self = Trials::default();
+        Some(mean)
+    }
 }
 
 impl LearningState {
@@ -90,6 +129,7 @@ impl LearningState {
             pose_estimate: None,
             episode_pending: config.schedule.needs_placement(),
             next_episode: learned[0],
+            trials: [Trials::default(); 2],
         })
     }
 

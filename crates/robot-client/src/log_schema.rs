@@ -506,10 +506,16 @@ pub struct RunMessage {
     pub generation: usize,
     /// The individual's index in its population.
     pub individual: usize,
+    /// Which of the individual's runs this was, from 0 (always 0 with the paper's one run per individual).
+    #[serde(default)]
+    pub trial: usize,
     /// The chromosome: the consequent (walking-command singleton index) of each rule.
     pub chromosome: Vec<usize>,
-    /// The fitness with its three factors.
+    /// This run's fitness with its three factors.
     pub fitness: FitnessMessage,
+    /// The fitness the GA was told for the individual (the mean over its runs), present on its last run.
+    #[serde(default)]
+    pub individual_fitness: Option<f64>,
     /// Why the run ended (`ball_reached`, `target_reached`, `timed_out`, `obstacle`).
     pub end: String,
     /// The robot's pose at the start, as the monitor reported it (absent if it was missed).
@@ -532,6 +538,7 @@ impl From<&RunRecord> for RunMessage {
             behaviour: record.behaviour.name().to_owned(),
             generation: record.generation,
             individual: record.individual,
+            trial: record.trial,
             chromosome: record.chromosome.genes().to_vec(),
             fitness: FitnessMessage {
                 value: f.value,
@@ -542,6 +549,7 @@ impl From<&RunRecord> for RunMessage {
                 angle_deg: f.angle_deg,
                 time_s: f.time_s,
             },
+            individual_fitness: record.individual_fitness,
             end: serde_json::to_value(record.end)
                 .ok()
                 .and_then(|v| v.as_str().map(str::to_owned))

@@ -127,6 +127,24 @@ enum ScheduleArg {
     Episodic,
 }
 
+/// Where the episodic schedule's starts come from (the flag of `learn` and `experiment`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum EpisodeStartsArg {
+    /// Every run gets a start of its own.
+    Independent,
+    /// Every individual of a generation gets the same starts, so individuals are compared on equal terms.
+    Shared,
+}
+
+impl From<EpisodeStartsArg> for robot_client::EpisodeStarts {
+    fn from(arg: EpisodeStartsArg) -> Self {
+        match arg {
+            EpisodeStartsArg::Independent => robot_client::EpisodeStarts::Independent,
+            EpisodeStartsArg::Shared => robot_client::EpisodeStarts::Shared,
+        }
+    }
+}
+
 #[derive(Debug, Clone, Args)]
 struct LearnArgs {
     #[command(flatten)]
@@ -137,6 +155,9 @@ struct LearnArgs {
     /// Generations per learned behaviour (paper: 30 in simulation).
     #[arg(long, default_value_t = 30, value_name = "N")]
     generations: usize,
+    /// Runs that evaluate one individual; the GA gets their mean fitness (paper: 1).
+    #[arg(long, default_value_t = 1, value_name = "N")]
+    runs_per_individual: usize,
     /// Individuals per generation (paper: 10).
     #[arg(long, default_value_t = 10, value_name = "N")]
     population: usize,
@@ -156,6 +177,10 @@ struct LearnArgs {
     /// How runs follow one another.
     #[arg(long, value_enum, default_value_t = ScheduleArg::Alternating)]
     schedule: ScheduleArg,
+    /// With `episodic`: a start of its own for every run, or the same starts for every individual of a
+    /// generation (not the paper's: it has no episodes).
+    #[arg(long, value_enum, default_value_t = EpisodeStartsArg::Independent)]
+    episode_starts: EpisodeStartsArg,
     /// The behaviour learned by the `alone` schedule (ball-chasing or position-reaching); with `episodic`, learn
     /// only this one instead of both.
     #[arg(long, value_name = "BEHAVIOUR")]
@@ -233,7 +258,9 @@ impl LearnArgs {
                 ..ga::GaConfig::default()
             },
             generations: self.generations,
+            runs_per_individual: self.runs_per_individual,
             schedule,
+            episode_starts: self.episode_starts.into(),
             max_run_time_s: self.max_run_time,
             targets: if self.targets.is_empty() {
                 defaults.targets.clone()

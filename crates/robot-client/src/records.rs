@@ -49,10 +49,14 @@ pub struct RunRecord {
     pub generation: usize,
     /// The individual's index in its population.
     pub individual: usize,
+    /// Which of the individual's runs this was, from 0 (always 0 with the paper's one run per individual).
+    pub trial: usize,
     /// The individual's chromosome (the consequent of each rule).
     pub chromosome: Chromosome,
-    /// Its fitness, with the three factors.
+    /// This run's fitness, with the three factors.
     pub fitness: Fitness,
+    /// The fitness the GA was told for the individual, the mean over its runs, when this run was its last one.
+    pub individual_fitness: Option<f64>,
     /// Why the run ended.
     pub end: RunEnd,
     /// The robot's pose at the start, as the monitor reported it (`None` if it was missed then).

@@ -484,6 +484,15 @@ impl fmt::Display for Review {
         writeln!(f, "  schedule      {}", field("schedule"))?;
         if let Some(config) = &self.config {
             writeln!(f, "  max run time  {} s", config.max_run_time_s)?;
+            writeln!(
+                f,
+                "  evaluation    {} run(s) per individual, {} episode starts",
+                config.runs_per_individual,
+                match config.episode_starts {
+                    crate::EpisodeStarts::Independent => "independent",
+                    crate::EpisodeStarts::Shared => "shared",
+                }
+            )?;
         }
         writeln!(
             f,

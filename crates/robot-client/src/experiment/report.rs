@@ -85,7 +85,8 @@ impl ExperimentResults {
         let _ = writeln!(
             md,
             "Seeds {}..={} ({} per method and condition); {} generations of {} individuals (p_c {}, p_m {} {}, {} \
-             elite); maximum run time {} s; every method gets the same {} runs per behaviour and learning. \
+             elite); {} run(s) per individual; maximum run time {} s; every method gets the same {} runs per \
+             behaviour and learning. \
              Tournament size {}. Each learning's best controller (its best run's chromosome) is tested from {} \
              seeded random starts (seeds {}..), the same for every method; a test succeeds when the robot reaches \
              the ball (≤ {} mm) or the target (≤ {} mm) within {} s.\n",
@@ -101,8 +102,9 @@ impl ExperimentResults {
                 ga::Mutation::OneGenePerOffspring => "for one gene per offspring",
             },
             ga.elite_count,
+            learning.runs_per_individual,
             learning.max_run_time_s,
-            learning.generations * ga.population_size,
+            learning.generations * ga.population_size * learning.runs_per_individual,
             config.tournament_size,
             config.test_starts,
             config.test_seed,
