@@ -42,6 +42,7 @@ pub struct Progress {
     bars: Vec<(LearnedBehaviour, ProgressBar)>,
     generations: usize,
     population: usize,
+    runs_per_individual: usize,
     /// Per behaviour: the best fitness so far and the last generation's mean.
     figures: [(f64, Option<f64>); 2],
 }
@@ -56,6 +57,7 @@ impl Progress {
             bars: Vec::new(),
             generations: 0,
             population: 0,
+            runs_per_individual: 1,
             figures: [(0.0, None); 2],
         }
     }
@@ -67,14 +69,19 @@ impl Progress {
             .map(|(_, bar)| bar)
     }
 
-    fn message(&self, behaviour: LearnedBehaviour, generation: usize, individual: usize) -> String {
-        let (best, mean) = self.figures[behaviour.index()];
+    fn message(&self, record: &RunRecord) -> String {
+        let (best, mean) = self.figures[record.behaviour.index()];
         let mean = mean.map_or_else(|| "-".to_owned(), |mean| format!("{mean:.3}"));
+        let run = if self.runs_per_individual > 1 {
+            format!(" run {}/{}", record.trial + 1, self.runs_per_individual)
+        } else {
+            String::new()
+        };
         format!(
-            "generation {}/{} individual {}/{} best {best:.3} mean {mean}",
-            (generation + 1).min(self.generations),
+            "generation {}/{} individual {}/{}{run} best {best:.3} mean {mean}",
+            (record.generation + 1).min(self.generations),
             self.generations,
-            individual + 1,
+            record.individual + 1,
             self.population
         )
     }
@@ -84,6 +91,7 @@ impl LearningObserver for Progress {
     fn on_session(&mut self, _facts: &SessionFacts, config: &LearningConfig) {
         self.generations = config.generations;
         self.population = config.ga.population_size;
+        self.runs_per_individual = config.runs_per_individual;
         if self.mode != ProgressMode::Bars || !self.bars.is_empty() {
             return;
         }
@@ -91,7 +99,9 @@ impl LearningObserver for Progress {
             .unwrap_or_else(|_| ProgressStyle::default_bar())
             .progress_chars("=> ");
         for behaviour in config.schedule.learned() {
-            let total = (config.generations * config.ga.population_size) as u64;
+            let total = (config.generations
+                * config.ga.population_size
+                * config.runs_per_individual) as u64;
             let bar = self
                 .multi
                 .add(ProgressBar::new(total).with_style(style.clone()));
@@ -101,11 +111,15 @@ impl LearningObserver for Progress {
     }
 
     fn on_run(&mut self, record: &RunRecord) {
-        let best = &mut self.figures[record.behaviour.index()].0;
-        *best = best.max(record.fitness.value);
-        let message = self.message(record.behaviour, record.generation, record.individual);
+        // The best fitness the GA was told: a single run's with one run per individual, else a mean over runs.
+        if let Some(told) = record.individual_fitness {
+            let best = &mut self.figures[record.behaviour.index()].0;
+            *best = best.max(told);
+        }
+        let message = self.message(record);
         if let Some(bar) = self.bar(record.behaviour) {
-            bar.set_position((record.generation * self.population + record.individual + 1) as u64);
+            let individuals = record.generation * self.population + record.individual;
+            bar.set_position((individuals * self.runs_per_individual + record.trial + 1) as u64);
             bar.set_message(message);
         }
     }
