@@ -433,6 +433,60 @@ fn subscriptions_push_positions() {
     assert_eq!(steps, [2, 4, 6]);
 }
 
+/// A batching subscription writes its pushes `batch` at a time, and any request writes the ones held back
+/// before its reply; a batch outside 1 ..= 256 is refused.
+#[test]
+fn batched_subscriptions_write_every_push_in_order() {
+    let server = BackgroundServer::start(noiseless(1)).unwrap();
+    let mut robot = RawClient::hello(server.address(), "robot");
+    let mut observer = RawClient::hello(server.address(), "observer");
+    for (id, batch) in [(1, 0), (2, 257)] {
+        let refused = observer.request(
+            json!({"id": id, "type": "subscribe", "every_steps": 1, "truth": true, "batch": batch}),
+        );
+        let message = expect_error(&refused, Some(id), ErrorCode::OutOfRange);
+        assert!(message.contains("batch"), "{message}");
+    }
+    let subscribed = observer.request(
+        json!({"id": 3, "type": "subscribe", "every_steps": 1, "truth": true, "batch": 4}),
+    );
+    assert!(
+        matches!(subscribed.response, Response::Subscribed { every_steps: 1 }),
+        "{subscribed:?}"
+    );
+    let mut steps = Vec::new();
+    let mut push = |frame: ResponseFrame| match frame.response {
+        Response::Positions {
+            observation,
+            truth: Some(_),
+        } => steps.push(observation.step),
+        Response::Event { .. } => {}
+        other => panic!("{other:?}"),
+    };
+    // Two whole batches arrive without being asked for.
+    for id in 0..8 {
+        robot.walk(10 + id, "move_forward");
+    }
+    for _ in 0..8 {
+        push(observer.receive().unwrap());
+    }
+    // Half a batch is written before the ping's answer.
+    for id in 0..2 {
+        robot.walk(20 + id, "move_forward");
+    }
+    observer.send(json!({"id": 4, "type": "ping"}));
+    let mut frame = observer.receive().unwrap();
+    while frame.id.is_none() {
+        push(frame);
+        frame = observer.receive().unwrap();
+    }
+    assert!(
+        matches!(frame.response, Response::Pong { step: 10, .. }),
+        "{frame:?}"
+    );
+    assert_eq!(steps, (1..=10).collect::<Vec<_>>());
+}
+
 /// The referee's events reach the robot, before the `walked` reply of their step.
 #[test]
 fn referee_events_reach_the_robot() {

@@ -57,6 +57,11 @@ pub enum Request {
         /// learning). Observers only.
         #[serde(default, skip_serializing_if = "std::ops::Not::not")]
         truth: bool,
+        /// Write the pushes this many at a time (1 to [`MAX_BATCH`], default 1): fewer writes and fewer wake-ups
+        /// for a reader that is not in a hurry, such as a logger. Any request of the client first writes the
+        /// pushes held back, so a `ping` answered means every push before it has arrived.
+        #[serde(default = "one", skip_serializing_if = "is_one")]
+        batch: u32,
     },
     /// Stops a subscription.
     Unsubscribe,
@@ -99,6 +104,18 @@ impl Request {
             Request::Bye => "bye",
         }
     }
+}
+
+/// The largest `batch` a subscription may ask for.
+pub const MAX_BATCH: u32 = 256;
+
+fn one() -> u32 {
+    1
+}
+
+/// `skip_serializing_if` passes a reference.
+fn is_one(value: &u32) -> bool {
+    *value == 1
 }
 
 /// A request with the id its reply will echo.
@@ -170,7 +187,7 @@ pub enum ErrorCode {
     Forbidden,
     /// The robot asked for is taken, or every body is taken.
     NoBody,
-    /// A value was out of range (placement outside the pitch, `every_steps` 0).
+    /// A value was out of range (placement outside the pitch, `every_steps` 0, `batch` 0 or above [`MAX_BATCH`]).
     OutOfRange,
     /// A frame was longer than the server accepts; the server closes.
     FrameTooLarge,
