@@ -1,16 +1,18 @@
 //! The cost of the MCAP log: the paper's whole simulated experiment (both behaviours alternating, 30 generations ×
 //! 10 individuals each, 600 runs) over the in-process link, without a log and with the full MCAP log and its
-//! ground truth, written to a file; prints the file's size per run once.
+//! ground truth, written to a file: on a thread of its own (as `robot-client --in-process` runs it) and on the
+//! robot's thread (the logger's whole cost, for reference); prints the file's size per run once.
 //!
 //! Run briefly: `cargo bench -p robot-client --bench mcap_logging -- --warm-up-time 1 --measurement-time 3`.
 
 use std::hint::black_box;
 use std::path::Path;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use robot_client::{
-    Learner, LearningConfig, LearningSummary, LocalGroundTruth, LocalLink, McapLogger, NoopObserver,
+    HandedTruth, Learner, LearningConfig, LearningSummary, LocalGroundTruth, LocalLink, McapLogger,
+    NoopObserver, ThreadedObserver,
 };
 use sim::{World, WorldConfig};
 
@@ -36,7 +38,8 @@ fn without_log() -> LearningSummary {
     .expect("the learning runs")
 }
 
-fn with_log(path: &Path) -> LearningSummary {
+/// The log on the robot's thread.
+fn with_log_on_this_thread(path: &Path) -> LearningSummary {
     let link = link();
     let logger =
         McapLogger::create(path, LocalGroundTruth::new(link.clone())).expect("the log file");
@@ -50,6 +53,31 @@ fn with_log(path: &Path) -> LearningSummary {
     )
     .expect("a valid setting");
     learner.run().expect("the learning runs")
+}
+
+/// The log on a thread of its own, the truth read on the robot's thread and handed over.
+fn with_log(path: &Path) -> LearningSummary {
+    let link = link();
+    let handed = HandedTruth::new();
+    let logger = McapLogger::create(path, handed.clone()).expect("the log file");
+    let logger =
+        ThreadedObserver::spawn_with_truth(LocalGroundTruth::new(link.clone()), handed, || logger);
+    let mut learner = Learner::new(
+        LearningConfig::default(),
+        None,
+        link.clone(),
+        link,
+        logger,
+        None,
+    )
+    .expect("a valid setting");
+    let summary = learner.run().expect("the learning runs");
+    learner
+        .into_observer()
+        .join()
+        .finish()
+        .expect("the log is complete");
+    summary
 }
 
 fn bench(c: &mut Criterion) {
@@ -69,8 +97,42 @@ fn bench(c: &mut Criterion) {
         .measurement_time(Duration::from_secs(3));
     group.bench_function("without_log", |b| b.iter(|| black_box(without_log())));
     group.bench_function("with_mcap_log", |b| b.iter(|| black_box(with_log(&path))));
+    group.bench_function("with_mcap_log_on_the_robots_thread", |b| {
+        b.iter(|| black_box(with_log_on_this_thread(&path)));
+    });
     group.finish();
+    interleaved(&path);
     let _ = std::fs::remove_file(&path);
+}
+
+/// How many rounds of the three variants the interleaved measurement takes.
+const ROUNDS: usize = 5;
+
+/// The three variants in turn, [`ROUNDS`] times, so that all see the same machine load (others' builds come and
+/// go on the shared machine); prints the median wall time of each and the log's share on top.
+fn interleaved(path: &Path) {
+    let mut times: [Vec<f64>; 3] = Default::default();
+    for _ in 0..ROUNDS {
+        let start = Instant::now();
+        black_box(without_log());
+        times[0].push(start.elapsed().as_secs_f64());
+        let start = Instant::now();
+        black_box(with_log(path));
+        times[1].push(start.elapsed().as_secs_f64());
+        let start = Instant::now();
+        black_box(with_log_on_this_thread(path));
+        times[2].push(start.elapsed().as_secs_f64());
+    }
+    let [without, own, robots] = times.map(|mut samples| {
+        samples.sort_by(f64::total_cmp);
+        samples[samples.len() / 2]
+    });
+    eprintln!(
+        "interleaved medians of {ROUNDS} rounds: without a log {without:.3} s, with the log on its own thread \
+         {own:.3} s ({:+.1} %), on the robot's thread {robots:.3} s ({:+.1} %)",
+        (own / without - 1.0) * 100.0,
+        (robots / without - 1.0) * 100.0
+    );
 }
 
 criterion_group!(benches, bench);

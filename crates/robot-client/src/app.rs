@@ -20,7 +20,8 @@ use crate::{
     ReconnectPolicy, RunDirectory, RunEnd, TcpBody, TcpMonitor, WalkingLayer,
 };
 use crate::{
-    GroundTruth, LocalGroundTruth, McapLogger, NoGroundTruth, TcpGroundTruth, ThreadedObserver,
+    GroundTruth, HandedTruth, LocalGroundTruth, McapLogger, NoGroundTruth, TcpGroundTruth,
+    ThreadedObserver,
 };
 
 /// The name of a learning's MCAP log in its run directory (a resumed learning's later parts are `log-1.mcap`,
@@ -145,7 +146,15 @@ pub fn learn(
                     summary
                 }
                 TruthSource::Local(link) => {
-                    let logger = create_log(path, LocalGroundTruth::new(link.clone()))?;
+                    // In-process the logger runs on its own thread too (the machine's other core is otherwise
+                    // idle in one learning); the world cannot leave this thread, so the truth is read here.
+                    let handed = HandedTruth::new();
+                    let logger = create_log(path, handed.clone())?;
+                    let logger = ThreadedObserver::spawn_with_truth(
+                        LocalGroundTruth::new(link.clone()),
+                        handed,
+                        move || logger,
+                    );
                     let (summary, (_, logger)) = run_learner(
                         config,
                         state,
@@ -155,7 +164,7 @@ pub fn learn(
                         directory,
                         stop,
                     )?;
-                    warn_if_incomplete(logger.error());
+                    warn_if_incomplete(logger.join().error());
                     summary
                 }
             }

@@ -4,10 +4,11 @@
 
 use std::io::{BufRead, BufReader, Write};
 use std::net::{SocketAddr, TcpStream};
+use std::sync::{Arc, Mutex, PoisonError};
 use std::time::Duration;
 
 use monitor_server::protocol::{
-    PROTOCOL_VERSION, Request, RequestFrame, Response, ResponseFrame, Role, encode,
+    ErrorCode, PROTOCOL_VERSION, Request, RequestFrame, Response, ResponseFrame, Role, encode,
 };
 use nalgebra::Point2;
 use sim::{OverheadObservation, Pose, RobotId};
@@ -95,15 +96,62 @@ impl GroundTruth for LocalGroundTruth {
     }
 }
 
+/// What a [`GroundTruth`] answered: the truth of a period, none, or why it failed.
+pub(crate) type TruthRead = Result<Option<TruthFrame>, ClientError>;
+
+/// The ground truth read on another thread and handed over with each control period: the truth source of an
+/// observer that runs on a [`ThreadedObserver`](crate::ThreadedObserver) thread while the truth can only be read
+/// where the learning runs (an in-process world is not shared across threads).
+///
+/// Clones share the same hand-over slot; [`ThreadedObserver::spawn_with_truth`](crate::ThreadedObserver::spawn_with_truth)
+/// fills it before each control period reaches the observer.
+#[derive(Debug, Clone, Default)]
+pub struct HandedTruth {
+    slot: Arc<Mutex<Option<TruthRead>>>,
+}
+
+impl HandedTruth {
+    /// An empty hand-over slot.
+    #[must_use]
+    pub fn new() -> HandedTruth {
+        HandedTruth::default()
+    }
+
+    /// Hands over the truth of the next control period.
+    pub(crate) fn hand(&self, read: TruthRead) {
+        *self.lock() = Some(read);
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, Option<TruthRead>> {
+        // The slot holds a plain value, so a panic while it was locked cannot leave it half-written.
+        self.slot.lock().unwrap_or_else(PoisonError::into_inner)
+    }
+}
+
+impl GroundTruth for HandedTruth {
+    /// The truth handed over for this control period (`None` if nothing was).
+    fn truth_at(&mut self, _step: u64) -> Result<Option<TruthFrame>, ClientError> {
+        self.lock().take().unwrap_or(Ok(None))
+    }
+}
+
 /// How many truth reads pass between two pings, so the server never sees the observer idle (its default idle
 /// timeout is 120 s; 256 control periods of 100 ms are 25.6 s even in real time).
 const PING_EVERY: u32 = 256;
 
+/// How many pushes the server writes at a time: one write on the server's side, and one wake-up of the logger's
+/// thread, per this many control periods.
+const TRUTH_BATCH: u32 = 16;
+
+/// The read buffer: large enough that one read takes whatever the server has written (a batch is ~8 KiB).
+const READ_BUFFER_BYTES: usize = 256 * 1024;
+
 /// The ground truth over an observer connection of its own to the monitor server, subscribed to every step with
-/// `truth: true` (simulation only).
+/// `truth: true` (simulation only), the pushes written [`TRUTH_BATCH`] at a time.
 ///
 /// In lockstep the push for step k is queued with the robot's `walked` reply for step k, so reading pushes until
-/// one of step k or later arrives gives the same frame every time.
+/// one of step k or later arrives gives the same frame every time. When the frame wanted has not arrived and
+/// nothing more is to be read, it may be held back in the server's batch: a `ping` makes the server write it.
 #[derive(Debug)]
 pub struct TcpGroundTruth {
     address: SocketAddr,
@@ -112,6 +160,8 @@ pub struct TcpGroundTruth {
     line: String,
     next_id: u64,
     reads: u32,
+    /// A `ping` was sent and its `pong` not read yet: every push before it is on its way.
+    ping_pending: bool,
     latest: Option<TruthFrame>,
 }
 
@@ -137,11 +187,12 @@ impl TcpGroundTruth {
         let writer = stream.try_clone().map_err(lost)?;
         let mut source = TcpGroundTruth {
             address,
-            reader: BufReader::new(stream),
+            reader: BufReader::with_capacity(READ_BUFFER_BYTES, stream),
             writer,
             line: String::new(),
             next_id: 1,
             reads: 0,
+            ping_pending: false,
             latest: None,
         };
         let hello = Request::Hello {
@@ -158,15 +209,36 @@ impl TcpGroundTruth {
                 )));
             }
         }
-        match source.request(Request::Subscribe {
+        let batched = source.request(Request::Subscribe {
             every_steps: 1,
             truth: true,
-        })? {
+            batch: TRUTH_BATCH,
+        });
+        let subscribed = match batched {
+            // A monitor that predates `batch` refuses the field: the pushes then come one by one.
+            Err(ClientError::Refused {
+                code: ErrorCode::BadRequest,
+                ..
+            }) => source.request(Request::Subscribe {
+                every_steps: 1,
+                truth: true,
+                batch: 1,
+            })?,
+            other => other?,
+        };
+        match subscribed {
             Response::Subscribed { .. } => Ok(source),
             other => Err(ClientError::Protocol(format!(
                 "expected `subscribed`, got {other:?}"
             ))),
         }
+    }
+
+    /// Asks for a `pong`; the server writes every push it held back before it.
+    fn ping(&mut self) -> Result<(), ClientError> {
+        self.send(Request::Ping)?;
+        self.ping_pending = true;
+        Ok(())
     }
 
     fn lost(&self, reason: impl Into<String>) -> ClientError {
@@ -242,17 +314,25 @@ impl TcpGroundTruth {
 impl GroundTruth for TcpGroundTruth {
     fn truth_at(&mut self, step: u64) -> Result<Option<TruthFrame>, ClientError> {
         self.reads += 1;
-        if self.reads.is_multiple_of(PING_EVERY) {
+        if self.reads.is_multiple_of(PING_EVERY) && !self.ping_pending {
             // The pong is read (and skipped) with the pushes below.
-            self.send(Request::Ping)?;
+            self.ping()?;
         }
         while self.latest.as_ref().is_none_or(|frame| frame.step < step) {
-            if let Response::Error { code, message } = self.read_frame()?.response {
-                return Err(ClientError::Refused {
-                    request: "subscribe",
-                    code,
-                    message,
-                });
+            if !self.ping_pending && self.reader.buffer().is_empty() {
+                // Everything written so far was read: the frame may be held back in the server's batch.
+                self.ping()?;
+            }
+            match self.read_frame()?.response {
+                Response::Error { code, message } => {
+                    return Err(ClientError::Refused {
+                        request: "subscribe",
+                        code,
+                        message,
+                    });
+                }
+                Response::Pong { .. } => self.ping_pending = false,
+                _ => {}
             }
         }
         Ok(self.latest.clone())

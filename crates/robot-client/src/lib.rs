@@ -79,7 +79,7 @@ pub use self::walking_layer::WalkingLayer;
 
 pub use self::app::LOG_FILE;
 pub use self::ground_truth::{
-    GroundTruth, LocalGroundTruth, NoGroundTruth, TcpGroundTruth, TruthFrame,
+    GroundTruth, HandedTruth, LocalGroundTruth, NoGroundTruth, TcpGroundTruth, TruthFrame,
 };
 pub use self::log_error::LogError;
 pub use self::log_schema::{

@@ -1,8 +1,10 @@
 //! A [`LearningObserver`] that hands everything to another observer on a thread of its own.
 //!
-//! Logging (encoding JSON, compressing chunks) costs about as much as simulating a control period; on its own
-//! thread it runs while the robot waits for the monitor, instead of on the robot's control loop. The channel is
-//! bounded, so a logger that falls behind slows the robot down rather than filling memory, and the observer sees
+//! Logging (encoding JSON, compressing chunks) costs about half as much as simulating a control period; on its own
+//! thread, on the machine's other core, it runs alongside the robot's control loop instead of on it. What the
+//! learning reports is gathered into batches, so the observer's thread is woken once per batch, not once per
+//! control period (on a virtual machine a wake-up across cores costs several microseconds). The channel is
+//! bounded, so an observer that falls behind slows the robot down rather than filling memory, and the observer sees
 //! everything in the order it happened.
 
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
@@ -11,24 +13,38 @@ use std::thread::JoinHandle;
 use ga::GenerationStats;
 use monitor_server::protocol::SessionFacts;
 
+use crate::ground_truth::TruthRead;
 use crate::{
-    ControlPeriodRecord, DiscardedRun, LearnedBehaviour, LearningConfig, LearningObserver,
-    LearningSummary, RunRecord, TimedEvent, TransitionRecord,
+    ControlPeriodRecord, DiscardedRun, GroundTruth, HandedTruth, LearnedBehaviour, LearningConfig,
+    LearningObserver, LearningSummary, RunRecord, TimedEvent, TransitionRecord,
 };
 
-/// How many happenings may wait for the observer thread before the learning waits for it.
-const CAPACITY: usize = 256;
+/// How many happenings are gathered before they are sent to the observer's thread. A batch is also sent at the
+/// end of every run and generation, so the observer's log is never more than a run behind.
+const BATCH: usize = 64;
+
+/// How many batches may wait for the observer's thread before the learning waits for it. With [`BATCH`] this keeps
+/// the observer at most ~512 control periods behind, which also bounds how many ground-truth pushes wait for it
+/// on a monitor connection.
+const CAPACITY: usize = 8;
 
 /// One call of a [`LearningObserver`] method, with owned arguments.
 enum Happening {
     Session(Box<(SessionFacts, LearningConfig)>),
-    ControlPeriod(Box<ControlPeriodRecord>),
+    /// A control period, with its ground truth when it is read on the learning's thread.
+    ControlPeriod(Box<ControlPeriodRecord>, Option<TruthRead>),
     Transition(TransitionRecord),
     Event(TimedEvent),
     Run(Box<RunRecord>),
     DiscardedRun(DiscardedRun),
     Generation(LearnedBehaviour, Box<GenerationStats>),
     Finish(Box<LearningSummary>),
+}
+
+impl std::fmt::Debug for Happening {
+    fn fmt(&self, formatter: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        formatter.write_str("Happening")
+    }
 }
 
 /// Runs an observer on its own thread; every method call is forwarded to it, in order.
@@ -47,15 +63,23 @@ enum Happening {
 /// });
 /// let _inner: NoopObserver = observer.join();
 /// ```
-#[derive(Debug)]
 pub struct ThreadedObserver<O> {
-    sender: Option<SyncSender<Happening>>,
+    sender: Option<SyncSender<Vec<Happening>>>,
+    /// The happenings not sent yet.
+    batch: Vec<Happening>,
+    /// Read on this thread for every control period and handed over with it, when the observer's truth must be.
+    truth: Option<Box<dyn GroundTruth>>,
     thread: Option<JoinHandle<O>>,
 }
 
-impl std::fmt::Debug for Happening {
+impl<O> std::fmt::Debug for ThreadedObserver<O> {
     fn fmt(&self, formatter: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        formatter.write_str("Happening")
+        formatter
+            .debug_struct("ThreadedObserver")
+            .field("open", &self.sender.is_some())
+            .field("waiting", &self.batch.len())
+            .field("truth", &self.truth.is_some())
+            .finish()
     }
 }
 
@@ -66,13 +90,38 @@ impl<O: LearningObserver + Send + 'static> ThreadedObserver<O> {
     ///
     /// If the operating system cannot start a thread.
     pub fn spawn(make: impl FnOnce() -> O + Send + 'static) -> Self {
+        Self::start(None, make)
+    }
+
+    /// As [`spawn`](Self::spawn), for an observer whose ground truth can only be read on this thread (an
+    /// in-process world): `truth` is read here for every control period, and handed over through `handed`, the
+    /// truth source the observer was built with, just before the period reaches it.
+    ///
+    /// # Panics
+    ///
+    /// If the operating system cannot start a thread.
+    pub fn spawn_with_truth(
+        truth: impl GroundTruth + 'static,
+        handed: HandedTruth,
+        make: impl FnOnce() -> O + Send + 'static,
+    ) -> Self {
+        Self::start(Some((Box::new(truth), handed)), make)
+    }
+
+    fn start(
+        truth: Option<(Box<dyn GroundTruth>, HandedTruth)>,
+        make: impl FnOnce() -> O + Send + 'static,
+    ) -> Self {
         let (sender, receiver) = sync_channel(CAPACITY);
+        let (truth, handed) = truth.unzip();
         let thread = std::thread::Builder::new()
             .name("learning-observer".into())
-            .spawn(move || serve(make(), &receiver))
+            .spawn(move || serve(make(), handed.as_ref(), &receiver))
             .expect("a thread for the observer");
         ThreadedObserver {
             sender: Some(sender),
+            batch: Vec::with_capacity(BATCH),
+            truth,
             thread: Some(thread),
         }
     }
@@ -85,6 +134,7 @@ impl<O> ThreadedObserver<O> {
     ///
     /// If the observer panicked on its thread (the panic is passed on).
     pub fn join(mut self) -> O {
+        self.send_batch();
         self.sender = None;
         match self.thread.take().map(JoinHandle::join) {
             Some(Ok(observer)) => observer,
@@ -93,10 +143,23 @@ impl<O> ThreadedObserver<O> {
         }
     }
 
-    fn send(&mut self, happening: Happening) {
+    /// Adds a happening to the batch; sends the batch when it is full or when `now` (the end of a run, a
+    /// generation, a session or the learning).
+    fn send(&mut self, happening: Happening, now: bool) {
+        self.batch.push(happening);
+        if now || self.batch.len() >= BATCH {
+            self.send_batch();
+        }
+    }
+
+    fn send_batch(&mut self) {
+        if self.batch.is_empty() {
+            return;
+        }
+        let batch = std::mem::replace(&mut self.batch, Vec::with_capacity(BATCH));
         // A closed channel means the observer thread panicked; `join` reports it.
         if let Some(sender) = &self.sender
-            && sender.send(happening).is_err()
+            && sender.send(batch).is_err()
         {
             self.sender = None;
         }
@@ -105,6 +168,7 @@ impl<O> ThreadedObserver<O> {
 
 impl<O> Drop for ThreadedObserver<O> {
     fn drop(&mut self) {
+        self.send_batch();
         self.sender = None;
         if let Some(thread) = self.thread.take() {
             let _ = thread.join();
@@ -112,17 +176,30 @@ impl<O> Drop for ThreadedObserver<O> {
     }
 }
 
-fn serve<O: LearningObserver>(mut observer: O, receiver: &Receiver<Happening>) -> O {
-    for happening in receiver {
-        match happening {
-            Happening::Session(session) => observer.on_session(&session.0, &session.1),
-            Happening::ControlPeriod(record) => observer.on_control_period(&record),
-            Happening::Transition(record) => observer.on_transition(&record),
-            Happening::Event(event) => observer.on_event(&event),
-            Happening::Run(record) => observer.on_run(&record),
-            Happening::DiscardedRun(record) => observer.on_discarded_run(&record),
-            Happening::Generation(behaviour, stats) => observer.on_generation(behaviour, &stats),
-            Happening::Finish(summary) => observer.on_finish(&summary),
+fn serve<O: LearningObserver>(
+    mut observer: O,
+    handed: Option<&HandedTruth>,
+    receiver: &Receiver<Vec<Happening>>,
+) -> O {
+    for batch in receiver {
+        for happening in batch {
+            match happening {
+                Happening::Session(session) => observer.on_session(&session.0, &session.1),
+                Happening::ControlPeriod(record, truth) => {
+                    if let (Some(handed), Some(truth)) = (handed, truth) {
+                        handed.hand(truth);
+                    }
+                    observer.on_control_period(&record);
+                }
+                Happening::Transition(record) => observer.on_transition(&record),
+                Happening::Event(event) => observer.on_event(&event),
+                Happening::Run(record) => observer.on_run(&record),
+                Happening::DiscardedRun(record) => observer.on_discarded_run(&record),
+                Happening::Generation(behaviour, stats) => {
+                    observer.on_generation(behaviour, &stats);
+                }
+                Happening::Finish(summary) => observer.on_finish(&summary),
+            }
         }
     }
     observer
@@ -130,38 +207,40 @@ fn serve<O: LearningObserver>(mut observer: O, receiver: &Receiver<Happening>) -
 
 impl<O> LearningObserver for ThreadedObserver<O> {
     fn on_session(&mut self, facts: &SessionFacts, config: &LearningConfig) {
-        self.send(Happening::Session(Box::new((
-            facts.clone(),
-            config.clone(),
-        ))));
+        let session = Box::new((facts.clone(), config.clone()));
+        self.send(Happening::Session(session), true);
     }
     fn on_control_period(&mut self, record: &ControlPeriodRecord) {
-        self.send(Happening::ControlPeriod(Box::new(record.clone())));
+        let truth = self.truth.as_mut().map(|truth| truth.truth_at(record.step));
+        let happening = Happening::ControlPeriod(Box::new(record.clone()), truth);
+        self.send(happening, false);
     }
     fn on_transition(&mut self, record: &TransitionRecord) {
-        self.send(Happening::Transition(*record));
+        self.send(Happening::Transition(*record), false);
     }
     fn on_event(&mut self, event: &TimedEvent) {
-        self.send(Happening::Event(event.clone()));
+        self.send(Happening::Event(event.clone()), false);
     }
     fn on_run(&mut self, record: &RunRecord) {
-        self.send(Happening::Run(Box::new(record.clone())));
+        self.send(Happening::Run(Box::new(record.clone())), true);
     }
     fn on_discarded_run(&mut self, record: &DiscardedRun) {
-        self.send(Happening::DiscardedRun(record.clone()));
+        self.send(Happening::DiscardedRun(record.clone()), true);
     }
     fn on_generation(&mut self, behaviour: LearnedBehaviour, stats: &GenerationStats) {
-        self.send(Happening::Generation(behaviour, Box::new(stats.clone())));
+        let stats = Box::new(stats.clone());
+        self.send(Happening::Generation(behaviour, stats), true);
     }
     fn on_finish(&mut self, summary: &LearningSummary) {
-        self.send(Happening::Finish(Box::new(summary.clone())));
+        self.send(Happening::Finish(Box::new(summary.clone())), true);
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::CognitionState;
+    use crate::{CognitionState, LocalGroundTruth, LocalLink, TruthFrame};
+    use sim::{World, WorldConfig};
 
     /// Remembers the times of the transitions it saw, in order.
     #[derive(Default)]
@@ -173,18 +252,66 @@ mod tests {
         }
     }
 
+    fn transition(time_ns: u64) -> TransitionRecord {
+        TransitionRecord {
+            time_ns,
+            from: CognitionState::BallSearching,
+            to: CognitionState::BallChasing,
+            run_ended: None,
+        }
+    }
+
     #[test]
     fn every_call_arrives_in_order() {
         let mut observer = ThreadedObserver::spawn(Recorder::default);
-        for time_ns in 0..10_000 {
-            observer.on_transition(&TransitionRecord {
-                time_ns,
-                from: CognitionState::BallSearching,
-                to: CognitionState::BallChasing,
-                run_ended: None,
+        // Not a multiple of the batch: the last, partial batch arrives too.
+        for time_ns in 0..10_001 {
+            observer.on_transition(&transition(time_ns));
+        }
+        let recorder = observer.join();
+        assert_eq!(recorder.0, (0..10_001).collect::<Vec<_>>());
+    }
+
+    /// Remembers the step of every control period and of the truth it was handed with it.
+    struct TruthRecorder {
+        truth: HandedTruth,
+        seen: Vec<(u64, Option<u64>)>,
+    }
+
+    impl LearningObserver for TruthRecorder {
+        fn on_control_period(&mut self, record: &ControlPeriodRecord) {
+            let frame: Option<TruthFrame> = self.truth.truth_at(record.step).unwrap();
+            self.seen.push((record.step, frame.map(|frame| frame.step)));
+        }
+    }
+
+    #[test]
+    fn the_truth_read_here_reaches_the_observer_with_its_period() {
+        let mut link = LocalLink::new(World::new(WorldConfig::default(), 2).unwrap(), false);
+        let handed = HandedTruth::new();
+        let recorder = TruthRecorder {
+            truth: handed.clone(),
+            seen: Vec::new(),
+        };
+        let mut observer = ThreadedObserver::spawn_with_truth(
+            LocalGroundTruth::new(link.clone()),
+            handed,
+            move || recorder,
+        );
+        for _ in 0..100 {
+            let sensed = crate::Body::walk(&mut link, sim::WalkingCommand::LeftTurn).unwrap();
+            observer.on_control_period(&ControlPeriodRecord {
+                step: sensed.step,
+                time_ns: sensed.time_ns,
+                behaviour: crate::Behaviour::BallSearching,
+                inputs: Vec::new(),
+                command: sim::WalkingCommand::LeftTurn,
+                readings: sensed.readings,
+                monitor_pose: None,
             });
         }
         let recorder = observer.join();
-        assert_eq!(recorder.0, (0..10_000).collect::<Vec<_>>());
+        let expected: Vec<_> = (1..=100).map(|step| (step, Some(step))).collect();
+        assert_eq!(recorder.seen, expected);
     }
 }
