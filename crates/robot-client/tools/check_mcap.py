@@ -1,6 +1,7 @@
-"""Checks an MCAP log with the official `mcap` Python library (PyPI `mcap`), in place of the `mcap doctor` CLI,
-which no package registry ships: the summary, statistics and indexes, every chunk's CRC, every message's
-time order and channel, and the same reading sequentially (as a reader of a cut file would).
+"""Checks an MCAP log with the official `mcap` Python library (PyPI `mcap`): the summary, statistics and indexes,
+every chunk's CRC, every message's time order and channel, and the same reading sequentially (as a reader of a cut
+file would). The structural checks of the `mcap doctor` CLI, which no package registry ships, are in the sibling
+`mcap_doctor.py`, with its own record parser.
 
 Usage: python3 check_mcap.py FILE.mcap
 """
