@@ -63,3 +63,38 @@ fn a_short_learning_over_tcp_writes_a_log_that_reviews_as_its_history() {
         }
     }
 }
+
+/// The same seeds over TCP, against two fresh monitors, write the same log byte for byte (the ground truth read
+/// over the logger's own batched subscription included).
+#[test]
+fn the_same_seeds_over_tcp_write_the_same_log() {
+    let logs: Vec<Vec<u8>> = ["same-1", "same-2"]
+        .into_iter()
+        .map(|name| {
+            let server = start_server(9, false);
+            let out = temporary_dir(name);
+            let options = LearnOptions {
+                config: small_learning(9, 2, Schedule::Alternating),
+                connection: Connection::Remote(link(server.address())),
+                out: Some(out.clone()),
+                resume: None,
+                stop_after_runs: None,
+                log: true,
+            };
+            assert!(
+                learn(options, NoopObserver)
+                    .expect("the learning runs")
+                    .summary
+                    .finished
+            );
+            std::fs::read(out.join(LOG_FILE)).expect("the log is written")
+        })
+        .collect();
+    assert!(logs[0].len() > 10_000, "{} bytes", logs[0].len());
+    assert!(
+        logs[0] == logs[1],
+        "{} bytes against {}",
+        logs[0].len(),
+        logs[1].len()
+    );
+}

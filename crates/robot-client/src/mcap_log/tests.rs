@@ -8,8 +8,8 @@ use ga::GenerationStats;
 
 use crate::log_schema::schema_names;
 use crate::{
-    LearnedBehaviour, Learner, LearningConfig, LearningObserver, LocalGroundTruth, LocalLink,
-    LogError, McapLogger, Readable, Review, Schedule, topics,
+    HandedTruth, LearnedBehaviour, Learner, LearningConfig, LearningObserver, LocalGroundTruth,
+    LocalLink, LogError, McapLogger, Readable, Review, Schedule, ThreadedObserver, topics,
 };
 
 /// Gathers the generation statistics the learning reports.
@@ -67,6 +67,43 @@ fn short_learning() -> Learning {
 fn learning() -> &'static Learning {
     static LEARNING: std::sync::OnceLock<Learning> = std::sync::OnceLock::new();
     LEARNING.get_or_init(short_learning)
+}
+
+/// The same short learning logged on a thread of its own, the truth read on the learning's thread and handed
+/// over, as `learn --in-process` does; the log's bytes.
+fn threaded_learning(name: &str) -> Vec<u8> {
+    let world = sim::World::new(sim::WorldConfig::default(), 4).unwrap();
+    let link = LocalLink::new(world, false);
+    let path = std::env::temp_dir().join(format!(
+        "robot-client-threaded-{name}-{}.mcap",
+        std::process::id()
+    ));
+    let handed = HandedTruth::new();
+    let logger = McapLogger::create(&path, handed.clone()).unwrap();
+    let logger =
+        ThreadedObserver::spawn_with_truth(LocalGroundTruth::new(link.clone()), handed, || logger);
+    let mut learner = Learner::new(short_config(), None, link.clone(), link, logger, None).unwrap();
+    assert!(learner.run().unwrap().finished);
+    learner.into_observer().join().finish().unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    let _ = std::fs::remove_file(&path);
+    bytes
+}
+
+#[test]
+fn the_same_seed_writes_the_same_bytes_on_either_thread() {
+    let (bytes, _) = learning();
+    let first = threaded_learning("first");
+    assert!(
+        first == *bytes,
+        "the logger's thread changed the log ({} bytes against {})",
+        first.len(),
+        bytes.len()
+    );
+    assert!(
+        first == threaded_learning("second"),
+        "the same seed, another log"
+    );
 }
 
 #[test]
