@@ -43,6 +43,7 @@ mod walking_layer;
 // The MCAP log and its offline review.
 mod ground_truth;
 mod log_error;
+mod log_json;
 mod log_schema;
 mod mcap_log;
 mod plots;

@@ -372,7 +372,7 @@ pub struct PoseMm {
 }
 
 /// The learning's own numbers (mm, degrees, the behaviours' inputs) are logged to 1e-4 of their unit.
-const OWN_SCALE: f64 = 1e4;
+pub(crate) const OWN_SCALE: f64 = 1e4;
 
 impl From<Pose> for PoseMm {
     fn from(pose: Pose) -> PoseMm {

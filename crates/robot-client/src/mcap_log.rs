@@ -19,6 +19,7 @@ use monitor_server::protocol::SessionFacts;
 use serde::Serialize;
 use sim::{Pitch, Pose, RobotId, WorldEvent};
 
+use crate::log_json::Json;
 use crate::log_schema::{
     Color, ControlPeriodMessage, CubePrimitive, CylinderPrimitive, FoxglovePose, FrameTransform,
     FrameTransformsRef, GenerationMessage, LinePrimitive, Log, LogLevel, Point3, PoseInFrame,
@@ -260,18 +261,34 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
     }
 
     fn write<T: Serialize>(&mut self, channel: u16, time_ns: u64, message: &T) {
+        if self.writer.is_none() {
+            return;
+        }
+        self.buffer.clear();
+        if let Err(error) = serde_json::to_writer(&mut self.buffer, message) {
+            return self.keep(Err(LogError::BadMessage {
+                topic: format!("channel {channel}"),
+                reason: error.to_string(),
+            }));
+        }
+        self.write_buffer(channel, time_ns);
+    }
+
+    /// Writes a message of every control period, encoded by `encode` (the same bytes serde_json would write,
+    /// faster: see [`log_json`](crate::log_json)).
+    fn write_json(&mut self, channel: u16, time_ns: u64, encode: impl FnOnce(&mut Json<'_>)) {
+        if self.writer.is_none() {
+            return;
+        }
+        self.buffer.clear();
+        encode(&mut Json(&mut self.buffer));
+        self.write_buffer(channel, time_ns);
+    }
+
+    /// Writes the message in the buffer.
+    fn write_buffer(&mut self, channel: u16, time_ns: u64) {
         let Some(writer) = self.writer.as_mut() else {
             return;
-        };
-        self.buffer.clear();
-        match serde_json::to_writer(&mut self.buffer, message) {
-            Ok(()) => {}
-            Err(error) => {
-                return self.keep(Err(LogError::BadMessage {
-                    topic: format!("channel {channel}"),
-                    reason: error.to_string(),
-                }));
-            }
         };
         self.sequence = self.sequence.wrapping_add(1);
         let header = MessageHeader {
@@ -631,11 +648,9 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
     fn on_control_period(&mut self, record: &ControlPeriodRecord) {
         let time_ns = record.time_ns;
         self.time_ns = time_ns;
-        self.write(
-            self.channels.control_period,
-            time_ns,
-            &ControlPeriodMessage::from(record),
-        );
+        self.write_json(self.channels.control_period, time_ns, |json| {
+            json.control_period(record);
+        });
         let robot = self.robot;
         let mut transforms = std::mem::take(&mut self.transforms);
         transforms.clear();
@@ -670,34 +685,28 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
             }
         };
         if !transforms.is_empty() {
-            self.write(
-                self.channels.tf,
-                time_ns,
-                &FrameTransformsRef {
+            self.write_json(self.channels.tf, time_ns, |json| {
+                json.frame_transforms(&FrameTransformsRef {
                     transforms: &transforms,
-                },
-            );
+                });
+            });
         }
         self.transforms = transforms;
         if let Some(pose) = monitor_robot {
-            self.write(
-                self.channels.monitor_robot,
-                time_ns,
-                &Self::pose_message(time_ns, pose),
-            );
+            let message = Self::pose_message(time_ns, pose);
+            self.write_json(self.channels.monitor_robot, time_ns, |json| {
+                json.pose_in_frame(&message);
+            });
         }
         if let Some(ball) = monitor_ball {
-            self.write(
-                self.channels.monitor_ball,
-                time_ns,
-                &Self::pose_message(
-                    time_ns,
-                    Pose {
-                        position: ball,
-                        heading: 0.0,
-                    },
-                ),
-            );
+            let ball = Pose {
+                position: ball,
+                heading: 0.0,
+            };
+            let message = Self::pose_message(time_ns, ball);
+            self.write_json(self.channels.monitor_ball, time_ns, |json| {
+                json.pose_in_frame(&message);
+            });
         }
     }
 
