@@ -101,7 +101,10 @@ fn bench(c: &mut Criterion) {
         b.iter(|| black_box(with_log_on_this_thread(&path)));
     });
     group.finish();
-    interleaved(&path);
+    // Not when criterion only profiles one variant (`--profile-time`).
+    if !std::env::args().any(|argument| argument == "--profile-time") {
+        interleaved(&path);
+    }
     let _ = std::fs::remove_file(&path);
 }
 

@@ -5,9 +5,11 @@
 //! learning reports is gathered into batches, so the observer's thread is woken once per batch, not once per
 //! control period (on a virtual machine a wake-up across cores costs several microseconds). The channel is
 //! bounded, so an observer that falls behind slows the robot down rather than filling memory, and the observer sees
-//! everything in the order it happened.
+//! everything in the order it happened. A batch the observer is done with comes back to be emptied and reused
+//! where it was filled: what the learning's thread allocates, it frees (freeing another thread's allocations
+//! makes the two threads contend for the allocator's locks).
 
-use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
+use std::sync::mpsc::{Receiver, SyncSender, TryRecvError, sync_channel};
 use std::thread::JoinHandle;
 
 use ga::GenerationStats;
@@ -19,20 +21,24 @@ use crate::{
     LearningObserver, LearningSummary, RunRecord, TimedEvent, TransitionRecord,
 };
 
-/// How many happenings are gathered before they are sent to the observer's thread. A batch is also sent at the
-/// end of every run and generation, so the observer's log is never more than a run behind.
-const BATCH: usize = 64;
+/// A batch is sent to the observer's thread after every control period whose step is a multiple of this (the
+/// monitor writes a batching logger's ground truth at the same steps), at the end of every run and generation (so
+/// the observer's log is never more than a run behind), and whenever [`MAX_BATCH`] happenings wait.
+pub(crate) const BATCH_STEPS: u64 = 64;
 
-/// How many batches may wait for the observer's thread before the learning waits for it. With [`BATCH`] this keeps
-/// the observer at most ~512 control periods behind, which also bounds how many ground-truth pushes wait for it
-/// on a monitor connection.
+/// The most happenings a batch holds.
+const MAX_BATCH: usize = 2 * BATCH_STEPS as usize;
+
+/// How many batches may wait for the observer's thread before the learning waits for it: the observer is at most
+/// ~512 control periods behind, which also bounds how many ground-truth pushes wait for it on a monitor
+/// connection.
 const CAPACITY: usize = 8;
 
 /// One call of a [`LearningObserver`] method, with owned arguments.
 enum Happening {
     Session(Box<(SessionFacts, LearningConfig)>),
     /// A control period, with its ground truth when it is read on the learning's thread.
-    ControlPeriod(Box<ControlPeriodRecord>, Option<TruthRead>),
+    ControlPeriod(ControlPeriodRecord, Option<TruthRead>),
     Transition(TransitionRecord),
     Event(TimedEvent),
     Run(Box<RunRecord>),
@@ -65,6 +71,8 @@ impl std::fmt::Debug for Happening {
 /// ```
 pub struct ThreadedObserver<O> {
     sender: Option<SyncSender<Vec<Happening>>>,
+    /// The batches the observer is done with, to be emptied here.
+    returned: Receiver<Vec<Happening>>,
     /// The happenings not sent yet.
     batch: Vec<Happening>,
     /// Read on this thread for every control period and handed over with it, when the observer's truth must be.
@@ -113,14 +121,16 @@ impl<O: LearningObserver + Send + 'static> ThreadedObserver<O> {
         make: impl FnOnce() -> O + Send + 'static,
     ) -> Self {
         let (sender, receiver) = sync_channel(CAPACITY);
+        let (give_back, returned) = sync_channel(CAPACITY + 1);
         let (truth, handed) = truth.unzip();
         let thread = std::thread::Builder::new()
             .name("learning-observer".into())
-            .spawn(move || serve(make(), handed.as_ref(), &receiver))
+            .spawn(move || serve(make(), handed.as_ref(), &receiver, &give_back))
             .expect("a thread for the observer");
         ThreadedObserver {
             sender: Some(sender),
-            batch: Vec::with_capacity(BATCH),
+            returned,
+            batch: Vec::with_capacity(MAX_BATCH),
             truth,
             thread: Some(thread),
         }
@@ -143,11 +153,11 @@ impl<O> ThreadedObserver<O> {
         }
     }
 
-    /// Adds a happening to the batch; sends the batch when it is full or when `now` (the end of a run, a
-    /// generation, a session or the learning).
+    /// Adds a happening to the batch; sends the batch when it is full or when `now` (a step that is a multiple
+    /// of [`BATCH_STEPS`], the end of a run, a generation, a session or the learning).
     fn send(&mut self, happening: Happening, now: bool) {
         self.batch.push(happening);
-        if now || self.batch.len() >= BATCH {
+        if now || self.batch.len() >= MAX_BATCH {
             self.send_batch();
         }
     }
@@ -156,7 +166,14 @@ impl<O> ThreadedObserver<O> {
         if self.batch.is_empty() {
             return;
         }
-        let batch = std::mem::replace(&mut self.batch, Vec::with_capacity(BATCH));
+        let next = match self.returned.try_recv() {
+            Ok(mut batch) => {
+                batch.clear();
+                batch
+            }
+            Err(TryRecvError::Empty | TryRecvError::Disconnected) => Vec::with_capacity(MAX_BATCH),
+        };
+        let batch = std::mem::replace(&mut self.batch, next);
         // A closed channel means the observer thread panicked; `join` reports it.
         if let Some(sender) = &self.sender
             && sender.send(batch).is_err()
@@ -180,27 +197,36 @@ fn serve<O: LearningObserver>(
     mut observer: O,
     handed: Option<&HandedTruth>,
     receiver: &Receiver<Vec<Happening>>,
+    give_back: &SyncSender<Vec<Happening>>,
 ) -> O {
-    for batch in receiver {
-        for happening in batch {
+    for mut batch in receiver {
+        for happening in &mut batch {
             match happening {
                 Happening::Session(session) => observer.on_session(&session.0, &session.1),
                 Happening::ControlPeriod(record, truth) => {
-                    if let (Some(handed), Some(truth)) = (handed, truth) {
-                        handed.hand(truth);
+                    if let Some(handed) = handed {
+                        handed.hand(match truth {
+                            // A copy: the original goes back with the batch, to be freed where it was made.
+                            Some(Ok(frame)) => Ok(frame.clone()),
+                            // Once at most: a failing source is dropped.
+                            Some(Err(_)) => truth.take().unwrap_or(Ok(None)),
+                            None => Ok(None),
+                        });
                     }
-                    observer.on_control_period(&record);
+                    observer.on_control_period(record);
                 }
-                Happening::Transition(record) => observer.on_transition(&record),
-                Happening::Event(event) => observer.on_event(&event),
-                Happening::Run(record) => observer.on_run(&record),
-                Happening::DiscardedRun(record) => observer.on_discarded_run(&record),
+                Happening::Transition(record) => observer.on_transition(record),
+                Happening::Event(event) => observer.on_event(event),
+                Happening::Run(record) => observer.on_run(record),
+                Happening::DiscardedRun(record) => observer.on_discarded_run(record),
                 Happening::Generation(behaviour, stats) => {
-                    observer.on_generation(behaviour, &stats);
+                    observer.on_generation(*behaviour, stats);
                 }
-                Happening::Finish(summary) => observer.on_finish(&summary),
+                Happening::Finish(summary) => observer.on_finish(summary),
             }
         }
+        // If the learning's thread has enough batches to reuse, this one is freed here after all.
+        let _ = give_back.try_send(batch);
     }
     observer
 }
@@ -212,8 +238,8 @@ impl<O> LearningObserver for ThreadedObserver<O> {
     }
     fn on_control_period(&mut self, record: &ControlPeriodRecord) {
         let truth = self.truth.as_mut().map(|truth| truth.truth_at(record.step));
-        let happening = Happening::ControlPeriod(Box::new(record.clone()), truth);
-        self.send(happening, false);
+        let happening = Happening::ControlPeriod(record.clone(), truth);
+        self.send(happening, record.step.is_multiple_of(BATCH_STEPS));
     }
     fn on_transition(&mut self, record: &TransitionRecord) {
         self.send(Happening::Transition(*record), false);
