@@ -39,29 +39,8 @@ impl Shared {
 /// The session's state.
 enum Session {
     AwaitingHello,
-    Open {
-        role: Role,
-        body: Option<RobotId>,
-        /// How many pushes are written at a time (the subscription's `batch`; 1 without one).
-        batch: u32,
-    },
+    Open { role: Role, body: Option<RobotId> },
 }
-
-impl Session {
-    /// How many pushes are written at a time.
-    fn batch(&self) -> u32 {
-        match self {
-            Session::AwaitingHello => 1,
-            Session::Open { batch, .. } => *batch,
-        }
-    }
-}
-
-/// How full the write buffer may get before it is written anyway: tokio-util's default, for a connection whose
-/// pushes are written one by one.
-const PLAIN_BUFFER_BYTES: usize = 8 * 1024;
-/// The same for a connection that batches its pushes: a batch of [`MAX_BATCH`] frames of a few hundred bytes fits.
-const BATCH_BUFFER_BYTES: usize = 256 * 1024;
 
 /// A reply to send now.
 enum Reply {
@@ -86,19 +65,17 @@ pub(crate) async fn serve(
 ) {
     let _ = stream.set_nodelay(true);
     let mut framed = Framed::new(stream, LineCodec::new(shared.config.max_frame_bytes));
-    framed.set_backpressure_boundary(PLAIN_BUFFER_BYTES);
     let (outbox, mut inbox) = mpsc::channel::<String>(OUTBOX_CAPACITY);
     let mut session = Session::AwaitingHello;
     let idle_timeout = shared.config.idle_timeout;
     let mut idle_deadline = Instant::now() + idle_timeout;
-    // Pushes fed into the write buffer and not yet written (a batching subscription holds them back).
-    let mut held = 0;
     loop {
         tokio::select! {
             frame = framed.next() => {
                 idle_deadline = Instant::now() + idle_timeout;
                 // Whatever was pushed before this request goes out before its reply.
-                if write_held_pushes(&mut framed, &mut inbox, &mut held).await.is_err() {
+                shared.hub().release_held(client);
+                if write_waiting_pushes(&mut framed, &mut inbox).await.is_err() {
                     break;
                 }
                 let next = match frame {
@@ -129,14 +106,7 @@ pub(crate) async fn serve(
                 }
             }
             Some(line) = inbox.recv() => {
-                held += 1;
-                let written = if held >= session.batch() {
-                    held = 0;
-                    framed.send(line).await
-                } else {
-                    framed.feed(line).await
-                };
-                if written.is_err() {
+                if framed.send(line).await.is_err() {
                     break;
                 }
             }
@@ -157,18 +127,17 @@ pub(crate) async fn serve(
     tracing::debug!(client, "connection closed");
 }
 
-/// Writes the pushes held back and those waiting in the inbox, if any.
-async fn write_held_pushes(
+/// Writes the pushes waiting in the inbox, if any.
+async fn write_waiting_pushes(
     framed: &mut Framed<TcpStream, LineCodec>,
     inbox: &mut mpsc::Receiver<String>,
-    held: &mut u32,
 ) -> Result<(), LineError> {
+    let mut waiting = false;
     while let Ok(line) = inbox.try_recv() {
         framed.feed(line).await?;
-        *held += 1;
+        waiting = true;
     }
-    if *held > 0 {
-        *held = 0;
+    if waiting {
         framed.flush().await?;
     }
     Ok(())
@@ -208,7 +177,7 @@ async fn handle_line(
         }
     };
     let id = Some(frame.id);
-    match (&mut *session, frame.request) {
+    match (&*session, frame.request) {
         (
             Session::AwaitingHello,
             Request::Hello {
@@ -248,11 +217,7 @@ async fn handle_line(
             match joined {
                 Err(refusal) => send(framed, id, error(refusal.code, refusal.message)).await,
                 Ok(body) => {
-                    *session = Session::Open {
-                        role,
-                        body,
-                        batch: 1,
-                    };
+                    *session = Session::Open { role, body };
                     let facts = {
                         let hub = shared.hub();
                         let world = hub.world();
@@ -295,29 +260,10 @@ async fn handle_line(
             )
             .await
         }
-        (Session::Open { role, body, .. }, request) => {
+        (Session::Open { role, body }, request) => {
             let bye = matches!(request, Request::Bye);
-            let batch = match request {
-                Request::Subscribe { batch, .. } => Some(batch),
-                Request::Unsubscribe => Some(1),
-                _ => None,
-            };
-            let reply = handle_open(request, frame.id, client, (*role, *body), shared, outbox);
-            if let (
-                Some(batch),
-                Some(Reply::Typed(Response::Subscribed { .. } | Response::Unsubscribed)),
-            ) = (batch, &reply)
-            {
-                framed.set_backpressure_boundary(if batch > 1 {
-                    BATCH_BUFFER_BYTES
-                } else {
-                    PLAIN_BUFFER_BYTES
-                });
-                if let Session::Open { batch: current, .. } = session {
-                    *current = batch;
-                }
-            }
-            let sent = match reply {
+            let session = (*role, *body);
+            let sent = match handle_open(request, frame.id, client, session, shared, outbox) {
                 Some(Reply::Typed(response)) => send(framed, id, response).await,
                 Some(Reply::Encoded(line)) => match framed.send(line).await {
                     Ok(()) => Next::Continue,
@@ -391,9 +337,14 @@ fn handle_open(
                     "only observers may see the ground truth".into(),
                 ));
             }
-            shared
-                .hub()
-                .subscribe(client, Some(Subscription { every_steps, truth }));
+            shared.hub().subscribe(
+                client,
+                Some(Subscription {
+                    every_steps,
+                    truth,
+                    batch,
+                }),
+            );
             reply(Response::Subscribed { every_steps })
         }
         Request::Unsubscribe => {

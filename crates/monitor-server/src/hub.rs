@@ -3,7 +3,8 @@
 //! Connections lock the hub for the few microseconds a request takes; the connection that completes the lockstep
 //! barrier steps the world itself, so a round trip needs no extra task hop. Everything a step produces (events,
 //! `walked` replies, subscribed positions) goes through each client's outbox, in order, so a robot always sees a
-//! step's events before that step's `walked` reply.
+//! step's events before that step's `walked` reply. A client whose subscription batches has its pushes held back
+//! here and sent as one item, so its connection wakes and writes once per batch.
 
 use std::collections::BTreeMap;
 use std::sync::Arc;
@@ -26,6 +27,39 @@ struct Client {
     role: Role,
     outbox: mpsc::Sender<String>,
     subscription: Option<Subscription>,
+    /// The pushes a batching subscription holds back, one frame per line (no newline after the last).
+    held: String,
+}
+
+impl Client {
+    fn batches(&self) -> bool {
+        self.subscription.is_some_and(|s| s.batch > 1)
+    }
+
+    /// Sends a push, or holds it back when the subscription batches.
+    fn push(&mut self, line: &str) {
+        if self.batches() {
+            self.hold().push_str(line);
+        } else {
+            send(self, line.to_owned());
+        }
+    }
+
+    /// The held pushes, ready for one more line.
+    fn hold(&mut self) -> &mut String {
+        if !self.held.is_empty() {
+            self.held.push('\n');
+        }
+        &mut self.held
+    }
+
+    /// Sends the pushes held back, if any.
+    fn release(&mut self) {
+        if !self.held.is_empty() {
+            let held = std::mem::take(&mut self.held);
+            send(self, held);
+        }
+    }
 }
 
 /// A client's standing request for positions.
@@ -35,6 +69,9 @@ pub(crate) struct Subscription {
     pub(crate) every_steps: u32,
     /// Add the ground truth to each push.
     pub(crate) truth: bool,
+    /// Send the pushes this many at a time: held back until a step that is a multiple of `every_steps × batch`
+    /// (or a request of the client).
+    pub(crate) batch: u32,
 }
 
 /// The world and everything about it that connections share.
@@ -162,6 +199,7 @@ impl Hub {
                 role,
                 outbox,
                 subscription: None,
+                held: String::new(),
             },
         );
         Ok(body)
@@ -192,7 +230,16 @@ impl Hub {
 
     pub(crate) fn subscribe(&mut self, client: ClientId, subscription: Option<Subscription>) {
         if let Some(entry) = self.clients.get_mut(&client) {
+            // What the old subscription held back goes first.
+            entry.release();
             entry.subscription = subscription;
+        }
+    }
+
+    /// Sends what `client`'s batching subscription holds back (before the reply to a request of it).
+    pub(crate) fn release_held(&mut self, client: ClientId) {
+        if let Some(entry) = self.clients.get_mut(&client) {
+            entry.release();
         }
     }
 
@@ -263,8 +310,8 @@ impl Hub {
                     event,
                 },
             });
-            for client in self.clients.values() {
-                push(client, line.clone());
+            for client in self.clients.values_mut() {
+                client.push(&line);
             }
         }
         for (index, (owner, pending)) in self
@@ -273,7 +320,7 @@ impl Hub {
             .zip(self.pending_walks.iter_mut())
             .enumerate()
         {
-            let Some(client) = owner.and_then(|owner| self.clients.get(&owner)) else {
+            let Some(client) = owner.and_then(|owner| self.clients.get_mut(&owner)) else {
                 pending.clear();
                 continue;
             };
@@ -289,7 +336,9 @@ impl Hub {
                     time_ns,
                     readings: *readings,
                 };
-                push(
+                // A reply: whatever the client's subscription held back goes first.
+                client.release();
+                send(
                     client,
                     encode(&ResponseFrame {
                         id: Some(id),
@@ -307,16 +356,26 @@ impl Hub {
             .filter(|(_, subscription)| step.is_multiple_of(u64::from(subscription.every_steps)))
             .collect();
         for (id, subscription) in subscribers {
-            let line = if subscription.truth {
-                let truth = &*with_truth.get_or_insert_with(|| encode(&self.ground_truth()));
-                positions_frame(None, &self.encoded_observation(), Some(truth))
-            } else {
-                plain
-                    .get_or_insert_with(|| positions_frame(None, &self.encoded_observation(), None))
-                    .clone()
+            let observation = self.encoded_observation();
+            if subscription.truth && with_truth.is_none() {
+                with_truth = Some(encode(&self.ground_truth()));
+            }
+            let truth = with_truth.as_deref().filter(|_| subscription.truth);
+            let Some(client) = self.clients.get_mut(&id) else {
+                continue;
             };
-            if let Some(client) = self.clients.get(&id) {
-                push(client, line);
+            if client.batches() {
+                // Written straight into the held text: no frame of its own.
+                write_positions_frame(client.hold(), None, &observation, truth);
+                let group = u64::from(subscription.every_steps) * u64::from(subscription.batch);
+                if step.is_multiple_of(group) {
+                    client.release();
+                }
+            } else if subscription.truth {
+                send(client, positions_frame(None, &observation, truth));
+            } else {
+                let line = plain.get_or_insert_with(|| positions_frame(None, &observation, None));
+                send(client, line.clone());
             }
         }
     }
@@ -329,17 +388,38 @@ impl Hub {
 
 /// A `positions` frame around an already encoded observation (and ground truth), as [`encode`] would write it.
 pub(crate) fn positions_frame(id: Option<u64>, observation: &str, truth: Option<&str>) -> String {
-    let id = id.map_or_else(|| "null".to_owned(), |id| id.to_string());
-    match truth {
-        None => format!(r#"{{"id":{id},"type":"positions","observation":{observation}}}"#),
-        Some(truth) => format!(
-            r#"{{"id":{id},"type":"positions","observation":{observation},"truth":{truth}}}"#
-        ),
+    let mut line = String::new();
+    write_positions_frame(&mut line, id, observation, truth);
+    line
+}
+
+/// [`positions_frame`], appended to `out`.
+fn write_positions_frame(
+    out: &mut String,
+    id: Option<u64>,
+    observation: &str,
+    truth: Option<&str>,
+) {
+    use std::fmt::Write;
+    out.push_str(r#"{"id":"#);
+    match id {
+        // Writing into a `String` cannot fail.
+        Some(id) => {
+            let _ = write!(out, "{id}");
+        }
+        None => out.push_str("null"),
     }
+    out.push_str(r#","type":"positions","observation":"#);
+    out.push_str(observation);
+    if let Some(truth) = truth {
+        out.push_str(r#","truth":"#);
+        out.push_str(truth);
+    }
+    out.push('}');
 }
 
 /// Queues a frame for a client; a client whose outbox is full misses it (it is not reading).
-fn push(client: &Client, line: String) {
+fn send(client: &Client, line: String) {
     if client.outbox.try_send(line).is_err() {
         tracing::warn!("a client's outbox is full or closed; a pushed frame was dropped");
     }

@@ -57,9 +57,10 @@ pub enum Request {
         /// learning). Observers only.
         #[serde(default, skip_serializing_if = "std::ops::Not::not")]
         truth: bool,
-        /// Write the pushes this many at a time (1 to [`MAX_BATCH`], default 1): fewer writes and fewer wake-ups
-        /// for a reader that is not in a hurry, such as a logger. Any request of the client first writes the
-        /// pushes held back, so a `ping` answered means every push before it has arrived.
+        /// Write the pushes this many at a time (1 to [`MAX_BATCH`], default 1): they (and the events) are held
+        /// back and written with the push of every step that is a multiple of `every_steps × batch`, so a reader
+        /// that is not in a hurry, such as a logger, is woken once per batch. Any request of the client first
+        /// writes what is held back, so a `ping` answered means every push before it has arrived.
         #[serde(default = "one", skip_serializing_if = "is_one")]
         batch: u32,
     },

@@ -139,11 +139,14 @@ impl GroundTruth for HandedTruth {
 /// timeout is 120 s; 256 control periods of 100 ms are 25.6 s even in real time).
 const PING_EVERY: u32 = 256;
 
-/// How many pushes the server writes at a time: one write on the server's side, and one wake-up of the logger's
-/// thread, per this many control periods.
-const TRUTH_BATCH: u32 = 16;
+/// How many pushes the server writes at a time: the frames of the steps up to each multiple of this, in one write
+/// and one wake-up of the logger's thread. It is the size of the batches the learning hands to the logger's thread
+/// ([`ThreadedObserver`](crate::ThreadedObserver) sends one after every such step too), so the logger finds the
+/// frames of a batch already written and only asks for the ones held back (with a `ping`) after a batch that a run's
+/// end cut short.
+const TRUTH_BATCH: u32 = crate::threaded_observer::BATCH_STEPS as u32;
 
-/// The read buffer: large enough that one read takes whatever the server has written (a batch is ~8 KiB).
+/// The read buffer: large enough that one read takes whatever the server has written (a batch is ~30 KiB).
 const READ_BUFFER_BYTES: usize = 256 * 1024;
 
 /// The ground truth over an observer connection of its own to the monitor server, subscribed to every step with
