@@ -11,6 +11,7 @@ use monitor_server::protocol::{
     ErrorCode, PROTOCOL_VERSION, Request, RequestFrame, Response, ResponseFrame, Role, encode,
 };
 use nalgebra::Point2;
+use serde::Deserialize;
 use sim::{OverheadObservation, Pose, RobotId};
 
 use crate::{ClientError, LinkConfig, LocalLink};
@@ -149,6 +150,26 @@ const TRUTH_BATCH: u32 = crate::threaded_observer::BATCH_STEPS as u32;
 /// The read buffer: large enough that one read takes whatever the server has written (a batch is ~30 KiB).
 const READ_BUFFER_BYTES: usize = 256 * 1024;
 
+/// A `positions` push with the ground truth, decoded on its own: the general [`ResponseFrame`] (a tagged enum
+/// behind a flattened field) makes serde hold every value of a frame in memory before it knows the frame's type,
+/// which is most of the cost of reading one push per control period. Any other frame fails to decode as this and
+/// is read as a [`ResponseFrame`].
+#[derive(Debug, Deserialize)]
+struct TruthPush {
+    id: Option<u64>,
+    #[serde(rename = "type")]
+    _kind: PositionsType,
+    observation: OverheadObservation,
+    truth: monitor_server::protocol::GroundTruth,
+}
+
+/// The only `type` a [`TruthPush`] has.
+#[derive(Debug, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum PositionsType {
+    Positions,
+}
+
 /// The ground truth over an observer connection of its own to the monitor server, subscribed to every step with
 /// `truth: true` (simulation only), the pushes written [`TRUTH_BATCH`] at a time.
 ///
@@ -262,33 +283,50 @@ impl TcpGroundTruth {
         Ok(id)
     }
 
-    /// Reads one frame; positions pushes with truth are kept as the latest.
-    fn read_frame(&mut self) -> Result<ResponseFrame, ClientError> {
+    /// Reads one frame: a `positions` push with the truth is kept as the latest (`None`), any other frame is
+    /// returned.
+    fn read_frame(&mut self) -> Result<Option<ResponseFrame>, ClientError> {
         self.line.clear();
         match self.reader.read_line(&mut self.line) {
             Ok(0) => Err(self.lost("the monitor closed the observer connection")),
             Ok(_) => {
-                let frame: ResponseFrame =
-                    serde_json::from_str(self.line.trim_end()).map_err(|error| {
-                        ClientError::Protocol(format!("bad frame from the monitor: {error}"))
-                    })?;
-                if let (
-                    None,
-                    Response::Positions {
-                        observation,
-                        truth: Some(truth),
-                    },
-                ) = (frame.id, &frame.response)
+                let text = self.line.trim_end();
+                if let Ok(push) = serde_json::from_str::<TruthPush>(text)
+                    && push.id.is_none()
                 {
                     self.latest = Some(TruthFrame {
-                        step: observation.step,
-                        time_ns: observation.time_ns,
-                        robots: truth.robots.clone(),
-                        ball: truth.ball,
-                        observation: observation.clone(),
+                        step: push.observation.step,
+                        time_ns: push.observation.time_ns,
+                        robots: push.truth.robots,
+                        ball: push.truth.ball,
+                        observation: push.observation,
                     });
+                    return Ok(None);
                 }
-                Ok(frame)
+                let frame: ResponseFrame = serde_json::from_str(text).map_err(|error| {
+                    ClientError::Protocol(format!("bad frame from the monitor: {error}"))
+                })?;
+                match frame {
+                    // A push the fast path did not take (it would, as the monitor writes them today).
+                    ResponseFrame {
+                        id: None,
+                        response:
+                            Response::Positions {
+                                observation,
+                                truth: Some(truth),
+                            },
+                    } => {
+                        self.latest = Some(TruthFrame {
+                            step: observation.step,
+                            time_ns: observation.time_ns,
+                            robots: truth.robots,
+                            ball: truth.ball,
+                            observation,
+                        });
+                        Ok(None)
+                    }
+                    frame => Ok(Some(frame)),
+                }
             }
             Err(error) => Err(self.lost(error.to_string())),
         }
@@ -299,7 +337,9 @@ impl TcpGroundTruth {
         let kind = request.kind();
         let id = self.send(request)?;
         loop {
-            let frame = self.read_frame()?;
+            let Some(frame) = self.read_frame()? else {
+                continue;
+            };
             if frame.id == Some(id) {
                 return match frame.response {
                     Response::Error { code, message } => Err(ClientError::Refused {
@@ -326,15 +366,15 @@ impl GroundTruth for TcpGroundTruth {
                 // Everything written so far was read: the frame may be held back in the server's batch.
                 self.ping()?;
             }
-            match self.read_frame()?.response {
-                Response::Error { code, message } => {
+            match self.read_frame()?.map(|frame| frame.response) {
+                Some(Response::Error { code, message }) => {
                     return Err(ClientError::Refused {
                         request: "subscribe",
                         code,
                         message,
                     });
                 }
-                Response::Pong { .. } => self.ping_pending = false,
+                Some(Response::Pong { .. }) => self.ping_pending = false,
                 _ => {}
             }
         }
