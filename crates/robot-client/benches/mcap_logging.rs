@@ -109,10 +109,11 @@ fn bench(c: &mut Criterion) {
 }
 
 /// How many rounds of the three variants the interleaved measurement takes.
-const ROUNDS: usize = 5;
+const ROUNDS: usize = 7;
 
 /// The three variants in turn, [`ROUNDS`] times, so that all see the same machine load (others' builds come and
-/// go on the shared machine); prints the median wall time of each and the log's share on top.
+/// go on the shared machine); prints the median wall time of each, and the log's share on top as the median of the
+/// rounds' own ratios (a round's three runs are seconds apart, so they share the load best).
 fn interleaved(path: &Path) {
     let mut times: [Vec<f64>; 3] = Default::default();
     for _ in 0..ROUNDS {
@@ -126,15 +127,23 @@ fn interleaved(path: &Path) {
         black_box(with_log_on_this_thread(path));
         times[2].push(start.elapsed().as_secs_f64());
     }
-    let [without, own, robots] = times.map(|mut samples| {
+    let median = |mut samples: Vec<f64>| {
         samples.sort_by(f64::total_cmp);
         samples[samples.len() / 2]
-    });
+    };
+    let on_top = |variant: usize| {
+        let ratios = times[variant]
+            .iter()
+            .zip(&times[0])
+            .map(|(with, without)| (with / without - 1.0) * 100.0);
+        median(ratios.collect())
+    };
+    let (own, robots) = (on_top(1), on_top(2));
+    let [without, with, on_robots] = times.map(median);
     eprintln!(
-        "interleaved medians of {ROUNDS} rounds: without a log {without:.3} s, with the log on its own thread \
-         {own:.3} s ({:+.1} %), on the robot's thread {robots:.3} s ({:+.1} %)",
-        (own / without - 1.0) * 100.0,
-        (robots / without - 1.0) * 100.0
+        "interleaved, {ROUNDS} rounds: medians without a log {without:.3} s, with the log on its own thread {with:.3} s, \
+         on the robot's thread {on_robots:.3} s; the log on top (median of the rounds): {own:+.1} % on its own thread, \
+         {robots:+.1} % on the robot's thread"
     );
 }
 
