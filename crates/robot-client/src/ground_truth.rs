@@ -147,7 +147,7 @@ const PING_EVERY: u32 = 256;
 /// end cut short.
 const TRUTH_BATCH: u32 = crate::threaded_observer::BATCH_STEPS as u32;
 
-/// The read buffer: large enough that one read takes whatever the server has written (a batch is ~30 KiB).
+/// The read buffer: large enough that one read takes whatever the server has written (a batch is ~120 KiB).
 const READ_BUFFER_BYTES: usize = 256 * 1024;
 
 /// A `positions` push with the ground truth, decoded on its own: the general [`ResponseFrame`] (a tagged enum

@@ -24,15 +24,15 @@ use crate::{
 /// A batch is sent to the observer's thread after every control period whose step is a multiple of this (the
 /// monitor writes a batching logger's ground truth at the same steps), at the end of every run and generation (so
 /// the observer's log is never more than a run behind), and whenever [`MAX_BATCH`] happenings wait.
-pub(crate) const BATCH_STEPS: u64 = 64;
+pub(crate) const BATCH_STEPS: u64 = 256;
 
 /// The most happenings a batch holds.
 const MAX_BATCH: usize = 2 * BATCH_STEPS as usize;
 
 /// How many batches may wait for the observer's thread before the learning waits for it: the observer is at most
-/// ~512 control periods behind, which also bounds how many ground-truth pushes wait for it on a monitor
-/// connection.
-const CAPACITY: usize = 8;
+/// about a thousand control periods behind (100 s of simulated time, a few runs), which also bounds how many
+/// ground-truth pushes wait for it on a monitor connection.
+const CAPACITY: usize = 4;
 
 /// One call of a [`LearningObserver`] method, with owned arguments.
 enum Happening {
