@@ -11,8 +11,8 @@ use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use robot_client::{
-    HandedTruth, Learner, LearningConfig, LearningSummary, LocalGroundTruth, LocalLink, McapLogger,
-    NoopObserver, ThreadedObserver,
+    Learner, LearningConfig, LearningSummary, LocalGroundTruth, LocalLink, McapLogger,
+    NoopObserver, threaded_local_log,
 };
 use sim::{World, WorldConfig};
 
@@ -55,13 +55,10 @@ fn with_log_on_this_thread(path: &Path) -> LearningSummary {
     learner.run().expect("the learning runs")
 }
 
-/// The log on a thread of its own, the truth read on the robot's thread and handed over.
+/// The log on a thread of its own, the truth read on the robot's thread and handed over, as `learn` writes it.
 fn with_log(path: &Path) -> LearningSummary {
     let link = link();
-    let handed = HandedTruth::new();
-    let logger = McapLogger::create(path, handed.clone()).expect("the log file");
-    let logger =
-        ThreadedObserver::spawn_with_truth(LocalGroundTruth::new(link.clone()), handed, || logger);
+    let logger = threaded_local_log(path, &link).expect("the log file");
     let mut learner = Learner::new(
         LearningConfig::default(),
         None,

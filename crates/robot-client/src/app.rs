@@ -146,15 +146,7 @@ pub fn learn(
                     summary
                 }
                 TruthSource::Local(link) => {
-                    // In-process the logger runs on its own thread too (the machine's other core is otherwise
-                    // idle in one learning); the world cannot leave this thread, so the truth is read here.
-                    let handed = HandedTruth::new();
-                    let logger = create_log(path, handed.clone())?;
-                    let logger = ThreadedObserver::spawn_with_truth(
-                        LocalGroundTruth::new(link.clone()),
-                        handed,
-                        move || logger,
-                    );
+                    let logger = threaded_local_log(path, link)?;
                     let (summary, (_, logger)) = run_learner(
                         config,
                         state,
@@ -175,6 +167,30 @@ pub fn learn(
         directory: root,
         log,
     })
+}
+
+/// The MCAP log of a learning over the in-process `link`, as [`learn`] writes it (its benchmark uses this too): on
+/// a thread of its own (the machine's other core is otherwise idle in one learning), the truth read on the calling
+/// thread (the world cannot leave it) and handed over with each control period.
+///
+/// Neither thread is pinned: pinned, the robot's thread shares its core with whatever the system runs there (the
+/// log's own write-back among it) while the other core idles, and the learning measured a quarter slower.
+///
+/// # Errors
+///
+/// [`ClientError::Io`] when the file cannot be created or its header written.
+pub fn threaded_local_log(
+    path: &std::path::Path,
+    link: &LocalLink,
+) -> Result<ThreadedObserver<McapLogger<std::io::BufWriter<std::fs::File>, HandedTruth>>, ClientError>
+{
+    let handed = HandedTruth::new();
+    let logger = create_log(path, handed.clone())?;
+    Ok(ThreadedObserver::spawn_with_truth(
+        LocalGroundTruth::new(link.clone()),
+        handed,
+        move || logger,
+    ))
 }
 
 /// Runs a learning to its end and gives back its observer with the outcome.

@@ -78,7 +78,7 @@ pub use self::tcp_link::{LinkConfig, ReconnectPolicy, TcpBody, TcpMonitor};
 pub use self::threaded_observer::ThreadedObserver;
 pub use self::walking_layer::WalkingLayer;
 
-pub use self::app::LOG_FILE;
+pub use self::app::{LOG_FILE, threaded_local_log};
 pub use self::ground_truth::{
     GroundTruth, HandedTruth, LocalGroundTruth, NoGroundTruth, TcpGroundTruth, TruthFrame,
 };
