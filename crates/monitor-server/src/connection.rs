@@ -17,8 +17,8 @@ use crate::config::Config;
 use crate::hub::{ClientId, Hub, OUTBOX_CAPACITY, Subscription, positions_frame};
 use crate::line_codec::{Line, LineCodec, LineError};
 use crate::protocol::{
-    ClockMode, ErrorCode, PROTOCOL_VERSION, Request, Response, ResponseFrame, Role, SessionFacts,
-    decode_request, encode,
+    ClockMode, ErrorCode, MAX_BATCH, PROTOCOL_VERSION, Request, Response, ResponseFrame, Role,
+    SessionFacts, decode_request, encode,
 };
 
 /// What the server shares with every connection.
@@ -73,6 +73,11 @@ pub(crate) async fn serve(
         tokio::select! {
             frame = framed.next() => {
                 idle_deadline = Instant::now() + idle_timeout;
+                // Whatever was pushed before this request goes out before its reply.
+                shared.hub().release_held(client);
+                if write_waiting_pushes(&mut framed, &mut inbox).await.is_err() {
+                    break;
+                }
                 let next = match frame {
                     None => Next::Close,
                     Some(Ok(Line::Text(line))) => {
@@ -120,6 +125,22 @@ pub(crate) async fn serve(
         shared.hub().leave(client);
     }
     tracing::debug!(client, "connection closed");
+}
+
+/// Writes the pushes waiting in the inbox, if any.
+async fn write_waiting_pushes(
+    framed: &mut Framed<TcpStream, LineCodec>,
+    inbox: &mut mpsc::Receiver<String>,
+) -> Result<(), LineError> {
+    let mut waiting = false;
+    while let Ok(line) = inbox.try_recv() {
+        framed.feed(line).await?;
+        waiting = true;
+    }
+    if waiting {
+        framed.flush().await?;
+    }
+    Ok(())
 }
 
 fn error(code: ErrorCode, message: String) -> Response {
@@ -293,11 +314,21 @@ fn handle_open(
                 Some(Reply::Encoded(line))
             }
         }
-        Request::Subscribe { every_steps, truth } => {
+        Request::Subscribe {
+            every_steps,
+            truth,
+            batch,
+        } => {
             if every_steps == 0 {
                 return reply(error(
                     ErrorCode::OutOfRange,
                     "`every_steps` must be at least 1".into(),
+                ));
+            }
+            if !(1..=MAX_BATCH).contains(&batch) {
+                return reply(error(
+                    ErrorCode::OutOfRange,
+                    format!("`batch` must be between 1 and {MAX_BATCH}"),
                 ));
             }
             if truth && role != Role::Observer {
@@ -306,9 +337,14 @@ fn handle_open(
                     "only observers may see the ground truth".into(),
                 ));
             }
-            shared
-                .hub()
-                .subscribe(client, Some(Subscription { every_steps, truth }));
+            shared.hub().subscribe(
+                client,
+                Some(Subscription {
+                    every_steps,
+                    truth,
+                    batch,
+                }),
+            );
             reply(Response::Subscribed { every_steps })
         }
         Request::Unsubscribe => {

@@ -44,6 +44,7 @@ mod walking_layer;
 // The MCAP log and its offline review.
 mod ground_truth;
 mod log_error;
+mod log_json;
 mod log_schema;
 mod mcap_log;
 mod plots;
@@ -78,9 +79,9 @@ pub use self::tcp_link::{LinkConfig, ReconnectPolicy, TcpBody, TcpMonitor};
 pub use self::threaded_observer::ThreadedObserver;
 pub use self::walking_layer::WalkingLayer;
 
-pub use self::app::LOG_FILE;
+pub use self::app::{LOG_FILE, threaded_local_log};
 pub use self::ground_truth::{
-    GroundTruth, LocalGroundTruth, NoGroundTruth, TcpGroundTruth, TruthFrame,
+    GroundTruth, HandedTruth, LocalGroundTruth, NoGroundTruth, TcpGroundTruth, TruthFrame,
 };
 pub use self::log_error::LogError;
 pub use self::log_schema::{
