@@ -134,31 +134,15 @@ pub fn learn(
                         pin_current_thread(core);
                         logger
                     });
-                    let (summary, (_, logger)) = run_learner(
-                        config,
-                        state,
-                        body,
-                        monitor,
-                        (observer, logger),
-                        directory,
-                        stop,
-                    )?;
-                    warn_if_incomplete(logger.join().error());
-                    summary
+                    run_logged(
+                        config, state, body, monitor, observer, logger, directory, stop,
+                    )?
                 }
                 TruthSource::Local(link) => {
                     let logger = threaded_local_log(path, link)?;
-                    let (summary, (_, logger)) = run_learner(
-                        config,
-                        state,
-                        body,
-                        monitor,
-                        (observer, logger),
-                        directory,
-                        stop,
-                    )?;
-                    warn_if_incomplete(logger.join().error());
-                    summary
+                    run_logged(
+                        config, state, body, monitor, observer, logger, directory, stop,
+                    )?
                 }
             }
         },
@@ -234,6 +218,32 @@ enum TruthSource<'a> {
 
 /// The ground truth over an observer connection of the log's own; a monitor that refuses it (a real one) leaves
 /// the log without it, with a warning.
+/// [`run_learner`] with `logger` beside `observer`; then waits for the log to be written out and warns if it is
+/// incomplete.
+#[allow(clippy::too_many_arguments)]
+fn run_logged<O: LearningObserver, G: GroundTruth + Send + 'static>(
+    config: LearningConfig,
+    state: Option<crate::LearningState>,
+    body: &mut dyn Body,
+    monitor: &mut dyn Monitor,
+    observer: O,
+    logger: ThreadedObserver<McapLogger<std::io::BufWriter<std::fs::File>, G>>,
+    directory: RunDirectory,
+    stop_after_runs: Option<u64>,
+) -> Result<Result<LearningSummary, ClientError>, ClientError> {
+    let (summary, (_, logger)) = run_learner(
+        config,
+        state,
+        body,
+        monitor,
+        (observer, logger),
+        directory,
+        stop_after_runs,
+    )?;
+    warn_if_incomplete(logger.join().error());
+    Ok(summary)
+}
+
 fn tcp_truth(link: &LinkConfig) -> Box<dyn GroundTruth + Send> {
     match TcpGroundTruth::connect(link) {
         Ok(truth) => Box::new(truth),
