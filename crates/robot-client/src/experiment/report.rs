@@ -85,9 +85,9 @@ impl ExperimentResults {
         let _ = writeln!(
             md,
             "Seeds {}..={} ({} per method and condition); {} generations of {} individuals (p_c {}, p_m {} {}, {} \
-             elite); {} run(s) per individual; maximum run time {} s; every method gets the same {} runs per \
+             elite); {} run(s) per individual{}; maximum run time {} s; every method gets the same {} runs per \
              behaviour and learning. \
-             Tournament size {}. Each learning's best controller (its best run's chromosome) is tested from {} \
+             Tournament size {}. Each learning's best controller ({}) is tested from {} \
              seeded random starts (seeds {}..), the same for every method; a test succeeds when the robot reaches \
              the ball (≤ {} mm) or the target (≤ {} mm) within {} s.\n",
             config.first_seed,
@@ -103,9 +103,19 @@ impl ExperimentResults {
             },
             ga.elite_count,
             learning.runs_per_individual,
+            match learning.episode_starts {
+                crate::EpisodeStarts::Independent => "",
+                crate::EpisodeStarts::Shared =>
+                    ", episodic starts shared by every individual of a generation",
+            },
             learning.max_run_time_s,
             learning.generations * ga.population_size * learning.runs_per_individual,
             config.tournament_size,
+            if learning.runs_per_individual == 1 {
+                "its best run's chromosome"
+            } else {
+                "the chromosome with the best mean fitness over its runs"
+            },
             config.test_starts,
             config.test_seed,
             learning.ball_near_mm,
