@@ -62,7 +62,8 @@ pub(crate) struct ExperimentArgs {
     /// How p_m applies (default: the learning's): to each gene, or to one gene per offspring.
     #[arg(long, value_enum, value_name = "MODE")]
     mutation_scheme: Option<MutationScheme>,
-    /// Where the episodic schedule's starts come from (default: the learning's, a start of its own per run).
+    /// Where the episodic schedule's starts come from (default: the learning's, a start of its own per run);
+    /// `shared` needs `--schedule episodic` alone.
     #[arg(long, value_enum, value_name = "MODE")]
     episode_starts: Option<crate::EpisodeStartsArg>,
     /// T, the maximum time of one run in simulated seconds (default: the learning's).

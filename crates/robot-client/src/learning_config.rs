@@ -168,6 +168,12 @@ impl LearningConfig {
         if self.runs_per_individual == 0 {
             return invalid("runs_per_individual", "must be at least 1");
         }
+        if self.episode_starts == EpisodeStarts::Shared && !self.schedule.needs_placement() {
+            return invalid(
+                "episode_starts",
+                "shared starts need the episodic schedule (the others never place anything)",
+            );
+        }
         let positive = |x: f64| x.is_finite() && x > 0.0;
         if !positive(self.max_run_time_s) {
             return invalid("max_run_time_s", "must be a positive number of seconds");
@@ -222,6 +228,10 @@ mod tests {
     fn bad_settings_are_refused_by_name() {
         check_refused(|c| c.generations = 0, "generations");
         check_refused(|c| c.runs_per_individual = 0, "runs_per_individual");
+        check_refused(
+            |c| c.episode_starts = EpisodeStarts::Shared,
+            "episode_starts",
+        );
         check_refused(|c| c.max_run_time_s = 0.0, "max_run_time_s");
         check_refused(|c| c.targets.clear(), "targets");
         check_refused(|c| c.targets[0].x = f64::NAN, "targets");

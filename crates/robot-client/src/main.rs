@@ -177,8 +177,8 @@ struct LearnArgs {
     /// How runs follow one another.
     #[arg(long, value_enum, default_value_t = ScheduleArg::Alternating)]
     schedule: ScheduleArg,
-    /// With `episodic`: a start of its own for every run, or the same starts for every individual of a
-    /// generation (not the paper's: it has no episodes).
+    /// With `episodic` (refused with the other schedules): a start of its own for every run, or the same starts
+    /// for every individual of a generation (not the paper's: it has no episodes).
     #[arg(long, value_enum, default_value_t = EpisodeStartsArg::Independent)]
     episode_starts: EpisodeStartsArg,
     /// The behaviour learned by the `alone` schedule (ball-chasing or position-reaching); with `episodic`, learn
