@@ -36,9 +36,9 @@ use sim::{World, WorldConfig};
 pub use self::hand_written::hand_written_consequents;
 pub use self::mann_whitney::MannWhitney;
 use crate::{
-    ClientError, Connection, LearnedBehaviour, Learner, LearningConfig, LearningObserver,
-    LearningState, LocalLink, RunEnd, RunRecord, Schedule, TestOptions, TestReport,
-    test_controller,
+    Behaviours, ClientError, Connection, LearnedBehaviour, Learner, LearningConfig,
+    LearningObserver, LearningState, LocalLink, RunEnd, RunRecord, Schedule, TestOptions,
+    TestReport, test_controller,
 };
 
 /// A way of choosing the consequents of a learned behaviour's rules.
@@ -240,6 +240,15 @@ pub struct ExperimentConfig {
     pub test_starts: usize,
     /// The test starts' seeds are `test_seed + k`, the same for every method and seed.
     pub test_seed: u64,
+    /// Random starts that choose the tested controller; 0 tests the learning's best-scoring individual.
+    ///
+    /// With V > 0 the best individual of every generation is run from the same V validation starts and the one
+    /// with the best mean fitness there is tested. This is not the paper's rule: a learning's best score is the
+    /// luckiest of many noisy evaluations, and with shared starts it mostly tells which generation had the easiest
+    /// starts.
+    pub validation_starts: usize,
+    /// The validation starts' seeds are `validation_seed + k`, apart from the test starts.
+    pub validation_seed: u64,
     /// Contestants per tournament for [`Method::GaTournament`].
     pub tournament_size: usize,
     /// Worker threads; 0 uses `std::thread::available_parallelism`.
@@ -263,6 +272,8 @@ impl Default for ExperimentConfig {
             disturbance: Some(Disturbance::default()),
             test_starts: 100,
             test_seed: 1_000_000,
+            validation_starts: 0,
+            validation_seed: 2_000_000,
             tournament_size: 2,
             threads: 0,
         }
@@ -333,10 +344,34 @@ impl ExperimentConfig {
         {
             return invalid("test_seed", "the test seed range overflows u64");
         }
+        let tests = self.test_seed..self.test_seed + self.test_starts as u64;
+        let Some(validation_end) = self
+            .validation_seed
+            .checked_add(self.validation_starts as u64)
+        else {
+            return invalid("validation_seed", "the validation seed range overflows u64");
+        };
+        if self.validation_starts > 0
+            && self.validation_seed < tests.end
+            && tests.start < validation_end
+        {
+            return invalid(
+                "validation_seed",
+                "the validation starts must not overlap the test starts",
+            );
+        }
         if self.tournament_size == 0 {
             return invalid("tournament_size", "must be at least 1");
         }
-        self.learning.validate()?;
+        // The learning runs under each schedule in turn (its own `schedule` field is not used), so it is checked
+        // under each: shared starts, say, are valid with the episodic schedule only.
+        for schedule in &self.schedules {
+            LearningConfig {
+                schedule: *schedule,
+                ..self.learning.clone()
+            }
+            .validate()?;
+        }
         for condition in self.conditions() {
             self.world_of(condition).validate()?;
         }
@@ -363,8 +398,11 @@ pub struct BehaviourOutcome {
     pub history: Vec<GenerationStats>,
     /// The best fitness of any run of the learning (the best individual kept).
     pub best_fitness: f64,
-    /// The chromosome of that run: the controller tested.
+    /// The controller tested: the chromosome of that run or, with validation starts, the generation best that
+    /// did best from them.
     pub best_chromosome: Chromosome,
+    /// With validation starts: the tested controller's mean fitness from them.
+    pub validation_mean_fitness: Option<f64>,
     /// Test starts from which that controller reached the ball (or the target) within the maximum time.
     pub test_successes: usize,
     /// The mean fitness of its test runs (0 for a run the monitor could not score).
@@ -611,41 +649,36 @@ fn run_learning(
         let best = engine
             .best_ever()
             .ok_or_else(|| ClientError::Protocol(format!("{behaviour} closed no generation")))?;
-        let controller = behaviours.controller(behaviour, best.best_chromosome.genes())?;
-        let mut successes = 0;
-        let mut fitness_sum = 0.0;
-        let mut first_test = None;
-        for k in 0..config.test_starts {
-            let test_seed = config.test_seed + k as u64;
-            let report = test_controller(&TestOptions {
-                controller: controller.clone(),
-                connection: Connection::InProcess {
-                    world: world.clone(),
-                    seed: test_seed,
-                },
-                start: None,
-                ball: None,
-                target: Some(learning.targets[k % learning.targets.len()]),
-                seed: test_seed,
-                config: learning.clone(),
-            })?;
-            if matches!(report.end, RunEnd::BallReached | RunEnd::TargetReached) {
-                successes += 1;
-            }
-            fitness_sum += report.fitness.map_or(0.0, |f| f.value);
-            first_test.get_or_insert(report);
-        }
+        let (tested, validation_mean_fitness) = if config.validation_starts == 0 {
+            (best.best_chromosome.clone(), None)
+        } else {
+            let (chromosome, mean) = validate(
+                config,
+                &world,
+                &learning,
+                &behaviours,
+                behaviour,
+                engine.history(),
+            )?;
+            (chromosome, Some(mean))
+        };
+        let controller = behaviours.controller(behaviour, tested.genes())?;
+        let test = run_from_starts(
+            &controller,
+            &world,
+            &learning,
+            config.test_seed,
+            config.test_starts,
+        )?;
         outcomes.push(BehaviourOutcome {
             behaviour,
             history: engine.history().to_vec(),
             best_fitness: best.max,
-            best_chromosome: best.best_chromosome.clone(),
-            test_successes: successes,
-            test_mean_fitness: fitness_sum / config.test_starts as f64,
-            first_test: first_test.ok_or_else(|| ClientError::InvalidConfig {
-                field: "test_starts",
-                reason: "must be at least 1".into(),
-            })?,
+            best_chromosome: tested,
+            validation_mean_fitness,
+            test_successes: test.successes,
+            test_mean_fitness: test.mean_fitness,
+            first_test: test.first,
             run_ends: learner.observer().0[behaviour.index()],
         });
     }
@@ -657,6 +690,93 @@ fn run_learning(
         runs_scored: summary.runs_scored,
         simulated_time_s: summary.simulated_time_s,
     })
+}
+
+/// How a controller did from a range of seeded random starts.
+struct StartsOutcome {
+    /// Starts from which it reached the ball (or the target) within the maximum time.
+    successes: usize,
+    /// The mean fitness of its runs (0 for a run the monitor could not score).
+    mean_fitness: f64,
+    /// Its run from the first start.
+    first: TestReport,
+}
+
+/// Runs `controller` from the `count` random starts seeded `first_seed`, `first_seed + 1`, …, each in a fresh
+/// world of that seed, with the learning's targets in turn.
+fn run_from_starts(
+    controller: &fuzzy::Controller,
+    world: &WorldConfig,
+    learning: &LearningConfig,
+    first_seed: u64,
+    count: usize,
+) -> Result<StartsOutcome, ClientError> {
+    let mut successes = 0;
+    let mut fitness_sum = 0.0;
+    let mut first = None;
+    for k in 0..count {
+        let seed = first_seed + k as u64;
+        let report = test_controller(&TestOptions {
+            controller: controller.clone(),
+            connection: Connection::InProcess {
+                world: world.clone(),
+                seed,
+            },
+            start: None,
+            ball: None,
+            target: Some(learning.targets[k % learning.targets.len()]),
+            seed,
+            config: learning.clone(),
+        })?;
+        if matches!(report.end, RunEnd::BallReached | RunEnd::TargetReached) {
+            successes += 1;
+        }
+        fitness_sum += report.fitness.map_or(0.0, |f| f.value);
+        first.get_or_insert(report);
+    }
+    Ok(StartsOutcome {
+        successes,
+        mean_fitness: fitness_sum / count as f64,
+        first: first.ok_or_else(|| ClientError::InvalidConfig {
+            field: "test_starts",
+            reason: "must be at least 1".into(),
+        })?,
+    })
+}
+
+/// Chooses the controller to test: of the best individuals of the generations in `history` (each distinct one
+/// once), the one with the best mean fitness from the validation starts, the earliest on a tie; returns it with
+/// that mean.
+fn validate(
+    config: &ExperimentConfig,
+    world: &WorldConfig,
+    learning: &LearningConfig,
+    behaviours: &Behaviours,
+    behaviour: LearnedBehaviour,
+    history: &[GenerationStats],
+) -> Result<(Chromosome, f64), ClientError> {
+    let mut candidates: Vec<&Chromosome> = Vec::new();
+    for stats in history {
+        if !candidates.contains(&&stats.best_chromosome) {
+            candidates.push(&stats.best_chromosome);
+        }
+    }
+    let mut chosen: Option<(Chromosome, f64)> = None;
+    for chromosome in candidates {
+        let controller = behaviours.controller(behaviour, chromosome.genes())?;
+        let mean = run_from_starts(
+            &controller,
+            world,
+            learning,
+            config.validation_seed,
+            config.validation_starts,
+        )?
+        .mean_fitness;
+        if chosen.as_ref().is_none_or(|(_, best)| mean > *best) {
+            chosen = Some((chromosome.clone(), mean));
+        }
+    }
+    chosen.ok_or_else(|| ClientError::Protocol(format!("{behaviour} closed no generation")))
 }
 
 impl ExperimentResults {

@@ -93,6 +93,10 @@ pub(crate) struct ExperimentArgs {
     /// Random test starts per best controller.
     #[arg(long, default_value_t = 100, value_name = "N")]
     test_starts: usize,
+    /// Choose the tested controller from N validation starts: of every generation's best individual, the one
+    /// with the best mean fitness from them (default 0: the learning's best-scoring individual; not the paper's).
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    validation_starts: usize,
     /// Contestants per tournament (ga_tournament).
     #[arg(long, default_value_t = 2, value_name = "N")]
     tournament_size: usize,
@@ -159,6 +163,7 @@ impl ExperimentArgs {
                 slip_probability: self.slip_probability,
             }),
             test_starts: self.test_starts,
+            validation_starts: self.validation_starts,
             tournament_size: self.tournament_size,
             threads: self.threads.unwrap_or(0),
             ..defaults

@@ -111,10 +111,14 @@ impl ExperimentResults {
             learning.max_run_time_s,
             learning.generations * ga.population_size * learning.runs_per_individual,
             config.tournament_size,
-            if learning.runs_per_individual == 1 {
-                "its best run's chromosome"
-            } else {
-                "the chromosome with the best mean fitness over its runs"
+            match (config.validation_starts, learning.runs_per_individual) {
+                (0, 1) => "its best run's chromosome".to_string(),
+                (0, _) => "the chromosome with the best mean fitness over its runs".to_string(),
+                (v, _) => format!(
+                    "of the best individuals of its generations, the one with the best mean fitness from {v} \
+                     validation starts, seeds {}.., the same for every method",
+                    config.validation_seed
+                ),
             },
             config.test_starts,
             config.test_seed,
@@ -400,6 +404,7 @@ mod tests {
             behaviour: LearnedBehaviour::PositionReaching,
             best_fitness: history.iter().map(|s| s.max).fold(0.0, f64::max),
             best_chromosome: Chromosome::new(vec![0; 9]),
+            validation_mean_fitness: None,
             history,
             test_successes: 0,
             test_mean_fitness: 0.0,

@@ -209,3 +209,131 @@ fn random_search_redraws_every_gene_whatever_the_mutation_mode() {
         "the GA's offspring inherit"
     );
 }
+
+#[test]
+fn shared_starts_are_checked_against_each_schedule() {
+    let mut config = ExperimentConfig {
+        schedules: vec![Schedule::Episodic { behaviour: None }],
+        ..ExperimentConfig::default()
+    };
+    config.learning.episode_starts = crate::EpisodeStarts::Shared;
+    config.validate().unwrap();
+    config.schedules.push(Schedule::Alternating);
+    let error = config.validate().unwrap_err().to_string();
+    assert!(error.contains("episode_starts"), "{error}");
+}
+
+#[test]
+fn validation_tests_the_generation_best_that_did_best_from_the_validation_starts() {
+    let mut config = tiny(vec![Method::RandomSearch], None);
+    config.schedules = vec![Schedule::Episodic { behaviour: None }];
+    config.seeds = 1;
+    config.learning.generations = 3;
+    let plain = run_experiment(&config, &|_, _, _| {}).unwrap();
+    config.validation_starts = 3;
+    let validated = run_experiment(&config, &|_, _, _| {}).unwrap();
+    let behaviours = Behaviours::paper_default();
+    let world = config.world_of(config.conditions()[0]);
+    for (p, v) in plain.outcomes[0]
+        .behaviours
+        .iter()
+        .zip(&validated.outcomes[0].behaviours)
+    {
+        assert_eq!(p.validation_mean_fitness, None);
+        assert_eq!(
+            p.history, v.history,
+            "validation does not touch the learning"
+        );
+        let learning = LearningConfig {
+            seed: 1,
+            schedule: config.schedules[0],
+            ..config.learning.clone()
+        };
+        let means: Vec<f64> = v
+            .history
+            .iter()
+            .map(|stats| {
+                let controller = behaviours
+                    .controller(v.behaviour, stats.best_chromosome.genes())
+                    .unwrap();
+                run_from_starts(&controller, &world, &learning, config.validation_seed, 3)
+                    .unwrap()
+                    .mean_fitness
+            })
+            .collect();
+        let best = means.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let chosen = v
+            .history
+            .iter()
+            .position(|stats| stats.best_chromosome == v.best_chromosome)
+            .expect("the tested controller is a generation's best");
+        assert_eq!(v.validation_mean_fitness, Some(means[chosen]));
+        assert_eq!(means[chosen], best, "{means:?}");
+    }
+    let error = ExperimentConfig {
+        validation_seed: config.test_seed + 2,
+        ..config
+    }
+    .validate()
+    .unwrap_err()
+    .to_string();
+    assert!(error.contains("validation_seed"), "{error}");
+}
+
+/// The learning learns: with five runs per individual from shared starts, 15 generations of position-reaching
+/// (750 runs) raise the generation mean well above the first generation's, and the last generation's best reaches
+/// the target from more test starts than the first generation's best.
+#[test]
+fn a_less_noisy_evaluation_learns_position_reaching() {
+    let config = ExperimentConfig {
+        seeds: 1,
+        learning: LearningConfig {
+            generations: 15,
+            runs_per_individual: 5,
+            episode_starts: crate::EpisodeStarts::Shared,
+            ga: GaConfig {
+                mutation_probability: 0.05,
+                ..GaConfig::default()
+            },
+            ..LearningConfig::default()
+        },
+        schedules: vec![Schedule::Episodic {
+            behaviour: Some(LearnedBehaviour::PositionReaching),
+        }],
+        methods: vec![Method::Ga],
+        disturbance: None,
+        test_starts: 20,
+        ..ExperimentConfig::default()
+    };
+    let results = run_experiment(&config, &|_, _, _| {}).unwrap();
+    let outcome = &results.outcomes[0].behaviours[0];
+    assert_eq!(outcome.behaviour, LearnedBehaviour::PositionReaching);
+    let history = &outcome.history;
+    let (first, last) = (history[0].mean, history[history.len() - 1].mean);
+    assert!(
+        last >= 0.15 && last >= 2.0 * first,
+        "generation mean {first:.3} → {last:.3}"
+    );
+    let successes = |stats: &GenerationStats| {
+        let behaviours = Behaviours::paper_default();
+        let controller = behaviours
+            .controller(outcome.behaviour, stats.best_chromosome.genes())
+            .unwrap();
+        let learning = LearningConfig {
+            seed: config.first_seed,
+            schedule: config.schedules[0],
+            ..config.learning.clone()
+        };
+        run_from_starts(&controller, &config.world, &learning, config.test_seed, 20)
+            .unwrap()
+            .successes
+    };
+    let (before, after) = (
+        successes(&history[0]),
+        successes(&history[history.len() - 1]),
+    );
+    assert!(
+        after >= 10 && after >= before + 5,
+        "test successes of the generation best: {before} → {after} of 20"
+    );
+}
