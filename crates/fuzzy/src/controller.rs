@@ -46,6 +46,9 @@ const _: () = assert!(MAX_SETS_PER_INPUT <= 8);
 // `infer` has one arm per input count, 1 to 6.
 const _: () = assert!(MAX_INPUTS == 6);
 
+/// Up to this many inputs, inference visits all `2^N` combinations of fired sets rather than only the fired rules.
+const PAIRED_INPUTS: usize = 2;
+
 /// An input variable reduced to what inference reads.
 #[derive(Clone, Debug)]
 struct CompiledInput {
@@ -157,15 +160,28 @@ impl Controller {
     ///
     /// Each input is clamped to its variable's range first. Returns `None` where no rule fires (a
     /// NaN input, or a gap between the sets). Allocates nothing; only the rules whose sets all have
-    /// a nonzero membership are visited. Memberships are computed with precomputed reciprocal
-    /// slopes, so they agree with [`Membership::degree`](crate::Membership::degree) (and fuzzylite)
-    /// to within rounding.
+    /// a nonzero membership are visited (with one or two inputs and at most two fired sets each,
+    /// every pair of them, without branching: the same sum to the bit). Memberships are computed
+    /// with precomputed reciprocal slopes, so they agree with
+    /// [`Membership::degree`](crate::Membership::degree) (and fuzzylite) to within rounding.
     ///
     /// # Panics
     ///
     /// Panics if `inputs` does not hold exactly one value per input variable.
     #[must_use]
     pub fn infer(&self, inputs: &[f64]) -> Option<CrispOutput> {
+        self.infer_dispatched::<true>(inputs)
+    }
+
+    /// [`Controller::infer`] visiting only the fired rules whatever the shape, for the tests that check both ways
+    /// give the same bits.
+    #[cfg(test)]
+    pub(crate) fn infer_visiting_fired_rules(&self, inputs: &[f64]) -> Option<CrispOutput> {
+        self.infer_dispatched::<false>(inputs)
+    }
+
+    #[inline(always)]
+    fn infer_dispatched<const PAIRED: bool>(&self, inputs: &[f64]) -> Option<CrispOutput> {
         assert_eq!(
             inputs.len(),
             self.compiled_inputs.len(),
@@ -177,12 +193,12 @@ impl Controller {
         macro_rules! dispatch {
             ($t_norm:expr, $dimensions:expr) => {
                 match inputs.len() {
-                    1 => self.infer_with::<1, $dimensions>(inputs, $t_norm),
-                    2 => self.infer_with::<2, $dimensions>(inputs, $t_norm),
-                    3 => self.infer_with::<3, $dimensions>(inputs, $t_norm),
-                    4 => self.infer_with::<4, $dimensions>(inputs, $t_norm),
-                    5 => self.infer_with::<5, $dimensions>(inputs, $t_norm),
-                    _ => self.infer_with::<MAX_INPUTS, $dimensions>(inputs, $t_norm),
+                    1 => self.infer_with::<1, $dimensions, PAIRED>(inputs, $t_norm),
+                    2 => self.infer_with::<2, $dimensions, PAIRED>(inputs, $t_norm),
+                    3 => self.infer_with::<3, $dimensions, PAIRED>(inputs, $t_norm),
+                    4 => self.infer_with::<4, $dimensions, PAIRED>(inputs, $t_norm),
+                    5 => self.infer_with::<5, $dimensions, PAIRED>(inputs, $t_norm),
+                    _ => self.infer_with::<MAX_INPUTS, $dimensions, PAIRED>(inputs, $t_norm),
                 }
             };
         }
@@ -197,8 +213,9 @@ impl Controller {
 
     /// Infers with `N` inputs (`inputs.len() == N`, checked by `infer`) into the first `D` output dimensions
     /// (all of them: `infer` picks `D` 2 only for two-dimensional outputs).
+    /// With `PAIRED` false it always visits only the fired rules.
     #[inline(always)]
-    fn infer_with<const N: usize, const D: usize>(
+    fn infer_with<const N: usize, const D: usize, const PAIRED: bool>(
         &self,
         inputs: &[f64],
         t_norm: impl Fn(f64, f64) -> f64,
@@ -220,10 +237,71 @@ impl Controller {
                 return None;
             }
         }
+        // With at most two sets fired per input (always so for a partition like the paper's) and one or two inputs,
+        // every combination of the two is visited without branching, a missing second set weighing 0. It saves
+        // a fifth for position-reaching's 9 rules; for ball-chasing's 27 the 8 combinations cost more than the
+        // branches they save (BENCHMARKS.md).
+        if PAIRED && N <= PAIRED_INPUTS && masks.iter().all(|mask| mask.count_ones() <= 2) {
+            return self.infer_paired::<N, D>(&degrees, &masks, t_norm);
+        }
+        self.infer_fired::<N, D>(&degrees, &masks, t_norm)
+    }
 
+    /// Sums the rules of every combination of each input's (at most two) fired sets, `2^N` of them in ascending rule
+    /// order, a missing second set weighing 0.
+    ///
+    /// The sums are bit for bit those of [`Controller::infer_fired`]: the same products are added in the same order,
+    /// and the extra terms are exact zeros.
+    #[inline(always)]
+    fn infer_paired<const N: usize, const D: usize>(
+        &self,
+        degrees: &[[f64; MAX_SETS_PER_INPUT]; N],
+        masks: &[u8; N],
+        t_norm: impl Fn(f64, f64) -> f64,
+    ) -> Option<CrispOutput> {
+        // Per input: the grid offsets of its lower and higher fired set, and their memberships.
+        let mut offsets = [[0usize; 2]; N];
+        let mut weights = [[0.0f64; 2]; N];
+        for i in 0..N {
+            let low = masks[i].trailing_zeros() as usize;
+            let high = 7 - masks[i].leading_zeros() as usize;
+            offsets[i] = [low * self.strides[i], high * self.strides[i]];
+            weights[i] = [
+                degrees[i][low],
+                if high == low { 0.0 } else { degrees[i][high] },
+            ];
+        }
+        let mut sum = [0.0f64; MAX_OUTPUT_DIMENSIONS];
+        let mut total = 0.0;
+        for combination in 0..1usize << N {
+            // The first input's choice is the most significant bit, so rules come in ascending order.
+            let side = |i: usize| (combination >> (N - 1 - i)) & 1;
+            let mut strength = weights[0][side(0)];
+            let mut rule = offsets[0][side(0)];
+            for i in 1..N {
+                strength = t_norm(strength, weights[i][side(i)]);
+                rule += offsets[i][side(i)];
+            }
+            let point = &self.rule_points[rule];
+            for d in 0..D {
+                sum[d] += strength * point[d];
+            }
+            total += strength;
+        }
+        self.centre_of_area(sum, total)
+    }
+
+    /// Sums the rules whose sets all have a nonzero membership, in ascending rule order.
+    #[inline(always)]
+    fn infer_fired<const N: usize, const D: usize>(
+        &self,
+        degrees: &[[f64; MAX_SETS_PER_INPUT]; N],
+        masks: &[u8; N],
+        t_norm: impl Fn(f64, f64) -> f64,
+    ) -> Option<CrispOutput> {
         // Walk the product of the fired sets like an odometer, the last input turning fastest:
         // `remaining[i]` holds input i's fired sets not yet visited, its lowest bit the current one.
-        let mut remaining = masks;
+        let mut remaining = *masks;
         let mut sum = [0.0f64; MAX_OUTPUT_DIMENSIONS];
         let mut total = 0.0;
         loop {

@@ -291,6 +291,54 @@ fn inference_agrees_with_the_brute_force_reference_and_stays_in_the_hull() {
 }
 
 #[test]
+fn both_ways_of_summing_the_rules_give_the_same_bits() {
+    // The paired sum (every pair of fired sets, a missing one weighing 0) must not change a single rounding, so
+    // that a learning repeats exactly whichever way inference summed.
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let edges = [
+        -1.0, 0.0, 45.0, -45.0, 180.0, -180.0, 300.0, 1000.0, 2000.0, 3000.0, 3001.0,
+    ];
+    let same = |controller: &Controller, inputs: &[f64]| {
+        let paired = controller.infer(inputs);
+        let fired = controller.infer_visiting_fired_rules(inputs);
+        let bits = |out: Option<crate::CrispOutput>| {
+            out.map(|out| {
+                let mut bits: Vec<u64> = out.as_slice().iter().map(|x| x.to_bits()).collect();
+                bits.push(out.firing_strength().to_bits());
+                bits
+            })
+        };
+        assert_eq!(bits(paired), bits(fired), "{inputs:?}");
+    };
+    for t_norm in [TNorm::Minimum, TNorm::Product] {
+        for _ in 0..10 {
+            let ball =
+                Controller::new(ball_chasing(t_norm, random_consequents(&mut rng, 27))).unwrap();
+            let position =
+                Controller::new(position_reaching(t_norm, random_consequents(&mut rng, 9)))
+                    .unwrap();
+            for _ in 0..500 {
+                let mut draw = |range: std::ops::Range<f64>| {
+                    if rng.random_bool(0.2) {
+                        edges[rng.random_range(0..edges.len())]
+                    } else {
+                        rng.random_range(range)
+                    }
+                };
+                let inputs = [
+                    draw(-500.0..3500.0),
+                    draw(-200.0..200.0),
+                    draw(-200.0..200.0),
+                ];
+                same(&ball, &inputs);
+                same(&position, &inputs[..2]);
+            }
+            same(&ball, &[f64::NAN, 0.0, 0.0]);
+        }
+    }
+}
+
+#[test]
 fn vertical_edges_inside_the_range_agree_with_the_membership_functions() {
     let definition = ControllerDefinition {
         inputs: vec![InputVariable::new(

@@ -312,9 +312,9 @@ impl ExperimentConfig {
     ///
     /// # Errors
     ///
-    /// [`ClientError::InvalidConfig`] for no seeds, schedules or methods, no test starts, a tournament of 0, or a
-    /// seed range that overflows; any error of [`LearningConfig::validate`] or of the world's validation, also
-    /// under the disturbance.
+    /// [`ClientError::InvalidConfig`] for no seeds, schedules or methods, no test starts, a tournament of 0, a
+    /// seed range that overflows, or validation starts that overlap the test starts; any error of
+    /// [`LearningConfig::validate`] under each schedule, or of the world's validation, also under the disturbance.
     pub fn validate(&self) -> Result<(), ClientError> {
         let invalid = |field: &'static str, reason: &str| {
             Err(ClientError::InvalidConfig {
