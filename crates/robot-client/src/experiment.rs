@@ -244,8 +244,8 @@ pub struct ExperimentConfig {
     ///
     /// With V > 0 the best individual of every generation is run from the same V validation starts and the one
     /// with the best mean fitness there is tested. This is not the paper's rule: a learning's best score is the
-    /// luckiest of many noisy evaluations, and with shared starts it mostly tells which generation had the easiest
-    /// starts.
+    /// luckiest of many noisy evaluations, and with shared starts a whole generation scores high when its starts
+    /// are easy.
     pub validation_starts: usize,
     /// The validation starts' seeds are `validation_seed + k`, apart from the test starts.
     pub validation_seed: u64,
