@@ -93,8 +93,8 @@ pub(crate) struct ExperimentArgs {
     /// Random test starts per best controller.
     #[arg(long, default_value_t = 100, value_name = "N")]
     test_starts: usize,
-    /// Choose the tested controller from N validation starts: of every generation's best individual, the one
-    /// with the best mean fitness from them (default 0: the learning's best-scoring individual; not the paper's).
+    /// Choose the tested controller on N validation starts (not the paper's rule): of every generation's best
+    /// individual, the one with the best mean fitness from them; 0 tests the learning's best-scoring individual.
     #[arg(long, default_value_t = 0, value_name = "N")]
     validation_starts: usize,
     /// Contestants per tournament (ga_tournament).
