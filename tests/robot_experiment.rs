@@ -1,7 +1,8 @@
 //! The experiment on a tiny budget: it completes, writes its table, CSV files and figures, and two runs with the
 //! same seeds write identical tables and CSV files.
 
-use robot_client::{ExperimentConfig, LearningConfig, Method, run_experiment};
+use experiment::{ExperimentConfig, Method, run_experiment};
+use robot_client::LearningConfig;
 
 use crate::util::temporary_dir;
 

@@ -1,24 +1,19 @@
 //! A short learning over real TCP: populations, statistics, controllers and a checkpoint come out.
 
-use robot_client::{
-    Checkpoint, Connection, LearnOptions, LearnedBehaviour, NoopObserver, Schedule, learn,
-};
+use robot_client::{Checkpoint, LearnedBehaviour, NoopObserver, Schedule, learn};
 
-use crate::util::{link, small_learning, start_server, temporary_dir};
+use crate::util::{learn_options, small_learning, start_server, temporary_dir};
 
 /// The paper's alternating schedule, population 4, two generations each, against a monitor server over TCP.
 #[test]
 fn a_short_learning_produces_populations_statistics_controllers_and_a_checkpoint() {
     let server = start_server(5, false);
     let out = temporary_dir("learning");
-    let options = LearnOptions {
-        config: small_learning(5, 2, Schedule::Alternating),
-        connection: Connection::Remote(link(server.address())),
-        out: Some(out.clone()),
-        resume: None,
-        stop_after_runs: None,
-        log: false,
-    };
+    let options = learn_options(
+        small_learning(5, 2, Schedule::Alternating),
+        server.address(),
+        out.clone(),
+    );
     let outcome = learn(options, NoopObserver).expect("the learning runs");
     assert!(outcome.summary.finished);
     assert_eq!(

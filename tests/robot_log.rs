@@ -1,27 +1,23 @@
 //! The MCAP log of a short learning over TCP, written through the same entry point the binary uses, reads back
 //! with the statistics the run directory holds.
 
-use robot_client::{
-    Connection, LOG_FILE, LearnOptions, LearnedBehaviour, NoopObserver, Readable, Review, Schedule,
-    learn,
-};
+use robot_client::{LOG_FILE, LearnedBehaviour, NoopObserver, Schedule, learn_logged};
+use robot_log::McapLog;
+use robot_log::review::{Readable, Review};
 
-use crate::util::{link, small_learning, start_server, temporary_dir};
+use crate::util::{learn_options, small_learning, start_server, temporary_dir};
 
 /// The alternating schedule, population 4, two generations each, against a monitor server over TCP, logged.
 #[test]
 fn a_short_learning_over_tcp_writes_a_log_that_reviews_as_its_history() {
     let server = start_server(7, false);
     let out = temporary_dir("log");
-    let options = LearnOptions {
-        config: small_learning(7, 2, Schedule::Alternating),
-        connection: Connection::Remote(link(server.address())),
-        out: Some(out.clone()),
-        resume: None,
-        stop_after_runs: None,
-        log: true,
-    };
-    let outcome = learn(options, NoopObserver).expect("the learning runs");
+    let options = learn_options(
+        small_learning(7, 2, Schedule::Alternating),
+        server.address(),
+        out.clone(),
+    );
+    let outcome = learn_logged(options, NoopObserver, &McapLog).expect("the learning runs");
     assert!(outcome.summary.finished);
     let path = out.join(LOG_FILE);
     assert_eq!(outcome.log.as_deref(), Some(path.as_path()));
@@ -73,16 +69,13 @@ fn the_same_seeds_over_tcp_write_the_same_log() {
         .map(|name| {
             let server = start_server(9, false);
             let out = temporary_dir(name);
-            let options = LearnOptions {
-                config: small_learning(9, 2, Schedule::Alternating),
-                connection: Connection::Remote(link(server.address())),
-                out: Some(out.clone()),
-                resume: None,
-                stop_after_runs: None,
-                log: true,
-            };
+            let options = learn_options(
+                small_learning(9, 2, Schedule::Alternating),
+                server.address(),
+                out.clone(),
+            );
             assert!(
-                learn(options, NoopObserver)
+                learn_logged(options, NoopObserver, &McapLog)
                     .expect("the learning runs")
                     .summary
                     .finished

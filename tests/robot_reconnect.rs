@@ -4,11 +4,11 @@
 use std::sync::mpsc;
 
 use monitor_server::BackgroundServer;
-use robot_client::{
-    Connection, ControlPeriodRecord, DiscardedRun, LearnOptions, LearningObserver, learn,
-};
+use robot_client::{ControlPeriodRecord, DiscardedRun, LearningObserver, learn};
 
-use crate::util::{BALL_CHASING_ALONE, link, server_config, small_learning, temporary_dir};
+use crate::util::{
+    BALL_CHASING_ALONE, learn_options, server_config, small_learning, temporary_dir,
+};
 
 /// Pauses the client at one control period until the test has restarted the server.
 struct PauseAt {
@@ -48,14 +48,11 @@ fn the_client_reconnects_to_a_restarted_server_and_finishes() {
         resume: resume_rx,
         discarded: discarded_tx,
     };
-    let options = LearnOptions {
-        config: small_learning(3, 2, BALL_CHASING_ALONE),
-        connection: Connection::Remote(link(address)),
-        out: Some(out.clone()),
-        resume: None,
-        stop_after_runs: None,
-        log: false,
-    };
+    let options = learn_options(
+        small_learning(3, 2, BALL_CHASING_ALONE),
+        address,
+        out.clone(),
+    );
     let client = std::thread::spawn(move || learn(options, observer));
 
     paused.recv().expect("the client reaches the pause");

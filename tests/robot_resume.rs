@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use robot_client::{Checkpoint, Connection, LearnOptions, NoopObserver, learn};
+use robot_client::{Checkpoint, LearnOptions, NoopObserver, WorldLink, learn};
 
 use crate::util::{BALL_CHASING_ALONE, link, small_learning, start_server, temporary_dir};
 
@@ -15,11 +15,10 @@ fn options(
 ) -> LearnOptions {
     LearnOptions {
         config: small_learning(21, 3, BALL_CHASING_ALONE),
-        connection: Connection::Remote(link(address)),
+        link: WorldLink::Remote(link(address)),
         out: (!resume).then(|| out.to_owned()),
         resume: resume.then(|| out.to_owned()),
         stop_after_runs,
-        log: false,
     }
 }
 

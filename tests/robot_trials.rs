@@ -6,14 +6,16 @@ use std::sync::mpsc::{Sender, channel};
 
 use ga::GenerationStats;
 use robot_client::{
-    Checkpoint, Connection, EpisodeStarts, LearnOptions, LearnedBehaviour, LearningConfig,
-    LearningObserver, NoopObserver, RunRecord, Schedule, learn,
+    Checkpoint, EpisodeStarts, LearnOptions, LearnedBehaviour, LearningConfig, LearningObserver,
+    NoopObserver, RunRecord, Schedule, WorldLink, learn,
 };
 
 use monitor_server::BackgroundServer;
 use sim::WorldConfig;
 
-use crate::util::{link, server_config, small_learning, start_server, temporary_dir};
+use crate::util::{
+    learn_options, link, server_config, small_learning, start_server, temporary_dir,
+};
 
 /// Ball-chasing alone, episodic, two runs per individual from shared starts.
 fn config(seed: u64, generations: usize) -> LearningConfig {
@@ -56,14 +58,7 @@ fn the_ga_is_told_the_mean_of_an_individuals_runs_from_shared_starts() {
     .expect("the server starts");
     let (runs, run_records) = channel();
     let (generations, generation_stats) = channel();
-    let options = LearnOptions {
-        config: config(31, 2),
-        connection: Connection::Remote(link(server.address())),
-        out: Some(temporary_dir("trials")),
-        resume: None,
-        stop_after_runs: None,
-        log: false,
-    };
+    let options = learn_options(config(31, 2), server.address(), temporary_dir("trials"));
     let outcome = learn(options, Recorder { runs, generations }).expect("the learning runs");
     assert!(outcome.summary.finished);
     let runs: Vec<RunRecord> = run_records.try_iter().collect();
@@ -137,11 +132,10 @@ fn a_learning_stopped_between_two_runs_of_an_individual_resumes_to_the_same_end(
     let uninterrupted = temporary_dir("trials-uninterrupted");
     let options = |address, out: &std::path::Path, resume: bool, stop_after_runs| LearnOptions {
         config: config(32, 2),
-        connection: Connection::Remote(link(address)),
+        link: WorldLink::Remote(link(address)),
         out: (!resume).then(|| out.to_owned()),
         resume: resume.then(|| out.to_owned()),
         stop_after_runs,
-        log: false,
     };
     let server = start_server(32, true);
     let first = learn(
@@ -155,7 +149,7 @@ fn a_learning_stopped_between_two_runs_of_an_individual_resumes_to_the_same_end(
     );
     let checkpoint = Checkpoint::load(&interrupted.join("checkpoint.json")).unwrap();
     assert_eq!(
-        checkpoint.state.trials[LearnedBehaviour::BallChasing.index()].runs,
+        checkpoint.state.trials[LearnedBehaviour::BallChasing].runs,
         1
     );
     let resumed = learn(

@@ -5,7 +5,10 @@ use std::time::Duration;
 
 use monitor_server::protocol::ClockMode;
 use monitor_server::{BackgroundServer, Config};
-use robot_client::{LearnedBehaviour, LearningConfig, LinkConfig, ReconnectPolicy, Schedule};
+use robot_client::{
+    LearnOptions, LearnedBehaviour, LearningConfig, LinkConfig, ReconnectPolicy, Schedule,
+    WorldLink,
+};
 use sim::WorldConfig;
 
 /// Starts a lockstep monitor server with the default (noisy) world and `seed`, on 127.0.0.1 and a free port.
@@ -34,6 +37,21 @@ pub(crate) fn link(address: std::net::SocketAddr) -> LinkConfig {
             initial_delay: Duration::from_millis(10),
             max_delay: Duration::from_millis(200),
         },
+    }
+}
+
+/// A fresh learning of `config` over TCP with the monitor at `address`, into `out`.
+pub(crate) fn learn_options(
+    config: LearningConfig,
+    address: std::net::SocketAddr,
+    out: PathBuf,
+) -> LearnOptions {
+    LearnOptions {
+        config,
+        link: WorldLink::Remote(link(address)),
+        out: Some(out),
+        resume: None,
+        stop_after_runs: None,
     }
 }
 

@@ -7,7 +7,8 @@
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use futures_util::{SinkExt, StreamExt};
-use sim::RobotId;
+use nalgebra::Point2;
+use sim::{Pose, RobotId, WalkingCommand};
 use tokio::net::TcpStream;
 use tokio::sync::{broadcast, mpsc};
 use tokio::time::{Instant, sleep_until};
@@ -158,6 +159,7 @@ async fn send(
     }
 }
 
+/// Answers one text frame: decodes it and dispatches it on the session's state.
 async fn handle_line(
     line: &str,
     client: ClientId,
@@ -187,63 +189,12 @@ async fn handle_line(
                 robot,
             },
         ) => {
-            if version != PROTOCOL_VERSION {
-                let message = format!(
-                    "this monitor speaks protocol version {PROTOCOL_VERSION}, the client {version}"
-                );
-                let _ = send(framed, id, error(ErrorCode::VersionMismatch, message)).await;
+            if let Some(refusal) = refuse_hello(version, token.as_deref(), &shared.config) {
+                let _ = send(framed, id, refusal).await;
                 return Next::Close;
             }
-            if let Some(expected) = &shared.config.token
-                && !token
-                    .as_deref()
-                    .is_some_and(|given| constant_time_eq(given.as_bytes(), expected.as_bytes()))
-            {
-                let message = if token.is_none() {
-                    "a token is required"
-                } else {
-                    "wrong token"
-                };
-                let _ = send(framed, id, error(ErrorCode::Unauthorized, message.into())).await;
-                return Next::Close;
-            }
-            let joined = shared.hub().join(
-                client,
-                role,
-                robot,
-                outbox.clone(),
-                shared.config.max_observers,
-            );
-            match joined {
-                Err(refusal) => send(framed, id, error(refusal.code, refusal.message)).await,
-                Ok(body) => {
-                    *session = Session::Open { role, body };
-                    let facts = {
-                        let hub = shared.hub();
-                        let world = hub.world();
-                        SessionFacts {
-                            robot: body,
-                            robot_count: world.robot_count(),
-                            pitch: world.pitch().clone(),
-                            control_period_ns: world.control_period_ns(),
-                            clock: shared.config.clock,
-                            step: world.step_count(),
-                            placement_allowed: shared.config.allow_placement,
-                        }
-                    };
-                    let server = format!("monitor-server {}", env!("CARGO_PKG_VERSION"));
-                    send(
-                        framed,
-                        id,
-                        Response::Welcome {
-                            version: PROTOCOL_VERSION,
-                            server,
-                            session: facts,
-                        },
-                    )
-                    .await
-                }
-            }
+            let response = join_session(role, robot, client, shared, session, outbox);
+            send(framed, id, response).await
         }
         (Session::AwaitingHello, request) => {
             let message = format!(
@@ -261,21 +212,104 @@ async fn handle_line(
             .await
         }
         (Session::Open { role, body }, request) => {
-            let bye = matches!(request, Request::Bye);
             let session = (*role, *body);
-            let sent = match handle_open(request, frame.id, client, session, shared, outbox) {
-                Some(Reply::Typed(response)) => send(framed, id, response).await,
-                Some(Reply::Encoded(line)) => match framed.send(line).await {
-                    Ok(()) => Next::Continue,
-                    Err(_) => Next::Close,
-                },
-                None => Next::Continue,
-            };
-            match sent {
-                Next::Continue if !bye => Next::Continue,
-                _ => Next::Close,
+            answer_open(request, frame.id, client, session, shared, outbox, framed).await
+        }
+    }
+}
+
+/// The error refusing a `hello` of another protocol version or without the right token, if any;
+/// the caller closes the connection once it is sent.
+fn refuse_hello(version: u32, token: Option<&str>, config: &Config) -> Option<Response> {
+    if version != PROTOCOL_VERSION {
+        let message = format!(
+            "this monitor speaks protocol version {PROTOCOL_VERSION}, the client {version}"
+        );
+        return Some(error(ErrorCode::VersionMismatch, message));
+    }
+    if let Some(expected) = &config.token
+        && !token.is_some_and(|given| constant_time_eq(given.as_bytes(), expected.as_bytes()))
+    {
+        let message = if token.is_none() {
+            "a token is required"
+        } else {
+            "wrong token"
+        };
+        return Some(error(ErrorCode::Unauthorized, message.into()));
+    }
+    None
+}
+
+/// Joins the hub as `role` and, if the hub takes the client, opens the session; answers with the
+/// welcome or the hub's refusal.
+fn join_session(
+    role: Role,
+    robot: Option<RobotId>,
+    client: ClientId,
+    shared: &Arc<Shared>,
+    session: &mut Session,
+    outbox: &mpsc::Sender<String>,
+) -> Response {
+    let joined = shared.hub().join(
+        client,
+        role,
+        robot,
+        outbox.clone(),
+        shared.config.max_observers,
+    );
+    match joined {
+        Err(refusal) => error(refusal.code, refusal.message),
+        Ok(body) => {
+            *session = Session::Open { role, body };
+            let facts = session_facts(body, shared);
+            let server = format!("monitor-server {}", env!("CARGO_PKG_VERSION"));
+            Response::Welcome {
+                version: PROTOCOL_VERSION,
+                server,
+                session: facts,
             }
         }
+    }
+}
+
+/// What the welcome tells a new session about its body, the world and the server.
+fn session_facts(body: Option<RobotId>, shared: &Shared) -> SessionFacts {
+    let hub = shared.hub();
+    let world = hub.world();
+    SessionFacts {
+        robot: body,
+        robot_count: world.robot_count(),
+        pitch: world.pitch().clone(),
+        control_period_ns: world.control_period_ns(),
+        clock: shared.config.clock,
+        step: world.step_count(),
+        placement_allowed: shared.config.allow_placement,
+    }
+}
+
+/// Answers a request of an open session and sends the reply if it is due now; closes the
+/// connection after `bye`, or if sending fails.
+async fn answer_open(
+    request: Request,
+    id: u64,
+    client: ClientId,
+    session: (Role, Option<RobotId>),
+    shared: &Arc<Shared>,
+    outbox: &mpsc::Sender<String>,
+    framed: &mut Framed<TcpStream, LineCodec>,
+) -> Next {
+    let bye = matches!(request, Request::Bye);
+    let sent = match handle_open(request, id, client, session, shared, outbox) {
+        Some(Reply::Typed(response)) => send(framed, Some(id), response).await,
+        Some(Reply::Encoded(line)) => match framed.send(line).await {
+            Ok(()) => Next::Continue,
+            Err(_) => Next::Close,
+        },
+        None => Next::Continue,
+    };
+    match sent {
+        Next::Continue if !bye => Next::Continue,
+        _ => Next::Close,
     }
 }
 
@@ -291,138 +325,166 @@ fn handle_open(
     let reply = |response| Some(Reply::Typed(response));
     match request {
         Request::Hello { .. } => unreachable!("handled by the caller"),
-        Request::Ping => {
-            let (step, time_ns) = {
-                let hub = shared.hub();
-                (hub.world().step_count(), hub.world().time_ns())
-            };
-            reply(Response::Pong { step, time_ns })
-        }
-        Request::Positions => {
-            let observation = shared.hub().encoded_observation();
-            let line = positions_frame(Some(id), &observation, None);
-            let latency = shared.config.monitor_latency;
-            if matches!(shared.config.clock, ClockMode::RealTime { .. }) && !latency.is_zero() {
-                // Delay the reply without blocking the connection, as a slow network would.
-                let outbox = outbox.clone();
-                tokio::spawn(async move {
-                    tokio::time::sleep(latency).await;
-                    let _ = outbox.send(line).await;
-                });
-                None
-            } else {
-                Some(Reply::Encoded(line))
-            }
-        }
+        Request::Ping => reply(pong(shared)),
+        Request::Positions => positions(id, shared, outbox),
         Request::Subscribe {
             every_steps,
             truth,
             batch,
         } => {
-            if every_steps == 0 {
-                return reply(error(
-                    ErrorCode::OutOfRange,
-                    "`every_steps` must be at least 1".into(),
-                ));
-            }
-            if !(1..=MAX_BATCH).contains(&batch) {
-                return reply(error(
-                    ErrorCode::OutOfRange,
-                    format!("`batch` must be between 1 and {MAX_BATCH}"),
-                ));
-            }
-            if truth && role != Role::Observer {
-                return reply(error(
-                    ErrorCode::Forbidden,
-                    "only observers may see the ground truth".into(),
-                ));
-            }
-            shared.hub().subscribe(
-                client,
-                Some(Subscription {
-                    every_steps,
-                    truth,
-                    batch,
-                }),
-            );
-            reply(Response::Subscribed { every_steps })
+            let wanted = Subscription {
+                every_steps,
+                truth,
+                batch,
+            };
+            reply(subscribe(wanted, client, role, shared))
         }
         Request::Unsubscribe => {
             shared.hub().subscribe(client, None);
             reply(Response::Unsubscribed)
         }
-        Request::Walk { command } => {
-            let Some(body) = body else {
-                return reply(error(
-                    ErrorCode::Forbidden,
-                    "an observer has no body to walk".into(),
-                ));
-            };
-            // The reply comes through the outbox once the world has executed the period.
-            let walked = shared.hub().walk(body, command, id);
-            match walked {
-                Ok(()) => None,
-                Err(refusal) => reply(error(refusal.code, refusal.message)),
-            }
-        }
-        Request::Readings => {
-            let Some(body) = body else {
-                return reply(error(
-                    ErrorCode::Forbidden,
-                    "an observer has no onboard sensors".into(),
-                ));
-            };
-            let response = {
-                let hub = shared.hub();
-                let world = hub.world();
-                match world.onboard_readings(body) {
-                    Ok(readings) => Response::Readings {
-                        step: world.step_count(),
-                        readings: *readings,
-                    },
-                    Err(failure) => error(ErrorCode::OutOfRange, failure.to_string()),
-                }
-            };
-            reply(response)
-        }
+        Request::Walk { command } => walk(command, id, body, shared).map(Reply::Typed),
+        Request::Readings => reply(readings(body, shared)),
         Request::PlaceRobot { robot, pose } => {
-            if !shared.config.allow_placement {
-                return reply(error(ErrorCode::Forbidden, PLACEMENT_OFF.into()));
-            }
-            let response = {
-                let mut hub = shared.hub();
-                if role == Role::Robot && !hub.owns(client, robot) {
-                    error(
-                        ErrorCode::Forbidden,
-                        format!("robot {} is not this connection's body", robot.0),
-                    )
-                } else {
-                    match hub.place_robot(robot, pose) {
-                        Ok(()) => Response::Placed {
-                            step: hub.world().step_count(),
-                        },
-                        Err(failure) => error(ErrorCode::OutOfRange, failure.to_string()),
-                    }
-                }
-            };
-            reply(response)
+            reply(place_robot(robot, pose, client, role, shared))
         }
-        Request::PlaceBall { position } => {
-            if !shared.config.allow_placement {
-                return reply(error(ErrorCode::Forbidden, PLACEMENT_OFF.into()));
-            }
-            let response = {
-                let mut hub = shared.hub();
-                match hub.place_ball(position) {
-                    Ok(()) => Response::Placed {
-                        step: hub.world().step_count(),
-                    },
-                    Err(failure) => error(ErrorCode::OutOfRange, failure.to_string()),
-                }
-            };
-            reply(response)
-        }
+        Request::PlaceBall { position } => reply(place_ball(position, shared)),
         Request::Bye => reply(Response::Goodbye),
+    }
+}
+
+/// Answers `ping` with the world's step and time.
+fn pong(shared: &Shared) -> Response {
+    let (step, time_ns) = {
+        let hub = shared.hub();
+        (hub.world().step_count(), hub.world().time_ns())
+    };
+    Response::Pong { step, time_ns }
+}
+
+/// Answers `positions` with the overhead camera's latest frame, now or, under a real-time clock
+/// with a monitor latency, later through the outbox (`None`).
+fn positions(id: u64, shared: &Shared, outbox: &mpsc::Sender<String>) -> Option<Reply> {
+    let observation = shared.hub().encoded_observation();
+    let line = positions_frame(Some(id), &observation, None);
+    let latency = shared.config.monitor_latency;
+    if matches!(shared.config.clock, ClockMode::RealTime { .. }) && !latency.is_zero() {
+        // Delay the reply without blocking the connection, as a slow network would.
+        let outbox = outbox.clone();
+        tokio::spawn(async move {
+            tokio::time::sleep(latency).await;
+            let _ = outbox.send(line).await;
+        });
+        None
+    } else {
+        Some(Reply::Encoded(line))
+    }
+}
+
+/// Answers `subscribe`: checks the request, then replaces the client's subscription.
+fn subscribe(wanted: Subscription, client: ClientId, role: Role, shared: &Shared) -> Response {
+    if wanted.every_steps == 0 {
+        return error(
+            ErrorCode::OutOfRange,
+            "`every_steps` must be at least 1".into(),
+        );
+    }
+    if !(1..=MAX_BATCH).contains(&wanted.batch) {
+        return error(
+            ErrorCode::OutOfRange,
+            format!("`batch` must be between 1 and {MAX_BATCH}"),
+        );
+    }
+    if wanted.truth && role != Role::Observer {
+        return error(
+            ErrorCode::Forbidden,
+            "only observers may see the ground truth".into(),
+        );
+    }
+    shared.hub().subscribe(client, Some(wanted));
+    Response::Subscribed {
+        every_steps: wanted.every_steps,
+    }
+}
+
+/// Hands `walk` to the hub; `None` when it is taken, as the reply comes through the outbox once
+/// the world has executed the period.
+fn walk(
+    command: WalkingCommand,
+    id: u64,
+    body: Option<RobotId>,
+    shared: &Shared,
+) -> Option<Response> {
+    let Some(body) = body else {
+        return Some(error(
+            ErrorCode::Forbidden,
+            "an observer has no body to walk".into(),
+        ));
+    };
+    let walked = shared.hub().walk(body, command, id);
+    match walked {
+        Ok(()) => None,
+        Err(refusal) => Some(error(refusal.code, refusal.message)),
+    }
+}
+
+/// Answers `readings` with the body's onboard readings of the current period.
+fn readings(body: Option<RobotId>, shared: &Shared) -> Response {
+    let Some(body) = body else {
+        return error(
+            ErrorCode::Forbidden,
+            "an observer has no onboard sensors".into(),
+        );
+    };
+    let hub = shared.hub();
+    let world = hub.world();
+    match world.onboard_readings(body) {
+        Ok(readings) => Response::Readings {
+            step: world.step_count(),
+            readings: *readings,
+        },
+        Err(failure) => error(ErrorCode::OutOfRange, failure.to_string()),
+    }
+}
+
+/// Answers `place_robot`: moves the robot if placement is on and, for a robot, it is its own body.
+fn place_robot(
+    robot: RobotId,
+    pose: Pose,
+    client: ClientId,
+    role: Role,
+    shared: &Shared,
+) -> Response {
+    if !shared.config.allow_placement {
+        return error(ErrorCode::Forbidden, PLACEMENT_OFF.into());
+    }
+    let mut hub = shared.hub();
+    if role == Role::Robot && !hub.owns(client, robot) {
+        error(
+            ErrorCode::Forbidden,
+            format!("robot {} is not this connection's body", robot.0),
+        )
+    } else {
+        match hub.place_robot(robot, pose) {
+            Ok(()) => Response::Placed {
+                step: hub.world().step_count(),
+            },
+            Err(failure) => error(ErrorCode::OutOfRange, failure.to_string()),
+        }
+    }
+}
+
+/// Answers `place_ball`: moves the ball if placement is on.
+fn place_ball(position: Point2<f64>, shared: &Shared) -> Response {
+    if !shared.config.allow_placement {
+        return error(ErrorCode::Forbidden, PLACEMENT_OFF.into());
+    }
+    let mut hub = shared.hub();
+    match hub.place_ball(position) {
+        Ok(()) => Response::Placed {
+            step: hub.world().step_count(),
+        },
+        Err(failure) => error(ErrorCode::OutOfRange, failure.to_string()),
     }
 }
 

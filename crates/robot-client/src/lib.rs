@@ -2,102 +2,42 @@
 //! layered architecture (sections 2.3, 4.1), its four behaviours, and the embodied evolution of two of them
 //! (sections 3, 4.2), learning on-line while talking to the global monitor over TCP.
 //!
-//! - The **walking layer** ([`WalkingLayer`]) turns a behaviour's crisp FLC output into one of the six walking
-//!   commands.
-//! - The **behaviour layer**: ball-searching ([`BallSearching`]) and obstacle-avoiding ([`ObstacleAvoiding`])
-//!   are hand-written heuristics; ball-chasing and position-reaching are FLCs whose antecedents are predefined
-//!   in a data file ([`Behaviours`], `behaviours.json`) and whose consequents the GA learns.
-//! - The **cognition layer** is the finite state machine of Fig. 5 ([`transition`] over [`Predicates`]).
-//! - The **learning** ([`Learner`]) evaluates one GA individual per run, scores it with the paper's
-//!   [`Fitness`] from the monitor's positions, and checkpoints after every run ([`Checkpoint`]).
+//! The crate's map, one module per domain:
 //!
-//! The robot reaches the world through two small traits, its [`Body`] and the [`Monitor`], implemented over TCP
-//! ([`TcpBody`], [`TcpMonitor`]) and in-process ([`LocalLink`]); what happens is reported to a
-//! [`LearningObserver`]. [`learn`] and [`test_controller`] put it all together as the binary does.
+//! - [`link`]: how the robot reaches the world: its [`Body`] and the [`Monitor`] (the overhead camera), over TCP
+//!   or in-process, and which of them a job uses ([`WorldLink`]);
+//! - [`layers`]: the walking layer, the behaviour layer ([`layers::behaviour`]: the two hand-written heuristics
+//!   and the two learned behaviours, each described by a [`LearnedSpec`]) and the cognition layer's state machine;
+//! - [`learning`]: the [`Learner`], its settings, state and checkpoint, the fitness, the records it reports to a
+//!   [`LearningObserver`], and the run directory;
+//! - [`app`]: the jobs as the binary runs them: [`learn`] (with a [`LearningLog`] beside it, see `robot-log`) and
+//!   [`test_controller`].
+//!
+//! The MCAP log, its review and the figures are the `robot-log` crate, the experiments over many seeds the
+//! `experiment` crate, the command line the `robot-cli` package: none of them is reachable from here.
 
-mod app;
-mod ball_searching;
-mod behaviour;
-mod behaviours;
-mod checkpoint;
-mod client_error;
-mod cognition_state;
-mod core_sharing;
-mod episode;
-mod fitness;
-mod homing;
-mod learner;
-mod learning_config;
-mod learning_observer;
-mod learning_state;
-mod learning_summary;
-mod link;
-mod local_link;
-mod obstacle_avoiding;
-mod progress;
-mod records;
-mod run_directory;
-mod tcp_link;
-mod threaded_observer;
-mod walking_layer;
+pub mod app;
+pub mod layers;
+pub mod learning;
+pub mod link;
 
-// The MCAP log and its offline review.
-mod ground_truth;
-mod log_error;
-mod log_json;
-mod log_schema;
-mod mcap_log;
-mod plots;
-mod review;
+mod error;
 
 pub use self::app::{
-    Connection, LearnOptions, LearnOutcome, TestOptions, TestReport, learn, test_controller,
+    LOG_FILE, LearnOptions, LearnOutcome, LearningLog, TestOptions, TestReport, learn,
+    learn_logged, test_controller,
 };
-pub use self::ball_searching::{BallSearching, SearchConfig};
-pub use self::behaviour::{Behaviour, LearnedBehaviour};
-pub use self::behaviours::{
-    BALL_CHASING_INPUTS, BehaviourInputs, Behaviours, BehavioursFile, DEFAULT_BEHAVIOURS_JSON,
-    POSITION_REACHING_INPUTS,
+pub use self::error::ClientError;
+pub use self::layers::behaviour::{
+    BALL_CHASING_INPUTS, Behaviour, Behaviours, LearnedBehaviour, LearnedSpec,
+    POSITION_REACHING_INPUTS, PerBehaviour, RunEnd,
 };
-pub use self::checkpoint::Checkpoint;
-pub use self::client_error::ClientError;
-pub use self::cognition_state::{CognitionState, Predicates, RunEnd, Transition, transition};
-pub use self::fitness::{FITNESS_DISTANCE_MM, Fitness};
-pub use self::homing::homing_command;
-pub use self::learner::Learner;
-pub use self::learning_config::{EpisodeStarts, LearningConfig, Schedule, default_targets};
-pub use self::learning_observer::{LearningObserver, NoopObserver};
-pub use self::learning_state::{LearningState, Trials};
-pub use self::learning_summary::{BehaviourSummary, LearningSummary};
-pub use self::link::{Body, Monitor, Sensed, TimedEvent};
-pub use self::local_link::LocalLink;
-pub use self::obstacle_avoiding::{AvoidConfig, ObstacleAvoiding};
-pub use self::progress::{Progress, ProgressMode};
-pub use self::records::{ControlPeriodRecord, DiscardedRun, RunRecord, TransitionRecord};
-pub use self::run_directory::RunDirectory;
-pub use self::tcp_link::{LinkConfig, ReconnectPolicy, TcpBody, TcpMonitor};
-pub use self::threaded_observer::ThreadedObserver;
-pub use self::walking_layer::WalkingLayer;
-
-pub use self::app::{LOG_FILE, threaded_local_log};
-pub use self::ground_truth::{
-    GroundTruth, HandedTruth, LocalGroundTruth, NoGroundTruth, TcpGroundTruth, TruthFrame,
+pub use self::layers::{CognitionState, Predicates, transition};
+pub use self::learning::{
+    Checkpoint, ControlPeriodRecord, DiscardedRun, EpisodeStarts, Fitness, Learner, LearningConfig,
+    LearningObserver, LearningState, LearningSummary, NoopObserver, RunRecord, Schedule,
+    TransitionRecord, Trials,
 };
-pub use self::log_error::LogError;
-pub use self::log_schema::{
-    ControlPeriodMessage, FitnessMessage, GenerationMessage, PointMm, PoseMm, ReadingsMessage,
-    RunMessage, Time, topics,
-};
-pub use self::mcap_log::{LEARNING_METADATA, McapLogger};
-pub use self::plots::write_plots;
-pub use self::review::{
-    Readable, Review, ReviewArgs, ReviewOutcome, RunChoice, Trajectory, review,
-};
-
-// The paper's experiments over many seeds, with baselines.
-mod experiment;
-
-pub use self::experiment::{
-    BehaviourOutcome, Condition, Disturbance, ExperimentConfig, ExperimentResults, MannWhitney,
-    Method, RunEnds, SeedOutcome, hand_written_consequents, run_experiment,
+pub use self::link::{
+    Body, LinkConfig, LocalLink, Monitor, ReconnectPolicy, Sensed, TimedEvent, WorldLink,
 };

@@ -298,8 +298,20 @@ impl WorldConfig {
     /// [`SimError::InvalidConfig`] naming the first offending field by its dotted path, e.g.
     /// `timing.substeps`.
     pub fn validate(&self) -> Result<(), SimError> {
+        // One section after the other, in this order, so that the first offending field is
+        // always the same one.
         self.pitch.validate("pitch")?;
+        self.validate_robots()?;
+        self.validate_ball()?;
+        self.validate_timing()?;
+        self.validate_motion()?;
+        self.validate_onboard()?;
+        self.validate_camera()?;
+        self.validate_referee()
+    }
 
+    /// Checks the `robots` section; the start poses come last, as they need the robot's width.
+    fn validate_robots(&self) -> Result<(), SimError> {
         let r = &self.robots;
         check(r.count >= 1, "robots.count", "must be at least 1")?;
         check(
@@ -317,7 +329,11 @@ impl WorldConfig {
                 "must be finite and inside the field",
             )?;
         }
+        Ok(())
+    }
 
+    /// Checks the `ball` section; the start comes last, as it needs the ball's radius.
+    fn validate_ball(&self) -> Result<(), SimError> {
         let b = &self.ball;
         positive(b.radius, "ball.radius")?;
         positive(b.mass, "ball.mass")?;
@@ -331,8 +347,11 @@ impl WorldConfig {
             self.ball_position_allowed(b.start),
             "ball.start",
             "must be finite and on the pitch",
-        )?;
+        )
+    }
 
+    /// Checks the `timing` section.
+    fn validate_timing(&self) -> Result<(), SimError> {
         let t = &self.timing;
         check(
             t.control_period_ns > 0,
@@ -349,15 +368,21 @@ impl WorldConfig {
             t.solver_iterations >= 1,
             "timing.solver_iterations",
             "must be at least 1",
-        )?;
+        )
+    }
 
+    /// Checks the `motion` section, and that its period is the clock's.
+    fn validate_motion(&self) -> Result<(), SimError> {
         self.motion.validate("motion")?;
         check(
-            self.motion.control_period_ns == t.control_period_ns,
+            self.motion.control_period_ns == self.timing.control_period_ns,
             "motion.control_period_ns",
             "must equal timing.control_period_ns",
-        )?;
+        )
+    }
 
+    /// Checks the `onboard` section.
+    fn validate_onboard(&self) -> Result<(), SimError> {
         let o = &self.onboard;
         check(
             o.ball_half_angle.is_finite()
@@ -380,8 +405,11 @@ impl WorldConfig {
             "onboard.infrared_max",
             "must be finite and above infrared_min",
         )?;
-        non_negative(o.infrared_std_mm, "onboard.infrared_std_mm")?;
+        non_negative(o.infrared_std_mm, "onboard.infrared_std_mm")
+    }
 
+    /// Checks the `camera` section.
+    fn validate_camera(&self) -> Result<(), SimError> {
         let c = &self.camera;
         non_negative(c.position_std_mm, "camera.position_std_mm")?;
         non_negative(c.heading_std, "camera.heading_std")?;
@@ -389,8 +417,11 @@ impl WorldConfig {
             (0.0..=1.0).contains(&c.miss_probability),
             "camera.miss_probability",
             "must be in [0, 1]",
-        )?;
+        )
+    }
 
+    /// Checks the `referee` section; a return spot must leave room for the whole ball.
+    fn validate_referee(&self) -> Result<(), SimError> {
         let f = &self.referee;
         check(
             f.stuck_timeout_ns > 0,
@@ -406,7 +437,9 @@ impl WorldConfig {
         )?;
         for (i, spot) in f.return_spots.iter().enumerate() {
             check(
-                self.pitch.in_field(*spot, b.radius) && spot.x.is_finite() && spot.y.is_finite(),
+                self.pitch.in_field(*spot, self.ball.radius)
+                    && spot.x.is_finite()
+                    && spot.y.is_finite(),
                 &format!("referee.return_spots[{i}]"),
                 "must be finite and inside the field",
             )?;

@@ -1,0 +1,61 @@
+//! What can go wrong running an experiment.
+
+use std::path::PathBuf;
+
+use robot_client::ClientError;
+use robot_client::layers::behaviour::LearnedBehaviour;
+use robot_log::LogError;
+
+/// An error of an experiment: its settings, one of its learnings or tests, or the files it writes.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ExperimentError {
+    /// An experiment setting is out of range.
+    #[error("invalid experiment setting `{field}`: {reason}")]
+    InvalidConfig {
+        /// The setting's name, as the flag or field is spelled.
+        field: &'static str,
+        /// Why it was refused.
+        reason: String,
+    },
+    /// A learning or a test failed.
+    #[error("a learning or a test of the experiment failed")]
+    Learning(#[from] ClientError),
+    /// The GA refused a population of a baseline.
+    #[error("the GA of an experiment learning")]
+    Ga(#[from] ga::GaError),
+    /// The world of a condition is not valid.
+    #[error("the world of an experiment condition")]
+    World(#[from] sim::SimError),
+    /// A worker thread panicked, so its learning has no outcome.
+    #[error("an experiment worker panicked")]
+    WorkerPanicked,
+    /// A learning closed no generation of a behaviour it learned, so it has no controller to test.
+    #[error("{behaviour} closed no generation")]
+    NoGeneration {
+        /// The behaviour.
+        behaviour: LearnedBehaviour,
+    },
+    /// A figure could not be drawn.
+    #[error("a figure of the experiment")]
+    Figure(#[from] LogError),
+    /// A file could not be written.
+    #[error("{path}")]
+    Io {
+        /// The file or directory.
+        path: PathBuf,
+        /// What the system said.
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+impl ExperimentError {
+    /// Wraps an IO error with the path it concerns.
+    pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> ExperimentError {
+        ExperimentError::Io {
+            path: path.into(),
+            source,
+        }
+    }
+}

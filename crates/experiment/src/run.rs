@@ -1,0 +1,303 @@
+//! Running an experiment: every learning a job on a worker thread with an in-process world of its own, then the
+//! tests of its best controllers from seeded random starts.
+
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+use ga::{Chromosome, Engine, GenerationStats};
+use sim::{World, WorldConfig};
+
+use crate::config::{Condition, ExperimentConfig, Method};
+use crate::error::ExperimentError;
+use crate::hand_written::hand_written_consequents;
+use crate::outcome::{BehaviourOutcome, ExperimentResults, RunEndTally, SeedOutcome};
+use robot_client::app::{TestOptions, TestReport, test_controller};
+use robot_client::layers::behaviour::{Behaviours, LearnedBehaviour, RunEnd};
+use robot_client::learning::{Learner, LearningConfig, LearningState};
+use robot_client::link::{LocalLink, WorldLink};
+
+/// Runs every learning of the experiment (and the tests of its best controllers) on worker threads, telling
+/// `on_done` about each finished learning with the number done so far and the total (from the worker threads, in
+/// no particular order).
+///
+/// # Errors
+///
+/// Any error of [`ExperimentConfig::validate`], or the first error of a learning or a test (the remaining
+/// learnings are then skipped).
+///
+/// # Examples
+///
+/// A tiny experiment: one seed, the hand-written FLC and random search, one generation of two.
+///
+/// ```
+/// use experiment::{ExperimentConfig, Method, run_experiment};
+/// use robot_client::{LearnedBehaviour, LearningConfig, Schedule};
+///
+/// let config = ExperimentConfig {
+///     seeds: 1,
+///     learning: LearningConfig {
+///         generations: 1,
+///         ga: ga::GaConfig { population_size: 2, ..ga::GaConfig::default() },
+///         max_run_time_s: 3.0,
+///         ..LearningConfig::default()
+///     },
+///     schedules: vec![Schedule::Episodic { behaviour: Some(LearnedBehaviour::PositionReaching) }],
+///     methods: vec![Method::HandWritten, Method::RandomSearch],
+///     disturbance: None,
+///     test_starts: 2,
+///     ..ExperimentConfig::default()
+/// };
+/// let results = run_experiment(&config, &|_, _, _| {}).unwrap();
+/// assert_eq!(results.outcomes.len(), 2);
+/// assert_eq!(results.outcomes[0].runs_scored, 2);
+/// assert!(results.results_markdown().contains("hand-written FLC"));
+/// ```
+pub fn run_experiment(
+    config: &ExperimentConfig,
+    on_done: &(dyn Fn(&SeedOutcome, usize, usize) + Sync),
+) -> Result<ExperimentResults, ExperimentError> {
+    config.validate()?;
+    let conditions = config.conditions();
+    let mut jobs = Vec::new();
+    for condition in 0..conditions.len() {
+        for &method in &config.methods {
+            for i in 0..config.seeds {
+                jobs.push((condition, method, config.first_seed + i as u64));
+            }
+        }
+    }
+    let next = AtomicUsize::new(0);
+    let done = AtomicUsize::new(0);
+    let failed = AtomicBool::new(false);
+    let slots: Mutex<Vec<Option<Result<SeedOutcome, ExperimentError>>>> =
+        Mutex::new((0..jobs.len()).map(|_| None).collect());
+    std::thread::scope(|scope| {
+        for _ in 0..config.thread_count(jobs.len()) {
+            scope.spawn(|| {
+                loop {
+                    let index = next.fetch_add(1, Ordering::Relaxed);
+                    if index >= jobs.len() || failed.load(Ordering::Relaxed) {
+                        break;
+                    }
+                    let (condition, method, seed) = jobs[index];
+                    let result =
+                        run_learning(config, conditions[condition], condition, method, seed);
+                    match &result {
+                        Ok(outcome) => {
+                            let count = done.fetch_add(1, Ordering::Relaxed) + 1;
+                            on_done(outcome, count, jobs.len());
+                        }
+                        Err(_) => failed.store(true, Ordering::Relaxed),
+                    }
+                    // A poisoned lock only means another worker panicked; its panic is propagated by the scope.
+                    if let Ok(mut slots) = slots.lock() {
+                        slots[index] = Some(result);
+                    }
+                }
+            });
+        }
+    });
+    let slots = slots
+        .into_inner()
+        .map_err(|_| ExperimentError::WorkerPanicked)?;
+    let mut outcomes = Vec::with_capacity(jobs.len());
+    let mut skipped = false;
+    for slot in slots {
+        match slot {
+            Some(Ok(outcome)) => outcomes.push(outcome),
+            Some(Err(error)) => return Err(error),
+            None => skipped = true,
+        }
+    }
+    if skipped {
+        return Err(ExperimentError::WorkerPanicked);
+    }
+    Ok(ExperimentResults {
+        config: config.clone(),
+        outcomes,
+    })
+}
+
+/// One learning and the tests of its best controllers.
+fn run_learning(
+    config: &ExperimentConfig,
+    condition: Condition,
+    condition_index: usize,
+    method: Method,
+    seed: u64,
+) -> Result<SeedOutcome, ExperimentError> {
+    let learning = LearningConfig {
+        seed,
+        schedule: condition.schedule,
+        ga: method.ga_config(config.learning.ga, config.tournament_size),
+        ..config.learning.clone()
+    };
+    let behaviours = learning.validate()?;
+    let mut state = LearningState::new(&learning, &behaviours)?;
+    if method == Method::HandWritten {
+        for behaviour in condition.schedule.learned() {
+            let genes = hand_written_consequents(&behaviours, behaviour)?;
+            let population = vec![Chromosome::new(genes); learning.ga.population_size];
+            let engine = Some(Engine::with_population(
+                learning.ga,
+                behaviours.singleton_count(),
+                population,
+                seed,
+            )?);
+            match behaviour {
+                LearnedBehaviour::BallChasing => state.ball_chasing = engine,
+                LearnedBehaviour::PositionReaching => state.position_reaching = engine,
+            }
+        }
+    }
+    let world = config.world_of(condition);
+    let link = LocalLink::new(
+        World::new(world.clone(), seed)?,
+        condition.schedule.needs_placement(),
+    );
+    let mut learner = Learner::new(
+        learning.clone(),
+        Some(state),
+        link.clone(),
+        link,
+        RunEndTally::default(),
+        None,
+    )?;
+    let summary = learner.run()?;
+    let mut outcomes = Vec::new();
+    for behaviour in condition.schedule.learned() {
+        let Some(engine) = learner.state().engine(behaviour) else {
+            continue;
+        };
+        let best = engine
+            .best_ever()
+            .ok_or(ExperimentError::NoGeneration { behaviour })?;
+        let (tested, validation_mean_fitness) = if config.validation_starts == 0 {
+            (best.best_chromosome.clone(), None)
+        } else {
+            let (chromosome, mean) = validate(
+                config,
+                &world,
+                &learning,
+                &behaviours,
+                behaviour,
+                engine.history(),
+            )?;
+            (chromosome, Some(mean))
+        };
+        let controller = behaviours.controller(behaviour, tested.genes())?;
+        let test = run_from_starts(
+            &controller,
+            &world,
+            &learning,
+            config.test_seed,
+            config.test_starts,
+        )?;
+        outcomes.push(BehaviourOutcome {
+            behaviour,
+            history: engine.history().to_vec(),
+            best_fitness: best.max,
+            best_chromosome: tested,
+            validation_mean_fitness,
+            test_successes: test.successes,
+            test_mean_fitness: test.mean_fitness,
+            first_test: test.first,
+            run_ends: learner.observer().0[behaviour],
+        });
+    }
+    Ok(SeedOutcome {
+        condition: condition_index,
+        method,
+        seed,
+        behaviours: outcomes,
+        runs_scored: summary.runs_scored,
+        simulated_time_s: summary.simulated_time_s,
+    })
+}
+
+/// How a controller did from a range of seeded random starts.
+pub(crate) struct StartsOutcome {
+    /// Starts from which it reached the ball (or the target) within the maximum time.
+    pub(crate) successes: usize,
+    /// The mean fitness of its runs (0 for a run the monitor could not score).
+    pub(crate) mean_fitness: f64,
+    /// Its run from the first start.
+    pub(crate) first: TestReport,
+}
+
+/// Runs `controller` from the `count` random starts seeded `first_seed`, `first_seed + 1`, …, each in a fresh
+/// world of that seed, with the learning's targets in turn.
+pub(crate) fn run_from_starts(
+    controller: &fuzzy::Controller,
+    world: &WorldConfig,
+    learning: &LearningConfig,
+    first_seed: u64,
+    count: usize,
+) -> Result<StartsOutcome, ExperimentError> {
+    let mut successes = 0;
+    let mut fitness_sum = 0.0;
+    let mut first = None;
+    for k in 0..count {
+        let seed = first_seed + k as u64;
+        let report = test_controller(&TestOptions {
+            controller: controller.clone(),
+            link: WorldLink::InProcess {
+                world: world.clone(),
+                seed,
+            },
+            start: None,
+            ball: None,
+            target: Some(learning.targets[k % learning.targets.len()]),
+            seed,
+            config: learning.clone(),
+        })?;
+        if matches!(report.end, RunEnd::BallReached | RunEnd::TargetReached) {
+            successes += 1;
+        }
+        fitness_sum += report.fitness.map_or(0.0, |f| f.value);
+        first.get_or_insert(report);
+    }
+    Ok(StartsOutcome {
+        successes,
+        mean_fitness: fitness_sum / count as f64,
+        first: first.ok_or_else(|| ExperimentError::InvalidConfig {
+            field: "test_starts",
+            reason: "must be at least 1".into(),
+        })?,
+    })
+}
+
+/// Chooses the controller to test: of the best individuals of the generations in `history` (each distinct one
+/// once), the one with the best mean fitness from the validation starts, the earliest on a tie; returns it with
+/// that mean.
+fn validate(
+    config: &ExperimentConfig,
+    world: &WorldConfig,
+    learning: &LearningConfig,
+    behaviours: &Behaviours,
+    behaviour: LearnedBehaviour,
+    history: &[GenerationStats],
+) -> Result<(Chromosome, f64), ExperimentError> {
+    let mut candidates: Vec<&Chromosome> = Vec::new();
+    for stats in history {
+        if !candidates.contains(&&stats.best_chromosome) {
+            candidates.push(&stats.best_chromosome);
+        }
+    }
+    let mut chosen: Option<(Chromosome, f64)> = None;
+    for chromosome in candidates {
+        let controller = behaviours.controller(behaviour, chromosome.genes())?;
+        let mean = run_from_starts(
+            &controller,
+            world,
+            learning,
+            config.validation_seed,
+            config.validation_starts,
+        )?
+        .mean_fitness;
+        if chosen.as_ref().is_none_or(|(_, best)| mean > *best) {
+            chosen = Some((chromosome.clone(), mean));
+        }
+    }
+    chosen.ok_or(ExperimentError::NoGeneration { behaviour })
+}

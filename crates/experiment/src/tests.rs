@@ -1,0 +1,343 @@
+//! The experiment on a tiny budget: it completes, every method gets the same budget, and it is deterministic.
+
+use ga::{Engine, GaConfig, GenerationStats, Mutation};
+use sim::WorldConfig;
+
+use super::*;
+use crate::run::run_from_starts;
+use robot_client::{Behaviours, EpisodeStarts, LearnedBehaviour, LearningConfig, Schedule};
+
+/// Two seeds, two generations of four, a 4 s maximum run time, four test starts, both schedules.
+fn tiny(methods: Vec<Method>, disturbance: Option<Disturbance>) -> ExperimentConfig {
+    ExperimentConfig {
+        seeds: 2,
+        learning: LearningConfig {
+            generations: 2,
+            ga: GaConfig {
+                population_size: 4,
+                ..GaConfig::default()
+            },
+            max_run_time_s: 4.0,
+            ..LearningConfig::default()
+        },
+        methods,
+        disturbance,
+        test_starts: 4,
+        threads: 2,
+        ..ExperimentConfig::default()
+    }
+}
+
+#[test]
+fn every_method_gets_the_same_budget_and_the_hand_written_flc_never_changes() {
+    let config = tiny(Method::ALL.to_vec(), None);
+    let results = run_experiment(&config, &|_, _, _| {}).unwrap();
+    assert_eq!(
+        results.outcomes.len(),
+        2 * 4 * 2,
+        "conditions × methods × seeds"
+    );
+    let behaviours = Behaviours::paper_default();
+    for outcome in &results.outcomes {
+        assert_eq!(outcome.runs_scored, 2 * 2 * 4, "{outcome:?}");
+        assert_eq!(outcome.behaviours.len(), 2);
+        for b in &outcome.behaviours {
+            assert_eq!(b.history.len(), 2);
+            assert!((0.0..=1.0).contains(&b.best_fitness));
+            assert!(b.test_successes <= 4);
+            assert_eq!(
+                b.run_ends.total(),
+                2 * 4,
+                "every scored run is counted once"
+            );
+            if outcome.method == Method::HandWritten {
+                let hand = hand_written_consequents(&behaviours, b.behaviour).unwrap();
+                assert_eq!(b.best_chromosome.genes(), &hand[..]);
+            }
+        }
+    }
+    // Random search really draws new chromosomes every generation (nothing is inherited).
+    let random = results
+        .outcomes
+        .iter()
+        .find(|o| o.method == Method::RandomSearch)
+        .unwrap();
+    let history = &random.behaviours[0].history;
+    assert_ne!(history[0].best_chromosome, history[1].best_chromosome);
+}
+
+#[test]
+fn the_same_seeds_give_the_same_results_whatever_the_threads() {
+    let mut config = tiny(
+        vec![Method::Ga, Method::RandomSearch],
+        Some(Disturbance::default()),
+    );
+    config.schedules = vec![Schedule::Episodic { behaviour: None }];
+    let one = run_experiment(
+        &ExperimentConfig {
+            threads: 1,
+            ..config.clone()
+        },
+        &|_, _, _| {},
+    )
+    .unwrap();
+    let two = run_experiment(&config, &|_, _, _| {}).unwrap();
+    assert_eq!(one.outcomes, two.outcomes);
+    assert_eq!(one.results_markdown(), two.results_markdown());
+    assert_eq!(one.generations_csv(), two.generations_csv());
+    assert_eq!(
+        one.outcomes.len(),
+        2 * 2 * 2,
+        "plain and disturbed × methods × seeds"
+    );
+    // The disturbed world is another world: its learnings differ from the plain ones.
+    assert_ne!(one.outcomes[0].behaviours, one.outcomes[4].behaviours);
+}
+
+#[test]
+fn disturbance_and_conditions() {
+    let world = WorldConfig::default();
+    let disturbed = Disturbance::default().apply(&world);
+    assert_eq!(disturbed.camera.position_std_mm, 30.0);
+    assert!((disturbed.camera.heading_std - 6f64.to_radians()).abs() < 1e-15);
+    assert_eq!(
+        (
+            disturbed.camera.miss_probability,
+            disturbed.motion.slip.probability
+        ),
+        (0.15, 0.10)
+    );
+    let config = ExperimentConfig::default();
+    let names: Vec<String> = config.conditions().iter().map(Condition::name).collect();
+    assert_eq!(
+        names,
+        [
+            "alternating",
+            "episodic",
+            "alternating_disturbed",
+            "episodic_disturbed"
+        ]
+    );
+    assert_eq!(config.world_of(config.conditions()[3]), disturbed);
+    config.validate().unwrap();
+    assert_eq!(
+        (
+            config.seeds,
+            config.learning.generations,
+            config.learning.ga.population_size
+        ),
+        (10, 30, 10)
+    );
+}
+
+#[test]
+fn bad_settings_are_refused_by_name() {
+    let check = |edit: &dyn Fn(&mut ExperimentConfig), field: &str| {
+        let mut config = ExperimentConfig::default();
+        edit(&mut config);
+        let error = config.validate().unwrap_err().to_string();
+        assert!(error.contains(field), "{error} should name {field}");
+    };
+    check(&|c| c.seeds = 0, "seeds");
+    check(&|c| c.methods.clear(), "methods");
+    check(&|c| c.schedules.clear(), "schedules");
+    check(&|c| c.test_starts = 0, "test_starts");
+    check(&|c| c.tournament_size = 0, "tournament_size");
+    check(&|c| c.first_seed = u64::MAX, "first_seed");
+    check(&|c| c.learning.generations = 0, "generations");
+    check(
+        &|c| {
+            c.disturbance = Some(Disturbance {
+                miss_probability: 2.0,
+                ..Disturbance::default()
+            })
+        },
+        "miss_probability",
+    );
+}
+
+#[test]
+fn methods_parse_by_name() {
+    for method in Method::ALL {
+        assert_eq!(method.name().parse::<Method>(), Ok(method));
+    }
+    assert_eq!("random-search".parse::<Method>(), Ok(Method::RandomSearch));
+    assert!(
+        "annealing"
+            .parse::<Method>()
+            .unwrap_err()
+            .contains("annealing")
+    );
+}
+
+/// Random search inherits nothing, even from a GA set to mutate one gene per offspring: after one generation no
+/// chromosome shares more than 16 of its 27 genes with any parent (two uniform chromosomes share 1/K = 1/6 on
+/// average), whereas the paper GA's offspring are near-copies of their parents.
+#[test]
+fn random_search_redraws_every_gene_whatever_the_mutation_mode() {
+    let base = GaConfig {
+        population_size: 30,
+        mutation: Mutation::OneGenePerOffspring,
+        ..GaConfig::default()
+    };
+    let closest_parent = |method: Method| {
+        let mut engine = Engine::new(method.ga_config(base, 2), 27, 6, 7).unwrap();
+        let parents = engine.population().to_vec();
+        for index in 0..30 {
+            engine.tell(index, 0.5).unwrap();
+        }
+        engine
+            .population()
+            .iter()
+            .map(|child| {
+                parents
+                    .iter()
+                    .map(|parent| {
+                        parent
+                            .genes()
+                            .iter()
+                            .zip(child.genes())
+                            .filter(|(a, b)| a == b)
+                            .count()
+                    })
+                    .max()
+                    .unwrap()
+            })
+            .max()
+            .unwrap()
+    };
+    let random = closest_parent(Method::RandomSearch);
+    assert!(random <= 16, "{random}");
+    assert!(
+        closest_parent(Method::Ga) >= 25,
+        "the GA's offspring inherit"
+    );
+}
+
+#[test]
+fn shared_starts_are_checked_against_each_schedule() {
+    let mut config = ExperimentConfig {
+        schedules: vec![Schedule::Episodic { behaviour: None }],
+        ..ExperimentConfig::default()
+    };
+    config.learning.episode_starts = EpisodeStarts::Shared;
+    config.validate().unwrap();
+    config.schedules.push(Schedule::Alternating);
+    let error = config.validate().unwrap_err().to_string();
+    assert!(error.contains("episode_starts"), "{error}");
+}
+
+#[test]
+fn validation_tests_the_generation_best_that_did_best_from_the_validation_starts() {
+    let mut config = tiny(vec![Method::RandomSearch], None);
+    config.schedules = vec![Schedule::Episodic { behaviour: None }];
+    config.seeds = 1;
+    config.learning.generations = 3;
+    let plain = run_experiment(&config, &|_, _, _| {}).unwrap();
+    config.validation_starts = 3;
+    let validated = run_experiment(&config, &|_, _, _| {}).unwrap();
+    let behaviours = Behaviours::paper_default();
+    let world = config.world_of(config.conditions()[0]);
+    for (p, v) in plain.outcomes[0]
+        .behaviours
+        .iter()
+        .zip(&validated.outcomes[0].behaviours)
+    {
+        assert_eq!(p.validation_mean_fitness, None);
+        assert_eq!(
+            p.history, v.history,
+            "validation does not touch the learning"
+        );
+        let learning = LearningConfig {
+            seed: 1,
+            schedule: config.schedules[0],
+            ..config.learning.clone()
+        };
+        let means: Vec<f64> = v
+            .history
+            .iter()
+            .map(|stats| {
+                let controller = behaviours
+                    .controller(v.behaviour, stats.best_chromosome.genes())
+                    .unwrap();
+                run_from_starts(&controller, &world, &learning, config.validation_seed, 3)
+                    .unwrap()
+                    .mean_fitness
+            })
+            .collect();
+        let best = means.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let chosen = v
+            .history
+            .iter()
+            .position(|stats| stats.best_chromosome == v.best_chromosome)
+            .expect("the tested controller is a generation's best");
+        assert_eq!(v.validation_mean_fitness, Some(means[chosen]));
+        assert_eq!(means[chosen], best, "{means:?}");
+    }
+    let error = ExperimentConfig {
+        validation_seed: config.test_seed + 2,
+        ..config
+    }
+    .validate()
+    .unwrap_err()
+    .to_string();
+    assert!(error.contains("validation_seed"), "{error}");
+}
+
+/// The learning learns: with five runs per individual from shared starts, 15 generations of position-reaching
+/// (750 runs) raise the generation mean well above the first generation's, and the last generation's best reaches
+/// the target from more test starts than the first generation's best.
+#[test]
+fn a_less_noisy_evaluation_learns_position_reaching() {
+    let config = ExperimentConfig {
+        seeds: 1,
+        learning: LearningConfig {
+            generations: 15,
+            runs_per_individual: 5,
+            episode_starts: EpisodeStarts::Shared,
+            ga: GaConfig {
+                mutation_probability: 0.05,
+                ..GaConfig::default()
+            },
+            ..LearningConfig::default()
+        },
+        schedules: vec![Schedule::Episodic {
+            behaviour: Some(LearnedBehaviour::PositionReaching),
+        }],
+        methods: vec![Method::Ga],
+        disturbance: None,
+        test_starts: 20,
+        ..ExperimentConfig::default()
+    };
+    let results = run_experiment(&config, &|_, _, _| {}).unwrap();
+    let outcome = &results.outcomes[0].behaviours[0];
+    assert_eq!(outcome.behaviour, LearnedBehaviour::PositionReaching);
+    let history = &outcome.history;
+    let (first, last) = (history[0].mean, history[history.len() - 1].mean);
+    assert!(
+        last >= 0.15 && last >= 2.0 * first,
+        "generation mean {first:.3} → {last:.3}"
+    );
+    let successes = |stats: &GenerationStats| {
+        let behaviours = Behaviours::paper_default();
+        let controller = behaviours
+            .controller(outcome.behaviour, stats.best_chromosome.genes())
+            .unwrap();
+        let learning = LearningConfig {
+            seed: config.first_seed,
+            schedule: config.schedules[0],
+            ..config.learning.clone()
+        };
+        run_from_starts(&controller, &config.world, &learning, config.test_seed, 20)
+            .unwrap()
+            .successes
+    };
+    let (before, after) = (
+        successes(&history[0]),
+        successes(&history[history.len() - 1]),
+    );
+    assert!(
+        after >= 10 && after >= before + 5,
+        "test successes of the generation best: {before} → {after} of 20"
+    );
+}

@@ -1,0 +1,103 @@
+//! The flags of the GA and of the evaluation budget, shared by `learn` and `experiment`: a flag left out keeps
+//! the learning's default (the paper's setting).
+
+use clap::{Args, ValueEnum};
+use robot_client::{EpisodeStarts, LearningConfig};
+
+/// The GA's settings and the evaluation budget.
+#[derive(Debug, Clone, Args)]
+pub(crate) struct GaArgs {
+    /// Generations per learned behaviour [default: 30, the paper's in simulation].
+    #[arg(long, value_name = "N")]
+    generations: Option<usize>,
+    /// Runs that evaluate one individual; the GA gets their mean fitness [default: 1, the paper's].
+    #[arg(long, value_name = "N")]
+    runs_per_individual: Option<usize>,
+    /// Individuals per generation [default: 10, the paper's].
+    #[arg(long, value_name = "N")]
+    population: Option<usize>,
+    /// Crossover probability p_c [default: 0.2, the paper's].
+    #[arg(long, value_name = "P")]
+    crossover: Option<f64>,
+    /// Mutation probability p_m [default: 0.1, the paper's].
+    #[arg(long, value_name = "P")]
+    mutation: Option<f64>,
+    /// How many of the best individuals are copied unchanged into the next generation [default: 1, the
+    /// paper's].
+    #[arg(long, value_name = "N")]
+    elite: Option<usize>,
+    /// How p_m is applied: to every gene of an offspring (`per-gene`), or to one gene of each offspring
+    /// (`one-gene-per-offspring`); the paper's sentence reads either way [default: per-gene].
+    #[arg(long, value_enum, value_name = "MODE")]
+    mutation_scheme: Option<MutationScheme>,
+    /// With the episodic schedule only: a start of its own for every run, or the same starts for every individual
+    /// of a generation (not the paper's: it has no episodes) [default: independent].
+    #[arg(long, value_enum, value_name = "MODE")]
+    episode_starts: Option<EpisodeStartsArg>,
+    /// T, the maximum time of one run, in seconds of simulated time [default: 30].
+    #[arg(long, value_name = "S")]
+    max_run_time: Option<f64>,
+}
+
+impl GaArgs {
+    /// `config` with the flags given applied to it.
+    pub(crate) fn apply(&self, config: LearningConfig) -> LearningConfig {
+        LearningConfig {
+            generations: self.generations.unwrap_or(config.generations),
+            runs_per_individual: self
+                .runs_per_individual
+                .unwrap_or(config.runs_per_individual),
+            ga: ga::GaConfig {
+                population_size: self.population.unwrap_or(config.ga.population_size),
+                crossover_probability: self.crossover.unwrap_or(config.ga.crossover_probability),
+                mutation_probability: self.mutation.unwrap_or(config.ga.mutation_probability),
+                elite_count: self.elite.unwrap_or(config.ga.elite_count),
+                mutation: self
+                    .mutation_scheme
+                    .map_or(config.ga.mutation, MutationScheme::into_ga),
+                ..config.ga
+            },
+            episode_starts: self
+                .episode_starts
+                .map_or(config.episode_starts, EpisodeStartsArg::into_starts),
+            max_run_time_s: self.max_run_time.unwrap_or(config.max_run_time_s),
+            ..config
+        }
+    }
+}
+
+/// How the GA applies its mutation probability.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum MutationScheme {
+    /// Each gene of an offspring is redrawn with probability p_m.
+    PerGene,
+    /// With probability p_m, one gene of the offspring is redrawn.
+    OneGenePerOffspring,
+}
+
+impl MutationScheme {
+    fn into_ga(self) -> ga::Mutation {
+        match self {
+            MutationScheme::PerGene => ga::Mutation::PerGene,
+            MutationScheme::OneGenePerOffspring => ga::Mutation::OneGenePerOffspring,
+        }
+    }
+}
+
+/// Where the episodic schedule's starts come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum EpisodeStartsArg {
+    /// Every run gets a start of its own.
+    Independent,
+    /// Every individual of a generation gets the same starts, so individuals are compared on equal terms.
+    Shared,
+}
+
+impl EpisodeStartsArg {
+    fn into_starts(self) -> EpisodeStarts {
+        match self {
+            EpisodeStartsArg::Independent => EpisodeStarts::Independent,
+            EpisodeStartsArg::Shared => EpisodeStarts::Shared,
+        }
+    }
+}

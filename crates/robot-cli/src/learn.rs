@@ -1,0 +1,144 @@
+//! `learn`, the default command: the whole learning of the paper, with its progress and its log.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, ValueEnum};
+use nalgebra::Point2;
+use robot_client::{
+    Behaviours, LearnOptions, LearnedBehaviour, LearningConfig, Schedule, learn, learn_logged,
+};
+use robot_log::McapLog;
+
+use crate::ga_args::GaArgs;
+use crate::monitor_args::MonitorArgs;
+use crate::numbers::parse_point;
+use crate::progress::{Progress, ProgressMode};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum ScheduleArg {
+    /// The paper's embodied evolution: ball-chasing and position-reaching runs alternate, both learned, nothing
+    /// is repositioned.
+    Alternating,
+    /// Learn only --behaviour; the other behaviour's runs are driven by a hand-written heuristic.
+    Alone,
+    /// Place the robot and the ball at random before each run (needs placement on the monitor).
+    Episodic,
+}
+
+#[derive(Debug, Clone, Args)]
+pub(crate) struct LearnArgs {
+    #[command(flatten)]
+    monitor: MonitorArgs,
+    /// The client's seed (GA populations, episodic placement).
+    #[arg(long, default_value_t = 2003, value_name = "N")]
+    seed: u64,
+    #[command(flatten)]
+    ga: GaArgs,
+    /// How runs follow one another.
+    #[arg(long, value_enum, default_value_t = ScheduleArg::Alternating)]
+    schedule: ScheduleArg,
+    /// The behaviour learned by the `alone` schedule (ball-chasing or position-reaching); with `episodic`, learn
+    /// only this one instead of both.
+    #[arg(long, value_name = "BEHAVIOUR")]
+    behaviour: Option<LearnedBehaviour>,
+    /// A position-reaching target X,Y in mm (repeat for several, visited in turn; default four points spread
+    /// over the pitch).
+    #[arg(long = "target", value_name = "X,Y", value_parser = parse_point, allow_hyphen_values = true)]
+    targets: Vec<Point2<f64>>,
+    /// How often a missed detection at the end of a run is asked again before the run is redone.
+    #[arg(long, default_value_t = 5, value_name = "N")]
+    detection_retries: u32,
+    /// A behaviours file (fuzzy sets of the learned behaviours, walking-command singletons) instead of the
+    /// embedded default.
+    #[arg(long, value_name = "FILE")]
+    behaviours: Option<PathBuf>,
+    /// The output directory (default: a fresh runs/seed-<seed>).
+    #[arg(long, value_name = "DIR", conflicts_with = "resume")]
+    out: Option<PathBuf>,
+    /// Continue the learning checkpointed in DIR (its settings are used; DIR stays the output directory).
+    #[arg(long, value_name = "DIR")]
+    resume: Option<PathBuf>,
+    /// Stop after N scored runs, right after their checkpoint (for tests and scheduled battery changes; continue
+    /// with --resume).
+    #[arg(long, value_name = "N")]
+    stop_after_runs: Option<u64>,
+    /// No progress display.
+    #[arg(long, short)]
+    quiet: bool,
+    /// Write no MCAP log (by default the learning is logged to log.mcap in the output directory).
+    #[arg(long)]
+    no_log: bool,
+}
+
+impl LearnArgs {
+    /// The learning these flags ask for.
+    fn config(&self) -> Result<LearningConfig> {
+        let schedule = match (self.schedule, self.behaviour) {
+            (ScheduleArg::Alternating, None) => Schedule::Alternating,
+            (ScheduleArg::Alternating, Some(_)) => {
+                bail!("--behaviour goes with --schedule alone or episodic")
+            }
+            (ScheduleArg::Alone, Some(behaviour)) => Schedule::Alone { behaviour },
+            (ScheduleArg::Alone, None) => bail!("--schedule alone needs --behaviour"),
+            (ScheduleArg::Episodic, behaviour) => Schedule::Episodic { behaviour },
+        };
+        let behaviours = match &self.behaviours {
+            Some(path) => {
+                let text = std::fs::read_to_string(path)
+                    .with_context(|| format!("cannot read {}", path.display()))?;
+                Behaviours::from_json(&text)?.file().clone()
+            }
+            None => Behaviours::paper_default().file().clone(),
+        };
+        let defaults = LearningConfig::default();
+        let config = LearningConfig {
+            seed: self.seed,
+            schedule,
+            targets: if self.targets.is_empty() {
+                defaults.targets.clone()
+            } else {
+                self.targets.clone()
+            },
+            detection_retries: self.detection_retries,
+            behaviours,
+            ..defaults
+        };
+        Ok(self.ga.apply(config))
+    }
+}
+
+impl LearnArgs {
+    /// Runs the learning the flags ask for and prints its summary and where its files are.
+    pub(crate) fn run(&self) -> Result<()> {
+        run(self)
+    }
+}
+
+/// Runs the learning `args` asks for and prints its summary and where its files are.
+fn run(args: &LearnArgs) -> Result<()> {
+    let config = args.config()?;
+    let link = args.monitor.link(config.seed)?;
+    let options = LearnOptions {
+        config,
+        link,
+        out: args.out.clone(),
+        resume: args.resume.clone(),
+        stop_after_runs: args.stop_after_runs,
+    };
+    let progress = Progress::new(ProgressMode::detect(args.quiet));
+    let outcome = if args.no_log {
+        learn(options, progress)?
+    } else {
+        learn_logged(options, progress, &McapLog)?
+    };
+    println!("{}", outcome.summary);
+    println!("results in {}", outcome.directory.display());
+    if let Some(log) = &outcome.log {
+        println!(
+            "log in {} (open it in Foxglove, or `robot-client review`)",
+            log.display()
+        );
+    }
+    Ok(())
+}

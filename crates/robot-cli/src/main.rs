@@ -1,0 +1,61 @@
+//! The `robot-client` binary: parses the command line, starts the tracing output, and dispatches to a command.
+//!
+//! `robot-client` alone runs the whole learning of the paper with an embedded monitor server; `test` runs a
+//! saved controller; `show` prints a controller's rules, evaluates it and exports it to FLL; `review` reads a
+//! learning's log back; `experiment` runs the paper's experiments over many seeds with baselines.
+
+mod experiment;
+mod ga_args;
+mod learn;
+mod monitor_args;
+mod numbers;
+mod progress;
+mod review;
+mod show;
+mod test;
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+
+/// The robot of "GA-based Learning in Behaviour Based Robotics" (Gu, Hu, Reynolds, Tsang, 2003): it learns
+/// ball-chasing and position-reaching on-line, talking to the global monitor over TCP.
+#[derive(Debug, Parser)]
+#[command(name = "robot-client", version, args_conflicts_with_subcommands = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+    #[command(flatten)]
+    learn: learn::LearnArgs,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Learn ball-chasing and position-reaching (the default when no command is given).
+    Learn(learn::LearnArgs),
+    /// Run a saved controller once from a given or random start; print where it ended, why, and its fitness.
+    Test(test::TestArgs),
+    /// Print a controller's rules in words, evaluate it at given inputs, export it to FLL.
+    Show(show::ShowArgs),
+    /// Review a learning's MCAP log: its configuration and, per behaviour, the table of generations; `--plots`
+    /// writes the figures.
+    Review(review::ReviewArgs),
+    /// Run the paper's simulated experiments over many seeds with baselines; write a results table, CSV files and
+    /// figures.
+    Experiment(experiment::ExperimentArgs),
+}
+
+fn main() -> Result<()> {
+    tracing_subscriber::fmt()
+        .with_env_filter(tracing_subscriber::EnvFilter::from_default_env())
+        .with_writer(std::io::stderr)
+        .init();
+    let cli = Cli::parse();
+    match cli.command {
+        None => cli.learn.run(),
+        Some(Command::Learn(args)) => args.run(),
+        Some(Command::Test(args)) => test::run(&args),
+        Some(Command::Show(args)) => show::run(&args),
+        Some(Command::Review(args)) => review::run(&args),
+        Some(Command::Experiment(args)) => experiment::run(&args),
+    }
+}

@@ -1,0 +1,80 @@
+//! Where the monitor is: the flags shared by `learn` and `test`.
+
+use std::net::{SocketAddr, ToSocketAddrs};
+use std::time::Duration;
+
+use anyhow::{Context, Result};
+use clap::Args;
+use robot_client::{LinkConfig, ReconnectPolicy, WorldLink};
+use sim::WorldConfig;
+
+/// Where the monitor is.
+#[derive(Debug, Clone, Args)]
+pub(crate) struct MonitorArgs {
+    /// Connect to a running monitor server at ADDR (host:port); without it an embedded server is started
+    /// in-process on a free loopback port and reached over TCP.
+    #[arg(long, value_name = "ADDR")]
+    monitor: Option<String>,
+    /// The monitor's shared token (needed when it listens beyond loopback).
+    #[arg(long, env = "MONITOR_TOKEN", hide_env_values = true)]
+    token: Option<String>,
+    /// Skip TCP altogether: run the world in-process through the local link (for benchmarks and comparisons).
+    #[arg(long, conflicts_with = "monitor")]
+    in_process: bool,
+    /// The embedded or in-process world's seed (default: the client's seed).
+    #[arg(long, value_name = "N")]
+    world_seed: Option<u64>,
+    /// Make the embedded or in-process world noiseless (no motion spread, slips, sensor noise or missed
+    /// detections).
+    #[arg(long)]
+    noiseless: bool,
+    /// Connection attempts after a lost connection before giving up.
+    #[arg(long, default_value_t = 10, value_name = "N")]
+    reconnect_attempts: u32,
+    /// The first wait between reconnection attempts, in milliseconds (it doubles after each failure).
+    #[arg(long, default_value_t = 100, value_name = "MS")]
+    reconnect_delay_ms: u64,
+    /// The longest wait between reconnection attempts, in milliseconds.
+    #[arg(long, default_value_t = 2000, value_name = "MS")]
+    reconnect_max_delay_ms: u64,
+}
+
+impl MonitorArgs {
+    /// The link to the world these flags name, with `seed` for a world that has none of its own.
+    pub(crate) fn link(&self, seed: u64) -> Result<WorldLink> {
+        let reconnect = ReconnectPolicy {
+            attempts: self.reconnect_attempts,
+            initial_delay: Duration::from_millis(self.reconnect_delay_ms),
+            max_delay: Duration::from_millis(self.reconnect_max_delay_ms),
+        };
+        let world = if self.noiseless {
+            WorldConfig::noiseless()
+        } else {
+            WorldConfig::default()
+        };
+        let seed = self.world_seed.unwrap_or(seed);
+        Ok(match &self.monitor {
+            Some(address) => {
+                let address: SocketAddr = address
+                    .to_socket_addrs()
+                    .with_context(|| format!("cannot resolve the monitor address `{address}`"))?
+                    .next()
+                    .with_context(|| {
+                        format!("the monitor address `{address}` resolves to nothing")
+                    })?;
+                WorldLink::Remote(LinkConfig {
+                    address,
+                    token: self.token.clone(),
+                    reconnect,
+                })
+            }
+            None if self.in_process => WorldLink::InProcess { world, seed },
+            None => WorldLink::Embedded {
+                world,
+                seed,
+                reconnect,
+                share_core: true,
+            },
+        })
+    }
+}

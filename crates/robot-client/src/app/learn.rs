@@ -1,0 +1,178 @@
+//! A whole learning as the binary runs it ([`learn`], [`learn_logged`]): the run directory, the checkpoint to
+//! resume from, the link to the world, and the log beside the learner's own observer.
+
+use std::path::{Path, PathBuf};
+
+use crate::error::ClientError;
+use crate::learning::{
+    Checkpoint, Learner, LearningConfig, LearningObserver, LearningState, LearningSummary,
+    NoopObserver, RunDirectory,
+};
+use crate::link::{Body, Monitor, TruthSource, WorldLink, with_links_and_truth};
+
+/// The name of a learning's log in its run directory (a resumed learning's later parts are `log-1.mcap`,
+/// `log-2.mcap`, ...: an MCAP file cannot be appended to once its summary is written).
+pub const LOG_FILE: &str = "log.mcap";
+
+/// What [`learn`] needs.
+#[derive(Debug, Clone)]
+pub struct LearnOptions {
+    /// The learning's settings (ignored when resuming: the checkpoint's are used).
+    pub config: LearningConfig,
+    /// How the robot reaches the world.
+    pub link: WorldLink,
+    /// The output directory; `None` makes a fresh `runs/seed-<seed>`.
+    pub out: Option<PathBuf>,
+    /// A run directory whose checkpoint to continue from (it is also the output directory).
+    pub resume: Option<PathBuf>,
+    /// Stop after this many scored runs of this process, right after their checkpoint.
+    pub stop_after_runs: Option<u64>,
+}
+
+/// What [`learn`] ended with.
+#[derive(Debug, Clone)]
+pub struct LearnOutcome {
+    /// The summary.
+    pub summary: LearningSummary,
+    /// Where the controllers, the checkpoint and the summary are.
+    pub directory: PathBuf,
+    /// The log written, if the learning was logged ([`learn_logged`]).
+    pub log: Option<PathBuf>,
+}
+
+/// Runs a learning (or continues one) without a log and writes its results into the run directory.
+///
+/// # Errors
+///
+/// A bad setting, an unreadable checkpoint, an embedded server that cannot start, a monitor that cannot be
+/// reached (or reached again), one that refuses a needed request (placement for the episodic schedule), or an
+/// output file that cannot be written.
+pub fn learn(
+    options: LearnOptions,
+    observer: impl LearningObserver,
+) -> Result<LearnOutcome, ClientError> {
+    learn_with(options, observer, None::<&NoLog>)
+}
+
+/// As [`learn`], and writes the learning's log ([`LOG_FILE`] in the run directory, or the next free
+/// `log-N.mcap` when resuming) through `log`, its ground truth read where the link has one.
+///
+/// # Errors
+///
+/// As [`learn`], and a log that cannot be created.
+pub fn learn_logged(
+    options: LearnOptions,
+    observer: impl LearningObserver,
+    log: &impl LearningLog,
+) -> Result<LearnOutcome, ClientError> {
+    learn_with(options, observer, Some(log))
+}
+
+fn learn_with<L: LearningLog>(
+    options: LearnOptions,
+    observer: impl LearningObserver,
+    log: Option<&L>,
+) -> Result<LearnOutcome, ClientError> {
+    let (config, state, directory) = match &options.resume {
+        Some(dir) => {
+            let directory = RunDirectory::create(dir)?;
+            let checkpoint = Checkpoint::load(&directory.checkpoint_path())?;
+            (checkpoint.config, Some(checkpoint.state), directory)
+        }
+        None => {
+            let directory = match &options.out {
+                Some(out) => RunDirectory::create(out)?,
+                None => RunDirectory::fresh(&PathBuf::from("runs"), options.config.seed)?,
+            };
+            (options.config.clone(), None, directory)
+        }
+    };
+    config.validate()?;
+    let root = directory.root().to_owned();
+    let placement = config.schedule.needs_placement();
+    let robot = state.as_ref().and_then(|state| state.robot);
+    let log_path = log.map(|_| free_log_path(&root));
+    let summary = with_links_and_truth(&options.link, placement, robot, |body, monitor, truth| {
+        let stop = options.stop_after_runs;
+        let (Some(log), Some(path)) = (log, &log_path) else {
+            return run_learner(config, state, body, monitor, observer, directory, stop)?.0;
+        };
+        let writer = log.open(path, truth)?;
+        let (summary, (_, writer)) = run_learner(
+            config,
+            state,
+            body,
+            monitor,
+            (observer, writer),
+            directory,
+            stop,
+        )?;
+        log.close(writer);
+        summary
+    })?;
+    Ok(LearnOutcome {
+        summary,
+        directory: root,
+        log: log_path,
+    })
+}
+
+/// A log of a learning, written by an observer of its own (the MCAP log of `robot-log` in the binary): this crate
+/// knows only that it observes, so the control code cannot name the log's format.
+pub trait LearningLog {
+    /// The observer that writes the log.
+    type Writer: LearningObserver;
+
+    /// Creates the log at `path`, its ground truth read from `truth` where there is any.
+    ///
+    /// # Errors
+    ///
+    /// [`ClientError::Log`] when the file cannot be created.
+    fn open(&self, path: &Path, truth: TruthSource<'_>) -> Result<Self::Writer, ClientError>;
+
+    /// Finishes the log after the learning (waits for what it still writes, warns if it is incomplete).
+    fn close(&self, writer: Self::Writer);
+}
+
+/// No log: what [`learn`] passes for one.
+#[derive(Debug, Clone, Copy, Default)]
+struct NoLog;
+
+impl LearningLog for NoLog {
+    type Writer = NoopObserver;
+
+    fn open(&self, _path: &Path, _truth: TruthSource<'_>) -> Result<NoopObserver, ClientError> {
+        Ok(NoopObserver)
+    }
+
+    fn close(&self, _writer: NoopObserver) {}
+}
+
+/// Runs a learning to its end and gives back its observer with the outcome.
+fn run_learner<O: LearningObserver>(
+    config: LearningConfig,
+    state: Option<LearningState>,
+    body: &mut dyn Body,
+    monitor: &mut dyn Monitor,
+    observer: O,
+    directory: RunDirectory,
+    stop_after_runs: Option<u64>,
+) -> Result<(Result<LearningSummary, ClientError>, O), ClientError> {
+    let mut learner = Learner::new(config, state, body, monitor, observer, Some(directory))?
+        .stop_after_runs(stop_after_runs);
+    let summary = learner.run();
+    Ok((summary, learner.into_observer()))
+}
+
+/// The first of `log.mcap`, `log-1.mcap`, `log-2.mcap`, ... that does not exist in `root` (so a resumed
+/// learning keeps the logs of its earlier parts).
+fn free_log_path(root: &Path) -> PathBuf {
+    let first = root.join(LOG_FILE);
+    if !first.exists() {
+        return first;
+    }
+    (1..)
+        .map(|k| root.join(format!("log-{k}.mcap")))
+        .find(|path| !path.exists())
+        .unwrap_or(first)
+}

@@ -1,0 +1,9 @@
+//! The client's jobs put together as the binary runs them: a whole learning ([`learn`], [`learn_logged`]) and a
+//! test of a saved controller ([`test_controller`]), each over an embedded monitor, a remote one, or the
+//! in-process world.
+
+mod learn;
+mod test;
+
+pub use self::learn::{LOG_FILE, LearnOptions, LearnOutcome, LearningLog, learn, learn_logged};
+pub use self::test::{TestOptions, TestReport, test_controller};

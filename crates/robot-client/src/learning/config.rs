@@ -1,0 +1,267 @@
+//! The learning's settings: everything that decides what the robot does and learns, checkpointed with its state
+//! so that a resumed run continues under the same settings.
+
+use ga::GaConfig;
+use nalgebra::Point2;
+use serde::{Deserialize, Serialize};
+
+use crate::error::ClientError;
+use crate::layers::behaviour::{Behaviours, BehavioursFile, LearnedBehaviour, Nearness};
+use crate::layers::{AvoidConfig, SearchConfig};
+
+/// How runs follow one another.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Schedule {
+    /// The paper's embodied evolution: the cognition layer alternates ball-chasing and position-reaching runs, both
+    /// learned; nothing is ever repositioned.
+    Alternating,
+    /// As `Alternating`, but only `behaviour` is learned; the other behaviour's runs still take place (so the robot
+    /// moves on between runs) and are driven by a hand-written homing heuristic, not scored.
+    Alone {
+        /// The behaviour learned.
+        behaviour: LearnedBehaviour,
+    },
+    /// Controlled experiments: before each run the robot and the ball are placed at random (from the client's
+    /// seeded generator); runs alternate between the learned behaviours (`behaviour`, or both when `None`). Needs
+    /// placement on the monitor.
+    Episodic {
+        /// The one behaviour learned, or both when `None`.
+        behaviour: Option<LearnedBehaviour>,
+    },
+}
+
+impl Schedule {
+    /// The behaviours this schedule learns, ball-chasing first.
+    #[must_use]
+    pub fn learned(self) -> Vec<LearnedBehaviour> {
+        match self {
+            Schedule::Alternating | Schedule::Episodic { behaviour: None } => {
+                LearnedBehaviour::ALL.to_vec()
+            }
+            Schedule::Alone { behaviour }
+            | Schedule::Episodic {
+                behaviour: Some(behaviour),
+            } => vec![behaviour],
+        }
+    }
+
+    /// Whether the schedule places the robot and the ball (and so needs placement on the monitor).
+    #[must_use]
+    pub fn needs_placement(self) -> bool {
+        matches!(self, Schedule::Episodic { .. })
+    }
+}
+
+/// Where the episodic schedule's starts come from.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EpisodeStarts {
+    /// Every run gets a start of its own, drawn in turn from the client's generator.
+    #[default]
+    Independent,
+    /// Every individual of a generation gets the same starts (its first run the first start, and so on), drawn
+    /// from the seed, the behaviour, the generation and the run's number: the GA then compares individuals on
+    /// equal terms, not on the luck of their starts.
+    Shared,
+}
+
+/// Everything that decides the learning; `Default` is the paper's setting (PAPER-NOTES.md for what it leaves
+/// open).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LearningConfig {
+    /// The client's seed: the GA engines' and the client's generators derive from it.
+    pub seed: u64,
+    /// The GA's settings, the same for both behaviours (paper: population 10, p_c 0.2, p_m 0.1).
+    pub ga: GaConfig,
+    /// Generations per learned behaviour (paper: 30 in simulation).
+    pub generations: usize,
+    /// How many runs evaluate one individual; the GA is told their mean fitness (paper: 1, each run evaluates one
+    /// individual). More runs average out the start each run happens to get, at that many times the runs.
+    #[serde(default = "one_run")]
+    pub runs_per_individual: usize,
+    /// How runs follow one another.
+    pub schedule: Schedule,
+    /// T, the maximum time of one run, in seconds of simulated time (*assumed* 30).
+    pub max_run_time_s: f64,
+    /// Position-reaching's targets, in mm, visited in turn.
+    pub targets: Vec<Point2<f64>>,
+    /// p3: the onboard ball distance that is near enough, in mm (*assumed* 250).
+    pub ball_near_mm: f64,
+    /// p4: the monitor's target distance that is near enough, in mm (*assumed* 150).
+    pub target_near_mm: f64,
+    /// p2: an infrared range below this is an obstacle, in mm (*assumed* 200); so is a bump.
+    pub obstacle_range_mm: f64,
+    /// How often a missed detection at the end of a run is asked again (walking `stop` one period each time)
+    /// before the run is redone.
+    pub detection_retries: u32,
+    /// Episodic placement keeps the robot and the ball this far inside the field's edges, in mm.
+    pub placement_margin_mm: f64,
+    /// Where the episodic schedule's starts come from (the other schedules never place anything).
+    #[serde(default)]
+    pub episode_starts: EpisodeStarts,
+    /// The ball-searching heuristic.
+    pub search: SearchConfig,
+    /// The obstacle-avoiding heuristic.
+    pub avoid: AvoidConfig,
+    /// The antecedents of the learned behaviours and the walking-command singletons.
+    pub behaviours: BehavioursFile,
+}
+
+impl Default for LearningConfig {
+    fn default() -> Self {
+        LearningConfig {
+            seed: 2003,
+            ga: GaConfig::default(),
+            generations: 30,
+            runs_per_individual: 1,
+            schedule: Schedule::Alternating,
+            max_run_time_s: 30.0,
+            targets: default_targets(),
+            ball_near_mm: 250.0,
+            target_near_mm: 150.0,
+            obstacle_range_mm: 200.0,
+            detection_retries: 5,
+            placement_margin_mm: 300.0,
+            episode_starts: EpisodeStarts::Independent,
+            search: SearchConfig::default(),
+            avoid: AvoidConfig::default(),
+            behaviours: Behaviours::paper_default().file().clone(),
+        }
+    }
+}
+
+/// The paper's one run per individual (and what a checkpoint written before the setting existed means).
+fn one_run() -> usize {
+    1
+}
+
+/// Four targets spread over the pitch, one in each quarter, 1000 mm from the halfway line and 700 mm from the
+/// centre line.
+#[must_use]
+pub fn default_targets() -> Vec<Point2<f64>> {
+    vec![
+        Point2::new(1000.0, 700.0),
+        Point2::new(-1000.0, 700.0),
+        Point2::new(-1000.0, -700.0),
+        Point2::new(1000.0, -700.0),
+    ]
+}
+
+impl LearningConfig {
+    /// The thresholds of p3 and p4.
+    #[must_use]
+    pub fn nearness(&self) -> Nearness {
+        Nearness {
+            ball_near_mm: self.ball_near_mm,
+            target_near_mm: self.target_near_mm,
+        }
+    }
+
+    /// Checks the settings and the behaviours file.
+    ///
+    /// # Errors
+    ///
+    /// [`ClientError::InvalidConfig`] naming the first bad setting, [`ClientError::Ga`] for bad GA settings,
+    /// [`ClientError::Behaviours`] for a bad behaviours file.
+    pub fn validate(&self) -> Result<Behaviours, ClientError> {
+        let invalid = |field: &'static str, reason: &str| {
+            Err(ClientError::InvalidConfig {
+                field,
+                reason: reason.into(),
+            })
+        };
+        self.ga.validate()?;
+        if self.generations == 0 {
+            return invalid("generations", "must be at least 1");
+        }
+        if self.runs_per_individual == 0 {
+            return invalid("runs_per_individual", "must be at least 1");
+        }
+        if self.episode_starts == EpisodeStarts::Shared && !self.schedule.needs_placement() {
+            return invalid(
+                "episode_starts",
+                "shared starts need the episodic schedule (the others never place anything)",
+            );
+        }
+        let positive = |x: f64| x.is_finite() && x > 0.0;
+        if !positive(self.max_run_time_s) {
+            return invalid("max_run_time_s", "must be a positive number of seconds");
+        }
+        if self.targets.is_empty()
+            || self
+                .targets
+                .iter()
+                .any(|t| !(t.x.is_finite() && t.y.is_finite()))
+        {
+            return invalid(
+                "targets",
+                "must hold at least one point with finite coordinates",
+            );
+        }
+        for (field, value) in [
+            ("ball_near_mm", self.ball_near_mm),
+            ("target_near_mm", self.target_near_mm),
+            ("obstacle_range_mm", self.obstacle_range_mm),
+        ] {
+            if !positive(value) {
+                return invalid(field, "must be a positive distance in mm");
+            }
+        }
+        if !(self.placement_margin_mm.is_finite() && self.placement_margin_mm >= 0.0) {
+            return invalid("placement_margin_mm", "must be a distance of at least 0 mm");
+        }
+        Behaviours::from_file(self.behaviours.clone())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_is_valid_and_the_papers() {
+        let config = LearningConfig::default();
+        config.validate().unwrap();
+        assert_eq!((config.ga.population_size, config.generations), (10, 30));
+        assert_eq!(config.schedule.learned(), LearnedBehaviour::ALL);
+    }
+
+    fn check_refused(edit: impl FnOnce(&mut LearningConfig), field: &str) {
+        let mut config = LearningConfig::default();
+        edit(&mut config);
+        let error = config.validate().expect_err(field).to_string();
+        assert!(error.contains(field), "{error} should name {field}");
+    }
+
+    #[test]
+    fn bad_settings_are_refused_by_name() {
+        check_refused(|c| c.generations = 0, "generations");
+        check_refused(|c| c.runs_per_individual = 0, "runs_per_individual");
+        check_refused(
+            |c| c.episode_starts = EpisodeStarts::Shared,
+            "episode_starts",
+        );
+        check_refused(|c| c.max_run_time_s = 0.0, "max_run_time_s");
+        check_refused(|c| c.targets.clear(), "targets");
+        check_refused(|c| c.targets[0].x = f64::NAN, "targets");
+        check_refused(|c| c.ball_near_mm = -1.0, "ball_near_mm");
+        check_refused(
+            |c| c.placement_margin_mm = f64::INFINITY,
+            "placement_margin_mm",
+        );
+        check_refused(|c| c.ga.population_size = 0, "population_size");
+    }
+
+    #[test]
+    fn schedules_say_what_they_learn() {
+        let alone = Schedule::Alone {
+            behaviour: LearnedBehaviour::PositionReaching,
+        };
+        assert_eq!(alone.learned(), [LearnedBehaviour::PositionReaching]);
+        assert!(!alone.needs_placement());
+        assert!(Schedule::Episodic { behaviour: None }.needs_placement());
+        assert_eq!(Schedule::Episodic { behaviour: None }.learned().len(), 2);
+    }
+}

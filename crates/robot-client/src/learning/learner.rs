@@ -1,0 +1,612 @@
+//! The learning loop: the three layers run period by period, each run of a learned behaviour evaluates one
+//! individual of its GA, and the state is checkpointed after every run.
+//!
+//! The robot learns where things are only through its [`Body`] (onboard readings) and its [`Monitor`] (the
+//! overhead camera's positions); it never sees the simulated world itself.
+
+use fuzzy::Controller;
+use ga::Candidate;
+use nalgebra::Point2;
+use sim::{OnboardReadings, Pose, WalkingCommand};
+
+use super::episode::{random_start, shared_start_rng};
+use super::run_end::{detect_end, robot_pose};
+use super::{
+    Checkpoint, ControlPeriodRecord, DiscardedRun, EpisodeStarts, Fitness, LearningConfig,
+    LearningObserver, LearningState, LearningSummary, RunDirectory, RunRecord, Schedule,
+    TransitionRecord,
+};
+use crate::error::ClientError;
+use crate::layers::behaviour::{Behaviours, LearnedBehaviour, PerBehaviour, RunEnd, Situation};
+use crate::layers::{CognitionState, Predicates, homing_command, obstacle_found, transition};
+use crate::link::{Body, Monitor, Sensed};
+
+/// The run in progress.
+#[derive(Debug, Clone)]
+struct ActiveRun {
+    behaviour: LearnedBehaviour,
+    /// The individual evaluated; `None` for a stand-in run of a behaviour that is not learning.
+    candidate: Option<Candidate>,
+    start_time_ns: u64,
+    start_pose: Option<Pose>,
+    /// Position-reaching's target.
+    target: Point2<f64>,
+}
+
+/// How the end of a run went.
+enum RunOutcome {
+    /// Scored (or a stand-in run, finished).
+    Finished,
+    /// No valid monitor reading at the end: the run is run again.
+    Redo,
+}
+
+/// The robot's learning: its layers, its GA populations, and the links it learns through.
+///
+/// # Examples
+///
+/// A short learning over the in-process link (the TCP links are used the same way):
+///
+/// ```
+/// use robot_client::{LearnedBehaviour, Learner, LearningConfig, LocalLink, NoopObserver, Schedule};
+///
+/// let config = LearningConfig {
+///     generations: 1,
+///     ga: ga::GaConfig { population_size: 2, ..ga::GaConfig::default() },
+///     schedule: Schedule::Alone { behaviour: LearnedBehaviour::BallChasing },
+///     max_run_time_s: 5.0,
+///     ..LearningConfig::default()
+/// };
+/// let world = sim::World::new(sim::WorldConfig::noiseless(), 1).unwrap();
+/// let link = LocalLink::new(world, false);
+/// let mut learner = Learner::new(config, None, link.clone(), link, NoopObserver, None).unwrap();
+/// let summary = learner.run().unwrap();
+/// assert_eq!(summary.behaviours[0].generations, 1);
+/// assert_eq!(summary.runs_scored, 2);
+/// ```
+#[derive(Debug)]
+pub struct Learner<B, M, O> {
+    config: LearningConfig,
+    behaviours: Behaviours,
+    body: B,
+    monitor: M,
+    observer: O,
+    directory: Option<RunDirectory>,
+    state: LearningState,
+    /// The state as of the last checkpoint: what a lost connection rolls back to.
+    saved: LearningState,
+    controllers: PerBehaviour<Controller>,
+    active: Option<ActiveRun>,
+    stop_after_runs: Option<u64>,
+    runs_this_process: u64,
+    time_ns: u64,
+}
+
+impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
+    /// Prepares a learning under `config`, from `state` (a resumed checkpoint's) or from scratch, writing its
+    /// controllers and checkpoints into `directory` when given.
+    ///
+    /// # Errors
+    ///
+    /// Any error of [`LearningConfig::validate`] or [`LearningState::new`].
+    pub fn new(
+        config: LearningConfig,
+        state: Option<LearningState>,
+        body: B,
+        monitor: M,
+        observer: O,
+        directory: Option<RunDirectory>,
+    ) -> Result<Self, ClientError> {
+        let behaviours = config.validate()?;
+        let state = match state {
+            Some(state) => state,
+            None => LearningState::new(&config, &behaviours)?,
+        };
+        let controllers = PerBehaviour::from_fn(|behaviour| behaviours.template(behaviour).clone());
+        Ok(Learner {
+            config,
+            behaviours,
+            body,
+            monitor,
+            observer,
+            directory,
+            saved: state.clone(),
+            state,
+            controllers,
+            active: None,
+            stop_after_runs: None,
+            runs_this_process: 0,
+            time_ns: 0,
+        })
+    }
+
+    /// Stops after `runs` scored runs of this process, right after their checkpoint (for tests and for scheduled
+    /// battery changes; continue with a resume).
+    #[must_use]
+    pub fn stop_after_runs(mut self, runs: Option<u64>) -> Self {
+        self.stop_after_runs = runs;
+        self
+    }
+
+    /// The learning's state now.
+    #[must_use]
+    pub fn state(&self) -> &LearningState {
+        &self.state
+    }
+
+    /// The observer, e.g. to read what it gathered.
+    #[must_use]
+    pub fn observer(&self) -> &O {
+        &self.observer
+    }
+
+    /// Gives the observer back, e.g. to finish a log it writes.
+    #[must_use]
+    pub fn into_observer(self) -> O {
+        self.observer
+    }
+
+    /// Runs the learning until every learned behaviour has done its generations (or the stop-after count), and
+    /// summarises it.
+    ///
+    /// A lost connection is reconnected (with the links' backoff) and the run it interrupted is run again from
+    /// the last checkpoint's state, never scored from partial data.
+    ///
+    /// # Errors
+    ///
+    /// [`ClientError::PlacementNotAllowed`] for the episodic schedule on a monitor without placement, a
+    /// reconnection that failed, a refused request, or a file that could not be written.
+    pub fn run(&mut self) -> Result<LearningSummary, ClientError> {
+        if self.config.schedule.needs_placement() && !self.monitor.session().placement_allowed {
+            return Err(ClientError::PlacementNotAllowed {
+                address: "the monitor".into(),
+            });
+        }
+        self.state.robot = Some(self.body.robot());
+        self.saved.robot = self.state.robot;
+        self.observer
+            .on_session(self.monitor.session(), &self.config);
+        self.checkpoint()?;
+        let finished = loop {
+            match self.run_periods() {
+                Ok(finished) => break finished,
+                Err(error) if error.is_connection_lost() => {
+                    tracing::warn!(%error, "the link to the monitor dropped; reconnecting and running the run again");
+                    let behaviour = self.active.take().map(|run| run.behaviour);
+                    self.observer.on_discarded_run(&DiscardedRun {
+                        behaviour,
+                        reason: error.to_string(),
+                        time_ns: self.time_ns,
+                    });
+                    self.body.reconnect()?;
+                    self.monitor.reconnect()?;
+                    self.saved.runs_discarded += 1;
+                    self.state = self.saved.clone();
+                    self.observer
+                        .on_session(self.monitor.session(), &self.config);
+                }
+                Err(error) => return Err(error),
+            }
+        };
+        let summary = LearningSummary::from_state(&self.state, finished, self.time_ns);
+        if let Some(directory) = &self.directory {
+            for behaviour in LearnedBehaviour::ALL {
+                if let Some(engine) = self.state.engine(behaviour) {
+                    directory.write_history(behaviour, engine.history())?;
+                }
+            }
+            directory.write_summary(&summary)?;
+        }
+        self.observer.on_finish(&summary);
+        Ok(summary)
+    }
+
+    /// Runs control periods until the learning is finished (`true`) or stopped early (`false`).
+    fn run_periods(&mut self) -> Result<bool, ClientError> {
+        let mut sensed = self.body.sense()?;
+        self.time_ns = sensed.time_ns;
+        loop {
+            if self.state.is_finished(self.config.generations) {
+                return Ok(true);
+            }
+            if self
+                .stop_after_runs
+                .is_some_and(|runs| self.runs_this_process >= runs)
+            {
+                return Ok(false);
+            }
+            if self.state.episode_pending {
+                sensed = self.place_episode()?;
+            }
+            if self.active.is_none()
+                && let Some(behaviour) = self.state.cognition.behaviour().learned()
+            {
+                self.start_run(behaviour, &sensed)?;
+            }
+            sensed = self.control_period(sensed)?;
+        }
+    }
+
+    /// Episodic schedule: places the robot and the ball at random and sets up the next episode's behaviour.
+    fn place_episode(&mut self) -> Result<Sensed, ClientError> {
+        let generations = self.config.generations;
+        let mut behaviour = self.state.next_episode;
+        if !self.state.is_learning(behaviour, generations) {
+            behaviour = behaviour.other();
+        }
+        let other = behaviour.other();
+        self.state.next_episode = if self.state.is_learning(other, generations) {
+            other
+        } else {
+            behaviour
+        };
+        let pitch = &self.monitor.session().pitch;
+        let margin = self.config.placement_margin_mm;
+        let (start, ball) = match self.config.episode_starts {
+            EpisodeStarts::Independent => random_start(&mut self.state.rng, pitch, margin),
+            EpisodeStarts::Shared => {
+                let generation = self
+                    .state
+                    .engine(behaviour)
+                    .map_or(0, ga::Engine::generation);
+                let trial = self.state.trials[behaviour].runs;
+                let mut rng = shared_start_rng(self.config.seed, behaviour, generation, trial);
+                random_start(&mut rng, pitch, margin)
+            }
+        };
+        let robot = self.body.robot();
+        self.monitor.place_robot(robot, start)?;
+        self.monitor.place_ball(ball)?;
+        self.state.cognition = CognitionState::episode_start(behaviour);
+        self.state.search.restart();
+        self.state.last_ball = None;
+        self.state.pose_estimate = None;
+        self.state.episode_pending = false;
+        self.body.sense()
+    }
+
+    /// Starts a run of `behaviour`: the next individual of its GA, or a stand-in when it is not learning.
+    fn start_run(
+        &mut self,
+        behaviour: LearnedBehaviour,
+        sensed: &Sensed,
+    ) -> Result<(), ClientError> {
+        let learning = self.state.is_learning(behaviour, self.config.generations);
+        let candidate = if learning {
+            self.state.engine(behaviour).map(ga::Engine::ask)
+        } else {
+            None
+        };
+        if let Some(candidate) = &candidate {
+            self.controllers[behaviour].set_consequents(candidate.chromosome.genes())?;
+        }
+        let observation = self.monitor.positions()?;
+        let start_pose = robot_pose(&observation, self.body.robot());
+        if start_pose.is_some() {
+            self.state.pose_estimate = start_pose;
+        }
+        let targets = &self.config.targets;
+        let target = targets[self.state.target_index % targets.len()];
+        self.active = Some(ActiveRun {
+            behaviour,
+            candidate,
+            start_time_ns: sensed.time_ns,
+            start_pose,
+            target,
+        });
+        Ok(())
+    }
+
+    /// One control period: decide, walk, sense, step the state machine, and end the run if it ended.
+    fn control_period(&mut self, sensed: Sensed) -> Result<Sensed, ClientError> {
+        let before = self.state.cognition;
+        let (command, inputs) = self.decide(before, &sensed.readings);
+        let mut sensed = self.walk(command)?;
+        let readings = sensed.readings;
+        self.state.search.observe(&readings);
+        if readings.ball.is_some() {
+            self.state.last_ball = readings.ball;
+        }
+        let mut monitor_pose = None;
+        if before == CognitionState::PositionReaching {
+            let observation = self.monitor.positions()?;
+            monitor_pose = robot_pose(&observation, self.body.robot());
+            if monitor_pose.is_some() {
+                self.state.pose_estimate = monitor_pose;
+            }
+        }
+        let predicates = self.predicates(before, &readings, sensed.time_ns);
+        self.observer.on_control_period(&ControlPeriodRecord {
+            step: sensed.step,
+            time_ns: sensed.time_ns,
+            behaviour: before.behaviour(),
+            inputs,
+            command,
+            readings,
+            monitor_pose,
+        });
+        let step = transition(before, predicates);
+        if let Some(end) = step.run_ended {
+            // A run state always has an active run: `run_periods` starts it before the period.
+            let run = self
+                .active
+                .take()
+                .ok_or_else(|| ClientError::Protocol("a run ended that never started".into()))?;
+            if let RunOutcome::Redo = self.finish_run(run, end, &mut sensed)? {
+                return Ok(sensed);
+            }
+        }
+        if step.next != before {
+            self.enter(before, step.next, step.run_ended, sensed.time_ns);
+        }
+        self.state.cognition = step.next;
+        if step.run_ended.is_some() {
+            if matches!(self.config.schedule, Schedule::Episodic { .. }) {
+                self.state.episode_pending = true;
+            }
+            self.checkpoint()?;
+        }
+        Ok(sensed)
+    }
+
+    /// The behaviour layer's decision in state `before`: the walking command and the learned behaviour's inputs
+    /// (empty for the heuristics).
+    fn decide(
+        &mut self,
+        before: CognitionState,
+        readings: &OnboardReadings,
+    ) -> (WalkingCommand, Vec<f64>) {
+        match (before, &self.active) {
+            (CognitionState::BallSearching, _) => {
+                let obstacle = obstacle_found(readings, self.config.obstacle_range_mm);
+                (self.state.search.command(readings, obstacle), Vec::new())
+            }
+            (CognitionState::ObstacleAvoiding { .. }, _) => {
+                (self.state.avoid.command(readings), Vec::new())
+            }
+            (CognitionState::BallChasing | CognitionState::PositionReaching, Some(run)) => {
+                let spec = run.behaviour.spec();
+                let inputs = (spec.feature_states)(&self.situation(readings, run.target));
+                let command = if run.candidate.is_some() {
+                    self.behaviours
+                        .walking_layer()
+                        .command(&self.controllers[run.behaviour], &inputs)
+                } else {
+                    homing_command(inputs[spec.bearing_input])
+                };
+                (command, inputs)
+            }
+            // A run state always has its run started by `run_periods`.
+            (CognitionState::BallChasing | CognitionState::PositionReaching, None) => {
+                (WalkingCommand::Stop, Vec::new())
+            }
+        }
+    }
+
+    /// What a learned behaviour sees this period.
+    fn situation<'a>(&self, readings: &'a OnboardReadings, target: Point2<f64>) -> Situation<'a> {
+        Situation {
+            readings,
+            last_ball: self.state.last_ball,
+            pose_estimate: self.state.pose_estimate,
+            target,
+        }
+    }
+
+    /// The predicates p1–p6 at the end of a period in state `before`.
+    fn predicates(
+        &self,
+        before: CognitionState,
+        readings: &OnboardReadings,
+        time_ns: u64,
+    ) -> Predicates {
+        let nearness = self.config.nearness();
+        // A learned behaviour's goal counts only in its own state, for the run in progress.
+        let reached = |behaviour: LearnedBehaviour| {
+            self.active.as_ref().is_some_and(|run| {
+                run.behaviour == behaviour
+                    && before == CognitionState::running(behaviour)
+                    && (behaviour.spec().reached)(&self.situation(readings, run.target), &nearness)
+            })
+        };
+        let elapsed_s = self
+            .active
+            .as_ref()
+            .map_or(0.0, |run| (time_ns - run.start_time_ns) as f64 * 1e-9);
+        let timed_out = elapsed_s >= self.config.max_run_time_s;
+        Predicates {
+            ball_found: readings.ball.is_some(),
+            obstacle_found: match before {
+                CognitionState::ObstacleAvoiding { .. } => !self.state.avoid.is_clear(),
+                _ => obstacle_found(readings, self.config.obstacle_range_mm),
+            },
+            ball_near: reached(LearnedBehaviour::BallChasing),
+            target_near: reached(LearnedBehaviour::PositionReaching),
+            chasing_timed_out: before == CognitionState::BallChasing && timed_out,
+            reaching_timed_out: before == CognitionState::PositionReaching && timed_out,
+        }
+    }
+
+    /// Reports a change of state and starts the heuristic that runs next.
+    fn enter(
+        &mut self,
+        from: CognitionState,
+        to: CognitionState,
+        run_ended: Option<RunEnd>,
+        time_ns: u64,
+    ) {
+        self.observer.on_transition(&TransitionRecord {
+            time_ns,
+            from,
+            to,
+            run_ended,
+        });
+        match to {
+            CognitionState::ObstacleAvoiding { .. } => {
+                let left = self.state.search.last_seen_left();
+                self.state.avoid.start(left);
+            }
+            CognitionState::BallSearching => self.state.search.restart(),
+            CognitionState::BallChasing | CognitionState::PositionReaching => {}
+        }
+    }
+
+    /// Walks one period and passes on the world's events.
+    fn walk(&mut self, command: WalkingCommand) -> Result<Sensed, ClientError> {
+        walk_and_report(
+            &mut self.body,
+            &mut self.observer,
+            &mut self.time_ns,
+            command,
+        )
+    }
+
+    /// Ends a run: asks the monitor where things are (again, after a missed detection), scores and reports it.
+    fn finish_run(
+        &mut self,
+        run: ActiveRun,
+        end: RunEnd,
+        sensed: &mut Sensed,
+    ) -> Result<RunOutcome, ClientError> {
+        let end_time_ns = sensed.time_ns;
+        if run.candidate.is_none() {
+            // A stand-in run of a behaviour that is not learning: nothing to score.
+            self.advance_target(run.behaviour);
+            return Ok(RunOutcome::Finished);
+        }
+        let robot = self.body.robot();
+        let retries = self.config.detection_retries;
+        let (body, observer, time_ns) = (&mut self.body, &mut self.observer, &mut self.time_ns);
+        let detected = detect_end(
+            &mut self.monitor,
+            robot,
+            run.behaviour,
+            run.target,
+            retries,
+            || {
+                *sensed = walk_and_report(
+                    &mut *body,
+                    &mut *observer,
+                    &mut *time_ns,
+                    WalkingCommand::Stop,
+                )?;
+                Ok(())
+            },
+        )?;
+        let Some((pose, goal)) = detected else {
+            let misses = retries + 1;
+            tracing::warn!(behaviour = %run.behaviour, "no monitor detection at the end of the run; running it again");
+            self.state.runs_discarded += 1;
+            self.observer.on_discarded_run(&DiscardedRun {
+                behaviour: Some(run.behaviour),
+                reason: format!(
+                    "no detection of the robot and its goal in {misses} monitor frames"
+                ),
+                time_ns: sensed.time_ns,
+            });
+            return Ok(RunOutcome::Redo);
+        };
+        self.state.pose_estimate = Some(pose);
+        self.advance_target(run.behaviour);
+        let elapsed_s = (end_time_ns - run.start_time_ns) as f64 * 1e-9;
+        let fitness = Fitness::at_end(pose, goal, elapsed_s, self.config.max_run_time_s);
+        self.score(run, end, fitness, (pose, goal), end_time_ns)?;
+        Ok(RunOutcome::Finished)
+    }
+
+    /// Tells the GA a scored run (the mean of the individual's runs once they are complete), reports it, and saves
+    /// the best controller and the history of a generation it closed.
+    fn score(
+        &mut self,
+        run: ActiveRun,
+        end: RunEnd,
+        fitness: Fitness,
+        (end_pose, goal): (Pose, Point2<f64>),
+        end_time_ns: u64,
+    ) -> Result<(), ClientError> {
+        let candidate = run
+            .candidate
+            .ok_or_else(|| ClientError::Protocol("a stand-in run cannot be scored".into()))?;
+        let trials = &mut self.state.trials[run.behaviour];
+        let trial = trials.runs;
+        let individual_fitness = trials.add(fitness.value, self.config.runs_per_individual);
+        let engine = self.state.engine_mut(run.behaviour).ok_or_else(|| {
+            ClientError::Protocol("a learning run of a behaviour without a GA".into())
+        })?;
+        tracing::debug!(
+            behaviour = %run.behaviour,
+            generation = candidate.generation,
+            individual = candidate.index,
+            ?end,
+            fitness = fitness.value,
+            distance_mm = fitness.distance_mm,
+            angle_deg = fitness.angle_deg,
+            time_s = fitness.time_s,
+            "run scored"
+        );
+        let closed = match individual_fitness {
+            Some(mean) => engine.tell(candidate.index, mean)?,
+            None => None,
+        };
+        let history = engine.history().to_vec();
+        self.state.runs_scored += 1;
+        self.runs_this_process += 1;
+        self.observer.on_run(&RunRecord {
+            behaviour: run.behaviour,
+            generation: candidate.generation,
+            individual: candidate.index,
+            trial,
+            chromosome: candidate.chromosome,
+            fitness,
+            individual_fitness,
+            end,
+            start_pose: run.start_pose,
+            end_pose,
+            goal,
+            start_time_ns: run.start_time_ns,
+            end_time_ns,
+        });
+        if let Some(stats) = closed {
+            if let Some(directory) = &self.directory {
+                let controller = self
+                    .behaviours
+                    .controller(run.behaviour, stats.best_chromosome.genes())?;
+                directory.write_controller(run.behaviour, stats.generation, &controller)?;
+                directory.write_history(run.behaviour, &history)?;
+            }
+            self.observer.on_generation(run.behaviour, &stats);
+        }
+        Ok(())
+    }
+
+    fn advance_target(&mut self, behaviour: LearnedBehaviour) {
+        if behaviour == LearnedBehaviour::PositionReaching {
+            self.state.target_index = (self.state.target_index + 1) % self.config.targets.len();
+        }
+    }
+
+    /// Saves the state: in memory (for a lost connection) and, with a directory, on disk.
+    fn checkpoint(&mut self) -> Result<(), ClientError> {
+        self.saved = self.state.clone();
+        if let Some(directory) = &self.directory {
+            Checkpoint::new(self.config.clone(), self.state.clone())
+                .save(&directory.checkpoint_path())?;
+        }
+        Ok(())
+    }
+}
+
+/// Walks one period with `body`, keeps the world's time and passes the world's events on to `observer`.
+fn walk_and_report(
+    body: &mut impl Body,
+    observer: &mut impl LearningObserver,
+    time_ns: &mut u64,
+    command: WalkingCommand,
+) -> Result<Sensed, ClientError> {
+    let sensed = body.walk(command)?;
+    *time_ns = sensed.time_ns;
+    for event in body.drain_events() {
+        observer.on_event(&event);
+    }
+    Ok(sensed)
+}

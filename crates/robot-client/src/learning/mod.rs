@@ -1,0 +1,28 @@
+//! The on-line learning (paper 3, 4.2): one GA individual per run of a learned behaviour, scored by the paper's
+//! fitness from the monitor's positions, everything that resumes checkpointed after every run, and what happens
+//! told to a [`LearningObserver`].
+
+mod checkpoint;
+mod config;
+mod episode;
+mod fitness;
+mod learner;
+mod observer;
+mod records;
+mod run_directory;
+mod run_end;
+mod state;
+mod summary;
+
+pub use self::checkpoint::Checkpoint;
+pub use self::config::{EpisodeStarts, LearningConfig, Schedule, default_targets};
+pub use self::fitness::{FITNESS_DISTANCE_MM, Fitness};
+pub use self::learner::Learner;
+pub use self::observer::{LearningObserver, NoopObserver};
+pub use self::records::{ControlPeriodRecord, DiscardedRun, RunRecord, TransitionRecord};
+pub use self::run_directory::RunDirectory;
+pub use self::state::{LearningState, Trials};
+pub use self::summary::{BehaviourSummary, LearningSummary};
+
+pub(crate) use self::episode::random_start;
+pub(crate) use self::run_end::{detect_end, robot_pose};

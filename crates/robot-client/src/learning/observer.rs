@@ -1,0 +1,100 @@
+//! The seam through which the learning loop reports what happens (for progress display and for logging, e.g. to
+//! MCAP), so that the control code never mentions either.
+
+use ga::GenerationStats;
+use monitor_server::protocol::SessionFacts;
+
+use super::{
+    ControlPeriodRecord, DiscardedRun, LearningConfig, LearningSummary, RunRecord, TransitionRecord,
+};
+use crate::layers::behaviour::LearnedBehaviour;
+use crate::link::TimedEvent;
+
+/// Receives what the learning loop does, as it does it; every method does nothing by default.
+pub trait LearningObserver {
+    /// The session opened (or reopened after a reconnection or a resume).
+    fn on_session(&mut self, _facts: &SessionFacts, _config: &LearningConfig) {}
+    /// A control period ended.
+    fn on_control_period(&mut self, _record: &ControlPeriodRecord) {}
+    /// The cognition layer changed state.
+    fn on_transition(&mut self, _record: &TransitionRecord) {}
+    /// Something happened in the world (e.g. the referee returned the ball).
+    fn on_event(&mut self, _event: &TimedEvent) {}
+    /// A run of a learned behaviour was scored.
+    fn on_run(&mut self, _record: &RunRecord) {}
+    /// A run was discarded and will be run again.
+    fn on_discarded_run(&mut self, _record: &DiscardedRun) {}
+    /// A generation of a learned behaviour closed.
+    fn on_generation(&mut self, _behaviour: LearnedBehaviour, _stats: &GenerationStats) {}
+    /// The learning finished or stopped; the summary says which.
+    fn on_finish(&mut self, _summary: &LearningSummary) {}
+}
+
+/// An observer that ignores everything.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoopObserver;
+
+impl LearningObserver for NoopObserver {}
+
+impl<T: LearningObserver + ?Sized> LearningObserver for &mut T {
+    fn on_session(&mut self, facts: &SessionFacts, config: &LearningConfig) {
+        (**self).on_session(facts, config);
+    }
+    fn on_control_period(&mut self, record: &ControlPeriodRecord) {
+        (**self).on_control_period(record);
+    }
+    fn on_transition(&mut self, record: &TransitionRecord) {
+        (**self).on_transition(record);
+    }
+    fn on_event(&mut self, event: &TimedEvent) {
+        (**self).on_event(event);
+    }
+    fn on_run(&mut self, record: &RunRecord) {
+        (**self).on_run(record);
+    }
+    fn on_discarded_run(&mut self, record: &DiscardedRun) {
+        (**self).on_discarded_run(record);
+    }
+    fn on_generation(&mut self, behaviour: LearnedBehaviour, stats: &GenerationStats) {
+        (**self).on_generation(behaviour, stats);
+    }
+    fn on_finish(&mut self, summary: &LearningSummary) {
+        (**self).on_finish(summary);
+    }
+}
+
+/// Two observers, told everything in order: the first, then the second.
+impl<A: LearningObserver, B: LearningObserver> LearningObserver for (A, B) {
+    fn on_session(&mut self, facts: &SessionFacts, config: &LearningConfig) {
+        self.0.on_session(facts, config);
+        self.1.on_session(facts, config);
+    }
+    fn on_control_period(&mut self, record: &ControlPeriodRecord) {
+        self.0.on_control_period(record);
+        self.1.on_control_period(record);
+    }
+    fn on_transition(&mut self, record: &TransitionRecord) {
+        self.0.on_transition(record);
+        self.1.on_transition(record);
+    }
+    fn on_event(&mut self, event: &TimedEvent) {
+        self.0.on_event(event);
+        self.1.on_event(event);
+    }
+    fn on_run(&mut self, record: &RunRecord) {
+        self.0.on_run(record);
+        self.1.on_run(record);
+    }
+    fn on_discarded_run(&mut self, record: &DiscardedRun) {
+        self.0.on_discarded_run(record);
+        self.1.on_discarded_run(record);
+    }
+    fn on_generation(&mut self, behaviour: LearnedBehaviour, stats: &GenerationStats) {
+        self.0.on_generation(behaviour, stats);
+        self.1.on_generation(behaviour, stats);
+    }
+    fn on_finish(&mut self, summary: &LearningSummary) {
+        self.0.on_finish(summary);
+        self.1.on_finish(summary);
+    }
+}

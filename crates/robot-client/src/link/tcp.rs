@@ -1,0 +1,294 @@
+//! The body and the monitor over TCP: one `role: robot` connection for the body, a separate `role: observer`
+//! connection for the monitor, speaking `monitor_server::protocol` (newline-delimited JSON) on blocking sockets.
+
+use std::net::SocketAddr;
+use std::time::Duration;
+
+use monitor_server::protocol::{ErrorCode, Request, Response, Role, SessionFacts};
+use nalgebra::Point2;
+use sim::{OverheadObservation, Pose, RobotId, WalkingCommand};
+
+use super::session::{IgnorePushes, JsonLinesSession, Pushes, SessionOptions};
+use super::{Body, Monitor, Sensed, TimedEvent};
+use crate::error::ClientError;
+
+/// How a lost connection is retried: a bounded number of attempts with exponential backoff.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ReconnectPolicy {
+    /// How many connection attempts are made before giving up (the first is immediate).
+    pub attempts: u32,
+    /// The wait before the second attempt; it doubles after every failed attempt.
+    pub initial_delay: Duration,
+    /// The longest wait between two attempts.
+    pub max_delay: Duration,
+}
+
+impl Default for ReconnectPolicy {
+    /// Ten attempts, waiting 100 ms, 200 ms, … up to 2 s between them (about 12 s in all).
+    fn default() -> Self {
+        ReconnectPolicy {
+            attempts: 10,
+            initial_delay: Duration::from_millis(100),
+            max_delay: Duration::from_secs(2),
+        }
+    }
+}
+
+/// Where and how to connect: the monitor's address, its token, and the reconnection policy.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct LinkConfig {
+    /// The monitor server's address.
+    pub address: SocketAddr,
+    /// The shared token, when the monitor listens beyond loopback.
+    pub token: Option<String>,
+    /// How a lost connection is retried.
+    pub reconnect: ReconnectPolicy,
+}
+
+impl LinkConfig {
+    /// A link to `address` without a token and with the default reconnection policy.
+    #[must_use]
+    pub fn new(address: SocketAddr) -> LinkConfig {
+        LinkConfig {
+            address,
+            token: None,
+            reconnect: ReconnectPolicy::default(),
+        }
+    }
+}
+
+/// The pushes of a robot's session: the world's events are kept for [`Body::drain_events`].
+#[derive(Debug, Default)]
+struct KeepEvents {
+    events: Vec<TimedEvent>,
+}
+
+impl Pushes for KeepEvents {
+    fn push(&mut self, response: Response) {
+        match response {
+            Response::Event {
+                step,
+                time_ns,
+                event,
+            } => self.events.push(TimedEvent {
+                step,
+                time_ns,
+                event,
+            }),
+            other => tracing::debug!(?other, "ignored a pushed frame"),
+        }
+    }
+}
+
+/// Opens a connection again and again, with backoff, until it succeeds or the policy is used up.
+fn reconnect(
+    link: &LinkConfig,
+    role: Role,
+    robot: Option<RobotId>,
+    pushes: &mut impl Pushes,
+) -> Result<JsonLinesSession, ClientError> {
+    let policy = link.reconnect;
+    let mut delay = policy.initial_delay;
+    let mut last = String::from("no attempt was made");
+    for attempt in 1..=policy.attempts {
+        if attempt > 1 {
+            std::thread::sleep(delay);
+            delay = (delay * 2).min(policy.max_delay);
+        }
+        match JsonLinesSession::open(link, SessionOptions::new(role, robot), pushes) {
+            Ok(connection) => {
+                tracing::info!(attempt, address = %link.address, ?role, "reconnected to the monitor");
+                return Ok(connection);
+            }
+            // The server may not have noticed the old connection's end yet: its body is still owned.
+            Err(ClientError::Refused {
+                code: ErrorCode::NoBody,
+                message,
+                ..
+            }) => last = message,
+            Err(ClientError::ConnectionLost { reason, .. }) => last = reason,
+            Err(other) => return Err(other),
+        }
+        tracing::warn!(attempt, address = %link.address, reason = %last, "reconnecting to the monitor failed");
+    }
+    Err(ClientError::ReconnectFailed {
+        address: link.address.to_string(),
+        attempts: policy.attempts,
+        reason: last,
+    })
+}
+
+/// The robot's body in simulation, over a `role: robot` connection to the monitor server.
+#[derive(Debug)]
+pub struct TcpBody {
+    link: LinkConfig,
+    session: JsonLinesSession,
+    pushes: KeepEvents,
+    robot: RobotId,
+}
+
+impl TcpBody {
+    /// Connects as a robot, asking for body `robot` (any free one when `None`).
+    ///
+    /// # Errors
+    ///
+    /// [`ClientError::ConnectionLost`] when the monitor cannot be reached, [`ClientError::Refused`] when it has no
+    /// body to give (or refuses the token or version).
+    pub fn connect(link: LinkConfig, robot: Option<RobotId>) -> Result<TcpBody, ClientError> {
+        let mut pushes = KeepEvents::default();
+        let session =
+            JsonLinesSession::open(&link, SessionOptions::new(Role::Robot, robot), &mut pushes)?;
+        let robot = session
+            .facts()
+            .robot
+            .ok_or_else(|| ClientError::Protocol("the welcome of a robot names no body".into()))?;
+        Ok(TcpBody {
+            link,
+            session,
+            pushes,
+            robot,
+        })
+    }
+
+    /// The facts of the body's session.
+    #[must_use]
+    pub fn session(&self) -> &SessionFacts {
+        self.session.facts()
+    }
+
+    fn request(&mut self, request: Request) -> Result<Response, ClientError> {
+        self.session.request(request, &mut self.pushes)
+    }
+}
+
+impl Body for TcpBody {
+    fn walk(&mut self, command: WalkingCommand) -> Result<Sensed, ClientError> {
+        match self.request(Request::Walk { command })? {
+            Response::Walked {
+                step,
+                time_ns,
+                readings,
+            } => Ok(Sensed {
+                step,
+                time_ns,
+                readings,
+            }),
+            other => Err(ClientError::Protocol(format!(
+                "expected `walked`, got {other:?}"
+            ))),
+        }
+    }
+
+    fn sense(&mut self) -> Result<Sensed, ClientError> {
+        match self.request(Request::Readings)? {
+            Response::Readings { step, readings } => Ok(Sensed {
+                step,
+                time_ns: step * self.session.facts().control_period_ns,
+                readings,
+            }),
+            other => Err(ClientError::Protocol(format!(
+                "expected `readings`, got {other:?}"
+            ))),
+        }
+    }
+
+    fn drain_events(&mut self) -> Vec<TimedEvent> {
+        std::mem::take(&mut self.pushes.events)
+    }
+
+    fn robot(&self) -> RobotId {
+        self.robot
+    }
+
+    fn control_period_ns(&self) -> u64 {
+        self.session.facts().control_period_ns
+    }
+
+    fn reconnect(&mut self) -> Result<(), ClientError> {
+        // The events of the lost session went with it.
+        self.pushes = KeepEvents::default();
+        self.session = reconnect(&self.link, Role::Robot, Some(self.robot), &mut self.pushes)?;
+        Ok(())
+    }
+}
+
+impl Drop for TcpBody {
+    fn drop(&mut self) {
+        let _ = self.request(Request::Bye);
+    }
+}
+
+/// The global monitor over a `role: observer` connection.
+#[derive(Debug)]
+pub struct TcpMonitor {
+    link: LinkConfig,
+    session: JsonLinesSession,
+}
+
+impl TcpMonitor {
+    /// Connects as an observer.
+    ///
+    /// # Errors
+    ///
+    /// [`ClientError::ConnectionLost`] when the monitor cannot be reached, [`ClientError::Refused`] when it
+    /// refuses the session.
+    pub fn connect(link: LinkConfig) -> Result<TcpMonitor, ClientError> {
+        let session = JsonLinesSession::open(
+            &link,
+            SessionOptions::new(Role::Observer, None),
+            &mut IgnorePushes,
+        )?;
+        Ok(TcpMonitor { link, session })
+    }
+
+    fn placed(&mut self, request: Request) -> Result<(), ClientError> {
+        if !self.session.facts().placement_allowed {
+            return Err(ClientError::PlacementNotAllowed {
+                address: format!("the monitor at {}", self.link.address),
+            });
+        }
+        match self.session.request(request, &mut IgnorePushes)? {
+            Response::Placed { .. } => Ok(()),
+            other => Err(ClientError::Protocol(format!(
+                "expected `placed`, got {other:?}"
+            ))),
+        }
+    }
+}
+
+impl Monitor for TcpMonitor {
+    fn positions(&mut self) -> Result<OverheadObservation, ClientError> {
+        match self
+            .session
+            .request(Request::Positions, &mut IgnorePushes)?
+        {
+            Response::Positions { observation, .. } => Ok(observation),
+            other => Err(ClientError::Protocol(format!(
+                "expected `positions`, got {other:?}"
+            ))),
+        }
+    }
+
+    fn place_robot(&mut self, robot: RobotId, pose: Pose) -> Result<(), ClientError> {
+        self.placed(Request::PlaceRobot { robot, pose })
+    }
+
+    fn place_ball(&mut self, position: Point2<f64>) -> Result<(), ClientError> {
+        self.placed(Request::PlaceBall { position })
+    }
+
+    fn session(&self) -> &SessionFacts {
+        self.session.facts()
+    }
+
+    fn reconnect(&mut self) -> Result<(), ClientError> {
+        self.session = reconnect(&self.link, Role::Observer, None, &mut IgnorePushes)?;
+        Ok(())
+    }
+}
+
+impl Drop for TcpMonitor {
+    fn drop(&mut self) {
+        let _ = self.session.request(Request::Bye, &mut IgnorePushes);
+    }
+}

@@ -1,0 +1,461 @@
+//! The review's PNG figures, after the paper's: per behaviour, the mean fitness per generation with a band of ± one
+//! standard deviation (Figs. 6, 8, 10, 12), and a run's trajectory on the drawn pitch with the ball and the target
+//! (Figs. 7, 9, 11, 13). Text uses DejaVu Sans, embedded in the binary, so no system font is needed.
+
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+use sim::Pose;
+
+use nalgebra::Point2;
+use sim::Pitch;
+
+use crate::error::LogError;
+use crate::review::{Review, RunChoice};
+use crate::write::{PoseMm, RunMessage, named_colour};
+use robot_client::layers::behaviour::LearnedBehaviour;
+
+/// The figures' size, in pixels.
+const SIZE: (u32, u32) = (1000, 720);
+/// The font family the figures use (DejaVu Sans, registered from the embedded bytes by [`register_font`]).
+pub const FONT: &str = "sans-serif";
+
+/// Registers the embedded font under [`FONT`], once: a clean machine may have no system fonts.
+pub fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        // The embedded DejaVu Sans is a valid TrueType font; a failure would only lose the text.
+        let _ = plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular());
+    });
+}
+
+/// `start` and the poses of `path` that are at least `step_mm` from the last kept pose, and the last pose.
+///
+/// The monitor's noise (10 mm per axis by default) makes the path of a robot turning on the spot zigzag back and
+/// forth; paths drawn as thick lines whose joins turn such reversals into long spikes. Thinning the path
+/// to steps longer than the noise keeps its shape and drops the zigzag.
+pub fn thinned(start: Pose, path: &[Pose], step_mm: f64) -> Vec<Pose> {
+    let mut kept = vec![start];
+    for pose in path {
+        if kept
+            .last()
+            .is_some_and(|last| (pose.position - last.position).norm() >= step_mm)
+        {
+            kept.push(*pose);
+        }
+    }
+    if let Some(&last) = path.last()
+        && kept.last() != Some(&last)
+    {
+        kept.push(last);
+    }
+    kept
+}
+
+/// The outline of a mean ± one standard deviation band over generations, clamped to fitness's [0, 1]: the upper
+/// edge forwards, then the lower edge back.
+pub fn std_band(points: &[(i32, f64, f64)]) -> Vec<(i32, f64)> {
+    let upper = points
+        .iter()
+        .map(|&(g, mean, std)| (g, (mean + std).min(1.0)));
+    let lower = points
+        .iter()
+        .rev()
+        .map(|&(g, mean, std)| (g, (mean - std).max(0.0)));
+    upper.chain(lower).collect()
+}
+
+fn plot_error(path: &Path) -> impl Fn(&dyn std::fmt::Display) -> LogError + '_ {
+    move |error| LogError::Plot {
+        path: path.to_owned(),
+        reason: error.to_string(),
+    }
+}
+
+fn title(behaviour: LearnedBehaviour) -> &'static str {
+    match behaviour {
+        LearnedBehaviour::BallChasing => "Ball-chasing",
+        LearnedBehaviour::PositionReaching => "Position-reaching",
+    }
+}
+
+/// Writes the figures of `review` into `dir` (created if missing): `fitness_<behaviour>.png` for each behaviour
+/// with a closed generation, and `trajectory_<behaviour>[_g<G>_i<I>].png` for each chosen run (by default each
+/// behaviour's best individual of its last generation, its last run). Returns the files written.
+///
+/// # Errors
+///
+/// [`LogError::Io`] when the directory cannot be created, [`LogError::Plot`] when a figure cannot be drawn or
+/// saved, or a chosen run is not in the log.
+pub fn write_plots(
+    review: &Review,
+    dir: &Path,
+    choices: &[RunChoice],
+) -> Result<Vec<PathBuf>, LogError> {
+    register_font();
+    std::fs::create_dir_all(dir).map_err(|error| LogError::io(dir, error))?;
+    let mut written = Vec::new();
+    for behaviour in review.behaviours() {
+        if !review.generations_of(behaviour).is_empty() {
+            let path = dir.join(format!("fitness_{behaviour}.png"));
+            fitness_figure(review, behaviour, &path)?;
+            written.push(path);
+        }
+    }
+    let mut runs: Vec<(PathBuf, &RunMessage)> = Vec::new();
+    if choices.is_empty() {
+        for behaviour in review.behaviours() {
+            if let Some(run) = review.default_run(behaviour) {
+                runs.push((dir.join(format!("trajectory_{behaviour}.png")), run));
+            }
+        }
+    } else {
+        for choice in choices {
+            let path = dir.join(format!(
+                "trajectory_{}_g{}_i{}.png",
+                choice.behaviour, choice.generation, choice.individual
+            ));
+            let run = review.run(*choice).ok_or_else(|| LogError::Plot {
+                path: path.clone(),
+                reason: format!(
+                    "the log has no run of {} generation {} individual {}",
+                    choice.behaviour, choice.generation, choice.individual
+                ),
+            })?;
+            runs.push((path, run));
+        }
+    }
+    for (path, run) in runs {
+        trajectory_figure(review, run, &path)?;
+        written.push(path);
+    }
+    Ok(written)
+}
+
+/// Mean fitness per generation with a ± one standard deviation band, and the best of each generation.
+fn fitness_figure(
+    review: &Review,
+    behaviour: LearnedBehaviour,
+    path: &Path,
+) -> Result<(), LogError> {
+    let error = plot_error(path);
+    let generations = review.generations_of(behaviour);
+    let root = BitMapBackend::new(path, SIZE).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| error(&e))?;
+    let last = generations.last().map_or(1, |g| g.generation as i32).max(1);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!(
+                "{}: fitness per generation (mean ± 1 std)",
+                title(behaviour)
+            ),
+            (FONT, 28),
+        )
+        .margin(20)
+        .x_label_area_size(55)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0..last, 0.0..1.0)
+        .map_err(|e| error(&e))?;
+    chart
+        .configure_mesh()
+        .x_labels((last as usize + 1).min(16))
+        .light_line_style(WHITE)
+        .x_desc("generation")
+        .y_desc("fitness f (dimensionless, 0–1)")
+        .label_style((FONT, 16))
+        .axis_desc_style((FONT, 18))
+        .draw()
+        .map_err(|e| error(&e))?;
+    let band_colour = RGBColor(70, 110, 200);
+    let band: Vec<_> = generations
+        .iter()
+        .map(|g| (g.generation as i32, g.mean, g.std_dev))
+        .collect();
+    chart
+        .draw_series(std::iter::once(Polygon::new(
+            std_band(&band),
+            band_colour.mix(0.25).filled(),
+        )))
+        .map_err(|e| error(&e))?
+        .label("mean ± 1 std")
+        .legend(move |(x, y)| {
+            Rectangle::new(
+                [(x, y - 6), (x + 24, y + 6)],
+                band_colour.mix(0.25).filled(),
+            )
+        });
+    chart
+        .draw_series(LineSeries::new(
+            generations.iter().map(|g| (g.generation as i32, g.mean)),
+            band_colour.stroke_width(3),
+        ))
+        .map_err(|e| error(&e))?
+        .label("mean")
+        .legend(move |(x, y)| {
+            PathElement::new(vec![(x, y), (x + 24, y)], band_colour.stroke_width(3))
+        });
+    let best = RGBColor(200, 60, 40);
+    chart
+        .draw_series(LineSeries::new(
+            generations.iter().map(|g| (g.generation as i32, g.max)),
+            best.stroke_width(1),
+        ))
+        .map_err(|e| error(&e))?
+        .label("best (max)")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], best.stroke_width(1)));
+    chart
+        .configure_series_labels()
+        .label_font((FONT, 16))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()
+        .map_err(|e| error(&e))?;
+    root.present().map_err(|e| error(&e))
+}
+
+fn rgb((r, g, b): (f64, f64, f64)) -> RGBColor {
+    let byte = |c: f64| (c.clamp(0.0, 1.0) * 255.0).round() as u8;
+    RGBColor(byte(r), byte(g), byte(b))
+}
+
+/// The pitch (outline, halfway line, goals, landmarks) on a chart in metres.
+fn draw_pitch<DB: DrawingBackend>(
+    chart: &mut ChartContext<
+        '_,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    pitch: &Pitch,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let (hl, hw) = (pitch.length / 2000.0, pitch.width / 2000.0);
+    let line = RGBColor(60, 60, 60);
+    chart.draw_series(std::iter::once(Rectangle::new(
+        [(-hl, -hw), (hl, hw)],
+        line.stroke_width(2),
+    )))?;
+    chart.draw_series(std::iter::once(PathElement::new(
+        vec![(0.0, -hw), (0.0, hw)],
+        line.stroke_width(1),
+    )))?;
+    let (gw, depth) = (pitch.goal_width / 2000.0, pitch.goal_depth / 1000.0);
+    for (sign, colour) in [(1.0, "yellow"), (-1.0, "sky_blue")] {
+        let (x0, x1) = (sign * hl, sign * (hl + depth));
+        let points = vec![(x0, -gw), (x1, -gw), (x1, gw), (x0, gw)];
+        chart.draw_series(std::iter::once(PathElement::new(
+            points,
+            rgb(named_colour(colour)).stroke_width(4),
+        )))?;
+    }
+    for landmark in &pitch.landmarks {
+        let centre = (landmark.position.x / 1000.0, landmark.position.y / 1000.0);
+        let top = rgb(named_colour(&landmark.colours[0]));
+        let bottom = rgb(named_colour(&landmark.colours[1]));
+        chart.draw_series([
+            Circle::new(centre, 9, bottom.filled()),
+            Circle::new(centre, 5, top.filled()),
+        ])?;
+    }
+    Ok(())
+}
+
+/// One run's trajectory on the pitch, as plain data: what the review draws for a logged run and the experiment
+/// for a test.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrajectoryFigure<'a> {
+    /// The pitch to draw (outline, goals, landmarks).
+    pub pitch: &'a Pitch,
+    /// The figure's caption ([`run_caption`] for a run).
+    pub caption: String,
+    /// The behaviour run, which names its goal in the legend.
+    pub behaviour: LearnedBehaviour,
+    /// The robot's path (mm, rad); it is drawn in 40 mm steps.
+    pub robot: Vec<Pose>,
+    /// Whether the path is the true one (else the monitor's).
+    pub truth: bool,
+    /// Where the robot started (default: the path's first pose).
+    pub start: Option<Pose>,
+    /// Where the robot ended, drawn with its heading.
+    pub end: Pose,
+    /// The ball's positions during the run (mm).
+    pub ball: Vec<Point2<f64>>,
+    /// The run's goal: the ball at the end, or the target (mm).
+    pub goal: Point2<f64>,
+}
+
+/// The caption of a run's trajectory: behaviour, generation, individual, fitness and how it ended (a
+/// [`RunEnd`](robot_client::RunEnd)'s name).
+#[must_use]
+pub fn run_caption(
+    behaviour: LearnedBehaviour,
+    generation: usize,
+    individual: usize,
+    fitness: f64,
+    end: &str,
+) -> String {
+    format!(
+        "{}: generation {generation}, individual {individual} — f = {fitness:.3} ({})",
+        title(behaviour),
+        end.replace('_', " ")
+    )
+}
+
+/// A logged run's trajectory from the review: the true path where the log has it, else the monitor's.
+fn trajectory_figure(review: &Review, run: &RunMessage, path: &Path) -> Result<(), LogError> {
+    let error = plot_error(path);
+    let behaviour: LearnedBehaviour = run.behaviour.parse().map_err(|e: String| error(&e))?;
+    let trajectory = review.trajectory(run);
+    let figure = TrajectoryFigure {
+        pitch: &review.pitch,
+        caption: run_caption(
+            behaviour,
+            run.generation,
+            run.individual,
+            run.fitness.value,
+            &run.end,
+        ),
+        behaviour,
+        robot: trajectory.robot,
+        truth: trajectory.truth,
+        start: run.start_pose.map(PoseMm::to_pose),
+        end: run.end_pose.to_pose(),
+        ball: trajectory.ball,
+        goal: Point2::new(run.goal.x_mm, run.goal.y_mm),
+    };
+    draw_trajectory(path, &figure)
+}
+
+/// Draws a trajectory figure into the PNG file `path`.
+///
+/// # Errors
+///
+/// [`LogError::Plot`] when the figure cannot be drawn or saved.
+pub fn draw_trajectory(path: &Path, figure: &TrajectoryFigure<'_>) -> Result<(), LogError> {
+    register_font();
+    let error = plot_error(path);
+    let behaviour = figure.behaviour;
+    let root: DrawingArea<BitMapBackend<'_>, Shift> =
+        BitMapBackend::new(path, SIZE).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| error(&e))?;
+    let pitch = figure.pitch;
+    let (xr, yr) = (
+        (pitch.length / 2.0 + pitch.goal_depth) / 1000.0 + 0.15,
+        pitch.width / 2000.0 + 0.15,
+    );
+    let source = if figure.truth {
+        "true path"
+    } else {
+        "monitor's path"
+    };
+    let mut chart = ChartBuilder::on(&root)
+        .caption(&figure.caption, (FONT, 24))
+        .margin(20)
+        .x_label_area_size(55)
+        .y_label_area_size(65)
+        .build_cartesian_2d(-xr..xr, -yr..yr)
+        .map_err(|e| error(&e))?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("x (m), towards the opponent goal")
+        .y_desc("y (m), to the left")
+        .label_style((FONT, 16))
+        .axis_desc_style((FONT, 18))
+        .draw()
+        .map_err(|e| error(&e))?;
+    draw_pitch(&mut chart, pitch).map_err(|e| error(&e))?;
+    let metres = |x: f64, y: f64| (x / 1000.0, y / 1000.0);
+    let robot_colour = RGBColor(30, 80, 200);
+    let ball_colour = RGBColor(240, 120, 0);
+    let goal_colour = RGBColor(200, 0, 0);
+    // 40 mm steps: longer than the monitor's noise, so a turn on the spot draws no spikes.
+    let path = match figure.robot.split_first() {
+        Some((&first, rest)) => thinned(first, rest, 40.0),
+        None => Vec::new(),
+    };
+    let points: Vec<(f64, f64)> = path
+        .iter()
+        .map(|p| metres(p.position.x, p.position.y))
+        .collect();
+    chart
+        .draw_series(LineSeries::new(
+            points.clone(),
+            robot_colour.stroke_width(3),
+        ))
+        .map_err(|e| error(&e))?
+        .label(format!("robot ({source})"))
+        .legend(move |(x, y)| {
+            PathElement::new(vec![(x, y), (x + 24, y)], robot_colour.stroke_width(3))
+        });
+    let start = figure
+        .start
+        .map(|p| metres(p.position.x, p.position.y))
+        .or_else(|| points.first().copied());
+    if let Some(start) = start {
+        chart
+            .draw_series(std::iter::once(Circle::new(
+                start,
+                7,
+                robot_colour.filled(),
+            )))
+            .map_err(|e| error(&e))?
+            .label("start")
+            .legend(move |(x, y)| Circle::new((x + 12, y), 6, robot_colour.filled()));
+    }
+    let end = figure.end;
+    let (ex, ey) = metres(end.position.x, end.position.y);
+    let heading = end.heading;
+    let nose = (ex + 0.25 * heading.cos(), ey + 0.25 * heading.sin());
+    chart
+        .draw_series([PathElement::new(
+            vec![(ex, ey), nose],
+            BLACK.stroke_width(3),
+        )])
+        .map_err(|e| error(&e))?;
+    chart
+        .draw_series(std::iter::once(TriangleMarker::new(
+            (ex, ey),
+            9,
+            BLACK.filled(),
+        )))
+        .map_err(|e| error(&e))?
+        .label("end (line: heading)")
+        .legend(move |(x, y)| TriangleMarker::new((x + 12, y), 6, BLACK.filled()));
+    let balls: Vec<(f64, f64)> = figure.ball.iter().map(|p| metres(p.x, p.y)).collect();
+    if let Some(last) = balls.last().copied() {
+        chart
+            .draw_series(LineSeries::new(balls, ball_colour.stroke_width(2)))
+            .map_err(|e| error(&e))?
+            .label("ball")
+            .legend(move |(x, y)| Circle::new((x + 12, y), 5, ball_colour.filled()));
+        chart
+            .draw_series(std::iter::once(Circle::new(last, 6, ball_colour.filled())))
+            .map_err(|e| error(&e))?;
+    }
+    let goal = metres(figure.goal.x, figure.goal.y);
+    let goal_label = match behaviour {
+        LearnedBehaviour::BallChasing => "ball at the end (monitor)",
+        LearnedBehaviour::PositionReaching => "target",
+    };
+    chart
+        .draw_series(std::iter::once(Cross::new(
+            goal,
+            9,
+            goal_colour.stroke_width(3),
+        )))
+        .map_err(|e| error(&e))?
+        .label(goal_label)
+        .legend(move |(x, y)| Cross::new((x + 12, y), 6, goal_colour.stroke_width(3)));
+    chart
+        .configure_series_labels()
+        .label_font((FONT, 15))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::LowerRight)
+        .draw()
+        .map_err(|e| error(&e))?;
+    root.present().map_err(|e| error(&e))
+}

@@ -1,0 +1,530 @@
+//! The offline review of a learning's MCAP log: it reads the file back with the `mcap` crate (through its summary
+//! and indexes when the file is whole, sequentially up to the last complete chunk when it is not) and prints the
+//! configuration and, per behaviour, the table of generations; `--plots` adds the figures.
+
+use std::collections::{BTreeMap, HashMap};
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+
+use mcap::read::{ChunkReader, LinearReader, Options, Summary};
+use mcap::records::Record;
+use monitor_server::protocol::SessionFacts;
+use nalgebra::Point2;
+use sim::{Pitch, Pose};
+
+use crate::error::LogError;
+use crate::write::schema::{FoxglovePose, FrameTransforms, PoseInFrame};
+use crate::write::{GenerationMessage, LEARNING_METADATA, RunMessage, topics};
+use robot_client::layers::behaviour::LearnedBehaviour;
+use robot_client::learning::{EpisodeStarts, LearningConfig};
+
+/// What to review: a learning's MCAP log, and what to draw from it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReviewOptions {
+    /// The MCAP log of a learning.
+    pub file: PathBuf,
+    /// Write PNG figures into this directory: per behaviour, the mean fitness per generation (± one standard
+    /// deviation) and a run's trajectory on the pitch.
+    pub plots: Option<PathBuf>,
+    /// The runs whose trajectories to draw; empty: each behaviour's best individual of its last generation, its
+    /// last run.
+    pub runs: Vec<RunChoice>,
+}
+
+/// One run of one individual, named by behaviour, generation and individual.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RunChoice {
+    /// The behaviour.
+    pub behaviour: LearnedBehaviour,
+    /// The generation, from 0.
+    pub generation: usize,
+    /// The individual's index in its population.
+    pub individual: usize,
+}
+
+impl FromStr for RunChoice {
+    type Err = String;
+
+    /// Parses `BEHAVIOUR:GENERATION:INDIVIDUAL`, e.g. `ball-chasing:29:3`.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let parts: Vec<&str> = s.split(':').collect();
+        let [behaviour, generation, individual] = parts[..] else {
+            return Err(format!("`{s}` is not BEHAVIOUR:GENERATION:INDIVIDUAL"));
+        };
+        let number = |text: &str, what: &str| {
+            text.parse::<usize>()
+                .map_err(|_| format!("`{text}` is not a {what}"))
+        };
+        Ok(RunChoice {
+            behaviour: behaviour.parse()?,
+            generation: number(generation, "generation number")?,
+            individual: number(individual, "individual index")?,
+        })
+    }
+}
+
+/// How much of the file could be read.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Readable {
+    /// The whole file, through its summary section and indexes.
+    Whole,
+    /// The file has no usable summary (a client killed mid-run, a damaged file): it was read sequentially, up to
+    /// its last complete chunk.
+    Sequential {
+        /// Why reading stopped.
+        stopped: String,
+    },
+}
+
+/// A run's path: the robot's true poses (or the monitor's, without truth) and the ball's positions during it.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Trajectory {
+    /// The robot's poses, one per control period (mm, rad).
+    pub robot: Vec<Pose>,
+    /// The ball's positions, one per control period (mm).
+    pub ball: Vec<Point2<f64>>,
+    /// Whether the poses are the ground truth (or the monitor's reports).
+    pub truth: bool,
+}
+
+/// Everything the review reads from a log.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Review {
+    /// The file.
+    pub path: PathBuf,
+    /// The `learning` metadata record: program, version, seed, GA settings, the whole configuration as JSON.
+    pub metadata: BTreeMap<String, String>,
+    /// The configuration, when the metadata's `config` parses as this build's [`LearningConfig`].
+    pub config: Option<LearningConfig>,
+    /// The pitch of the session.
+    pub pitch: Pitch,
+    /// Every closed generation, in the order they closed.
+    pub generations: Vec<GenerationMessage>,
+    /// Every scored run, in the order they ended.
+    pub runs: Vec<RunMessage>,
+    /// The robot's true poses with their times (ns).
+    pub truth_robot: Vec<(u64, Pose)>,
+    /// The ball's true positions with their times (ns).
+    pub truth_ball: Vec<(u64, Point2<f64>)>,
+    /// The robot's poses as the monitor reported them, with their times (ns).
+    pub monitor_robot: Vec<(u64, Pose)>,
+    /// The ball's positions as the monitor reported them, with their times (ns).
+    pub monitor_ball: Vec<(u64, Point2<f64>)>,
+    /// Messages read, all topics.
+    pub messages: u64,
+    /// How much of the file was read.
+    pub readable: Readable,
+}
+
+/// What [`review`] produced.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReviewOutcome {
+    /// What was read.
+    pub review: Review,
+    /// The figures written, if [`ReviewOptions::plots`] asked for them.
+    pub figures: Vec<PathBuf>,
+}
+
+/// Reads the log and, when asked, writes the figures.
+///
+/// # Errors
+///
+/// As [`Review::read`] and [`write_plots`](crate::plots::write_plots).
+pub fn review(options: &ReviewOptions) -> Result<ReviewOutcome, LogError> {
+    let review = Review::read(&options.file)?;
+    let figures = match &options.plots {
+        Some(dir) => crate::plots::write_plots(&review, dir, &options.runs)?,
+        None => Vec::new(),
+    };
+    Ok(ReviewOutcome { review, figures })
+}
+
+/// What the readers gather before the review is put together.
+#[derive(Default)]
+struct Gathered {
+    metadata: Option<BTreeMap<String, String>>,
+    generations: Vec<GenerationMessage>,
+    runs: Vec<RunMessage>,
+    /// The true poses of every robot frame on `/tf`, by frame name.
+    truth_robots: BTreeMap<String, Vec<(u64, Pose)>>,
+    truth_ball: Vec<(u64, Point2<f64>)>,
+    monitor_robot: Vec<(u64, Pose)>,
+    monitor_ball: Vec<(u64, Point2<f64>)>,
+    messages: u64,
+}
+
+fn decode<T: serde::de::DeserializeOwned>(topic: &str, data: &[u8]) -> Result<T, LogError> {
+    serde_json::from_slice(data).map_err(|error| LogError::BadMessage {
+        topic: topic.to_owned(),
+        reason: error.to_string(),
+    })
+}
+
+impl Gathered {
+    /// Takes the true poses of one `/tf` message: frames that hold a `ball` frame are the ground truth (without
+    /// it, the robot's frame is only the monitor's report, which `/monitor/robot` already holds).
+    fn frames(&mut self, log_time: u64, frames: FrameTransforms) {
+        if !frames.transforms.iter().any(|t| t.child_frame_id == "ball") {
+            return;
+        }
+        for transform in frames.transforms {
+            let pose = FoxglovePose {
+                position: transform.translation,
+                orientation: transform.rotation,
+            }
+            .to_pose();
+            if transform.child_frame_id == "ball" {
+                self.truth_ball.push((log_time, pose.position));
+            } else {
+                self.truth_robots
+                    .entry(transform.child_frame_id.into_owned())
+                    .or_default()
+                    .push((log_time, pose));
+            }
+        }
+    }
+
+    fn metadata(&mut self, name: &str, fields: &BTreeMap<String, String>) {
+        if name == LEARNING_METADATA && self.metadata.is_none() {
+            self.metadata = Some(fields.clone());
+        }
+    }
+
+    fn message(&mut self, topic: &str, log_time: u64, data: &[u8]) -> Result<(), LogError> {
+        self.messages += 1;
+        let pose =
+            |data: &[u8]| decode::<PoseInFrame>(topic, data).map(|message| message.pose.to_pose());
+        match topic {
+            topics::GENERATION => self.generations.push(decode(topic, data)?),
+            topics::RUN => self.runs.push(decode(topic, data)?),
+            topics::TF => self.frames(log_time, decode(topic, data)?),
+            topics::MONITOR_ROBOT => self.monitor_robot.push((log_time, pose(data)?)),
+            topics::MONITOR_BALL => self.monitor_ball.push((log_time, pose(data)?.position)),
+            _ => {}
+        }
+        Ok(())
+    }
+}
+
+/// Reads a whole file through its summary: the metadata by its index, the messages chunk by chunk.
+fn read_indexed(bytes: &[u8], summary: &Summary) -> Result<Gathered, LogError> {
+    let mut gathered = Gathered::default();
+    for index in &summary.metadata_indexes {
+        let metadata = mcap::read::metadata(bytes, index)?;
+        gathered.metadata(&metadata.name, &metadata.metadata);
+    }
+    let mut chunks = summary.chunk_indexes.clone();
+    chunks.sort_by_key(|index| index.chunk_start_offset);
+    for index in &chunks {
+        for message in summary.stream_chunk(bytes, index)? {
+            let message = message?;
+            gathered.message(&message.channel.topic, message.log_time, &message.data)?;
+        }
+    }
+    Ok(gathered)
+}
+
+/// Takes one record of the data section (or of a chunk).
+fn take_record(
+    record: Record<'_>,
+    channels: &mut HashMap<u16, String>,
+    gathered: &mut Gathered,
+) -> Result<(), LogError> {
+    match record {
+        Record::Channel(channel) => {
+            channels.insert(channel.id, channel.topic);
+        }
+        Record::Message { header, data } => {
+            let topic = channels
+                .get(&header.channel_id)
+                .cloned()
+                .unwrap_or_default();
+            gathered.message(&topic, header.log_time, &data)?;
+        }
+        Record::Metadata(metadata) => gathered.metadata(&metadata.name, &metadata.metadata),
+        _ => {}
+    }
+    Ok(())
+}
+
+/// Reads a file from its start, record by record, until its data section ends or the file stops making sense;
+/// returns what was read and why reading stopped.
+fn read_sequential(bytes: &[u8]) -> Result<(Gathered, String), LogError> {
+    let mut gathered = Gathered::default();
+    let mut channels = HashMap::new();
+    let reader = match LinearReader::new_with_options(bytes, Options::IgnoreEndMagic.into()) {
+        Ok(reader) => reader,
+        Err(error) => return Ok((gathered, error.to_string())),
+    };
+    for record in reader {
+        let record = match record {
+            Ok(record) => record,
+            Err(error) => {
+                return Ok((
+                    gathered,
+                    format!("the file is cut or damaged after its last complete record ({error})"),
+                ));
+            }
+        };
+        match record {
+            Record::DataEnd(_) => {
+                return Ok((
+                    gathered,
+                    "the data section is whole but the summary is missing".to_owned(),
+                ));
+            }
+            Record::Chunk { header, data } => {
+                let chunk = match ChunkReader::new(header, &data) {
+                    Ok(chunk) => chunk,
+                    Err(error) => {
+                        return Ok((gathered, format!("a chunk could not be opened ({error})")));
+                    }
+                };
+                // A chunk is taken whole or not at all.
+                let mut records = Vec::new();
+                for record in chunk {
+                    match record {
+                        Ok(record) => records.push(record),
+                        Err(error) => {
+                            return Ok((gathered, format!("a chunk is damaged ({error})")));
+                        }
+                    }
+                }
+                for record in records {
+                    take_record(record, &mut channels, &mut gathered)?;
+                }
+            }
+            other => take_record(other, &mut channels, &mut gathered)?,
+        }
+    }
+    Ok((
+        gathered,
+        "the file ends before its data end record".to_owned(),
+    ))
+}
+
+impl Review {
+    /// Reads the log at `path`.
+    ///
+    /// # Errors
+    ///
+    /// [`LogError::Io`] when the file cannot be read, [`LogError::NotMcap`] for a file that is not MCAP,
+    /// [`LogError::NotALearningLog`] for an MCAP file without the learning's metadata, [`LogError::BadMessage`]
+    /// for a message that does not decode as its topic's schema.
+    pub fn read(path: &Path) -> Result<Review, LogError> {
+        let bytes = std::fs::read(path).map_err(|error| LogError::io(path, error))?;
+        Review::from_bytes(path, &bytes)
+    }
+
+    /// Reads a log held in memory; `path` names it in messages.
+    ///
+    /// A whole file is read through its summary and indexes; a file whose summary is missing or damaged is read
+    /// sequentially, up to its last complete chunk, and says so in [`Review::readable`].
+    ///
+    /// # Errors
+    ///
+    /// As [`Review::read`].
+    pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<Review, LogError> {
+        if !bytes.starts_with(mcap::MAGIC) {
+            return Err(LogError::NotMcap {
+                path: path.to_owned(),
+            });
+        }
+        let indexed = match Summary::read(bytes) {
+            Ok(Some(summary)) if !summary.chunk_indexes.is_empty() => {
+                read_indexed(bytes, &summary).ok()
+            }
+            _ => None,
+        };
+        let (gathered, readable) = match indexed {
+            Some(gathered) => (gathered, Readable::Whole),
+            None => {
+                let (gathered, reason) = read_sequential(bytes)?;
+                (gathered, Readable::Sequential { stopped: reason })
+            }
+        };
+        let Some(metadata) = gathered.metadata else {
+            let detail = match &readable {
+                Readable::Whole => String::new(),
+                Readable::Sequential { stopped } => format!("; reading stopped: {stopped}"),
+            };
+            return Err(LogError::NotALearningLog {
+                path: path.to_owned(),
+                detail,
+            });
+        };
+        let config = metadata
+            .get("config")
+            .and_then(|text| serde_json::from_str::<LearningConfig>(text).ok());
+        let session = metadata
+            .get("session")
+            .and_then(|text| serde_json::from_str::<SessionFacts>(text).ok());
+        let robot = session
+            .as_ref()
+            .and_then(|facts| facts.robot)
+            .map_or(0, |robot| robot.0);
+        let mut truth_robots = gathered.truth_robots;
+        let truth_robot = truth_robots
+            .remove(&format!("robot_{robot}"))
+            .unwrap_or_default();
+        Ok(Review {
+            path: path.to_owned(),
+            config,
+            pitch: session.map(|facts| facts.pitch).unwrap_or_default(),
+            metadata,
+            generations: gathered.generations,
+            runs: gathered.runs,
+            truth_robot,
+            truth_ball: gathered.truth_ball,
+            monitor_robot: gathered.monitor_robot,
+            monitor_ball: gathered.monitor_ball,
+            messages: gathered.messages,
+            readable,
+        })
+    }
+
+    /// The closed generations of `behaviour`, in order.
+    #[must_use]
+    pub fn generations_of(&self, behaviour: LearnedBehaviour) -> Vec<&GenerationMessage> {
+        self.generations
+            .iter()
+            .filter(|g| g.behaviour == behaviour.name())
+            .collect()
+    }
+
+    /// The behaviours the log has generations or runs of, ball-chasing first.
+    #[must_use]
+    pub fn behaviours(&self) -> Vec<LearnedBehaviour> {
+        LearnedBehaviour::ALL
+            .into_iter()
+            .filter(|b| {
+                self.generations.iter().any(|g| g.behaviour == b.name())
+                    || self.runs.iter().any(|r| r.behaviour == b.name())
+            })
+            .collect()
+    }
+
+    /// The last run of the chosen individual.
+    #[must_use]
+    pub fn run(&self, choice: RunChoice) -> Option<&RunMessage> {
+        self.runs.iter().rev().find(|run| {
+            run.behaviour == choice.behaviour.name()
+                && run.generation == choice.generation
+                && run.individual == choice.individual
+        })
+    }
+
+    /// The default run to draw for `behaviour`: the best individual of its last closed generation, its last run
+    /// (or, before any generation closed, the best run so far).
+    #[must_use]
+    pub fn default_run(&self, behaviour: LearnedBehaviour) -> Option<&RunMessage> {
+        match self.generations_of(behaviour).last() {
+            Some(last) => self.run(RunChoice {
+                behaviour,
+                generation: last.generation,
+                individual: last.best_index,
+            }),
+            None => self
+                .runs
+                .iter()
+                .filter(|run| run.behaviour == behaviour.name())
+                .max_by(|a, b| a.fitness.value.total_cmp(&b.fitness.value)),
+        }
+    }
+
+    /// The path of `run`: the true poses during it when the log has the truth, else the monitor's.
+    #[must_use]
+    pub fn trajectory(&self, run: &RunMessage) -> Trajectory {
+        let during = |time: u64| (run.start_time_ns..=run.end_time_ns).contains(&time);
+        let truth = !self.truth_robot.is_empty();
+        let (robots, balls) = if truth {
+            (&self.truth_robot, &self.truth_ball)
+        } else {
+            (&self.monitor_robot, &self.monitor_ball)
+        };
+        Trajectory {
+            robot: robots
+                .iter()
+                .filter(|(t, _)| during(*t))
+                .map(|(_, pose)| *pose)
+                .collect(),
+            ball: balls
+                .iter()
+                .filter(|(t, _)| during(*t))
+                .map(|(_, point)| *point)
+                .collect(),
+            truth,
+        }
+    }
+}
+
+impl fmt::Display for Review {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let field = |key: &str| self.metadata.get(key).map_or("-", String::as_str);
+        writeln!(f, "{}", self.path.display())?;
+        writeln!(
+            f,
+            "  program       {} {}",
+            field("program"),
+            field("version")
+        )?;
+        writeln!(f, "  seed          {}", field("seed"))?;
+        writeln!(f, "  generations   {}", field("generations"))?;
+        writeln!(
+            f,
+            "  GA            population {}, p_c {}, p_m {}, elite {}",
+            field("population_size"),
+            field("crossover_probability"),
+            field("mutation_probability"),
+            field("elite_count")
+        )?;
+        writeln!(f, "  schedule      {}", field("schedule"))?;
+        if let Some(config) = &self.config {
+            writeln!(f, "  max run time  {} s", config.max_run_time_s)?;
+            writeln!(
+                f,
+                "  evaluation    {} run(s) per individual, {} episode starts",
+                config.runs_per_individual,
+                match config.episode_starts {
+                    EpisodeStarts::Independent => "independent",
+                    EpisodeStarts::Shared => "shared",
+                }
+            )?;
+        }
+        writeln!(
+            f,
+            "  runs          {} scored, {} messages",
+            self.runs.len(),
+            self.messages
+        )?;
+        if let Readable::Sequential { stopped } = &self.readable {
+            writeln!(
+                f,
+                "  note          no usable summary: read sequentially; {stopped}"
+            )?;
+        }
+        for behaviour in self.behaviours() {
+            writeln!(f)?;
+            writeln!(f, "{behaviour}")?;
+            writeln!(
+                f,
+                "{:>10} {:>7} {:>7} {:>7} {:>7}  best individual and chromosome",
+                "generation", "mean", "std", "min", "max"
+            )?;
+            for g in self.generations_of(behaviour) {
+                let genes: String = g
+                    .best_chromosome
+                    .iter()
+                    .map(|gene| char::from_digit(*gene as u32 % 36, 36).unwrap_or('?'))
+                    .collect();
+                writeln!(
+                    f,
+                    "{:>10} {:>7.3} {:>7.3} {:>7.3} {:>7.3}  #{} {genes}",
+                    g.generation, g.mean, g.std_dev, g.min, g.max, g.best_index
+                )?;
+            }
+        }
+        Ok(())
+    }
+}

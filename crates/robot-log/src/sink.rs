@@ -1,0 +1,108 @@
+//! The MCAP log as the learning's [`LearningLog`]: created beside the learner's own observer, written on a thread
+//! of its own, its ground truth read over an observer connection of its own or handed over from the in-process
+//! world.
+
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::Path;
+
+use robot_client::ClientError;
+use robot_client::app::LearningLog;
+use robot_client::link::{LinkConfig, LocalLink, TruthSource, pin_current_thread};
+
+use crate::error::LogError;
+use crate::truth::{GroundTruth, HandedTruth, LocalGroundTruth, NoGroundTruth, TcpGroundTruth};
+use crate::write::{McapLogger, ThreadedObserver};
+
+/// The logger of one learning, on its thread, with its source of ground truth.
+pub type ThreadedLog<G> = ThreadedObserver<McapLogger<BufWriter<File>, G>>;
+
+/// The learning's MCAP log: pass it to [`robot_client::learn_logged`].
+#[derive(Debug, Clone, Copy, Default)]
+pub struct McapLog;
+
+impl LearningLog for McapLog {
+    type Writer = ThreadedLog<Box<dyn GroundTruth + Send>>;
+
+    fn open(&self, path: &Path, truth: TruthSource<'_>) -> Result<Self::Writer, ClientError> {
+        match truth {
+            TruthSource::Tcp(link, core) => {
+                // Over TCP the logger runs on its own thread, while the robot waits for the monitor.
+                let logger = create_log(path, tcp_truth(link))?;
+                Ok(ThreadedObserver::spawn(move || {
+                    pin_current_thread(core);
+                    logger
+                }))
+            }
+            TruthSource::Local(link) => threaded_local_log_boxed(path, link),
+        }
+    }
+
+    fn close(&self, writer: Self::Writer) {
+        if let Some(error) = writer.join().error() {
+            tracing::warn!(%error, "the MCAP log is incomplete");
+        }
+    }
+}
+
+/// The MCAP log of a learning over the in-process `link`, as [`McapLog`] writes it: on a thread of its own (the
+/// machine's other core is otherwise idle in one learning), the truth read on the calling thread (the world cannot
+/// leave it) and handed over with each control period.
+///
+/// Neither thread is pinned: pinned, the robot's thread shares its core with whatever the system runs there (the
+/// log's own write-back among it) while the other core idles, and the learning measured a quarter slower.
+///
+/// # Errors
+///
+/// [`ClientError::Log`] when the file cannot be created or its header written.
+pub fn threaded_local_log(
+    path: &Path,
+    link: &LocalLink,
+) -> Result<ThreadedLog<HandedTruth>, ClientError> {
+    let handed = HandedTruth::new();
+    let logger = create_log(path, handed.clone())?;
+    Ok(ThreadedObserver::spawn_with_truth(
+        LocalGroundTruth::new(link.clone()),
+        handed,
+        move || logger,
+    ))
+}
+
+/// [`threaded_local_log`] with its truth behind the same box as the TCP log's.
+fn threaded_local_log_boxed(
+    path: &Path,
+    link: &LocalLink,
+) -> Result<ThreadedLog<Box<dyn GroundTruth + Send>>, ClientError> {
+    let handed = HandedTruth::new();
+    let logger = create_log(
+        path,
+        Box::new(handed.clone()) as Box<dyn GroundTruth + Send>,
+    )?;
+    Ok(ThreadedObserver::spawn_with_truth(
+        LocalGroundTruth::new(link.clone()),
+        handed,
+        move || logger,
+    ))
+}
+
+/// The ground truth over an observer connection of the log's own; a monitor that refuses it (a real one) leaves
+/// the log without it, with a warning.
+fn tcp_truth(link: &LinkConfig) -> Box<dyn GroundTruth + Send> {
+    match TcpGroundTruth::connect(link) {
+        Ok(truth) => Box::new(truth),
+        Err(error) => {
+            tracing::warn!(%error, "the MCAP log goes without the ground truth");
+            Box::new(NoGroundTruth)
+        }
+    }
+}
+
+fn create_log<G: GroundTruth>(
+    path: &Path,
+    truth: G,
+) -> Result<McapLogger<BufWriter<File>, G>, ClientError> {
+    McapLogger::create(path, truth).map_err(|error: LogError| ClientError::Log {
+        path: path.to_owned(),
+        source: Box::new(error),
+    })
+}

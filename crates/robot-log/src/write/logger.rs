@@ -1,0 +1,825 @@
+//! The MCAP log of a learning: a [`LearningObserver`] that writes everything the learning reports, with the
+//! ground truth of every control period, into one chunked, zstd-compressed, indexed MCAP file that Foxglove opens
+//! as it is (see [`topics`](crate::write::topics) for what each topic holds).
+//!
+//! The log follows the simulation clock: every message's log and publish time is the world's time in nanoseconds,
+//! and so are the messages' own `timestamp` fields. Chunks are closed after every scored run and every
+//! generation, so a client killed mid-run leaves a file readable up to its last run.
+
+use std::borrow::Cow;
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::{BufWriter, Seek, Write};
+use std::path::Path;
+
+use ga::GenerationStats;
+use mcap::records::{MessageHeader, Metadata};
+use mcap::{WriteOptions, Writer};
+use monitor_server::protocol::SessionFacts;
+use serde::Serialize;
+use sim::{Pitch, Pose, RobotId, WorldEvent};
+
+use super::json::Json;
+use super::schema::{
+    Color, ControlPeriodMessage, CubePrimitive, CylinderPrimitive, FoxglovePose, FrameTransform,
+    FrameTransformsRef, GenerationMessage, LinePrimitive, Log, LogLevel, Point3, PoseInFrame,
+    RunMessage, SceneEntity, SceneUpdate, SpherePrimitive, TextPrimitive, Time, Vector3,
+    own_schema, schema_names, topics,
+};
+use crate::error::LogError;
+use crate::truth::{GroundTruth, TruthFrame};
+use robot_client::layers::behaviour::LearnedBehaviour;
+use robot_client::learning::{
+    ControlPeriodRecord, DiscardedRun, LearningConfig, LearningObserver, LearningSummary,
+    RunRecord, TransitionRecord,
+};
+use robot_client::link::TimedEvent;
+
+/// The name of the metadata record that describes the learning (configuration, seed, version, GA settings).
+pub const LEARNING_METADATA: &str = "learning";
+
+/// The world frame every pose is given in.
+const WORLD_FRAME: &str = "world";
+/// The ball's frame.
+const BALL_FRAME: &str = "ball";
+/// The robot's footprint (*assumed* ~300 × 180 mm, PAPER-NOTES.md) and height, in metres, for drawing only.
+const ROBOT_SIZE: (f64, f64, f64) = (0.30, 0.18, 0.15);
+/// The ball's diameter (*assumed* ~80 mm), in metres, for drawing only.
+const BALL_DIAMETER: f64 = 0.08;
+/// The goals' height (paper: 30 cm), in metres.
+const GOAL_HEIGHT: f64 = 0.30;
+
+/// The frames of the first robots, so that naming them every period allocates nothing.
+const ROBOT_FRAMES: [&str; 8] = [
+    "robot_0", "robot_1", "robot_2", "robot_3", "robot_4", "robot_5", "robot_6", "robot_7",
+];
+
+/// The frame of robot `id`.
+fn robot_frame(id: RobotId) -> Cow<'static, str> {
+    ROBOT_FRAMES.get(id.index()).map_or_else(
+        || Cow::Owned(format!("robot_{}", id.0)),
+        |name| Cow::Borrowed(*name),
+    )
+}
+
+/// The channel ids of every topic.
+#[derive(Debug, Clone, Copy)]
+struct Channels {
+    pitch: u16,
+    bodies: u16,
+    tf: u16,
+    monitor_robot: u16,
+    monitor_ball: u16,
+    log: u16,
+    control_period: u16,
+    run: u16,
+    generation: u16,
+}
+
+impl Channels {
+    fn register<W: Write + Seek>(writer: &mut Writer<W>) -> Result<Channels, LogError> {
+        let scene = writer.add_schema(
+            schema_names::SCENE_UPDATE,
+            "jsonschema",
+            super::schema::SCENE_UPDATE_SCHEMA.as_bytes(),
+        )?;
+        let tf = writer.add_schema(
+            schema_names::FRAME_TRANSFORMS,
+            "jsonschema",
+            super::schema::FRAME_TRANSFORMS_SCHEMA.as_bytes(),
+        )?;
+        let pose = writer.add_schema(
+            schema_names::POSE_IN_FRAME,
+            "jsonschema",
+            super::schema::POSE_IN_FRAME_SCHEMA.as_bytes(),
+        )?;
+        let log = writer.add_schema(
+            schema_names::LOG,
+            "jsonschema",
+            super::schema::LOG_SCHEMA.as_bytes(),
+        )?;
+        let control = writer.add_schema(
+            schema_names::CONTROL_PERIOD,
+            "jsonschema",
+            own_schema::<ControlPeriodMessage>().as_bytes(),
+        )?;
+        let run = writer.add_schema(
+            schema_names::RUN,
+            "jsonschema",
+            own_schema::<RunMessage>().as_bytes(),
+        )?;
+        let generation = writer.add_schema(
+            schema_names::GENERATION,
+            "jsonschema",
+            own_schema::<GenerationMessage>().as_bytes(),
+        )?;
+        let none = BTreeMap::new();
+        let mut channel =
+            |schema: u16, topic: &str| writer.add_channel(schema, topic, "json", &none);
+        Ok(Channels {
+            pitch: channel(scene, topics::PITCH)?,
+            bodies: channel(scene, topics::BODIES)?,
+            tf: channel(tf, topics::TF)?,
+            monitor_robot: channel(pose, topics::MONITOR_ROBOT)?,
+            monitor_ball: channel(pose, topics::MONITOR_BALL)?,
+            log: channel(log, topics::LOG)?,
+            control_period: channel(control, topics::CONTROL_PERIOD)?,
+            run: channel(run, topics::RUN)?,
+            generation: channel(generation, topics::GENERATION)?,
+        })
+    }
+}
+
+/// Writes a learning's MCAP log; plug it in as (part of) the learning's observer.
+///
+/// The observer's methods cannot fail, so the first write error is kept (and traced): the log stops there and
+/// the learning goes on; [`McapLogger::finish`] returns it. A ground-truth source that fails is dropped with a
+/// warning in the log, and the log goes on with what the robot and the monitor reported.
+///
+/// # Examples
+///
+/// ```
+/// use robot_client::{LearnedBehaviour, Learner, LearningConfig, LocalGroundTruth, LocalLink, McapLogger, Schedule};
+///
+/// let config = LearningConfig {
+///     generations: 1,
+///     ga: ga::GaConfig { population_size: 2, ..ga::GaConfig::default() },
+///     schedule: Schedule::Alone { behaviour: LearnedBehaviour::BallChasing },
+///     max_run_time_s: 5.0,
+///     ..LearningConfig::default()
+/// };
+/// let link = LocalLink::new(sim::World::new(sim::WorldConfig::noiseless(), 1).unwrap(), false);
+/// let logger = McapLogger::new(std::io::Cursor::new(Vec::new()), LocalGroundTruth::new(link.clone())).unwrap();
+/// let mut learner = Learner::new(config, None, link.clone(), link, logger, None).unwrap();
+/// learner.run().unwrap();
+/// ```
+pub struct McapLogger<W: Write + Seek, G> {
+    writer: Option<Writer<W>>,
+    channels: Channels,
+    truth: Option<G>,
+    robot: RobotId,
+    sequence: u32,
+    time_ns: u64,
+    sessions: u32,
+    /// The message being encoded, reused so that encoding allocates nothing in the steady state.
+    buffer: Vec<u8>,
+    /// The period's frames, reused likewise.
+    transforms: Vec<FrameTransform<'static>>,
+    error: Option<LogError>,
+}
+
+impl<W: Write + Seek, G> std::fmt::Debug for McapLogger<W, G> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("McapLogger")
+            .field("open", &self.writer.is_some())
+            .field("truth", &self.truth.is_some())
+            .field("sequence", &self.sequence)
+            .field("time_ns", &self.time_ns)
+            .field("error", &self.error)
+            .finish()
+    }
+}
+
+impl<G: GroundTruth> McapLogger<BufWriter<File>, G> {
+    /// Creates the log file at `path` (replacing any file there), reading the truth from `truth`.
+    ///
+    /// # Errors
+    ///
+    /// [`LogError::Io`] when the file cannot be created, [`LogError::Write`] when the header cannot be written.
+    pub fn create(path: &Path, truth: G) -> Result<Self, LogError> {
+        let file = File::create(path).map_err(|error| LogError::io(path, error))?;
+        McapLogger::new(BufWriter::new(file), truth)
+    }
+}
+
+impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
+    /// Starts a log on `writer`: the MCAP header, every schema and every channel (so the summary lists every
+    /// topic even when a short learning leaves some empty).
+    ///
+    /// # Errors
+    ///
+    /// [`LogError::Write`] when the writer fails.
+    pub fn new(writer: W, truth: G) -> Result<Self, LogError> {
+        let options = WriteOptions::new()
+            .compression(Some(mcap::Compression::Zstd))
+            .profile("")
+            .library(concat!(
+                "robot-client ",
+                env!("CARGO_PKG_VERSION"),
+                " (mcap 0.26)"
+            ))
+            // One thread: the machine's cores belong to the simulation, and the bytes stay the same run to run.
+            .compression_threads(0)
+            // zstd's fastest level: a log is written far more often than it is read, and it still compresses ~8×.
+            .compression_level(1);
+        let mut writer = options.create(writer)?;
+        let channels = Channels::register(&mut writer)?;
+        Ok(McapLogger {
+            writer: Some(writer),
+            channels,
+            truth: Some(truth),
+            robot: RobotId(0),
+            sequence: 0,
+            time_ns: 0,
+            sessions: 0,
+            buffer: Vec::with_capacity(4096),
+            transforms: Vec::new(),
+            error: None,
+        })
+    }
+
+    /// The first error the log met, if any (the log stopped there).
+    #[must_use]
+    pub fn error(&self) -> Option<&LogError> {
+        self.error.as_ref()
+    }
+
+    /// Writes the summary section and the footer (if [`LearningObserver::on_finish`] did not already) and
+    /// returns the first error the log met.
+    ///
+    /// # Errors
+    ///
+    /// The first [`LogError`] of the log, or of closing it.
+    pub fn finish(mut self) -> Result<(), LogError> {
+        self.close();
+        self.error.take().map_or(Ok(()), Err)
+    }
+
+    fn close(&mut self) {
+        if let Some(mut writer) = self.writer.take() {
+            let result = writer.finish().map(drop);
+            self.keep(result.map_err(LogError::from));
+        }
+    }
+
+    /// Keeps the first error and stops the log there.
+    fn keep(&mut self, result: Result<(), LogError>) {
+        if let Err(error) = result {
+            tracing::warn!(%error, "the MCAP log stopped");
+            self.writer = None;
+            if self.error.is_none() {
+                self.error = Some(error);
+            }
+        }
+    }
+
+    fn write<T: Serialize>(&mut self, channel: u16, time_ns: u64, message: &T) {
+        if self.writer.is_none() {
+            return;
+        }
+        self.buffer.clear();
+        if let Err(error) = serde_json::to_writer(&mut self.buffer, message) {
+            return self.keep(Err(LogError::BadMessage {
+                topic: format!("channel {channel}"),
+                reason: error.to_string(),
+            }));
+        }
+        self.write_buffer(channel, time_ns);
+    }
+
+    /// Writes a message of every control period, encoded by `encode` (the same bytes serde_json would write,
+    /// faster: see [`log_json`](crate::log_json)).
+    fn write_json(&mut self, channel: u16, time_ns: u64, encode: impl FnOnce(&mut Json<'_>)) {
+        if self.writer.is_none() {
+            return;
+        }
+        self.buffer.clear();
+        encode(&mut Json(&mut self.buffer));
+        self.write_buffer(channel, time_ns);
+    }
+
+    /// Writes the message in the buffer.
+    fn write_buffer(&mut self, channel: u16, time_ns: u64) {
+        let Some(writer) = self.writer.as_mut() else {
+            return;
+        };
+        self.sequence = self.sequence.wrapping_add(1);
+        let header = MessageHeader {
+            channel_id: channel,
+            sequence: self.sequence,
+            log_time: time_ns,
+            publish_time: time_ns,
+        };
+        let result = writer.write_to_known_channel(&header, &self.buffer);
+        self.keep(result.map_err(LogError::from));
+    }
+
+    fn log(&mut self, time_ns: u64, level: LogLevel, name: &str, message: String) {
+        self.write(
+            self.channels.log,
+            time_ns,
+            &Log::new(time_ns, level, name, message),
+        );
+    }
+
+    /// Closes the current chunk, so that everything so far is readable even if the process dies.
+    fn flush(&mut self) {
+        if let Some(writer) = self.writer.as_mut() {
+            let result = writer.flush();
+            self.keep(result.map_err(LogError::from));
+        }
+    }
+
+    fn write_metadata(&mut self, facts: &SessionFacts, config: &LearningConfig) {
+        let mut fields = BTreeMap::new();
+        fields.insert("program".to_owned(), "robot-client".to_owned());
+        fields.insert("version".to_owned(), env!("CARGO_PKG_VERSION").to_owned());
+        fields.insert("seed".to_owned(), config.seed.to_string());
+        fields.insert("generations".to_owned(), config.generations.to_string());
+        fields.insert(
+            "population_size".to_owned(),
+            config.ga.population_size.to_string(),
+        );
+        fields.insert(
+            "crossover_probability".to_owned(),
+            config.ga.crossover_probability.to_string(),
+        );
+        fields.insert(
+            "mutation_probability".to_owned(),
+            config.ga.mutation_probability.to_string(),
+        );
+        fields.insert("elite_count".to_owned(), config.ga.elite_count.to_string());
+        fields.insert("ga".to_owned(), json(&config.ga));
+        fields.insert("schedule".to_owned(), json(&config.schedule));
+        fields.insert("config".to_owned(), json(config));
+        fields.insert("session".to_owned(), json(facts));
+        let Some(writer) = self.writer.as_mut() else {
+            return;
+        };
+        let result = writer.write_metadata(&Metadata {
+            name: LEARNING_METADATA.to_owned(),
+            metadata: fields,
+        });
+        self.keep(result.map_err(LogError::from));
+    }
+
+    fn write_pitch(&mut self, time_ns: u64, pitch: &Pitch, config: &LearningConfig) {
+        let update = SceneUpdate {
+            deletions: Vec::new(),
+            entities: pitch_entities(time_ns, pitch, &config.targets),
+        };
+        self.write(self.channels.pitch, time_ns, &update);
+    }
+
+    fn write_bodies(&mut self, time_ns: u64, robot_count: usize) {
+        let mut entities: Vec<SceneEntity> = (0..robot_count)
+            .map(|i| {
+                let frame = robot_frame(RobotId(i as u32));
+                let mut body = SceneEntity::new(time_ns, &frame, &frame, true);
+                let (l, w, h) = ROBOT_SIZE;
+                body.cubes.push(CubePrimitive {
+                    pose: FoxglovePose::on_pitch(0.0, 0.0, 0.0, h / 2.0),
+                    size: Vector3 { x: l, y: w, z: h },
+                    color: if i == self.robot.index() {
+                        Color::rgb(0.1, 0.3, 0.9)
+                    } else {
+                        Color::rgb(0.5, 0.5, 0.5)
+                    },
+                });
+                // A nose showing the heading.
+                body.cubes.push(CubePrimitive {
+                    pose: FoxglovePose::on_pitch(l * 500.0, 0.0, 0.0, h),
+                    size: Vector3 {
+                        x: 0.06,
+                        y: 0.06,
+                        z: 0.04,
+                    },
+                    color: Color::rgb(1.0, 1.0, 1.0),
+                });
+                body
+            })
+            .collect();
+        let mut ball = SceneEntity::new(time_ns, BALL_FRAME, BALL_FRAME, true);
+        ball.spheres.push(SpherePrimitive {
+            pose: FoxglovePose::on_pitch(0.0, 0.0, 0.0, BALL_DIAMETER / 2.0),
+            size: Vector3 {
+                x: BALL_DIAMETER,
+                y: BALL_DIAMETER,
+                z: BALL_DIAMETER,
+            },
+            color: Color::rgb(1.0, 0.45, 0.0),
+        });
+        entities.push(ball);
+        self.write(
+            self.channels.bodies,
+            time_ns,
+            &SceneUpdate {
+                deletions: Vec::new(),
+                entities,
+            },
+        );
+    }
+
+    /// Asks the truth source for the period's truth; a failing source is dropped with a warning.
+    fn truth_at(&mut self, step: u64, time_ns: u64) -> Option<TruthFrame> {
+        let source = self.truth.as_mut()?;
+        match source.truth_at(step) {
+            Ok(frame) => frame,
+            Err(error) => {
+                self.truth = None;
+                let error = LogError::GroundTruth(error);
+                tracing::warn!(%error, "the MCAP log goes on without the ground truth");
+                self.log(
+                    time_ns,
+                    LogLevel::Warning,
+                    "ground_truth",
+                    format!("{error}; the log goes on without the truth"),
+                );
+                None
+            }
+        }
+    }
+
+    fn pose_message(time_ns: u64, pose: Pose) -> PoseInFrame {
+        PoseInFrame {
+            timestamp: Time::from_ns(time_ns),
+            frame_id: Cow::Borrowed(WORLD_FRAME),
+            pose: FoxglovePose::from_pose(pose),
+        }
+    }
+
+    fn transform(time_ns: u64, child: Cow<'static, str>, pose: Pose) -> FrameTransform<'static> {
+        let p = FoxglovePose::from_pose(pose);
+        FrameTransform {
+            timestamp: Time::from_ns(time_ns),
+            parent_frame_id: Cow::Borrowed(WORLD_FRAME),
+            child_frame_id: child,
+            translation: p.position,
+            rotation: p.orientation,
+        }
+    }
+}
+
+/// Serialises a configuration value to JSON text for the metadata record.
+fn json<T: Serialize>(value: &T) -> String {
+    // Our configuration types hold only string-keyed maps and finite numbers, which serde_json always encodes.
+    serde_json::to_string(value).unwrap_or_default()
+}
+
+fn point(x_mm: f64, y_mm: f64, z: f64) -> Point3 {
+    Point3 {
+        x: x_mm / 1000.0,
+        y: y_mm / 1000.0,
+        z,
+    }
+}
+
+fn line(kind: u8, points: Vec<Point3>, thickness: f64, color: Color) -> LinePrimitive {
+    LinePrimitive {
+        kind,
+        pose: FoxglovePose::on_pitch(0.0, 0.0, 0.0, 0.0),
+        thickness,
+        scale_invariant: false,
+        points,
+        color,
+        colors: Vec::new(),
+        indices: Vec::new(),
+    }
+}
+
+/// A landmark or goal colour by its name in the pitch file.
+pub(crate) fn named_colour(name: &str) -> (f64, f64, f64) {
+    match name {
+        "pink" => (1.0, 0.41, 0.71),
+        "yellow" => (1.0, 0.85, 0.0),
+        "sky_blue" => (0.35, 0.75, 1.0),
+        "green" => (0.0, 0.65, 0.25),
+        "blue" => (0.1, 0.3, 0.9),
+        "orange" => (1.0, 0.55, 0.0),
+        "white" => (1.0, 1.0, 1.0),
+        _ => (0.5, 0.5, 0.5),
+    }
+}
+
+/// The pitch as scene entities in the world frame, in metres: ground, outline, halfway line, goals, landmarks,
+/// targets.
+fn pitch_entities(
+    time_ns: u64,
+    pitch: &Pitch,
+    targets: &[nalgebra::Point2<f64>],
+) -> Vec<SceneEntity> {
+    let (hl, hw) = (pitch.length / 2.0, pitch.width / 2.0);
+    let white = Color::rgb(1.0, 1.0, 1.0);
+    let mut field = SceneEntity::new(time_ns, WORLD_FRAME, "field", false);
+    field.cubes.push(CubePrimitive {
+        pose: FoxglovePose::on_pitch(0.0, 0.0, 0.0, -0.005),
+        size: Vector3 {
+            x: pitch.length / 1000.0 + 0.2,
+            y: pitch.width / 1000.0 + 0.2,
+            z: 0.01,
+        },
+        color: Color::rgb(0.2, 0.55, 0.25),
+    });
+    let corners = vec![
+        point(hl, hw, 0.001),
+        point(-hl, hw, 0.001),
+        point(-hl, -hw, 0.001),
+        point(hl, -hw, 0.001),
+    ];
+    field.lines.push(line(1, corners, 0.02, white));
+    field.lines.push(line(
+        2,
+        vec![point(0.0, -hw, 0.001), point(0.0, hw, 0.001)],
+        0.02,
+        white,
+    ));
+    let mut entities = vec![field];
+    for (id, sign, colour) in [
+        ("opponent_goal", 1.0, "yellow"),
+        ("own_goal", -1.0, "sky_blue"),
+    ] {
+        let (r, g, b) = named_colour(colour);
+        let mut goal = SceneEntity::new(time_ns, WORLD_FRAME, id, false);
+        let (x0, x1, gw) = (
+            sign * hl,
+            sign * (hl + pitch.goal_depth),
+            pitch.goal_width / 2.0,
+        );
+        goal.lines.push(line(
+            0,
+            vec![
+                point(x0, -gw, 0.002),
+                point(x1, -gw, 0.002),
+                point(x1, gw, 0.002),
+                point(x0, gw, 0.002),
+            ],
+            0.03,
+            Color::rgb(r, g, b),
+        ));
+        goal.cubes.push(CubePrimitive {
+            pose: FoxglovePose::on_pitch((x0 + x1) / 2.0, 0.0, 0.0, GOAL_HEIGHT / 2.0),
+            size: Vector3 {
+                x: pitch.goal_depth / 1000.0,
+                y: pitch.goal_width / 1000.0,
+                z: GOAL_HEIGHT,
+            },
+            color: Color { r, g, b, a: 0.35 },
+        });
+        entities.push(goal);
+    }
+    for landmark in &pitch.landmarks {
+        let mut entity = SceneEntity::new(
+            time_ns,
+            WORLD_FRAME,
+            &format!("landmark:{}", landmark.name),
+            false,
+        );
+        let (x, y) = (landmark.position.x, landmark.position.y);
+        for (k, colour) in landmark.colours.iter().enumerate() {
+            let (r, g, b) = named_colour(colour);
+            // The top colour first: k = 0 is the upper half.
+            let z = if k == 0 { 0.15 } else { 0.05 };
+            entity.cylinders.push(CylinderPrimitive {
+                pose: FoxglovePose::on_pitch(x, y, 0.0, z),
+                size: Vector3 {
+                    x: 0.1,
+                    y: 0.1,
+                    z: 0.1,
+                },
+                bottom_scale: 1.0,
+                top_scale: 1.0,
+                color: Color::rgb(r, g, b),
+            });
+        }
+        entity.texts.push(TextPrimitive {
+            pose: FoxglovePose::on_pitch(x, y, 0.0, 0.3),
+            billboard: true,
+            font_size: 12.0,
+            scale_invariant: true,
+            color: white,
+            text: landmark.name.clone(),
+        });
+        entities.push(entity);
+    }
+    for (k, target) in targets.iter().enumerate() {
+        let mut entity = SceneEntity::new(time_ns, WORLD_FRAME, &format!("target:{k}"), false);
+        let (x, y, d) = (target.x, target.y, 100.0);
+        let red = Color::rgb(0.9, 0.1, 0.1);
+        entity.lines.push(line(
+            2,
+            vec![
+                point(x - d, y - d, 0.003),
+                point(x + d, y + d, 0.003),
+                point(x - d, y + d, 0.003),
+                point(x + d, y - d, 0.003),
+            ],
+            0.02,
+            red,
+        ));
+        entity.texts.push(TextPrimitive {
+            pose: FoxglovePose::on_pitch(x, y, 0.0, 0.15),
+            billboard: true,
+            font_size: 12.0,
+            scale_invariant: true,
+            color: red,
+            text: format!("target {k}"),
+        });
+        entities.push(entity);
+    }
+    entities
+}
+
+impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
+    fn on_session(&mut self, facts: &SessionFacts, config: &LearningConfig) {
+        self.sessions += 1;
+        self.robot = facts.robot.unwrap_or(RobotId(0));
+        let time_ns = facts.step * facts.control_period_ns;
+        self.time_ns = self.time_ns.max(time_ns);
+        if self.sessions == 1 {
+            self.write_metadata(facts, config);
+            self.write_pitch(time_ns, &facts.pitch, config);
+            self.write_bodies(time_ns, facts.robot_count);
+            self.log(
+                time_ns,
+                LogLevel::Info,
+                "session",
+                format!(
+                    "learning started: seed {}, {} generations",
+                    config.seed, config.generations
+                ),
+            );
+        } else {
+            self.log(
+                time_ns,
+                LogLevel::Warning,
+                "session",
+                format!("session reopened at step {}", facts.step),
+            );
+        }
+    }
+
+    fn on_control_period(&mut self, record: &ControlPeriodRecord) {
+        let time_ns = record.time_ns;
+        self.time_ns = time_ns;
+        self.write_json(self.channels.control_period, time_ns, |json| {
+            json.control_period(record);
+        });
+        let robot = self.robot;
+        let mut transforms = std::mem::take(&mut self.transforms);
+        transforms.clear();
+        let (monitor_robot, monitor_ball) = match self.truth_at(record.step, time_ns) {
+            // The true poses are the frames: every robot's, and the ball's.
+            Some(frame) => {
+                transforms.extend(frame.robots.iter().enumerate().map(|(i, pose)| {
+                    Self::transform(time_ns, robot_frame(RobotId(i as u32)), *pose)
+                }));
+                let ball = Pose {
+                    position: frame.ball,
+                    heading: 0.0,
+                };
+                transforms.push(Self::transform(time_ns, Cow::Borrowed(BALL_FRAME), ball));
+                let seen = frame
+                    .observation
+                    .robots
+                    .iter()
+                    .find(|s| s.robot == robot)
+                    .and_then(|s| s.pose);
+                (seen.or(record.monitor_pose), frame.observation.ball)
+            }
+            // No truth (a real robot): the robot's frame follows what the monitor reported, and there is no ball
+            // frame (which is how a reader tells the two apart).
+            None => {
+                transforms.extend(
+                    record
+                        .monitor_pose
+                        .map(|pose| Self::transform(time_ns, robot_frame(robot), pose)),
+                );
+                (record.monitor_pose, None)
+            }
+        };
+        if !transforms.is_empty() {
+            self.write_json(self.channels.tf, time_ns, |json| {
+                json.frame_transforms(&FrameTransformsRef {
+                    transforms: &transforms,
+                });
+            });
+        }
+        self.transforms = transforms;
+        if let Some(pose) = monitor_robot {
+            let message = Self::pose_message(time_ns, pose);
+            self.write_json(self.channels.monitor_robot, time_ns, |json| {
+                json.pose_in_frame(&message);
+            });
+        }
+        if let Some(ball) = monitor_ball {
+            let ball = Pose {
+                position: ball,
+                heading: 0.0,
+            };
+            let message = Self::pose_message(time_ns, ball);
+            self.write_json(self.channels.monitor_ball, time_ns, |json| {
+                json.pose_in_frame(&message);
+            });
+        }
+    }
+
+    fn on_transition(&mut self, record: &TransitionRecord) {
+        let ended = record.run_ended.map_or_else(String::new, |end| {
+            format!(
+                " (run ended: {})",
+                serde_json::to_value(end)
+                    .ok()
+                    .and_then(|v| v.as_str().map(str::to_owned))
+                    .unwrap_or_default()
+            )
+        });
+        let message = format!(
+            "{} → {}{ended}",
+            record.from.behaviour(),
+            record.to.behaviour()
+        );
+        self.log(record.time_ns, LogLevel::Info, "cognition", message);
+    }
+
+    fn on_event(&mut self, event: &TimedEvent) {
+        let message = match &event.event {
+            WorldEvent::BallReturned { from, to } => format!(
+                "the referee returned the ball from ({:.0}, {:.0}) mm to ({:.0}, {:.0}) mm",
+                from.x, from.y, to.x, to.y
+            ),
+            WorldEvent::RobotBumped { robot } => format!("robot {robot} bumped into something"),
+        };
+        self.log(event.time_ns, LogLevel::Info, "referee", message);
+    }
+
+    fn on_run(&mut self, record: &RunRecord) {
+        let message = RunMessage::from(record);
+        let time_ns = record.end_time_ns;
+        self.time_ns = self.time_ns.max(time_ns);
+        self.write(self.channels.run, time_ns, &message);
+        let f = &record.fitness;
+        let text = format!(
+            "{} generation {} individual {}: fitness {:.3} = {:.3} × {:.3} × {:.3} ({})",
+            record.behaviour,
+            record.generation,
+            record.individual,
+            f.value,
+            f.distance_factor,
+            f.angle_factor,
+            f.time_factor,
+            message.end
+        );
+        self.log(time_ns, LogLevel::Info, "learning", text);
+        self.flush();
+    }
+
+    fn on_discarded_run(&mut self, record: &DiscardedRun) {
+        let which = record
+            .behaviour
+            .map_or_else(|| "a run".to_owned(), |b| format!("a {b} run"));
+        self.log(
+            record.time_ns,
+            LogLevel::Warning,
+            "learning",
+            format!(
+                "{which} was discarded and will be run again: {}",
+                record.reason
+            ),
+        );
+    }
+
+    fn on_generation(&mut self, behaviour: LearnedBehaviour, stats: &GenerationStats) {
+        let time_ns = self.time_ns;
+        self.write(
+            self.channels.generation,
+            time_ns,
+            &GenerationMessage::new(behaviour, stats, time_ns),
+        );
+        let text = format!(
+            "{behaviour} generation {} closed: mean {:.3}, std {:.3}, min {:.3}, max {:.3}",
+            stats.generation, stats.mean, stats.std_dev, stats.min, stats.max
+        );
+        self.log(time_ns, LogLevel::Info, "learning", text);
+        self.flush();
+    }
+
+    fn on_finish(&mut self, summary: &LearningSummary) {
+        let time_ns = self
+            .time_ns
+            .max((summary.simulated_time_s * 1e9).round() as u64);
+        let text = format!(
+            "learning {}: {} runs scored, {} discarded",
+            if summary.finished {
+                "finished"
+            } else {
+                "stopped"
+            },
+            summary.runs_scored,
+            summary.runs_discarded
+        );
+        self.log(time_ns, LogLevel::Info, "learning", text);
+        self.close();
+    }
+}
+
+impl<W: Write + Seek, G> Drop for McapLogger<W, G> {
+    fn drop(&mut self) {
+        if let Some(mut writer) = self.writer.take() {
+            // `Writer` would do the same on drop; doing it here keeps the order explicit.
+            let _ = writer.finish();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,388 @@
+//! End-to-end checks of the log: a short learning over the in-process link writes it, the review reads it back.
+
+use std::collections::BTreeMap;
+use std::io::Cursor;
+use std::path::Path;
+
+use ga::GenerationStats;
+
+use crate::error::LogError;
+use crate::review::{Readable, Review};
+use crate::truth::{HandedTruth, LocalGroundTruth};
+use crate::write::schema::schema_names;
+use crate::write::{McapLogger, ThreadedObserver, topics};
+use robot_client::layers::behaviour::LearnedBehaviour;
+use robot_client::learning::{Learner, LearningConfig, LearningObserver, Schedule};
+use robot_client::link::LocalLink;
+
+/// Gathers the generation statistics the learning reports.
+#[derive(Default)]
+struct Generations(Vec<(LearnedBehaviour, GenerationStats)>);
+
+impl LearningObserver for Generations {
+    fn on_generation(&mut self, behaviour: LearnedBehaviour, stats: &GenerationStats) {
+        self.0.push((behaviour, stats.clone()));
+    }
+}
+
+fn short_config() -> LearningConfig {
+    LearningConfig {
+        seed: 11,
+        generations: 2,
+        ga: ga::GaConfig {
+            population_size: 3,
+            ..ga::GaConfig::default()
+        },
+        schedule: Schedule::Alternating,
+        max_run_time_s: 8.0,
+        ..LearningConfig::default()
+    }
+}
+
+/// A learning's log and the generation statistics it reported.
+type Learning = (Vec<u8>, Vec<(LearnedBehaviour, GenerationStats)>);
+
+/// Runs a short learning of both behaviours and returns its log and the statistics it reported.
+fn short_learning() -> Learning {
+    let world = sim::World::new(sim::WorldConfig::default(), 4).unwrap();
+    let link = LocalLink::new(world, false);
+    let mut bytes = Vec::new();
+    let logger =
+        McapLogger::new(Cursor::new(&mut bytes), LocalGroundTruth::new(link.clone())).unwrap();
+    let mut learner = Learner::new(
+        short_config(),
+        None,
+        link.clone(),
+        link,
+        (logger, Generations::default()),
+        None,
+    )
+    .unwrap();
+    let summary = learner.run().unwrap();
+    assert!(summary.finished);
+    let generations = learner.observer().1.0.clone();
+    assert_eq!(generations.len(), 4, "two generations of each behaviour");
+    drop(learner);
+    (bytes, generations)
+}
+
+/// One learning for all the checks (it is the slow part).
+fn learning() -> &'static Learning {
+    static LEARNING: std::sync::OnceLock<Learning> = std::sync::OnceLock::new();
+    LEARNING.get_or_init(short_learning)
+}
+
+/// The same short learning logged on a thread of its own, the truth read on the learning's thread and handed
+/// over, as `learn --in-process` does; the log's bytes.
+fn threaded_learning(name: &str) -> Vec<u8> {
+    let world = sim::World::new(sim::WorldConfig::default(), 4).unwrap();
+    let link = LocalLink::new(world, false);
+    let path = std::env::temp_dir().join(format!(
+        "robot-client-threaded-{name}-{}.mcap",
+        std::process::id()
+    ));
+    let handed = HandedTruth::new();
+    let logger = McapLogger::create(&path, handed.clone()).unwrap();
+    let logger =
+        ThreadedObserver::spawn_with_truth(LocalGroundTruth::new(link.clone()), handed, || logger);
+    let mut learner = Learner::new(short_config(), None, link.clone(), link, logger, None).unwrap();
+    assert!(learner.run().unwrap().finished);
+    learner.into_observer().join().finish().unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    let _ = std::fs::remove_file(&path);
+    bytes
+}
+
+#[test]
+fn the_same_seed_writes_the_same_bytes_on_either_thread() {
+    let (bytes, _) = learning();
+    let first = threaded_learning("first");
+    assert!(
+        first == *bytes,
+        "the logger's thread changed the log ({} bytes against {})",
+        first.len(),
+        bytes.len()
+    );
+    assert!(
+        first == threaded_learning("second"),
+        "the same seed, another log"
+    );
+}
+
+#[test]
+fn the_summary_lists_every_topic_with_its_schema() {
+    let (bytes, _) = learning();
+    let summary = mcap::read::Summary::read(bytes)
+        .unwrap()
+        .expect("a summary section");
+    let listed: BTreeMap<String, (String, String, String)> = summary
+        .channels
+        .values()
+        .map(|channel| {
+            let schema = channel.schema.as_ref().expect("every channel has a schema");
+            (
+                channel.topic.clone(),
+                (
+                    schema.name.clone(),
+                    schema.encoding.clone(),
+                    channel.message_encoding.clone(),
+                ),
+            )
+        })
+        .collect();
+    let expected = [
+        (topics::PITCH, schema_names::SCENE_UPDATE),
+        (topics::BODIES, schema_names::SCENE_UPDATE),
+        (topics::TF, schema_names::FRAME_TRANSFORMS),
+        (topics::MONITOR_ROBOT, schema_names::POSE_IN_FRAME),
+        (topics::MONITOR_BALL, schema_names::POSE_IN_FRAME),
+        (topics::LOG, schema_names::LOG),
+        (topics::CONTROL_PERIOD, schema_names::CONTROL_PERIOD),
+        (topics::RUN, schema_names::RUN),
+        (topics::GENERATION, schema_names::GENERATION),
+    ];
+    assert_eq!(listed.len(), expected.len(), "{listed:?}");
+    for (topic, schema) in expected {
+        assert_eq!(
+            listed[topic],
+            (
+                schema.to_owned(),
+                "jsonschema".to_owned(),
+                "json".to_owned()
+            ),
+            "{topic}"
+        );
+    }
+    let stats = summary.stats.expect("statistics");
+    let counts = &stats.channel_message_counts;
+    for channel in summary.channels.values() {
+        assert!(
+            counts.get(&channel.id).copied().unwrap_or(0) > 0,
+            "no message on {}",
+            channel.topic
+        );
+    }
+    // Chunks closed at least once per generation (here after every run), zstd-compressed, and indexed.
+    assert!(summary.chunk_indexes.len() >= 4 * 3);
+    assert!(
+        summary
+            .chunk_indexes
+            .iter()
+            .all(|chunk| chunk.compression == "zstd")
+    );
+    assert_eq!(summary.metadata_indexes.len(), 1);
+}
+
+#[test]
+fn the_review_reads_back_the_learnings_statistics() {
+    let (bytes, generations) = learning();
+    let review = Review::from_bytes(Path::new("learning.mcap"), bytes).unwrap();
+    assert_eq!(review.readable, Readable::Whole);
+    let read: Vec<_> = review
+        .generations
+        .iter()
+        .map(|g| {
+            (
+                g.behaviour.clone(),
+                g.generation,
+                g.mean,
+                g.std_dev,
+                g.min,
+                g.max,
+                g.best_index,
+                g.best_chromosome.clone(),
+            )
+        })
+        .collect();
+    let learned: Vec<_> = generations
+        .iter()
+        .map(|(b, s)| {
+            (
+                b.name().to_owned(),
+                s.generation,
+                s.mean,
+                s.std_dev,
+                s.min,
+                s.max,
+                s.best_index,
+                s.best_chromosome.genes().to_vec(),
+            )
+        })
+        .collect();
+    assert_eq!(read, learned);
+    assert_eq!(review.runs.len(), 12);
+    assert_eq!(review.config.as_ref(), Some(&short_config()));
+    assert_eq!(review.metadata["seed"], "11");
+    let table = review.to_string();
+    assert!(
+        table.contains("ball_chasing") && table.contains("position_reaching"),
+        "{table}"
+    );
+    // Each run's path is the truth of its control periods.
+    let run = review.default_run(LearnedBehaviour::BallChasing).unwrap();
+    let trajectory = review.trajectory(run);
+    assert!(trajectory.truth && trajectory.robot.len() > 1 && !trajectory.ball.is_empty());
+}
+
+#[test]
+fn every_message_validates_against_its_schema_and_follows_the_simulation_clock() {
+    let (bytes, _) = learning();
+    let mut validators = BTreeMap::new();
+    let mut count = 0;
+    for message in mcap::MessageStream::new(bytes).unwrap() {
+        let message = message.unwrap();
+        let channel = &message.channel;
+        let validator = validators.entry(channel.id).or_insert_with(|| {
+            let schema = channel.schema.as_ref().unwrap();
+            let schema: serde_json::Value = serde_json::from_slice(&schema.data).unwrap();
+            jsonschema::validator_for(&schema).unwrap()
+        });
+        let value: serde_json::Value = serde_json::from_slice(&message.data).unwrap();
+        if let Err(error) = validator.validate(&value) {
+            panic!(
+                "{} message does not match its schema: {error}\n{value}",
+                channel.topic
+            );
+        }
+        assert_eq!(message.log_time, message.publish_time);
+        let stamp = value
+            .get("timestamp")
+            .or_else(|| value.pointer("/transforms/0/timestamp"))
+            .or_else(|| value.pointer("/entities/0/timestamp"));
+        let stamp = stamp.unwrap_or_else(|| panic!("{} has no timestamp", channel.topic));
+        let ns = stamp["sec"].as_u64().unwrap() * 1_000_000_000 + stamp["nsec"].as_u64().unwrap();
+        assert_eq!(ns, message.log_time, "{}", channel.topic);
+        count += 1;
+    }
+    assert!(count > 1000, "{count} messages");
+}
+
+#[test]
+fn a_message_of_the_wrong_shape_fails_validation() {
+    // The check above can fail: a Log without its level is refused by Foxglove's schema.
+    let schema: serde_json::Value = serde_json::from_str(crate::write::schema::LOG_SCHEMA).unwrap();
+    let validator = jsonschema::validator_for(&schema).unwrap();
+    let bad = serde_json::json!({"timestamp": {"sec": 1, "nsec": 0}, "message": "x", "name": "", "file": "", "line": 0});
+    assert!(validator.validate(&bad).is_err());
+}
+
+#[test]
+fn a_truncated_copy_is_read_up_to_its_last_complete_chunk() {
+    let (bytes, _) = learning();
+    let whole = Review::from_bytes(Path::new("whole.mcap"), bytes).unwrap();
+    let mut previous_runs = 0;
+    for percent in (5..100).step_by(5) {
+        let cut = &bytes[..bytes.len() * percent / 100];
+        match Review::from_bytes(Path::new("cut.mcap"), cut) {
+            Ok(review) => {
+                assert!(
+                    matches!(review.readable, Readable::Sequential { .. }),
+                    "{percent}%"
+                );
+                assert_eq!(
+                    review.runs[..],
+                    whole.runs[..review.runs.len()],
+                    "{percent}%: a prefix of the runs"
+                );
+                assert_eq!(
+                    review.generations[..],
+                    whole.generations[..review.generations.len()]
+                );
+                assert!(review.runs.len() >= previous_runs);
+                previous_runs = review.runs.len();
+            }
+            Err(error) => assert!(
+                matches!(error, LogError::NotALearningLog { .. }),
+                "{percent}%: {error}"
+            ),
+        }
+    }
+    assert!(
+        previous_runs >= 10,
+        "a copy cut at 95% keeps most runs ({previous_runs})"
+    );
+    // Cut a few bytes short of the end: everything but the summary is there.
+    let review = Review::from_bytes(Path::new("cut.mcap"), &bytes[..bytes.len() - 30]).unwrap();
+    assert_eq!(review.generations, whole.generations);
+    assert!(review.to_string().contains("read sequentially"));
+}
+
+#[test]
+fn foreign_and_corrupt_files_give_clear_errors() {
+    let error = Review::from_bytes(Path::new("notes.txt"), b"hello, not an mcap file").unwrap_err();
+    assert!(matches!(error, LogError::NotMcap { .. }), "{error}");
+    assert!(error.to_string().contains("notes.txt"));
+    let (bytes, _) = learning();
+    let mut corrupt = bytes.clone();
+    for byte in &mut corrupt[8..400] {
+        *byte ^= 0x5a;
+    }
+    let error = Review::from_bytes(Path::new("corrupt.mcap"), &corrupt).unwrap_err();
+    assert!(matches!(error, LogError::NotALearningLog { .. }), "{error}");
+    let error = Review::read(Path::new("/nonexistent/learning.mcap")).unwrap_err();
+    assert!(matches!(error, LogError::Io { .. }), "{error}");
+}
+
+/// How many distinct colours a PNG has, and which share of its pixels are not white.
+fn variety(path: &Path) -> (usize, f64) {
+    let image = image::open(path).unwrap().to_rgb8();
+    let colours: std::collections::HashSet<[u8; 3]> = image.pixels().map(|p| p.0).collect();
+    let coloured = image.pixels().filter(|p| p.0 != [255, 255, 255]).count();
+    (
+        colours.len(),
+        coloured as f64 / f64::from(image.width() * image.height()),
+    )
+}
+
+#[test]
+fn the_plots_are_written_and_not_blank() {
+    let (bytes, _) = learning();
+    let review = Review::from_bytes(Path::new("learning.mcap"), bytes).unwrap();
+    let dir = std::env::temp_dir().join(format!("robot-client-plots-{}", std::process::id()));
+    let written = crate::plots::write_plots(&review, &dir, &[]).unwrap();
+    let names: Vec<String> = written
+        .iter()
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "fitness_ball_chasing.png",
+            "fitness_position_reaching.png",
+            "trajectory_ball_chasing.png",
+            "trajectory_position_reaching.png"
+        ]
+    );
+    for path in &written {
+        let (colours, coloured) = variety(path);
+        assert!(
+            colours > 20 && coloured > 0.02,
+            "{}: {colours} colours, {coloured:.3} coloured",
+            path.display()
+        );
+    }
+    let choice = "position-reaching:1:2".parse().unwrap();
+    let chosen = crate::plots::write_plots(&review, &dir, &[choice]).unwrap();
+    assert!(chosen[2].ends_with("trajectory_position_reaching_g1_i2.png"));
+    let missing = "ball-chasing:9:0".parse().unwrap();
+    assert!(matches!(
+        crate::plots::write_plots(&review, &dir, &[missing]),
+        Err(LogError::Plot { .. })
+    ));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn run_choices_parse() {
+    let choice: crate::review::RunChoice = "ball_chasing:29:3".parse().unwrap();
+    assert_eq!(
+        (choice.behaviour, choice.generation, choice.individual),
+        (LearnedBehaviour::BallChasing, 29, 3)
+    );
+    assert!(
+        "ball_chasing:29"
+            .parse::<crate::review::RunChoice>()
+            .is_err()
+    );
+    assert!("kicking:1:2".parse::<crate::review::RunChoice>().is_err());
+}

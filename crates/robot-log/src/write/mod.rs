@@ -1,0 +1,17 @@
+//! Writing the MCAP log: the [`McapLogger`] observer, the topics and messages it writes ([`topics`], the schemas),
+//! the fast JSON of the per-period messages, and the [`ThreadedObserver`] that runs the logger on a thread of its
+//! own.
+
+mod json;
+mod logger;
+pub(crate) mod schema;
+mod threaded;
+
+pub use self::logger::{LEARNING_METADATA, McapLogger};
+pub use self::schema::{
+    ControlPeriodMessage, FitnessMessage, GenerationMessage, PointMm, PoseMm, ReadingsMessage,
+    RunMessage, Time, topics,
+};
+pub use self::threaded::ThreadedObserver;
+
+pub(crate) use self::logger::named_colour;
