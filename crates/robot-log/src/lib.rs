@@ -1,6 +1,6 @@
 //! The learning's MCAP log, kept apart from the robot so that its control code cannot name the log's format:
 //!
-//! - [`write`]: the [`McapLogger`](write::McapLogger), an observer of the learning that writes everything it
+//! - [`write`](mod@write): the [`McapLogger`](write::McapLogger), an observer of the learning that writes everything it
 //!   reports, with the simulation's ground truth, into one indexed MCAP file that Foxglove opens;
 //! - [`truth`]: where that ground truth comes from (an observer connection of the log's own, or the in-process
 //!   world), for the log only;

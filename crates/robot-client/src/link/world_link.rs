@@ -37,7 +37,7 @@ pub enum WorldLink {
     },
 }
 
-/// Where the log's ground truth can be read, given to a job by [`with_links_and_truth`] and to the log by the
+/// Where the log's ground truth can be read, given to a job by `with_links_and_truth` and to the log by the
 /// learning.
 #[derive(Debug, Clone, Copy)]
 pub enum TruthSource<'a> {

@@ -103,7 +103,7 @@ impl Pushes for LatestTruth {
 }
 
 /// The ground truth over an observer connection of its own to the monitor server, subscribed to every step with
-/// `truth: true` (simulation only), the pushes written [`TRUTH_BATCH`] at a time.
+/// `truth: true` (simulation only), the pushes written 256 at a time.
 ///
 /// In lockstep the push for step k is queued with the robot's `walked` reply for step k, so reading pushes until
 /// one of step k or later arrives gives the same frame every time. When the frame wanted has not arrived and
