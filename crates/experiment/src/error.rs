@@ -19,13 +19,13 @@ pub enum ExperimentError {
         reason: String,
     },
     /// A learning or a test failed.
-    #[error("a learning or a test of the experiment failed")]
+    #[error(transparent)]
     Learning(#[from] ClientError),
     /// The GA refused a population of a baseline.
-    #[error("the GA of an experiment learning")]
+    #[error(transparent)]
     Ga(#[from] ga::GaError),
     /// The world of a condition is not valid.
-    #[error("the world of an experiment condition")]
+    #[error(transparent)]
     World(#[from] sim::SimError),
     /// A worker thread panicked, so its learning has no outcome.
     #[error("an experiment worker panicked")]
@@ -37,7 +37,7 @@ pub enum ExperimentError {
         behaviour: LearnedBehaviour,
     },
     /// A figure could not be drawn.
-    #[error("a figure of the experiment")]
+    #[error(transparent)]
     Figure(#[from] LogError),
     /// A file could not be written.
     #[error("{path}")]
