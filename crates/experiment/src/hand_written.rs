@@ -21,7 +21,8 @@ use robot_client::layers::behaviour::{Behaviours, LearnedBehaviour};
 /// # Examples
 ///
 /// ```
-/// use robot_client::{Behaviours, LearnedBehaviour, hand_written_consequents};
+/// use experiment::hand_written_consequents;
+/// use robot_client::{Behaviours, LearnedBehaviour};
 /// use sim::WalkingCommand;
 ///
 /// let behaviours = Behaviours::paper_default();

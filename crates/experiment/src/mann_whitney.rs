@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 /// # Examples
 ///
 /// ```
-/// use robot_client::MannWhitney;
+/// use experiment::MannWhitney;
 ///
 /// let test = MannWhitney::test(&[1.0, 2.0, 3.0], &[4.0, 5.0, 6.0]).unwrap();
 /// assert_eq!((test.u_x, test.u_y), (0.0, 9.0));

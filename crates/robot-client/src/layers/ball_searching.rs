@@ -27,7 +27,7 @@ impl Default for SearchConfig {
 /// # Examples
 ///
 /// ```
-/// use robot_client::{BallSearching, SearchConfig};
+/// use robot_client::layers::{BallSearching, SearchConfig};
 /// use sim::{BallSighting, OnboardReadings, WalkingCommand};
 ///
 /// let mut search = BallSearching::new(SearchConfig::default());

@@ -10,7 +10,7 @@ use sim::WalkingCommand;
 /// # Examples
 ///
 /// ```
-/// use robot_client::homing_command;
+/// use robot_client::layers::homing_command;
 /// use sim::WalkingCommand;
 ///
 /// assert_eq!(homing_command(5.0), WalkingCommand::MoveForward);

@@ -35,7 +35,7 @@ impl Default for AvoidConfig {
 /// # Examples
 ///
 /// ```
-/// use robot_client::{AvoidConfig, ObstacleAvoiding};
+/// use robot_client::layers::{AvoidConfig, ObstacleAvoiding};
 /// use sim::{OnboardReadings, WalkingCommand};
 ///
 /// let config = AvoidConfig { min_turn_periods: 1, forward_periods: 1, ..AvoidConfig::default() };

@@ -139,7 +139,9 @@ impl Channels {
 /// # Examples
 ///
 /// ```
-/// use robot_client::{LearnedBehaviour, Learner, LearningConfig, LocalGroundTruth, LocalLink, McapLogger, Schedule};
+/// use robot_client::{LearnedBehaviour, Learner, LearningConfig, LocalLink, Schedule};
+/// use robot_log::truth::LocalGroundTruth;
+/// use robot_log::write::McapLogger;
 ///
 /// let config = LearningConfig {
 ///     generations: 1,

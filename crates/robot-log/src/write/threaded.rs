@@ -55,7 +55,8 @@ impl std::fmt::Debug for Happening {
 /// # Examples
 ///
 /// ```
-/// use robot_client::{LearningObserver, NoopObserver, ThreadedObserver};
+/// use robot_client::{LearningObserver, NoopObserver};
+/// use robot_log::write::ThreadedObserver;
 ///
 /// let mut observer = ThreadedObserver::spawn(|| NoopObserver);
 /// observer.on_transition(&robot_client::TransitionRecord {
