@@ -27,9 +27,12 @@ pub enum ExperimentError {
     /// The world of a condition is not valid.
     #[error(transparent)]
     World(#[from] sim::SimError),
-    /// A worker thread panicked, so its learning has no outcome.
-    #[error("an experiment worker panicked")]
-    WorkerPanicked,
+    /// Learnings were left without an outcome and without an error (a broken invariant of the runner).
+    #[error("{missing} learnings of the experiment have no outcome")]
+    Incomplete {
+        /// How many.
+        missing: usize,
+    },
     /// A learning closed no generation of a behaviour it learned, so it has no controller to test.
     #[error("{behaviour} closed no generation")]
     NoGeneration {

@@ -16,7 +16,8 @@ use crate::report::{Curves, curves};
 use robot_client::layers::behaviour::LearnedBehaviour;
 use robot_log::LogError;
 use robot_log::plots::{
-    FONT, TrajectoryFigure, draw_trajectory, register_font, run_caption, std_band, thinned,
+    FONT, GenerationAxes, TrajectoryFigure, draw_legend, draw_trajectory, generation_chart,
+    register_font, run_caption, std_band, title,
 };
 use robot_log::write::PoseMm;
 
@@ -31,9 +32,6 @@ fn colour(method: Method) -> RGBColor {
         Method::HandWritten => RGBColor(190, 30, 40),
     }
 }
-
-/// The trajectory keeps a monitor pose only once the robot is this far from the last kept one, in mm.
-const PATH_STEP_MM: f64 = 40.0;
 
 fn figure_error(path: &Path, reason: &dyn std::fmt::Display) -> ExperimentError {
     ExperimentError::Figure(LogError::Plot {
@@ -62,7 +60,7 @@ pub(crate) fn write_figures(
             let path = dir.join(format!("fitness_{}_{behaviour}.png", condition.name()));
             let title = format!(
                 "{}, {} ({} seeds)",
-                behaviour_title(behaviour),
+                title(behaviour),
                 condition.title(),
                 config.seeds
             );
@@ -88,13 +86,6 @@ pub(crate) fn write_figures(
         }
     }
     Ok(written)
-}
-
-fn behaviour_title(behaviour: LearnedBehaviour) -> &'static str {
-    match behaviour {
-        LearnedBehaviour::BallChasing => "Ball-chasing",
-        LearnedBehaviour::PositionReaching => "Position-reaching",
-    }
 }
 
 /// Two panels: above, each method's mean fitness per generation (mean across seeds ± one std band); below, the
@@ -128,23 +119,17 @@ fn fitness_figure(
             true,
         ),
     ] {
-        let mut chart = ChartBuilder::on(area)
-            .caption(caption, (FONT, 18))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(0..last, 0.0..1.0)
-            .map_err(|e| error(&e))?;
-        chart
-            .configure_mesh()
-            .x_labels((last as usize + 1).min(16))
-            .light_line_style(WHITE)
-            .x_desc("generation")
-            .y_desc("fitness f (0–1)")
-            .label_style((FONT, 14))
-            .axis_desc_style((FONT, 15))
-            .draw()
-            .map_err(|e| error(&e))?;
+        let axes = GenerationAxes {
+            caption,
+            caption_size: 18,
+            margin: 12,
+            x_label_area: 40,
+            y_label_area: 60,
+            y_desc: "fitness f (0–1)",
+            label_size: 14,
+            axis_desc_size: 15,
+        };
+        let mut chart = generation_chart(area, last, &axes).map_err(|e| error(&e))?;
         for (method, curves) in series {
             let points = if best_so_far {
                 &curves.best_so_far
@@ -176,14 +161,7 @@ fn fitness_figure(
         }
         // One legend, in the lower panel's lower right, which the rising best-so-far curves leave free.
         if best_so_far {
-            chart
-                .configure_series_labels()
-                .label_font((FONT, 14))
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .position(SeriesLabelPosition::LowerRight)
-                .draw()
-                .map_err(|e| error(&e))?;
+            draw_legend(&mut chart, 14, SeriesLabelPosition::LowerRight).map_err(|e| error(&e))?;
         }
     }
     root.present().map_err(|e| error(&e))
@@ -219,7 +197,10 @@ fn trajectory_figure(
             report.end.name(),
         ),
         behaviour: outcome.behaviour,
-        robot: thinned(report.start_pose, &report.path, PATH_STEP_MM),
+        // The start, then the monitor's path: the figure draws it from the start in 40 mm steps.
+        robot: std::iter::once(report.start_pose)
+            .chain(report.path.iter().copied())
+            .collect(),
         truth: false,
         // As the log rounds them, so that a test draws like a logged run.
         start: Some(PoseMm::from(report.start_pose).to_pose()),
@@ -233,37 +214,4 @@ fn trajectory_figure(
     };
     draw_trajectory(path, &figure)?;
     Ok(true)
-}
-
-#[cfg(test)]
-mod tests {
-    use nalgebra::Point2;
-
-    use super::*;
-    use sim::Pose;
-
-    fn pose(x: f64, y: f64) -> Pose {
-        Pose {
-            position: Point2::new(x, y),
-            heading: 0.0,
-        }
-    }
-
-    #[test]
-    fn a_zigzag_on_the_spot_is_thinned_away_and_the_walk_kept() {
-        let jitter = [pose(5.0, 0.0), pose(-6.0, 3.0), pose(4.0, -5.0)];
-        let walk = [
-            pose(50.0, 0.0),
-            pose(60.0, 0.0),
-            pose(100.0, 0.0),
-            pose(110.0, 2.0),
-        ];
-        let path: Vec<Pose> = jitter.iter().chain(&walk).copied().collect();
-        let kept: Vec<f64> = thinned(pose(0.0, 0.0), &path, 40.0)
-            .iter()
-            .map(|p| p.position.x)
-            .collect();
-        assert_eq!(kept, [0.0, 50.0, 100.0, 110.0]);
-        assert_eq!(thinned(pose(1.0, 1.0), &[], 40.0), [pose(1.0, 1.0)]);
-    }
 }

@@ -1,8 +1,8 @@
 //! Running an experiment: every learning a job on a worker thread with an in-process world of its own, then the
 //! tests of its best controllers from seeded random starts.
 
-use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Mutex, PoisonError};
 
 use ga::{Chromosome, Engine, GenerationStats};
 use sim::{World, WorldConfig};
@@ -97,20 +97,21 @@ pub fn run_experiment(
             });
         }
     });
-    let slots = slots
-        .into_inner()
-        .map_err(|_| ExperimentError::WorkerPanicked)?;
+    // A worker's panic was propagated by the scope above, so the slots cannot be poisoned here.
+    let slots = slots.into_inner().unwrap_or_else(PoisonError::into_inner);
     let mut outcomes = Vec::with_capacity(jobs.len());
-    let mut skipped = false;
     for slot in slots {
         match slot {
             Some(Ok(outcome)) => outcomes.push(outcome),
             Some(Err(error)) => return Err(error),
-            None => skipped = true,
+            // Skipped after another learning's error, which this loop returns.
+            None => {}
         }
     }
-    if skipped {
-        return Err(ExperimentError::WorkerPanicked);
+    if outcomes.len() < jobs.len() {
+        return Err(ExperimentError::Incomplete {
+            missing: jobs.len() - outcomes.len(),
+        });
     }
     Ok(ExperimentResults {
         config: config.clone(),

@@ -101,3 +101,78 @@ impl EpisodeStartsArg {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use clap::{CommandFactory, Parser};
+
+    use super::*;
+
+    #[derive(Debug, Parser)]
+    struct Flags {
+        #[command(flatten)]
+        ga: GaArgs,
+    }
+
+    /// The help of each flag names the default it leaves in place: the learning's own.
+    #[test]
+    fn the_help_names_the_learnings_defaults() {
+        let defaults = LearningConfig::default();
+        let expected = [
+            ("generations", defaults.generations.to_string()),
+            (
+                "runs_per_individual",
+                defaults.runs_per_individual.to_string(),
+            ),
+            ("population", defaults.ga.population_size.to_string()),
+            ("crossover", defaults.ga.crossover_probability.to_string()),
+            ("mutation", defaults.ga.mutation_probability.to_string()),
+            ("elite", defaults.ga.elite_count.to_string()),
+            ("max_run_time", format!("{}", defaults.max_run_time_s)),
+        ];
+        let command = Flags::command();
+        for (id, value) in expected {
+            let argument = command
+                .get_arguments()
+                .find(|argument| argument.get_id() == id)
+                .unwrap_or_else(|| panic!("no flag {id}"));
+            let help = argument
+                .get_help()
+                .map(ToString::to_string)
+                .unwrap_or_default();
+            let named = [format!("[default: {value},"), format!("[default: {value}]")];
+            assert!(
+                named.iter().any(|text| help.contains(text.as_str())),
+                "--{id}: `{help}` should name the default {value}"
+            );
+        }
+        assert_eq!(defaults.ga.mutation, ga::Mutation::PerGene);
+        assert_eq!(defaults.episode_starts, EpisodeStarts::Independent);
+    }
+
+    /// No flag given leaves the learning as it is; each flag given sets its own setting.
+    #[test]
+    fn flags_set_their_own_settings_only() {
+        let defaults = LearningConfig::default();
+        let none = Flags::parse_from(["robot-client"]);
+        assert_eq!(none.ga.apply(defaults.clone()), defaults);
+        let some = Flags::parse_from([
+            "robot-client",
+            "--crossover",
+            "0.3",
+            "--mutation",
+            "0.05",
+            "--mutation-scheme",
+            "one-gene-per-offspring",
+            "--episode-starts",
+            "shared",
+        ]);
+        let applied = some.ga.apply(defaults.clone());
+        assert_eq!(applied.ga.crossover_probability, 0.3);
+        assert_eq!(applied.ga.mutation_probability, 0.05);
+        assert_eq!(applied.ga.mutation, ga::Mutation::OneGenePerOffspring);
+        assert_eq!(applied.episode_starts, EpisodeStarts::Shared);
+        assert_eq!(applied.ga.population_size, defaults.ga.population_size);
+        assert_eq!(applied.generations, defaults.generations);
+    }
+}

@@ -108,15 +108,8 @@ impl LearnArgs {
     }
 }
 
-impl LearnArgs {
-    /// Runs the learning the flags ask for and prints its summary and where its files are.
-    pub(crate) fn run(&self) -> Result<()> {
-        run(self)
-    }
-}
-
 /// Runs the learning `args` asks for and prints its summary and where its files are.
-fn run(args: &LearnArgs) -> Result<()> {
+pub(crate) fn run(args: &LearnArgs) -> Result<()> {
     let config = args.config()?;
     let link = args.monitor.link(config.seed)?;
     let options = LearnOptions {

@@ -51,8 +51,8 @@ fn main() -> Result<()> {
         .init();
     let cli = Cli::parse();
     match cli.command {
-        None => cli.learn.run(),
-        Some(Command::Learn(args)) => args.run(),
+        None => learn::run(&cli.learn),
+        Some(Command::Learn(args)) => learn::run(&args),
         Some(Command::Test(args)) => test::run(&args),
         Some(Command::Show(args)) => show::run(&args),
         Some(Command::Review(args)) => review::run(&args),

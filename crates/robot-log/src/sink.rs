@@ -34,7 +34,7 @@ impl LearningLog for McapLog {
                     logger
                 }))
             }
-            TruthSource::Local(link) => threaded_local_log_boxed(path, link),
+            TruthSource::Local(link) => threaded_local_log(path, link),
         }
     }
 
@@ -45,9 +45,9 @@ impl LearningLog for McapLog {
     }
 }
 
-/// The MCAP log of a learning over the in-process `link`, as [`McapLog`] writes it: on a thread of its own (the
-/// machine's other core is otherwise idle in one learning), the truth read on the calling thread (the world cannot
-/// leave it) and handed over with each control period.
+/// The MCAP log of a learning over the in-process `link`, as [`McapLog`] writes it (its benchmark uses this too):
+/// on a thread of its own (the machine's other core is otherwise idle in one learning), the truth read on the
+/// calling thread (the world cannot leave it) and handed over with each control period.
 ///
 /// Neither thread is pinned: pinned, the robot's thread shares its core with whatever the system runs there (the
 /// log's own write-back among it) while the other core idles, and the learning measured a quarter slower.
@@ -56,20 +56,6 @@ impl LearningLog for McapLog {
 ///
 /// [`ClientError::Log`] when the file cannot be created or its header written.
 pub fn threaded_local_log(
-    path: &Path,
-    link: &LocalLink,
-) -> Result<ThreadedLog<HandedTruth>, ClientError> {
-    let handed = HandedTruth::new();
-    let logger = create_log(path, handed.clone())?;
-    Ok(ThreadedObserver::spawn_with_truth(
-        LocalGroundTruth::new(link.clone()),
-        handed,
-        move || logger,
-    ))
-}
-
-/// [`threaded_local_log`] with its truth behind the same box as the TCP log's.
-fn threaded_local_log_boxed(
     path: &Path,
     link: &LocalLink,
 ) -> Result<ThreadedLog<Box<dyn GroundTruth + Send>>, ClientError> {

@@ -91,10 +91,10 @@ fn learn_with<L: LearningLog>(
     let root = directory.root().to_owned();
     let placement = config.schedule.needs_placement();
     let robot = state.as_ref().and_then(|state| state.robot);
-    let log_path = log.map(|_| free_log_path(&root));
+    let log = log.map(|log| (log, free_log_path(&root)));
     let summary = with_links_and_truth(&options.link, placement, robot, |body, monitor, truth| {
         let stop = options.stop_after_runs;
-        let (Some(log), Some(path)) = (log, &log_path) else {
+        let Some((log, path)) = &log else {
             return run_learner(config, state, body, monitor, observer, directory, stop)?.0;
         };
         let writer = log.open(path, truth)?;
@@ -113,7 +113,7 @@ fn learn_with<L: LearningLog>(
     Ok(LearnOutcome {
         summary,
         directory: root,
-        log: log_path,
+        log: log.map(|(_, path)| path),
     })
 }
 

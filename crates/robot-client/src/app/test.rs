@@ -83,7 +83,7 @@ fn run_test(
             "the controller's inputs are neither ball-chasing's nor position-reaching's".into(),
         )
     })?;
-    let walking = walking_layer_of(controller)?;
+    let walking = WalkingLayer::from_singletons(controller.singletons())?;
     let pitch = monitor.session().pitch.clone();
     let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
     let (random_pose, random_ball) = random_start(&mut rng, &pitch, config.placement_margin_mm);
@@ -214,21 +214,4 @@ fn search_for_the_ball(
         periods += 1;
     }
     Ok(sensed)
-}
-
-/// The walking layer of a saved controller: which walking command each of its singletons is.
-fn walking_layer_of(controller: &Controller) -> Result<WalkingLayer, ClientError> {
-    let commands = controller
-        .singletons()
-        .iter()
-        .map(|singleton| {
-            singleton.name.parse::<WalkingCommand>().map_err(|_| {
-                ClientError::Behaviours(format!(
-                    "singleton `{}` is not a walking command",
-                    singleton.name
-                ))
-            })
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    Ok(WalkingLayer::new(commands))
 }

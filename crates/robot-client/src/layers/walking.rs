@@ -1,7 +1,9 @@
 //! The walking layer (paper 2.3): turns a behaviour's crisp FLC output into one of the six walking commands.
 
-use fuzzy::Controller;
+use fuzzy::{Controller, Singleton};
 use sim::WalkingCommand;
+
+use crate::error::ClientError;
 
 /// The walking layer: the walking command each output singleton stands for.
 ///
@@ -27,9 +29,23 @@ pub struct WalkingLayer {
 }
 
 impl WalkingLayer {
-    /// Builds the layer from the command of each singleton, in the controllers' singleton order.
-    pub(crate) fn new(commands: Vec<WalkingCommand>) -> WalkingLayer {
-        WalkingLayer { commands }
+    /// The layer of controllers with these output singletons, each named after its walking command
+    /// (`move_forward`, …), in the controllers' singleton order.
+    ///
+    /// # Errors
+    ///
+    /// [`ClientError::Behaviours`] for a singleton that is not named after a walking command.
+    pub(crate) fn from_singletons(singletons: &[Singleton]) -> Result<WalkingLayer, ClientError> {
+        let commands = singletons
+            .iter()
+            .map(|singleton| {
+                singleton
+                    .name
+                    .parse::<WalkingCommand>()
+                    .map_err(|error| ClientError::Behaviours(format!("singleton {error}")))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(WalkingLayer { commands })
     }
 
     /// The walking command of singleton `index` (a gene's allele).

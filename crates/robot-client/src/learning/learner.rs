@@ -464,16 +464,16 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
     /// Ends a run: asks the monitor where things are (again, after a missed detection), scores and reports it.
     fn finish_run(
         &mut self,
-        run: ActiveRun,
+        mut run: ActiveRun,
         end: RunEnd,
         sensed: &mut Sensed,
     ) -> Result<RunOutcome, ClientError> {
         let end_time_ns = sensed.time_ns;
-        if run.candidate.is_none() {
+        let Some(candidate) = run.candidate.take() else {
             // A stand-in run of a behaviour that is not learning: nothing to score.
             self.advance_target(run.behaviour);
             return Ok(RunOutcome::Finished);
-        }
+        };
         let robot = self.body.robot();
         let retries = self.config.detection_retries;
         let (body, observer, time_ns) = (&mut self.body, &mut self.observer, &mut self.time_ns);
@@ -510,7 +510,7 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
         self.advance_target(run.behaviour);
         let elapsed_s = (end_time_ns - run.start_time_ns) as f64 * 1e-9;
         let fitness = Fitness::at_end(pose, goal, elapsed_s, self.config.max_run_time_s);
-        self.score(run, end, fitness, (pose, goal), end_time_ns)?;
+        self.score(&run, candidate, end, fitness, (pose, goal), end_time_ns)?;
         Ok(RunOutcome::Finished)
     }
 
@@ -518,15 +518,13 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
     /// the best controller and the history of a generation it closed.
     fn score(
         &mut self,
-        run: ActiveRun,
+        run: &ActiveRun,
+        candidate: Candidate,
         end: RunEnd,
         fitness: Fitness,
         (end_pose, goal): (Pose, Point2<f64>),
         end_time_ns: u64,
     ) -> Result<(), ClientError> {
-        let candidate = run
-            .candidate
-            .ok_or_else(|| ClientError::Protocol("a stand-in run cannot be scored".into()))?;
         let trials = &mut self.state.trials[run.behaviour];
         let trial = trials.runs;
         let individual_fitness = trials.add(fitness.value, self.config.runs_per_individual);
@@ -548,7 +546,9 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
             Some(mean) => engine.tell(candidate.index, mean)?,
             None => None,
         };
-        let history = engine.history().to_vec();
+        // Copied only for a closed generation's files: the engine's borrow must end before the observer is told.
+        let history =
+            (closed.is_some() && self.directory.is_some()).then(|| engine.history().to_vec());
         self.state.runs_scored += 1;
         self.runs_this_process += 1;
         self.observer.on_run(&RunRecord {
@@ -567,7 +567,7 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
             end_time_ns,
         });
         if let Some(stats) = closed {
-            if let Some(directory) = &self.directory {
+            if let (Some(directory), Some(history)) = (&self.directory, history) {
                 let controller = self
                     .behaviours
                     .controller(run.behaviour, stats.best_chromosome.genes())?;

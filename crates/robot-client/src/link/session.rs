@@ -138,7 +138,7 @@ impl JsonLinesSession {
     }
 
     /// The error of a lost connection, after which the session refuses every request.
-    pub fn lost(&mut self, reason: impl Into<String>) -> ClientError {
+    fn lost(&mut self, reason: impl Into<String>) -> ClientError {
         self.broken = true;
         ClientError::ConnectionLost {
             address: self.address.to_string(),

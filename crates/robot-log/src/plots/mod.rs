@@ -13,6 +13,10 @@ use sim::Pose;
 use nalgebra::Point2;
 use sim::Pitch;
 
+mod chart;
+
+pub use self::chart::{GenerationAxes, GenerationChart, draw_legend, generation_chart};
+
 use crate::error::LogError;
 use crate::review::{Review, RunChoice};
 use crate::write::{PoseMm, RunMessage, named_colour};
@@ -75,7 +79,9 @@ fn plot_error(path: &Path) -> impl Fn(&dyn std::fmt::Display) -> LogError + '_ {
     }
 }
 
-fn title(behaviour: LearnedBehaviour) -> &'static str {
+/// The behaviour's name in a figure's title.
+#[must_use]
+pub fn title(behaviour: LearnedBehaviour) -> &'static str {
     match behaviour {
         LearnedBehaviour::BallChasing => "Ball-chasing",
         LearnedBehaviour::PositionReaching => "Position-reaching",
@@ -146,29 +152,21 @@ fn fitness_figure(
     let root = BitMapBackend::new(path, SIZE).into_drawing_area();
     root.fill(&WHITE).map_err(|e| error(&e))?;
     let last = generations.last().map_or(1, |g| g.generation as i32).max(1);
-    let mut chart = ChartBuilder::on(&root)
-        .caption(
-            format!(
-                "{}: fitness per generation (mean ± 1 std)",
-                title(behaviour)
-            ),
-            (FONT, 28),
-        )
-        .margin(20)
-        .x_label_area_size(55)
-        .y_label_area_size(70)
-        .build_cartesian_2d(0..last, 0.0..1.0)
-        .map_err(|e| error(&e))?;
-    chart
-        .configure_mesh()
-        .x_labels((last as usize + 1).min(16))
-        .light_line_style(WHITE)
-        .x_desc("generation")
-        .y_desc("fitness f (dimensionless, 0–1)")
-        .label_style((FONT, 16))
-        .axis_desc_style((FONT, 18))
-        .draw()
-        .map_err(|e| error(&e))?;
+    let caption = format!(
+        "{}: fitness per generation (mean ± 1 std)",
+        title(behaviour)
+    );
+    let axes = GenerationAxes {
+        caption: &caption,
+        caption_size: 28,
+        margin: 20,
+        x_label_area: 55,
+        y_label_area: 70,
+        y_desc: "fitness f (dimensionless, 0–1)",
+        label_size: 16,
+        axis_desc_size: 18,
+    };
+    let mut chart = generation_chart(&root, last, &axes).map_err(|e| error(&e))?;
     let band_colour = RGBColor(70, 110, 200);
     let band: Vec<_> = generations
         .iter()
@@ -206,14 +204,7 @@ fn fitness_figure(
         .map_err(|e| error(&e))?
         .label("best (max)")
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], best.stroke_width(1)));
-    chart
-        .configure_series_labels()
-        .label_font((FONT, 16))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()
-        .map_err(|e| error(&e))?;
+    draw_legend(&mut chart, 16, SeriesLabelPosition::UpperLeft).map_err(|e| error(&e))?;
     root.present().map_err(|e| error(&e))
 }
 
@@ -449,13 +440,36 @@ pub fn draw_trajectory(path: &Path, figure: &TrajectoryFigure<'_>) -> Result<(),
         .map_err(|e| error(&e))?
         .label(goal_label)
         .legend(move |(x, y)| Cross::new((x + 12, y), 6, goal_colour.stroke_width(3)));
-    chart
-        .configure_series_labels()
-        .label_font((FONT, 15))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::LowerRight)
-        .draw()
-        .map_err(|e| error(&e))?;
+    draw_legend(&mut chart, 15, SeriesLabelPosition::LowerRight).map_err(|e| error(&e))?;
     root.present().map_err(|e| error(&e))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pose(x: f64, y: f64) -> Pose {
+        Pose {
+            position: Point2::new(x, y),
+            heading: 0.0,
+        }
+    }
+
+    #[test]
+    fn a_zigzag_on_the_spot_is_thinned_away_and_the_walk_kept() {
+        let jitter = [pose(5.0, 0.0), pose(-6.0, 3.0), pose(4.0, -5.0)];
+        let walk = [
+            pose(50.0, 0.0),
+            pose(60.0, 0.0),
+            pose(100.0, 0.0),
+            pose(110.0, 2.0),
+        ];
+        let path: Vec<Pose> = jitter.iter().chain(&walk).copied().collect();
+        let kept: Vec<f64> = thinned(pose(0.0, 0.0), &path, 40.0)
+            .iter()
+            .map(|p| p.position.x)
+            .collect();
+        assert_eq!(kept, [0.0, 50.0, 100.0, 110.0]);
+        assert_eq!(thinned(pose(1.0, 1.0), &[], 40.0), [pose(1.0, 1.0)]);
+    }
 }

@@ -3,7 +3,7 @@
 
 use std::time::Duration;
 
-use monitor_server::protocol::{ErrorCode, Request, Response, ResponseFrame, Role};
+use monitor_server::protocol::{self, ErrorCode, Request, Response, ResponseFrame, Role};
 use serde::Deserialize;
 use sim::OverheadObservation;
 
@@ -35,7 +35,7 @@ struct TruthPush {
     #[serde(rename = "type")]
     _kind: PositionsType,
     observation: OverheadObservation,
-    truth: monitor_server::protocol::GroundTruth,
+    truth: protocol::GroundTruth,
 }
 
 /// The only `type` a [`TruthPush`] has.
@@ -64,17 +64,22 @@ impl LatestTruth {
                         truth: Some(truth),
                     },
             } => {
-                self.latest = Some(TruthFrame {
-                    step: observation.step,
-                    time_ns: observation.time_ns,
-                    robots: truth.robots,
-                    ball: truth.ball,
-                    observation,
-                });
+                self.set(observation, truth);
                 None
             }
             frame => Some(frame),
         }
+    }
+
+    /// Keeps the truth of one step with the monitor's frame of it.
+    fn set(&mut self, observation: OverheadObservation, truth: protocol::GroundTruth) {
+        self.latest = Some(TruthFrame {
+            step: observation.step,
+            time_ns: observation.time_ns,
+            robots: truth.robots,
+            ball: truth.ball,
+            observation,
+        });
     }
 }
 
@@ -82,13 +87,7 @@ impl Pushes for LatestTruth {
     fn take_line(&mut self, line: &str) -> bool {
         match serde_json::from_str::<TruthPush>(line) {
             Ok(push) if push.id.is_none() => {
-                self.latest = Some(TruthFrame {
-                    step: push.observation.step,
-                    time_ns: push.observation.time_ns,
-                    robots: push.truth.robots,
-                    ball: push.truth.ball,
-                    observation: push.observation,
-                });
+                self.set(push.observation, push.truth);
                 true
             }
             _ => false,

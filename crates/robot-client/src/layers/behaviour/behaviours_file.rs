@@ -88,19 +88,7 @@ impl Behaviours {
                 file.version
             ));
         }
-        let commands = file
-            .singletons
-            .iter()
-            .map(|singleton| {
-                singleton.name.parse::<WalkingCommand>().map_err(|_| {
-                    ClientError::Behaviours(format!(
-                        "singleton `{}` is not a walking command (move_forward, left_forward, right_forward, \
-                         left_turn, right_turn, stop)",
-                        singleton.name
-                    ))
-                })
-            })
-            .collect::<Result<Vec<_>, _>>()?;
+        let walking = WalkingLayer::from_singletons(&file.singletons)?;
         let build = |which: &str,
                      inputs: &BehaviourInputs,
                      names: &[&str]|
@@ -116,7 +104,8 @@ impl Behaviours {
                 )));
             }
             let rules: usize = inputs.inputs.iter().map(|input| input.sets.len()).product();
-            let stop = commands
+            let stop = walking
+                .commands()
                 .iter()
                 .position(|&c| c == WalkingCommand::Stop)
                 .unwrap_or(0);
@@ -134,7 +123,7 @@ impl Behaviours {
             build(behaviour.name(), (spec.file_section)(&file), spec.inputs)
         })?;
         Ok(Behaviours {
-            walking: WalkingLayer::new(commands),
+            walking,
             templates,
             file,
         })

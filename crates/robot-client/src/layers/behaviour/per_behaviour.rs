@@ -49,11 +49,6 @@ impl<T> PerBehaviour<T> {
             values: [first, make(second)?],
         })
     }
-
-    /// Each behaviour with its value, in [`LearnedBehaviour::ALL`]'s order.
-    pub fn iter(&self) -> impl Iterator<Item = (LearnedBehaviour, &T)> {
-        LearnedBehaviour::ALL.into_iter().zip(&self.values)
-    }
 }
 
 impl<T> Index<LearnedBehaviour> for PerBehaviour<T> {
