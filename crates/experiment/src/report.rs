@@ -81,6 +81,41 @@ impl ExperimentResults {
     #[must_use]
     pub fn results_markdown(&self) -> String {
         let config = &self.config;
+        let mut md = self.settings_markdown();
+        for (c, condition) in config.conditions().iter().enumerate() {
+            let _ = writeln!(md, "## {}\n", condition.title());
+            let _ = writeln!(
+                md,
+                "| behaviour | method | final best fitness | last-generation mean fitness | test success rate | \
+                 test mean fitness | learning runs reached / obstacle / timed out | mean fitness of reached / \
+                 obstacle runs |"
+            );
+            let _ = writeln!(md, "|---|---|---|---|---|---|---|---|");
+            for behaviour in self.behaviours_of(c) {
+                for &method in &config.methods {
+                    let cell = self.cell(c, behaviour, method);
+                    if !cell.is_empty() {
+                        let _ = writeln!(md, "{}", self.table_row(behaviour, method, &cell));
+                    }
+                }
+            }
+            for behaviour in self.behaviours_of(c) {
+                let _ = writeln!(
+                    md,
+                    "\n![{behaviour}, {}](figures/fitness_{}_{behaviour}.png)",
+                    condition.title(),
+                    condition.name()
+                );
+            }
+            md.push('\n');
+        }
+        md.push_str(&self.significance_markdown());
+        md
+    }
+
+    /// The title and the paragraphs that say what was run and what the table's columns are.
+    fn settings_markdown(&self) -> String {
+        let config = &self.config;
         let learning = &config.learning;
         let ga = &learning.ga;
         let mut md = String::new();
@@ -152,69 +187,49 @@ impl ExperimentResults {
              its time factor being 0; a run cut short by an obstacle is scored at that moment), and the mean fitness \
              those that reached and those cut short scored.\n"
         );
-        let conditions = config.conditions();
-        for (c, condition) in conditions.iter().enumerate() {
-            let _ = writeln!(md, "## {}\n", condition.title());
-            let _ = writeln!(
-                md,
-                "| behaviour | method | final best fitness | last-generation mean fitness | test success rate | \
-                 test mean fitness | learning runs reached / obstacle / timed out | mean fitness of reached / \
-                 obstacle runs |"
-            );
-            let _ = writeln!(md, "|---|---|---|---|---|---|---|---|");
-            for behaviour in self.behaviours_of(c) {
-                for &method in &config.methods {
-                    let cell = self.cell(c, behaviour, method);
-                    if cell.is_empty() {
-                        continue;
-                    }
-                    let column = |f: &dyn Fn(&BehaviourOutcome) -> f64| {
-                        mean_std(&cell.iter().map(|(_, b)| f(b)).collect::<Vec<_>>())
-                    };
-                    let rate = column(&|b| b.test_successes as f64 / config.test_starts as f64);
-                    let share = |f: fn(&RunEnds) -> u64| {
-                        let runs: u64 = cell.iter().map(|(_, b)| b.run_ends.total()).sum();
-                        let part: u64 = cell.iter().map(|(_, b)| f(&b.run_ends)).sum();
-                        100.0 * part as f64 / runs.max(1) as f64
-                    };
-                    let mean_of = |count: fn(&RunEnds) -> u64, sum: fn(&RunEnds) -> f64| {
-                        let n: u64 = cell.iter().map(|(_, b)| count(&b.run_ends)).sum();
-                        let total: f64 = cell.iter().map(|(_, b)| sum(&b.run_ends)).sum();
-                        if n == 0 {
-                            "-".to_owned()
-                        } else {
-                            format!("{:.3}", total / n as f64)
-                        }
-                    };
-                    let _ = writeln!(
-                        md,
-                        "| {behaviour} | {} | {} | {} | {:.1} % ± {:.1} | {} | {:.0} / {:.0} / {:.0} % | {} / {} |",
-                        method.label(),
-                        pm(column(&|b| b.best_fitness)),
-                        pm(column(&|b| b.history.last().map_or(f64::NAN, |s| s.mean))),
-                        100.0 * rate.0,
-                        100.0 * rate.1,
-                        pm(column(&|b| b.test_mean_fitness)),
-                        share(|e| e.reached),
-                        share(|e| e.obstacle),
-                        share(|e| e.timed_out),
-                        mean_of(|e| e.reached, |e| e.reached_fitness),
-                        mean_of(|e| e.obstacle, |e| e.obstacle_fitness),
-                    );
-                }
-            }
-            for behaviour in self.behaviours_of(c) {
-                let _ = writeln!(
-                    md,
-                    "\n![{behaviour}, {}](figures/fitness_{}_{behaviour}.png)",
-                    condition.title(),
-                    condition.name()
-                );
-            }
-            md.push('\n');
-        }
-        md.push_str(&self.significance_markdown());
         md
+    }
+
+    /// The table's row of one behaviour and method: their outcomes over the seeds.
+    fn table_row(
+        &self,
+        behaviour: LearnedBehaviour,
+        method: Method,
+        cell: &[(u64, &BehaviourOutcome)],
+    ) -> String {
+        let config = &self.config;
+        let column = |f: &dyn Fn(&BehaviourOutcome) -> f64| {
+            mean_std(&cell.iter().map(|(_, b)| f(b)).collect::<Vec<_>>())
+        };
+        let rate = column(&|b| b.test_successes as f64 / config.test_starts as f64);
+        let share = |f: fn(&RunEnds) -> u64| {
+            let runs: u64 = cell.iter().map(|(_, b)| b.run_ends.total()).sum();
+            let part: u64 = cell.iter().map(|(_, b)| f(&b.run_ends)).sum();
+            100.0 * part as f64 / runs.max(1) as f64
+        };
+        let mean_of = |count: fn(&RunEnds) -> u64, sum: fn(&RunEnds) -> f64| {
+            let n: u64 = cell.iter().map(|(_, b)| count(&b.run_ends)).sum();
+            let total: f64 = cell.iter().map(|(_, b)| sum(&b.run_ends)).sum();
+            if n == 0 {
+                "-".to_owned()
+            } else {
+                format!("{:.3}", total / n as f64)
+            }
+        };
+        format!(
+            "| {behaviour} | {} | {} | {} | {:.1} % ± {:.1} | {} | {:.0} / {:.0} / {:.0} % | {} / {} |",
+            method.label(),
+            pm(column(&|b| b.best_fitness)),
+            pm(column(&|b| b.history.last().map_or(f64::NAN, |s| s.mean))),
+            100.0 * rate.0,
+            100.0 * rate.1,
+            pm(column(&|b| b.test_mean_fitness)),
+            share(|e| e.reached),
+            share(|e| e.obstacle),
+            share(|e| e.timed_out),
+            mean_of(|e| e.reached, |e| e.reached_fitness),
+            mean_of(|e| e.obstacle, |e| e.obstacle_fitness),
+        )
     }
 
     /// The Mann–Whitney U tests, one row per condition, behaviour and comparison.

@@ -10,7 +10,7 @@ use sim::{World, WorldConfig};
 use crate::config::{Condition, ExperimentConfig, Method};
 use crate::error::ExperimentError;
 use crate::hand_written::hand_written_consequents;
-use crate::outcome::{BehaviourOutcome, ExperimentResults, RunEndTally, SeedOutcome};
+use crate::outcome::{BehaviourOutcome, ExperimentResults, RunEndTally, RunEnds, SeedOutcome};
 use robot_client::app::{TestOptions, TestReport, test_controller};
 use robot_client::layers::behaviour::{Behaviours, LearnedBehaviour, RunEnd};
 use robot_client::learning::{Learner, LearningConfig, LearningState};
@@ -139,16 +139,12 @@ fn run_learning(
         for behaviour in condition.schedule.learned() {
             let genes = hand_written_consequents(&behaviours, behaviour)?;
             let population = vec![Chromosome::new(genes); learning.ga.population_size];
-            let engine = Some(Engine::with_population(
+            *state.engine_slot(behaviour) = Some(Engine::with_population(
                 learning.ga,
                 behaviours.singleton_count(),
                 population,
                 seed,
             )?);
-            match behaviour {
-                LearnedBehaviour::BallChasing => state.ball_chasing = engine,
-                LearnedBehaviour::PositionReaching => state.position_reaching = engine,
-            }
         }
     }
     let world = config.world_of(condition);
@@ -165,46 +161,18 @@ fn run_learning(
         None,
     )?;
     let summary = learner.run()?;
+    let learned = Learned {
+        config,
+        world: &world,
+        learning: &learning,
+        behaviours: &behaviours,
+    };
     let mut outcomes = Vec::new();
     for behaviour in condition.schedule.learned() {
-        let Some(engine) = learner.state().engine(behaviour) else {
-            continue;
-        };
-        let best = engine
-            .best_ever()
-            .ok_or(ExperimentError::NoGeneration { behaviour })?;
-        let (tested, validation_mean_fitness) = if config.validation_starts == 0 {
-            (best.best_chromosome.clone(), None)
-        } else {
-            let (chromosome, mean) = validate(
-                config,
-                &world,
-                &learning,
-                &behaviours,
-                behaviour,
-                engine.history(),
-            )?;
-            (chromosome, Some(mean))
-        };
-        let controller = behaviours.controller(behaviour, tested.genes())?;
-        let test = run_from_starts(
-            &controller,
-            &world,
-            &learning,
-            config.test_seed,
-            config.test_starts,
-        )?;
-        outcomes.push(BehaviourOutcome {
-            behaviour,
-            history: engine.history().to_vec(),
-            best_fitness: best.max,
-            best_chromosome: tested,
-            validation_mean_fitness,
-            test_successes: test.successes,
-            test_mean_fitness: test.mean_fitness,
-            first_test: test.first,
-            run_ends: learner.observer().0[behaviour],
-        });
+        if let Some(engine) = learner.state().engine(behaviour) {
+            let run_ends = learner.observer().0[behaviour];
+            outcomes.push(learned.outcome(behaviour, engine, run_ends)?);
+        }
     }
     Ok(SeedOutcome {
         condition: condition_index,
@@ -214,6 +182,62 @@ fn run_learning(
         runs_scored: summary.runs_scored,
         simulated_time_s: summary.simulated_time_s,
     })
+}
+
+/// What a finished learning's behaviours are tested with.
+struct Learned<'a> {
+    config: &'a ExperimentConfig,
+    world: &'a WorldConfig,
+    learning: &'a LearningConfig,
+    behaviours: &'a Behaviours,
+}
+
+impl Learned<'_> {
+    /// The outcome of `behaviour`'s learning: its tested controller (the best, or the one validation chose) and
+    /// its tests from the experiment's starts.
+    fn outcome(
+        &self,
+        behaviour: LearnedBehaviour,
+        engine: &Engine,
+        run_ends: RunEnds,
+    ) -> Result<BehaviourOutcome, ExperimentError> {
+        let config = self.config;
+        let best = engine
+            .best_ever()
+            .ok_or(ExperimentError::NoGeneration { behaviour })?;
+        let (tested, validation_mean_fitness) = if config.validation_starts == 0 {
+            (best.best_chromosome.clone(), None)
+        } else {
+            let (chromosome, mean) = validate(
+                config,
+                self.world,
+                self.learning,
+                self.behaviours,
+                behaviour,
+                engine.history(),
+            )?;
+            (chromosome, Some(mean))
+        };
+        let controller = self.behaviours.controller(behaviour, tested.genes())?;
+        let test = run_from_starts(
+            &controller,
+            self.world,
+            self.learning,
+            config.test_seed,
+            config.test_starts,
+        )?;
+        Ok(BehaviourOutcome {
+            behaviour,
+            history: engine.history().to_vec(),
+            best_fitness: best.max,
+            best_chromosome: tested,
+            validation_mean_fitness,
+            test_successes: test.successes,
+            test_mean_fitness: test.mean_fitness,
+            first_test: test.first,
+            run_ends,
+        })
+    }
 }
 
 /// How a controller did from a range of seeded random starts.

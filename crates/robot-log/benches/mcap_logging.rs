@@ -10,7 +10,9 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use robot_client::{Learner, LearningConfig, LearningSummary, LocalLink, NoopObserver};
+use robot_client::{
+    Learner, LearningConfig, LearningObserver, LearningSummary, LocalLink, NoopObserver,
+};
 use robot_log::threaded_local_log;
 use robot_log::truth::LocalGroundTruth;
 use robot_log::write::McapLogger;
@@ -23,19 +25,27 @@ fn link() -> LocalLink {
     )
 }
 
-fn without_log() -> LearningSummary {
-    let link = link();
+/// The paper's learning over `link`, reported to `observer`.
+fn paper_learner<O: LearningObserver>(
+    link: LocalLink,
+    observer: O,
+) -> Learner<LocalLink, LocalLink, O> {
     Learner::new(
         LearningConfig::default(),
         None,
         link.clone(),
         link,
-        NoopObserver,
+        observer,
         None,
     )
     .expect("a valid setting")
-    .run()
-    .expect("the learning runs")
+}
+
+fn without_log() -> LearningSummary {
+    let link = link();
+    paper_learner(link, NoopObserver)
+        .run()
+        .expect("the learning runs")
 }
 
 /// The log on the robot's thread.
@@ -43,15 +53,7 @@ fn with_log_on_this_thread(path: &Path) -> LearningSummary {
     let link = link();
     let logger =
         McapLogger::create(path, LocalGroundTruth::new(link.clone())).expect("the log file");
-    let mut learner = Learner::new(
-        LearningConfig::default(),
-        None,
-        link.clone(),
-        link,
-        logger,
-        None,
-    )
-    .expect("a valid setting");
+    let mut learner = paper_learner(link, logger);
     learner.run().expect("the learning runs")
 }
 
@@ -59,15 +61,7 @@ fn with_log_on_this_thread(path: &Path) -> LearningSummary {
 fn with_log(path: &Path) -> LearningSummary {
     let link = link();
     let logger = threaded_local_log(path, &link).expect("the log file");
-    let mut learner = Learner::new(
-        LearningConfig::default(),
-        None,
-        link.clone(),
-        link,
-        logger,
-        None,
-    )
-    .expect("a valid setting");
+    let mut learner = paper_learner(link, logger);
     let summary = learner.run().expect("the learning runs");
     learner
         .into_observer()

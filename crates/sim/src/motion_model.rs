@@ -274,47 +274,8 @@ impl MotionModel {
                 header_seen = true;
                 continue;
             }
-            if fields.len() != SAMPLE_HEADER.len() {
-                return Err(SimError::BadSample {
-                    line,
-                    field: "row".into(),
-                    reason: format!("expected 5 fields, found {}", fields.len()),
-                });
-            }
-            let command: WalkingCommand = fields[0].parse().map_err(|_| SimError::BadSample {
-                line,
-                field: SAMPLE_HEADER[0].into(),
-                reason: format!("`{}` is not a walking command", fields[0]),
-            })?;
-            let number = |k: usize| -> Result<f64, SimError> {
-                let bad = |reason: String| SimError::BadSample {
-                    line,
-                    field: SAMPLE_HEADER[k].into(),
-                    reason,
-                };
-                let v: f64 = fields[k]
-                    .parse()
-                    .map_err(|_| bad(format!("`{}` is not a number", fields[k])))?;
-                if v.is_finite() {
-                    Ok(v)
-                } else {
-                    Err(bad(format!("`{}` is not finite", fields[k])))
-                }
-            };
-            let duration = number(1)?;
-            if duration <= 0.0 {
-                return Err(SimError::BadSample {
-                    line,
-                    field: SAMPLE_HEADER[1].into(),
-                    reason: format!("duration must be positive, found {duration}"),
-                });
-            }
-            let scale = period_s / duration;
-            rows[command.index()].push([
-                number(2)? * scale,
-                number(3)? * scale,
-                number(4)? * scale,
-            ]);
+            let (command, motion) = sample_row(line, &fields, period_s)?;
+            rows[command.index()].push(motion);
         }
         if rows.iter().all(Vec::is_empty) {
             return Err(SimError::EmptySamples);
@@ -397,6 +358,55 @@ impl MotionModel {
         }
         Ok(())
     }
+}
+
+/// One sample row (the fields after the header, on line `line`): its walking command and its motion scaled to one
+/// control period of `period_s` seconds (forward mm, left mm, counter-clockwise rad).
+fn sample_row(
+    line: usize,
+    fields: &[&str],
+    period_s: f64,
+) -> Result<(WalkingCommand, [f64; 3]), SimError> {
+    if fields.len() != SAMPLE_HEADER.len() {
+        return Err(SimError::BadSample {
+            line,
+            field: "row".into(),
+            reason: format!("expected 5 fields, found {}", fields.len()),
+        });
+    }
+    let command: WalkingCommand = fields[0].parse().map_err(|_| SimError::BadSample {
+        line,
+        field: SAMPLE_HEADER[0].into(),
+        reason: format!("`{}` is not a walking command", fields[0]),
+    })?;
+    let number = |k: usize| -> Result<f64, SimError> {
+        let bad = |reason: String| SimError::BadSample {
+            line,
+            field: SAMPLE_HEADER[k].into(),
+            reason,
+        };
+        let v: f64 = fields[k]
+            .parse()
+            .map_err(|_| bad(format!("`{}` is not a number", fields[k])))?;
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(bad(format!("`{}` is not finite", fields[k])))
+        }
+    };
+    let duration = number(1)?;
+    if duration <= 0.0 {
+        return Err(SimError::BadSample {
+            line,
+            field: SAMPLE_HEADER[1].into(),
+            reason: format!("duration must be positive, found {duration}"),
+        });
+    }
+    let scale = period_s / duration;
+    Ok((
+        command,
+        [number(2)? * scale, number(3)? * scale, number(4)? * scale],
+    ))
 }
 
 #[cfg(test)]

@@ -19,8 +19,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::pitch::WallBox;
 use crate::{
-    OnboardReadings, OverheadObservation, Pitch, Pose, RobotId, SimError, WalkingCommand,
-    WorldConfig, normalise_angle,
+    BallConfig, OnboardReadings, OverheadObservation, Pitch, Pose, RobotId, RobotsConfig, SimError,
+    WalkingCommand, WorldConfig, normalise_angle,
 };
 
 mod sensing;
@@ -133,6 +133,64 @@ fn normal(rng: &mut ChaCha8Rng) -> f64 {
     rng.sample(StandardNormal)
 }
 
+/// The pitch's walls and goal boxes, fixed colliders.
+fn insert_walls(physics: &mut PhysicsWorld, walls: &[WallBox]) {
+    for w in walls {
+        let collider =
+            ColliderBuilder::cuboid((w.half.x / MM_PER_M) as f32, (w.half.y / MM_PER_M) as f32)
+                .translation(to_m(w.centre))
+                .restitution(0.0)
+                .friction(0.2);
+        physics.insert_collider(collider, None);
+    }
+}
+
+/// The robots' bodies at their start poses, in id order.
+fn insert_robots(physics: &mut PhysicsWorld, r: &RobotsConfig) -> Vec<Robot> {
+    r.start_poses
+        .iter()
+        .map(|pose| {
+            let body = RigidBodyBuilder::dynamic()
+                .translation(to_m(pose.position))
+                .rotation(pose.heading as f32)
+                .lock_rotations()
+                .can_sleep(false);
+            let collider = ColliderBuilder::cuboid(
+                (r.length / 2.0 / MM_PER_M) as f32,
+                (r.width / 2.0 / MM_PER_M) as f32,
+            )
+            .mass(r.mass as f32)
+            .restitution(0.0)
+            .friction(0.2)
+            .friction_combine_rule(CoefficientCombineRule::Min);
+            let (body, collider) = physics.insert(body, collider);
+            Robot {
+                body,
+                collider,
+                command: WalkingCommand::Stop,
+                bumped: false,
+            }
+        })
+        .collect()
+}
+
+/// The ball at its start, at rest.
+fn insert_ball(physics: &mut PhysicsWorld, b: &BallConfig) -> (RigidBodyHandle, ColliderHandle) {
+    physics.insert(
+        RigidBodyBuilder::dynamic()
+            .translation(to_m(b.start))
+            .linear_damping(b.linear_damping as f32)
+            .lock_rotations()
+            .can_sleep(false),
+        ColliderBuilder::ball((b.radius / MM_PER_M) as f32)
+            .mass(b.mass as f32)
+            .restitution(b.restitution as f32)
+            .restitution_combine_rule(CoefficientCombineRule::Max)
+            .friction(0.1)
+            .friction_combine_rule(CoefficientCombineRule::Min),
+    )
+}
+
 impl World {
     /// Builds a world from a configuration and a seed for all its randomness.
     ///
@@ -149,58 +207,9 @@ impl World {
             config.timing.solver_iterations as usize;
 
         let walls = config.pitch.walls();
-        for w in &walls {
-            let collider =
-                ColliderBuilder::cuboid((w.half.x / MM_PER_M) as f32, (w.half.y / MM_PER_M) as f32)
-                    .translation(to_m(w.centre))
-                    .restitution(0.0)
-                    .friction(0.2);
-            physics.insert_collider(collider, None);
-        }
-
-        let r = &config.robots;
-        let robots = r
-            .start_poses
-            .iter()
-            .map(|pose| {
-                let body = RigidBodyBuilder::dynamic()
-                    .translation(to_m(pose.position))
-                    .rotation(pose.heading as f32)
-                    .lock_rotations()
-                    .can_sleep(false);
-                let collider = ColliderBuilder::cuboid(
-                    (r.length / 2.0 / MM_PER_M) as f32,
-                    (r.width / 2.0 / MM_PER_M) as f32,
-                )
-                .mass(r.mass as f32)
-                .restitution(0.0)
-                .friction(0.2)
-                .friction_combine_rule(CoefficientCombineRule::Min);
-                let (body, collider) = physics.insert(body, collider);
-                Robot {
-                    body,
-                    collider,
-                    command: WalkingCommand::Stop,
-                    bumped: false,
-                }
-            })
-            .collect();
-
-        let b = &config.ball;
-        let (ball_body, ball_collider) = physics.insert(
-            RigidBodyBuilder::dynamic()
-                .translation(to_m(b.start))
-                .linear_damping(b.linear_damping as f32)
-                .lock_rotations()
-                .can_sleep(false),
-            ColliderBuilder::ball((b.radius / MM_PER_M) as f32)
-                .mass(b.mass as f32)
-                .restitution(b.restitution as f32)
-                .restitution_combine_rule(CoefficientCombineRule::Max)
-                .friction(0.1)
-                .friction_combine_rule(CoefficientCombineRule::Min),
-        );
-
+        insert_walls(&mut physics, &walls);
+        let robots = insert_robots(&mut physics, &config.robots);
+        let (ball_body, ball_collider) = insert_ball(&mut physics, &config.ball);
         let mut world = World {
             overhead: OverheadObservation {
                 step: 0,

@@ -84,68 +84,28 @@ fn run_test(
         )
     })?;
     let walking = WalkingLayer::from_singletons(controller.singletons())?;
-    let pitch = monitor.session().pitch.clone();
-    let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
-    let (random_pose, random_ball) = random_start(&mut rng, &pitch, config.placement_margin_mm);
-    let start_pose = options.start.unwrap_or(random_pose);
-    let ball_start = options.ball.unwrap_or(random_ball);
-    let target = options.target.unwrap_or(config.targets[0]);
-    if !monitor.session().placement_allowed {
-        return Err(ClientError::PlacementNotAllowed {
-            address: "the monitor".into(),
-        });
-    }
-    let robot = body.robot();
-    monitor.place_robot(robot, start_pose)?;
-    monitor.place_ball(ball_start)?;
+    let (start_pose, ball_start) = place(options, body, monitor)?;
     let mut sensed = body.sense()?;
     let period_s = body.control_period_ns() as f64 * 1e-9;
     let max_periods = (config.max_run_time_s / period_s).ceil() as u64;
     if CognitionState::episode_start(behaviour) == CognitionState::BallSearching {
         sensed = search_for_the_ball(config, body, sensed, 4 * max_periods)?;
     }
-    let start_time_ns = sensed.time_ns;
     let run = TestRun {
         behaviour,
         controller,
         walking: &walking,
+        target: options.target.unwrap_or(config.targets[0]),
+        config,
     };
-    let mut last_ball = sensed.readings.ball;
-    let mut estimate = robot_pose(&monitor.positions()?, robot).or(Some(start_pose));
-    let mut path = Vec::new();
-    let end = loop {
-        let before = Situation {
-            readings: &sensed.readings,
-            last_ball,
-            pose_estimate: estimate,
-            target,
-        };
-        sensed = body.walk(run.command(&before))?;
-        let readings = sensed.readings;
-        if readings.ball.is_some() {
-            last_ball = readings.ball;
-        }
-        if let Some(pose) = robot_pose(&monitor.positions()?, robot) {
-            estimate = Some(pose);
-            path.push(pose);
-        }
-        let elapsed_s = (sensed.time_ns - start_time_ns) as f64 * 1e-9;
-        let situation = Situation {
-            readings: &readings,
-            last_ball,
-            pose_estimate: estimate,
-            target,
-        };
-        if let Some(end) = run.end(&situation, config, elapsed_s) {
-            break end;
-        }
-    };
+    let start_time_ns = sensed.time_ns;
+    let (end, path, sensed) = run.drive(body, monitor, sensed, start_pose)?;
     let elapsed_s = (sensed.time_ns - start_time_ns) as f64 * 1e-9;
     let scored = detect_end(
         monitor,
-        robot,
+        body.robot(),
         behaviour,
-        target,
+        run.target,
         config.detection_retries,
         || body.walk(WalkingCommand::Stop).map(drop),
     )?;
@@ -163,14 +123,82 @@ fn run_test(
     })
 }
 
+/// Places the robot and the ball where `options` says, or at a random start drawn from its seed.
+fn place(
+    options: &TestOptions,
+    body: &mut dyn Body,
+    monitor: &mut dyn Monitor,
+) -> Result<(Pose, Point2<f64>), ClientError> {
+    let pitch = monitor.session().pitch.clone();
+    let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
+    let margin = options.config.placement_margin_mm;
+    let (random_pose, random_ball) = random_start(&mut rng, &pitch, margin);
+    let start_pose = options.start.unwrap_or(random_pose);
+    let ball_start = options.ball.unwrap_or(random_ball);
+    if !monitor.session().placement_allowed {
+        return Err(ClientError::PlacementNotAllowed {
+            address: "the monitor".into(),
+        });
+    }
+    monitor.place_robot(body.robot(), start_pose)?;
+    monitor.place_ball(ball_start)?;
+    Ok((start_pose, ball_start))
+}
+
 /// The tested controller and what its run needs.
 struct TestRun<'a> {
     behaviour: LearnedBehaviour,
     controller: &'a Controller,
     walking: &'a WalkingLayer,
+    /// Position-reaching's target.
+    target: Point2<f64>,
+    config: &'a LearningConfig,
 }
 
 impl TestRun<'_> {
+    /// Runs the controller from `sensed` until the run ends; gives back why, the monitor's path of the robot
+    /// (missed detections left out) and what the body sensed last.
+    fn drive(
+        &self,
+        body: &mut dyn Body,
+        monitor: &mut dyn Monitor,
+        mut sensed: Sensed,
+        start_pose: Pose,
+    ) -> Result<(RunEnd, Vec<Pose>, Sensed), ClientError> {
+        let robot = body.robot();
+        let start_time_ns = sensed.time_ns;
+        let mut last_ball = sensed.readings.ball;
+        let mut estimate = robot_pose(&monitor.positions()?, robot).or(Some(start_pose));
+        let mut path = Vec::new();
+        loop {
+            let before = Situation {
+                readings: &sensed.readings,
+                last_ball,
+                pose_estimate: estimate,
+                target: self.target,
+            };
+            sensed = body.walk(self.command(&before))?;
+            let readings = sensed.readings;
+            if readings.ball.is_some() {
+                last_ball = readings.ball;
+            }
+            if let Some(pose) = robot_pose(&monitor.positions()?, robot) {
+                estimate = Some(pose);
+                path.push(pose);
+            }
+            let elapsed_s = (sensed.time_ns - start_time_ns) as f64 * 1e-9;
+            let situation = Situation {
+                readings: &readings,
+                last_ball,
+                pose_estimate: estimate,
+                target: self.target,
+            };
+            if let Some(end) = self.end(&situation, elapsed_s) {
+                return Ok((end, path, sensed));
+            }
+        }
+    }
+
     /// The controller's walking command in `situation`.
     fn command(&self, situation: &Situation<'_>) -> WalkingCommand {
         let inputs = (self.behaviour.spec().feature_states)(situation);
@@ -179,12 +207,8 @@ impl TestRun<'_> {
 
     /// Why the run ends after a period in `situation`, if it does: its goal reached, an obstacle, or its time up
     /// (in that order, as the cognition layer decides).
-    fn end(
-        &self,
-        situation: &Situation<'_>,
-        config: &LearningConfig,
-        elapsed_s: f64,
-    ) -> Option<RunEnd> {
+    fn end(&self, situation: &Situation<'_>, elapsed_s: f64) -> Option<RunEnd> {
+        let config = self.config;
         let spec = self.behaviour.spec();
         if (spec.reached)(situation, &config.nearness()) {
             Some(spec.reached_end)

@@ -144,9 +144,15 @@ impl LearningState {
 
     /// The GA of `behaviour`, mutably, if it is learned.
     pub fn engine_mut(&mut self, behaviour: LearnedBehaviour) -> Option<&mut Engine> {
+        self.engine_slot(behaviour).as_mut()
+    }
+
+    /// Where the GA of `behaviour` is kept (`None` when it is not learned), e.g. to start it from a population of
+    /// one's own.
+    pub fn engine_slot(&mut self, behaviour: LearnedBehaviour) -> &mut Option<Engine> {
         match behaviour {
-            LearnedBehaviour::BallChasing => self.ball_chasing.as_mut(),
-            LearnedBehaviour::PositionReaching => self.position_reaching.as_mut(),
+            LearnedBehaviour::BallChasing => &mut self.ball_chasing,
+            LearnedBehaviour::PositionReaching => &mut self.position_reaching,
         }
     }
 

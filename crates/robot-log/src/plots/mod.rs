@@ -215,11 +215,7 @@ fn rgb((r, g, b): (f64, f64, f64)) -> RGBColor {
 
 /// The pitch (outline, halfway line, goals, landmarks) on a chart in metres.
 fn draw_pitch<DB: DrawingBackend>(
-    chart: &mut ChartContext<
-        '_,
-        DB,
-        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
-    >,
+    chart: &mut PitchChart<'_, DB>,
     pitch: &Pitch,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let (hl, hw) = (pitch.length / 2000.0, pitch.width / 2000.0);
@@ -327,7 +323,6 @@ fn trajectory_figure(review: &Review, run: &RunMessage, path: &Path) -> Result<(
 pub fn draw_trajectory(path: &Path, figure: &TrajectoryFigure<'_>) -> Result<(), LogError> {
     register_font();
     let error = plot_error(path);
-    let behaviour = figure.behaviour;
     let root: DrawingArea<BitMapBackend<'_>, Shift> =
         BitMapBackend::new(path, SIZE).into_drawing_area();
     root.fill(&WHITE).map_err(|e| error(&e))?;
@@ -336,11 +331,6 @@ pub fn draw_trajectory(path: &Path, figure: &TrajectoryFigure<'_>) -> Result<(),
         (pitch.length / 2.0 + pitch.goal_depth) / 1000.0 + 0.15,
         pitch.width / 2000.0 + 0.15,
     );
-    let source = if figure.truth {
-        "true path"
-    } else {
-        "monitor's path"
-    };
     let mut chart = ChartBuilder::on(&root)
         .caption(&figure.caption, (FONT, 24))
         .margin(20)
@@ -358,10 +348,35 @@ pub fn draw_trajectory(path: &Path, figure: &TrajectoryFigure<'_>) -> Result<(),
         .draw()
         .map_err(|e| error(&e))?;
     draw_pitch(&mut chart, pitch).map_err(|e| error(&e))?;
-    let metres = |x: f64, y: f64| (x / 1000.0, y / 1000.0);
+    draw_robot(&mut chart, figure).map_err(|e| error(&e))?;
+    draw_ball_and_goal(&mut chart, figure).map_err(|e| error(&e))?;
+    draw_legend(&mut chart, 15, SeriesLabelPosition::LowerRight).map_err(|e| error(&e))?;
+    root.present().map_err(|e| error(&e))
+}
+
+/// A chart on the pitch, in metres.
+type PitchChart<'a, DB> = ChartContext<
+    'a,
+    DB,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// Millimetres on the pitch to the chart's metres.
+fn metres(x: f64, y: f64) -> (f64, f64) {
+    (x / 1000.0, y / 1000.0)
+}
+
+/// The robot's path (in 40 mm steps), its start and its end with the heading.
+fn draw_robot<DB: DrawingBackend>(
+    chart: &mut PitchChart<'_, DB>,
+    figure: &TrajectoryFigure<'_>,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let robot_colour = RGBColor(30, 80, 200);
-    let ball_colour = RGBColor(240, 120, 0);
-    let goal_colour = RGBColor(200, 0, 0);
+    let source = if figure.truth {
+        "true path"
+    } else {
+        "monitor's path"
+    };
     // 40 mm steps: longer than the monitor's noise, so a turn on the spot draws no spikes.
     let path = match figure.robot.split_first() {
         Some((&first, rest)) => thinned(first, rest, 40.0),
@@ -375,8 +390,7 @@ pub fn draw_trajectory(path: &Path, figure: &TrajectoryFigure<'_>) -> Result<(),
         .draw_series(LineSeries::new(
             points.clone(),
             robot_colour.stroke_width(3),
-        ))
-        .map_err(|e| error(&e))?
+        ))?
         .label(format!("robot ({source})"))
         .legend(move |(x, y)| {
             PathElement::new(vec![(x, y), (x + 24, y)], robot_colour.stroke_width(3))
@@ -391,8 +405,7 @@ pub fn draw_trajectory(path: &Path, figure: &TrajectoryFigure<'_>) -> Result<(),
                 start,
                 7,
                 robot_colour.filled(),
-            )))
-            .map_err(|e| error(&e))?
+            )))?
             .label("start")
             .legend(move |(x, y)| Circle::new((x + 12, y), 6, robot_colour.filled()));
     }
@@ -400,34 +413,38 @@ pub fn draw_trajectory(path: &Path, figure: &TrajectoryFigure<'_>) -> Result<(),
     let (ex, ey) = metres(end.position.x, end.position.y);
     let heading = end.heading;
     let nose = (ex + 0.25 * heading.cos(), ey + 0.25 * heading.sin());
-    chart
-        .draw_series([PathElement::new(
-            vec![(ex, ey), nose],
-            BLACK.stroke_width(3),
-        )])
-        .map_err(|e| error(&e))?;
+    chart.draw_series([PathElement::new(
+        vec![(ex, ey), nose],
+        BLACK.stroke_width(3),
+    )])?;
     chart
         .draw_series(std::iter::once(TriangleMarker::new(
             (ex, ey),
             9,
             BLACK.filled(),
-        )))
-        .map_err(|e| error(&e))?
+        )))?
         .label("end (line: heading)")
         .legend(move |(x, y)| TriangleMarker::new((x + 12, y), 6, BLACK.filled()));
+    Ok(())
+}
+
+/// The ball's positions during the run and the run's goal.
+fn draw_ball_and_goal<DB: DrawingBackend>(
+    chart: &mut PitchChart<'_, DB>,
+    figure: &TrajectoryFigure<'_>,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let ball_colour = RGBColor(240, 120, 0);
+    let goal_colour = RGBColor(200, 0, 0);
     let balls: Vec<(f64, f64)> = figure.ball.iter().map(|p| metres(p.x, p.y)).collect();
     if let Some(last) = balls.last().copied() {
         chart
-            .draw_series(LineSeries::new(balls, ball_colour.stroke_width(2)))
-            .map_err(|e| error(&e))?
+            .draw_series(LineSeries::new(balls, ball_colour.stroke_width(2)))?
             .label("ball")
             .legend(move |(x, y)| Circle::new((x + 12, y), 5, ball_colour.filled()));
-        chart
-            .draw_series(std::iter::once(Circle::new(last, 6, ball_colour.filled())))
-            .map_err(|e| error(&e))?;
+        chart.draw_series(std::iter::once(Circle::new(last, 6, ball_colour.filled())))?;
     }
     let goal = metres(figure.goal.x, figure.goal.y);
-    let goal_label = match behaviour {
+    let goal_label = match figure.behaviour {
         LearnedBehaviour::BallChasing => "ball at the end (monitor)",
         LearnedBehaviour::PositionReaching => "target",
     };
@@ -436,12 +453,10 @@ pub fn draw_trajectory(path: &Path, figure: &TrajectoryFigure<'_>) -> Result<(),
             goal,
             9,
             goal_colour.stroke_width(3),
-        )))
-        .map_err(|e| error(&e))?
+        )))?
         .label(goal_label)
         .legend(move |(x, y)| Cross::new((x + 12, y), 6, goal_colour.stroke_width(3)));
-    draw_legend(&mut chart, 15, SeriesLabelPosition::LowerRight).map_err(|e| error(&e))?;
-    root.present().map_err(|e| error(&e))
+    Ok(())
 }
 
 #[cfg(test)]

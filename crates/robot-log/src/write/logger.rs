@@ -20,11 +20,10 @@ use serde::Serialize;
 use sim::{Pitch, Pose, RobotId, WorldEvent};
 
 use super::json::Json;
+use super::scene::{BALL_FRAME, WORLD_FRAME, body_entities, pitch_entities, robot_frame};
 use super::schema::{
-    Color, ControlPeriodMessage, CubePrimitive, CylinderPrimitive, FoxglovePose, FrameTransform,
-    FrameTransformsRef, GenerationMessage, LinePrimitive, Log, LogLevel, Point3, PoseInFrame,
-    RunMessage, SceneEntity, SceneUpdate, SpherePrimitive, TextPrimitive, Time, Vector3,
-    own_schema, schema_names, topics,
+    ControlPeriodMessage, FoxglovePose, FrameTransform, FrameTransformsRef, GenerationMessage, Log,
+    LogLevel, PoseInFrame, RunMessage, SceneUpdate, Time, own_schema, schema_names, topics,
 };
 use crate::error::LogError;
 use crate::truth::{GroundTruth, TruthFrame};
@@ -37,30 +36,6 @@ use robot_client::link::TimedEvent;
 
 /// The name of the metadata record that describes the learning (configuration, seed, version, GA settings).
 pub const LEARNING_METADATA: &str = "learning";
-
-/// The world frame every pose is given in.
-const WORLD_FRAME: &str = "world";
-/// The ball's frame.
-const BALL_FRAME: &str = "ball";
-/// The robot's footprint (*assumed* ~300 × 180 mm, PAPER-NOTES.md) and height, in metres, for drawing only.
-const ROBOT_SIZE: (f64, f64, f64) = (0.30, 0.18, 0.15);
-/// The ball's diameter (*assumed* ~80 mm), in metres, for drawing only.
-const BALL_DIAMETER: f64 = 0.08;
-/// The goals' height (paper: 30 cm), in metres.
-const GOAL_HEIGHT: f64 = 0.30;
-
-/// The frames of the first robots, so that naming them every period allocates nothing.
-const ROBOT_FRAMES: [&str; 8] = [
-    "robot_0", "robot_1", "robot_2", "robot_3", "robot_4", "robot_5", "robot_6", "robot_7",
-];
-
-/// The frame of robot `id`.
-fn robot_frame(id: RobotId) -> Cow<'static, str> {
-    ROBOT_FRAMES.get(id.index()).map_or_else(
-        || Cow::Owned(format!("robot_{}", id.0)),
-        |name| Cow::Borrowed(*name),
-    )
-}
 
 /// The channel ids of every topic.
 #[derive(Debug, Clone, Copy)]
@@ -364,52 +339,11 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
     }
 
     fn write_bodies(&mut self, time_ns: u64, robot_count: usize) {
-        let mut entities: Vec<SceneEntity> = (0..robot_count)
-            .map(|i| {
-                let frame = robot_frame(RobotId(i as u32));
-                let mut body = SceneEntity::new(time_ns, &frame, &frame, true);
-                let (l, w, h) = ROBOT_SIZE;
-                body.cubes.push(CubePrimitive {
-                    pose: FoxglovePose::on_pitch(0.0, 0.0, 0.0, h / 2.0),
-                    size: Vector3 { x: l, y: w, z: h },
-                    color: if i == self.robot.index() {
-                        Color::rgb(0.1, 0.3, 0.9)
-                    } else {
-                        Color::rgb(0.5, 0.5, 0.5)
-                    },
-                });
-                // A nose showing the heading.
-                body.cubes.push(CubePrimitive {
-                    pose: FoxglovePose::on_pitch(l * 500.0, 0.0, 0.0, h),
-                    size: Vector3 {
-                        x: 0.06,
-                        y: 0.06,
-                        z: 0.04,
-                    },
-                    color: Color::rgb(1.0, 1.0, 1.0),
-                });
-                body
-            })
-            .collect();
-        let mut ball = SceneEntity::new(time_ns, BALL_FRAME, BALL_FRAME, true);
-        ball.spheres.push(SpherePrimitive {
-            pose: FoxglovePose::on_pitch(0.0, 0.0, 0.0, BALL_DIAMETER / 2.0),
-            size: Vector3 {
-                x: BALL_DIAMETER,
-                y: BALL_DIAMETER,
-                z: BALL_DIAMETER,
-            },
-            color: Color::rgb(1.0, 0.45, 0.0),
-        });
-        entities.push(ball);
-        self.write(
-            self.channels.bodies,
-            time_ns,
-            &SceneUpdate {
-                deletions: Vec::new(),
-                entities,
-            },
-        );
+        let update = SceneUpdate {
+            deletions: Vec::new(),
+            entities: body_entities(time_ns, robot_count, self.robot),
+        };
+        self.write(self.channels.bodies, time_ns, &update);
     }
 
     /// Asks the truth source for the period's truth; a failing source is dropped with a warning.
@@ -456,169 +390,6 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
 fn json<T: Serialize>(value: &T) -> String {
     // Our configuration types hold only string-keyed maps and finite numbers, which serde_json always encodes.
     serde_json::to_string(value).unwrap_or_default()
-}
-
-fn point(x_mm: f64, y_mm: f64, z: f64) -> Point3 {
-    Point3 {
-        x: x_mm / 1000.0,
-        y: y_mm / 1000.0,
-        z,
-    }
-}
-
-fn line(kind: u8, points: Vec<Point3>, thickness: f64, color: Color) -> LinePrimitive {
-    LinePrimitive {
-        kind,
-        pose: FoxglovePose::on_pitch(0.0, 0.0, 0.0, 0.0),
-        thickness,
-        scale_invariant: false,
-        points,
-        color,
-        colors: Vec::new(),
-        indices: Vec::new(),
-    }
-}
-
-/// A landmark or goal colour by its name in the pitch file.
-pub(crate) fn named_colour(name: &str) -> (f64, f64, f64) {
-    match name {
-        "pink" => (1.0, 0.41, 0.71),
-        "yellow" => (1.0, 0.85, 0.0),
-        "sky_blue" => (0.35, 0.75, 1.0),
-        "green" => (0.0, 0.65, 0.25),
-        "blue" => (0.1, 0.3, 0.9),
-        "orange" => (1.0, 0.55, 0.0),
-        "white" => (1.0, 1.0, 1.0),
-        _ => (0.5, 0.5, 0.5),
-    }
-}
-
-/// The pitch as scene entities in the world frame, in metres: ground, outline, halfway line, goals, landmarks,
-/// targets.
-fn pitch_entities(
-    time_ns: u64,
-    pitch: &Pitch,
-    targets: &[nalgebra::Point2<f64>],
-) -> Vec<SceneEntity> {
-    let (hl, hw) = (pitch.length / 2.0, pitch.width / 2.0);
-    let white = Color::rgb(1.0, 1.0, 1.0);
-    let mut field = SceneEntity::new(time_ns, WORLD_FRAME, "field", false);
-    field.cubes.push(CubePrimitive {
-        pose: FoxglovePose::on_pitch(0.0, 0.0, 0.0, -0.005),
-        size: Vector3 {
-            x: pitch.length / 1000.0 + 0.2,
-            y: pitch.width / 1000.0 + 0.2,
-            z: 0.01,
-        },
-        color: Color::rgb(0.2, 0.55, 0.25),
-    });
-    let corners = vec![
-        point(hl, hw, 0.001),
-        point(-hl, hw, 0.001),
-        point(-hl, -hw, 0.001),
-        point(hl, -hw, 0.001),
-    ];
-    field.lines.push(line(1, corners, 0.02, white));
-    field.lines.push(line(
-        2,
-        vec![point(0.0, -hw, 0.001), point(0.0, hw, 0.001)],
-        0.02,
-        white,
-    ));
-    let mut entities = vec![field];
-    for (id, sign, colour) in [
-        ("opponent_goal", 1.0, "yellow"),
-        ("own_goal", -1.0, "sky_blue"),
-    ] {
-        let (r, g, b) = named_colour(colour);
-        let mut goal = SceneEntity::new(time_ns, WORLD_FRAME, id, false);
-        let (x0, x1, gw) = (
-            sign * hl,
-            sign * (hl + pitch.goal_depth),
-            pitch.goal_width / 2.0,
-        );
-        goal.lines.push(line(
-            0,
-            vec![
-                point(x0, -gw, 0.002),
-                point(x1, -gw, 0.002),
-                point(x1, gw, 0.002),
-                point(x0, gw, 0.002),
-            ],
-            0.03,
-            Color::rgb(r, g, b),
-        ));
-        goal.cubes.push(CubePrimitive {
-            pose: FoxglovePose::on_pitch((x0 + x1) / 2.0, 0.0, 0.0, GOAL_HEIGHT / 2.0),
-            size: Vector3 {
-                x: pitch.goal_depth / 1000.0,
-                y: pitch.goal_width / 1000.0,
-                z: GOAL_HEIGHT,
-            },
-            color: Color { r, g, b, a: 0.35 },
-        });
-        entities.push(goal);
-    }
-    for landmark in &pitch.landmarks {
-        let mut entity = SceneEntity::new(
-            time_ns,
-            WORLD_FRAME,
-            &format!("landmark:{}", landmark.name),
-            false,
-        );
-        let (x, y) = (landmark.position.x, landmark.position.y);
-        for (k, colour) in landmark.colours.iter().enumerate() {
-            let (r, g, b) = named_colour(colour);
-            // The top colour first: k = 0 is the upper half.
-            let z = if k == 0 { 0.15 } else { 0.05 };
-            entity.cylinders.push(CylinderPrimitive {
-                pose: FoxglovePose::on_pitch(x, y, 0.0, z),
-                size: Vector3 {
-                    x: 0.1,
-                    y: 0.1,
-                    z: 0.1,
-                },
-                bottom_scale: 1.0,
-                top_scale: 1.0,
-                color: Color::rgb(r, g, b),
-            });
-        }
-        entity.texts.push(TextPrimitive {
-            pose: FoxglovePose::on_pitch(x, y, 0.0, 0.3),
-            billboard: true,
-            font_size: 12.0,
-            scale_invariant: true,
-            color: white,
-            text: landmark.name.clone(),
-        });
-        entities.push(entity);
-    }
-    for (k, target) in targets.iter().enumerate() {
-        let mut entity = SceneEntity::new(time_ns, WORLD_FRAME, &format!("target:{k}"), false);
-        let (x, y, d) = (target.x, target.y, 100.0);
-        let red = Color::rgb(0.9, 0.1, 0.1);
-        entity.lines.push(line(
-            2,
-            vec![
-                point(x - d, y - d, 0.003),
-                point(x + d, y + d, 0.003),
-                point(x - d, y + d, 0.003),
-                point(x + d, y - d, 0.003),
-            ],
-            0.02,
-            red,
-        ));
-        entity.texts.push(TextPrimitive {
-            pose: FoxglovePose::on_pitch(x, y, 0.0, 0.15),
-            billboard: true,
-            font_size: 12.0,
-            scale_invariant: true,
-            color: red,
-            text: format!("target {k}"),
-        });
-        entities.push(entity);
-    }
-    entities
 }
 
 impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {

@@ -4,6 +4,7 @@
 
 mod json;
 mod logger;
+mod scene;
 pub(crate) mod schema;
 mod threaded;
 
@@ -14,4 +15,4 @@ pub use self::schema::{
 };
 pub use self::threaded::ThreadedObserver;
 
-pub(crate) use self::logger::named_colour;
+pub(crate) use self::scene::named_colour;

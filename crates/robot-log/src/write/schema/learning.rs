@@ -1,0 +1,267 @@
+//! The learning's own messages (`/learning/…` topics), in the paper's units, with JSON Schemas derived by
+//! `schemars`.
+
+use std::borrow::Cow;
+use std::collections::BTreeMap;
+
+use ga::GenerationStats;
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+use sim::Pose;
+
+use super::{Time, rounded};
+use robot_client::layers::behaviour::{
+    BALL_CHASING_INPUTS, Behaviour, LearnedBehaviour, POSITION_REACHING_INPUTS,
+};
+use robot_client::learning::{ControlPeriodRecord, RunRecord};
+
+/// A pose on the pitch in the paper's units.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct PoseMm {
+    /// x, towards the opponent goal, in mm.
+    pub x_mm: f64,
+    /// y, to the left, in mm.
+    pub y_mm: f64,
+    /// The heading, counter-clockwise from +x, in degrees.
+    pub heading_deg: f64,
+}
+
+/// The learning's own numbers (mm, degrees, the behaviours' inputs) are logged to 1e-4 of their unit.
+pub(crate) const OWN_SCALE: f64 = 1e4;
+
+impl From<Pose> for PoseMm {
+    fn from(pose: Pose) -> PoseMm {
+        PoseMm {
+            x_mm: rounded(pose.position.x, OWN_SCALE),
+            y_mm: rounded(pose.position.y, OWN_SCALE),
+            heading_deg: rounded(pose.heading.to_degrees(), OWN_SCALE),
+        }
+    }
+}
+
+impl PoseMm {
+    /// Back to a `sim::Pose` (mm, rad).
+    #[must_use]
+    pub fn to_pose(self) -> Pose {
+        Pose::new(self.x_mm, self.y_mm, self.heading_deg.to_radians())
+    }
+}
+
+/// A point on the pitch, in mm.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct PointMm {
+    /// x, towards the opponent goal, in mm.
+    pub x_mm: f64,
+    /// y, to the left, in mm.
+    pub y_mm: f64,
+}
+
+/// What the robot's own sensors reported after a control period.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct ReadingsMessage {
+    /// Whether the onboard camera saw the ball.
+    pub ball_seen: bool,
+    /// The ball's distance, in mm, when seen.
+    pub ball_distance_mm: Option<f64>,
+    /// The ball's bearing relative to the heading, positive to the left, in degrees, when seen.
+    pub ball_bearing_deg: Option<f64>,
+    /// The opponent goal's bearing relative to the heading, in degrees.
+    pub goal_bearing_deg: f64,
+    /// The infrared range ahead, in mm, when something is in range.
+    pub infrared_range_mm: Option<f64>,
+    /// Whether the body bumped into something during the period.
+    pub bumped: bool,
+}
+
+/// One control period of the robot (topic `/learning/control_period`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct ControlPeriodMessage {
+    /// The simulation time after the period.
+    pub timestamp: Time,
+    /// The world's step after the period.
+    pub step: u64,
+    /// The behaviour that chose the command (`ball_searching`, `ball_chasing`, `position_reaching`,
+    /// `obstacle_avoiding`).
+    pub behaviour: Cow<'static, str>,
+    /// The walking command executed (`move_forward`, `left_forward`, `right_forward`, `left_turn`, `right_turn`,
+    /// `stop`).
+    pub command: Cow<'static, str>,
+    /// The command's index in the paper's order (0 move forward … 5 stop), for plotting.
+    pub command_index: u8,
+    /// The behaviour's feature states by input name (mm and degrees); empty for the heuristics.
+    pub inputs: BTreeMap<Cow<'static, str>, f64>,
+    /// The onboard readings after the period.
+    pub readings: ReadingsMessage,
+    /// The robot's pose as the monitor reported it, when the robot asked in this period.
+    pub monitor_pose: Option<PoseMm>,
+}
+
+impl From<&ControlPeriodRecord> for ControlPeriodMessage {
+    fn from(record: &ControlPeriodRecord) -> ControlPeriodMessage {
+        let names: &[&str] = match record.behaviour {
+            Behaviour::BallChasing => &BALL_CHASING_INPUTS,
+            Behaviour::PositionReaching => &POSITION_REACHING_INPUTS,
+            Behaviour::BallSearching | Behaviour::ObstacleAvoiding => &[],
+        };
+        let inputs = names
+            .iter()
+            .zip(&record.inputs)
+            .map(|(name, value)| (Cow::Borrowed(*name), rounded(*value, OWN_SCALE)))
+            .collect();
+        let r = &record.readings;
+        ControlPeriodMessage {
+            timestamp: Time::from_ns(record.time_ns),
+            step: record.step,
+            behaviour: Cow::Borrowed(record.behaviour.name()),
+            command: Cow::Borrowed(record.command.name()),
+            command_index: record.command.index() as u8,
+            inputs,
+            readings: ReadingsMessage {
+                ball_seen: r.ball.is_some(),
+                ball_distance_mm: r.ball.map(|ball| rounded(ball.distance, OWN_SCALE)),
+                ball_bearing_deg: r
+                    .ball
+                    .map(|ball| rounded(ball.bearing.to_degrees(), OWN_SCALE)),
+                goal_bearing_deg: rounded(r.goal_bearing.to_degrees(), OWN_SCALE),
+                infrared_range_mm: r.infrared_range.map(|range| rounded(range, OWN_SCALE)),
+                bumped: r.bumped,
+            },
+            monitor_pose: record.monitor_pose.map(PoseMm::from),
+        }
+    }
+}
+
+/// A run's fitness and its three factors (paper 4.2).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct FitnessMessage {
+    /// f, the product of the three factors, in [0, 1].
+    pub value: f64,
+    /// 1 − d/3000 mm, clamped to [0, 1].
+    pub distance_factor: f64,
+    /// 1 − a/180°, clamped to [0, 1].
+    pub angle_factor: f64,
+    /// 1 − t/T, clamped to [0, 1].
+    pub time_factor: f64,
+    /// The final distance d to the ball or target, in mm.
+    pub distance_mm: f64,
+    /// The final angle a to the ball or target, in degrees.
+    pub angle_deg: f64,
+    /// The time spent t, in seconds.
+    pub time_s: f64,
+}
+
+/// One scored run of a learned behaviour: one evaluation of one individual (topic `/learning/run`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct RunMessage {
+    /// The simulation time at the end of the run.
+    pub timestamp: Time,
+    /// `ball_chasing` or `position_reaching`.
+    pub behaviour: String,
+    /// The individual's generation, from 0.
+    pub generation: usize,
+    /// The individual's index in its population.
+    pub individual: usize,
+    /// Which of the individual's runs this was, from 0 (always 0 with the paper's one run per individual).
+    #[serde(default)]
+    pub trial: usize,
+    /// The chromosome: the consequent (walking-command singleton index) of each rule.
+    pub chromosome: Vec<usize>,
+    /// This run's fitness with its three factors.
+    pub fitness: FitnessMessage,
+    /// The fitness the GA was told for the individual (the mean over its runs), present on its last run.
+    #[serde(default)]
+    pub individual_fitness: Option<f64>,
+    /// Why the run ended (`ball_reached`, `target_reached`, `timed_out`, `obstacle`).
+    pub end: String,
+    /// The robot's pose at the start, as the monitor reported it (absent if it was missed).
+    pub start_pose: Option<PoseMm>,
+    /// The robot's pose at the end, as the monitor reported it.
+    pub end_pose: PoseMm,
+    /// What the run went for: the ball at the end, or the target.
+    pub goal: PointMm,
+    /// The simulation time at the start, in nanoseconds.
+    pub start_time_ns: u64,
+    /// The simulation time at the end, in nanoseconds.
+    pub end_time_ns: u64,
+}
+
+impl From<&RunRecord> for RunMessage {
+    fn from(record: &RunRecord) -> RunMessage {
+        let f = &record.fitness;
+        RunMessage {
+            timestamp: Time::from_ns(record.end_time_ns),
+            behaviour: record.behaviour.name().to_owned(),
+            generation: record.generation,
+            individual: record.individual,
+            trial: record.trial,
+            chromosome: record.chromosome.genes().to_vec(),
+            fitness: FitnessMessage {
+                value: f.value,
+                distance_factor: f.distance_factor,
+                angle_factor: f.angle_factor,
+                time_factor: f.time_factor,
+                distance_mm: f.distance_mm,
+                angle_deg: f.angle_deg,
+                time_s: f.time_s,
+            },
+            individual_fitness: record.individual_fitness,
+            end: serde_json::to_value(record.end)
+                .ok()
+                .and_then(|v| v.as_str().map(str::to_owned))
+                .unwrap_or_default(),
+            start_pose: record.start_pose.map(PoseMm::from),
+            end_pose: record.end_pose.into(),
+            goal: PointMm {
+                x_mm: record.goal.x,
+                y_mm: record.goal.y,
+            },
+            start_time_ns: record.start_time_ns,
+            end_time_ns: record.end_time_ns,
+        }
+    }
+}
+
+/// The statistics of one closed generation of a learned behaviour (topic `/learning/generation`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct GenerationMessage {
+    /// The simulation time when the generation closed.
+    pub timestamp: Time,
+    /// `ball_chasing` or `position_reaching`.
+    pub behaviour: String,
+    /// The generation, from 0.
+    pub generation: usize,
+    /// The mean fitness.
+    pub mean: f64,
+    /// The population standard deviation of the fitness.
+    pub std_dev: f64,
+    /// The lowest fitness.
+    pub min: f64,
+    /// The highest fitness: the generation's best.
+    pub max: f64,
+    /// The best individual's index in the population.
+    pub best_index: usize,
+    /// The best individual's chromosome.
+    pub best_chromosome: Vec<usize>,
+}
+
+impl GenerationMessage {
+    /// The message for `stats` of `behaviour`, closed at `time_ns`.
+    #[must_use]
+    pub fn new(
+        behaviour: LearnedBehaviour,
+        stats: &GenerationStats,
+        time_ns: u64,
+    ) -> GenerationMessage {
+        GenerationMessage {
+            timestamp: Time::from_ns(time_ns),
+            behaviour: behaviour.name().to_owned(),
+            generation: stats.generation,
+            mean: stats.mean,
+            std_dev: stats.std_dev,
+            min: stats.min,
+            max: stats.max,
+            best_index: stats.best_index,
+            best_chromosome: stats.best_chromosome.genes().to_vec(),
+        }
+    }
+}

@@ -1,0 +1,202 @@
+//! What the MCAP log holds: its topics, the Foxglove well-known messages it writes (with Foxglove's own JSON
+//! Schemas, copied unchanged from the `@foxglove/schemas` 2.1.0 package into `schemas/foxglove/`), and the
+//! learning's own messages, whose JSON Schemas are derived from the Rust types with `schemars`.
+//!
+//! Foxglove messages are in SI units (metres, radians, a `{sec, nsec}` time); the learning's own messages keep the
+//! paper's units (millimetres and degrees) and say so in their field names.
+
+use schemars::JsonSchema;
+use schemars::generate::SchemaSettings;
+use serde::{Deserialize, Serialize};
+
+mod foxglove;
+mod learning;
+
+pub(crate) use self::foxglove::{
+    Color, CubePrimitive, CylinderPrimitive, FoxglovePose, FrameTransform, FrameTransforms,
+    FrameTransformsRef, LinePrimitive, Log, LogLevel, Point3, PoseInFrame, Quaternion, SceneEntity,
+    SceneUpdate, SpherePrimitive, TextPrimitive, Vector3,
+};
+pub(crate) use self::learning::OWN_SCALE;
+pub use self::learning::{
+    ControlPeriodMessage, FitnessMessage, GenerationMessage, PointMm, PoseMm, ReadingsMessage,
+    RunMessage,
+};
+
+/// The topics of the log, each with its schema name.
+pub mod topics {
+    /// The pitch drawn once (`foxglove.SceneUpdate`): outline, halfway line, goals, landmarks, targets.
+    pub const PITCH: &str = "/pitch";
+    /// The robot's body and the ball as 3-D entities attached to their frames (`foxglove.SceneUpdate`, once).
+    pub const BODIES: &str = "/bodies";
+    /// The frames, every control period: `world` → `robot_<id>` for every robot and `world` → `ball`, the
+    /// true poses (`foxglove.FrameTransforms`); this is where the ground truth is. Without a ground truth (a real
+    /// robot) only `world` → `robot_<id>` of this robot, as the monitor reported it, and no `ball` frame.
+    pub const TF: &str = "/tf";
+    /// The robot's pose as the monitor reported it (`foxglove.PoseInFrame`; absent when it missed the robot).
+    pub const MONITOR_ROBOT: &str = "/monitor/robot";
+    /// The ball's position as the monitor reported it (`foxglove.PoseInFrame`; absent when it missed the ball).
+    pub const MONITOR_BALL: &str = "/monitor/ball";
+    /// FSM transitions, referee events, scored and discarded runs, closed generations (`foxglove.Log`).
+    pub const LOG: &str = "/log";
+    /// Every control period: behaviour, feature states, walking command, onboard readings.
+    pub const CONTROL_PERIOD: &str = "/learning/control_period";
+    /// Every scored run of a learned behaviour.
+    pub const RUN: &str = "/learning/run";
+    /// Every closed generation of a learned behaviour.
+    pub const GENERATION: &str = "/learning/generation";
+}
+
+/// The schema names of the learning's own messages.
+pub(crate) mod schema_names {
+    pub(crate) const CONTROL_PERIOD: &str = "ga_robotics.ControlPeriod";
+    pub(crate) const RUN: &str = "ga_robotics.Run";
+    pub(crate) const GENERATION: &str = "ga_robotics.Generation";
+    pub(crate) const SCENE_UPDATE: &str = "foxglove.SceneUpdate";
+    pub(crate) const FRAME_TRANSFORMS: &str = "foxglove.FrameTransforms";
+    pub(crate) const POSE_IN_FRAME: &str = "foxglove.PoseInFrame";
+    pub(crate) const LOG: &str = "foxglove.Log";
+}
+
+/// Foxglove's JSON Schema of `foxglove.SceneUpdate` (from `@foxglove/schemas` 2.1.0).
+pub(crate) const SCENE_UPDATE_SCHEMA: &str =
+    include_str!("../../../schemas/foxglove/SceneUpdate.json");
+/// Foxglove's JSON Schema of `foxglove.FrameTransforms`.
+pub(crate) const FRAME_TRANSFORMS_SCHEMA: &str =
+    include_str!("../../../schemas/foxglove/FrameTransforms.json");
+/// Foxglove's JSON Schema of `foxglove.PoseInFrame`.
+pub(crate) const POSE_IN_FRAME_SCHEMA: &str =
+    include_str!("../../../schemas/foxglove/PoseInFrame.json");
+/// Foxglove's JSON Schema of `foxglove.Log`.
+pub(crate) const LOG_SCHEMA: &str = include_str!("../../../schemas/foxglove/Log.json");
+
+/// The JSON Schema of one of our own message types, every sub-schema inlined (no `$ref`), as JSON text.
+pub(crate) fn own_schema<T: JsonSchema>() -> String {
+    let generator = SchemaSettings::draft2020_12()
+        .with(|settings| settings.inline_subschemas = true)
+        .into_generator();
+    generator.into_root_schema_for::<T>().to_value().to_string()
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// Foxglove's well-known messages (field names exactly as Foxglove defines them).
+
+/// A Foxglove time: seconds and nanoseconds of the simulation clock.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+pub struct Time {
+    /// Whole seconds.
+    pub sec: u32,
+    /// Nanoseconds within the second.
+    pub nsec: u32,
+}
+
+impl Time {
+    /// The time of `ns` nanoseconds of the simulation clock.
+    #[must_use]
+    pub fn from_ns(ns: u64) -> Time {
+        Time {
+            sec: u32::try_from(ns / 1_000_000_000).unwrap_or(u32::MAX),
+            nsec: (ns % 1_000_000_000) as u32,
+        }
+    }
+}
+
+/// `value` rounded to a multiple of `1 / scale`: the log keeps what is meaningful (a micrometre on the pitch, a
+/// ten-millionth of a quaternion component) and its JSON numbers stay short, which is most of the log's cost.
+pub(crate) fn rounded(value: f64, scale: f64) -> f64 {
+    (value * scale).round() / scale
+}
+
+#[cfg(test)]
+mod tests {
+    use sim::Pose;
+
+    use super::*;
+
+    #[test]
+    fn foxglove_schemas_are_the_well_known_ones() {
+        for (text, title) in [
+            (SCENE_UPDATE_SCHEMA, schema_names::SCENE_UPDATE),
+            (FRAME_TRANSFORMS_SCHEMA, schema_names::FRAME_TRANSFORMS),
+            (POSE_IN_FRAME_SCHEMA, schema_names::POSE_IN_FRAME),
+            (LOG_SCHEMA, schema_names::LOG),
+        ] {
+            let schema: serde_json::Value = serde_json::from_str(text).unwrap();
+            assert_eq!(schema["title"], title);
+            assert_eq!(schema["type"], "object");
+        }
+    }
+
+    #[test]
+    fn own_schemas_are_self_contained() {
+        for schema in [
+            own_schema::<RunMessage>(),
+            own_schema::<GenerationMessage>(),
+            own_schema::<ControlPeriodMessage>(),
+        ] {
+            assert!(!schema.contains("$ref"), "{schema}");
+            let value: serde_json::Value = serde_json::from_str(&schema).unwrap();
+            assert_eq!(value["type"], "object");
+        }
+    }
+
+    #[test]
+    fn time_and_yaw_round_trip() {
+        assert_eq!(
+            Time::from_ns(2_500_000_001),
+            Time {
+                sec: 2,
+                nsec: 500_000_001
+            }
+        );
+        // Logged to the micrometre and to 1e-7 per quaternion component (≤ 3e-7 rad).
+        for heading in [-3.0, -1.0, 0.0, 0.5, 3.1] {
+            let pose = FoxglovePose::from_pose(Pose::new(1_500.000_4, -700.0, heading)).to_pose();
+            assert!((pose.heading - heading).abs() < 1e-6, "{heading}");
+            assert!((pose.position.x - 1500.0).abs() < 1e-9);
+            assert!((pose.position.y + 700.0).abs() < 1e-9);
+        }
+        let pose = FoxglovePose::from_pose(Pose::new(1_234.567_891_234, 0.0, 1.234_567_891));
+        assert_eq!(pose.position.x, 1.234_568);
+        assert_eq!(pose.orientation.w, 0.815_453_6);
+    }
+
+    #[test]
+    fn the_foxglove_layout_names_only_topics_of_the_log() {
+        let layout: serde_json::Value =
+            serde_json::from_str(include_str!("../../../foxglove/layout.json")).unwrap();
+        let known = [
+            topics::PITCH,
+            topics::BODIES,
+            topics::TF,
+            topics::MONITOR_ROBOT,
+            topics::MONITOR_BALL,
+            topics::LOG,
+            topics::CONTROL_PERIOD,
+            topics::RUN,
+            topics::GENERATION,
+        ];
+        let mut named = Vec::new();
+        for panel in layout["configById"].as_object().unwrap().values() {
+            if let Some(topics) = panel["topics"].as_object() {
+                named.extend(topics.keys().cloned());
+            }
+            for path in panel["paths"].as_array().into_iter().flatten() {
+                let value = path["value"].as_str().unwrap();
+                named.push(value[..value.find(['{', '.']).unwrap()].to_owned());
+            }
+            for key in ["topicToRender", "topicPath"] {
+                if let Some(topic) = panel[key].as_str() {
+                    named.push(topic.to_owned());
+                }
+            }
+        }
+        assert!(named.len() >= 10);
+        for topic in named {
+            assert!(
+                known.contains(&topic.as_str()),
+                "{topic} is not a topic of the log"
+            );
+        }
+    }
+}
