@@ -27,7 +27,7 @@ use robot_client::layers::behaviour::{Behaviours, LearnedBehaviour};
 ///
 /// let behaviours = Behaviours::paper_default();
 /// let genes = hand_written_consequents(&behaviours, LearnedBehaviour::BallChasing).unwrap();
-/// let controller = behaviours.ball_chasing_controller(&genes).unwrap();
+/// let controller = behaviours.controller(LearnedBehaviour::BallChasing, &genes).unwrap();
 /// let walking = behaviours.walking_layer();
 /// assert_eq!(walking.command(&controller, &[1500.0, 0.0, 90.0]), WalkingCommand::MoveForward);
 /// assert_eq!(walking.command(&controller, &[800.0, 120.0, 0.0]), WalkingCommand::LeftTurn);
@@ -92,7 +92,8 @@ mod tests {
         let behaviours = Behaviours::paper_default();
         let walking = behaviours.walking_layer();
         let reaching = behaviours
-            .position_reaching_controller(
+            .controller(
+                LearnedBehaviour::PositionReaching,
                 &hand_written_consequents(&behaviours, LearnedBehaviour::PositionReaching).unwrap(),
             )
             .unwrap();
@@ -108,7 +109,9 @@ mod tests {
         }
         let chasing = hand_written_consequents(&behaviours, LearnedBehaviour::BallChasing).unwrap();
         assert_eq!(chasing.len(), 27);
-        let controller = behaviours.ball_chasing_controller(&chasing).unwrap();
+        let controller = behaviours
+            .controller(LearnedBehaviour::BallChasing, &chasing)
+            .unwrap();
         for goal_angle in [-150.0, 0.0, 150.0] {
             assert_eq!(
                 walking.command(&controller, &[900.0, -100.0, goal_angle]),

@@ -15,10 +15,8 @@ mod hub;
 mod line_codec;
 pub mod protocol;
 mod server;
-mod world_args;
 
 pub use background::BackgroundServer;
 pub use config::Config;
 pub use error::ServerError;
 pub use server::{check, run};
-pub use world_args::WorldArgs;

@@ -5,8 +5,12 @@ use std::time::Duration;
 
 use anyhow::Context as _;
 use clap::Parser;
+use monitor_server::Config;
 use monitor_server::protocol::{ClockMode, DEFAULT_MAX_FRAME_BYTES};
-use monitor_server::{Config, WorldArgs};
+
+use crate::world_args::WorldArgs;
+
+mod world_args;
 
 /// The global monitor of "GA-based Learning in Behaviour Based Robotics": an overhead camera that tells robots
 /// where they and the ball are, hosting a simulated pitch whose bodies the robots walk.

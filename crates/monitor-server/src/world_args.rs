@@ -1,4 +1,4 @@
-//! Command-line flags that shape the simulated world, shared by the server and the robot client's embedded server.
+//! The binary's flags that shape the simulated world (the embedded server of the robot client takes a `WorldConfig`).
 
 use std::path::PathBuf;
 use std::time::Duration;
@@ -7,35 +7,35 @@ use sim::{MotionModel, RobotsConfig, WorldConfig};
 
 /// Flags for the hosted world: robot count, noise, motion model; each overrides the defaults or a config file.
 #[derive(Debug, Clone, Default, clap::Args)]
-pub struct WorldArgs {
+pub(crate) struct WorldArgs {
     /// A whole world configuration (JSON, the `sim::WorldConfig` shape) to start from instead of the defaults.
     #[arg(long, value_name = "FILE")]
-    pub world_config: Option<PathBuf>,
+    world_config: Option<PathBuf>,
     /// How many robot bodies the world holds (each robot client owns one).
     #[arg(long, value_name = "N")]
-    pub robots: Option<usize>,
+    robots: Option<usize>,
     /// Sets every noise, slip and missed-detection probability to zero (applied before the flags below).
     #[arg(long)]
-    pub noiseless: bool,
+    noiseless: bool,
     /// Standard deviation of the overhead camera's position readings, in mm (default 10).
     #[arg(long, value_name = "MM")]
-    pub monitor_noise_mm: Option<f64>,
+    monitor_noise_mm: Option<f64>,
     /// Standard deviation of the overhead camera's heading readings, in degrees (default 2).
     #[arg(long, value_name = "DEG")]
-    pub monitor_heading_noise_deg: Option<f64>,
+    monitor_heading_noise_deg: Option<f64>,
     /// Probability per frame per object that the overhead camera misses it (tracking failure; default 0.02).
     #[arg(long, value_name = "P")]
-    pub miss_probability: Option<f64>,
+    miss_probability: Option<f64>,
     /// Probability per control period that the walking robot slips (default 0.02).
     #[arg(long, value_name = "P")]
-    pub slip_probability: Option<f64>,
+    slip_probability: Option<f64>,
     /// A motion model file (JSON, the `sim::MotionModel` shape).
     #[arg(long, value_name = "FILE", conflicts_with = "motion_samples")]
-    pub motion_model: Option<PathBuf>,
+    motion_model: Option<PathBuf>,
     /// Recorded samples of real robot motion (CSV: command,duration_s,dx_mm,dy_mm,dtheta_rad) to build the
     /// motion model from, as the paper built its simulator.
     #[arg(long, value_name = "FILE")]
-    pub motion_samples: Option<PathBuf>,
+    motion_samples: Option<PathBuf>,
 }
 
 impl WorldArgs {
@@ -44,7 +44,7 @@ impl WorldArgs {
     /// # Errors
     ///
     /// A file cannot be read or parsed, or the resulting configuration is invalid; the message names which.
-    pub fn world_config(&self) -> anyhow::Result<WorldConfig> {
+    pub(crate) fn world_config(&self) -> anyhow::Result<WorldConfig> {
         use anyhow::Context as _;
         let mut config = match &self.world_config {
             Some(path) => {

@@ -24,8 +24,8 @@ pub mod link;
 mod error;
 
 pub use self::app::{
-    LOG_FILE, LearnOptions, LearnOutcome, LearningLog, TestOptions, TestReport, learn,
-    learn_logged, test_controller,
+    LearnOptions, LearnOutcome, LearningLog, TestOptions, TestReport, learn, learn_logged,
+    test_controller,
 };
 pub use self::error::ClientError;
 pub use self::layers::behaviour::{
@@ -34,9 +34,9 @@ pub use self::layers::behaviour::{
 };
 pub use self::layers::{CognitionState, Predicates, transition};
 pub use self::learning::{
-    Checkpoint, ControlPeriodRecord, DiscardedRun, EpisodeStarts, Fitness, Learner, LearningConfig,
-    LearningObserver, LearningState, LearningSummary, NoopObserver, RunRecord, Schedule,
-    TransitionRecord, Trials,
+    Checkpoint, ControlPeriodRecord, DiscardedRun, EpisodeStarts, Fitness, LOG_FILE, Learner,
+    LearningConfig, LearningObserver, LearningState, LearningSummary, NoopObserver, RunRecord,
+    Schedule, TransitionRecord, Trials,
 };
 pub use self::link::{
     Body, LinkConfig, LocalLink, Monitor, ReconnectPolicy, Sensed, TimedEvent, WorldLink,

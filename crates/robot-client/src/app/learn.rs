@@ -10,10 +10,6 @@ use crate::learning::{
 };
 use crate::link::{Body, Monitor, TruthSource, WorldLink, with_links_and_truth};
 
-/// The name of a learning's log in its run directory (a resumed learning's later parts are `log-1.mcap`,
-/// `log-2.mcap`, ...: an MCAP file cannot be appended to once its summary is written).
-pub const LOG_FILE: &str = "log.mcap";
-
 /// What [`learn`] needs.
 #[derive(Debug, Clone)]
 pub struct LearnOptions {
@@ -54,8 +50,8 @@ pub fn learn(
     learn_with(options, observer, None::<&NoLog>)
 }
 
-/// As [`learn`], and writes the learning's log ([`LOG_FILE`] in the run directory, or the next free
-/// `log-N.mcap` when resuming) through `log`, its ground truth read where the link has one.
+/// As [`learn`], and writes the learning's log ([`LOG_FILE`](crate::LOG_FILE) in the run directory, or the next
+/// free `log-N.mcap` when resuming) through `log`, its ground truth read where the link has one.
 ///
 /// # Errors
 ///
@@ -91,7 +87,7 @@ fn learn_with<L: LearningLog>(
     let root = directory.root().to_owned();
     let placement = config.schedule.needs_placement();
     let robot = state.as_ref().and_then(|state| state.robot);
-    let log = log.map(|log| (log, free_log_path(&root)));
+    let log = log.map(|log| (log, directory.free_log_path()));
     let summary = with_links_and_truth(&options.link, placement, robot, |body, monitor, truth| {
         let stop = options.stop_after_runs;
         let Some((log, path)) = &log else {
@@ -162,17 +158,4 @@ fn run_learner<O: LearningObserver>(
         .stop_after_runs(stop_after_runs);
     let summary = learner.run();
     Ok((summary, learner.into_observer()))
-}
-
-/// The first of `log.mcap`, `log-1.mcap`, `log-2.mcap`, ... that does not exist in `root` (so a resumed
-/// learning keeps the logs of its earlier parts).
-fn free_log_path(root: &Path) -> PathBuf {
-    let first = root.join(LOG_FILE);
-    if !first.exists() {
-        return first;
-    }
-    (1..)
-        .map(|k| root.join(format!("log-{k}.mcap")))
-        .find(|path| !path.exists())
-        .unwrap_or(first)
 }

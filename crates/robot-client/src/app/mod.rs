@@ -5,5 +5,5 @@
 mod learn;
 mod test;
 
-pub use self::learn::{LOG_FILE, LearnOptions, LearnOutcome, LearningLog, learn, learn_logged};
+pub use self::learn::{LearnOptions, LearnOutcome, LearningLog, learn, learn_logged};
 pub use self::test::{TestOptions, TestReport, test_controller};

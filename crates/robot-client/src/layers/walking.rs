@@ -15,11 +15,11 @@ use crate::error::ClientError;
 /// # Examples
 ///
 /// ```
-/// use robot_client::Behaviours;
+/// use robot_client::{Behaviours, LearnedBehaviour};
 /// use sim::WalkingCommand;
 ///
 /// let behaviours = Behaviours::paper_default();
-/// let controller = behaviours.ball_chasing_controller(&[0; 27]).unwrap(); // every rule: move_forward
+/// let controller = behaviours.controller(LearnedBehaviour::BallChasing, &[0; 27]).unwrap(); // every rule: move_forward
 /// let command = behaviours.walking_layer().command(&controller, &[1500.0, 10.0, 0.0]);
 /// assert_eq!(command, WalkingCommand::MoveForward);
 /// ```
@@ -46,16 +46,6 @@ impl WalkingLayer {
             })
             .collect::<Result<Vec<_>, _>>()?;
         Ok(WalkingLayer { commands })
-    }
-
-    /// The walking command of singleton `index` (a gene's allele).
-    ///
-    /// # Panics
-    ///
-    /// Panics if `index` is not a singleton index of the behaviours file.
-    #[must_use]
-    pub fn singleton_command(&self, index: usize) -> WalkingCommand {
-        self.commands[index]
     }
 
     /// The walking commands, one per singleton.
@@ -85,7 +75,7 @@ mod tests {
     use fuzzy::Controller;
     use sim::WalkingCommand;
 
-    use crate::Behaviours;
+    use crate::{Behaviours, LearnedBehaviour};
 
     /// A position-reaching controller with every rule `consequent` except rule `rule`, which is `special`.
     fn controller(
@@ -96,7 +86,9 @@ mod tests {
         let behaviours = Behaviours::paper_default();
         let mut genes = [consequent.index(); 9];
         genes[rule] = special.index();
-        let controller = behaviours.position_reaching_controller(&genes).unwrap();
+        let controller = behaviours
+            .controller(LearnedBehaviour::PositionReaching, &genes)
+            .unwrap();
         (behaviours, controller)
     }
 
@@ -144,7 +136,9 @@ mod tests {
         let mut genes = [WalkingCommand::Stop.index(); 9];
         genes[6] = WalkingCommand::LeftTurn.index();
         genes[7] = WalkingCommand::MoveForward.index();
-        let controller = behaviours.position_reaching_controller(&genes).unwrap();
+        let controller = behaviours
+            .controller(LearnedBehaviour::PositionReaching, &genes)
+            .unwrap();
         let got = behaviours
             .walking_layer()
             .command(&controller, &[2500.0, 22.5]);
@@ -154,7 +148,9 @@ mod tests {
     #[test]
     fn nothing_fired_means_stop() {
         let behaviours = Behaviours::paper_default();
-        let controller = behaviours.position_reaching_controller(&[0; 9]).unwrap();
+        let controller = behaviours
+            .controller(LearnedBehaviour::PositionReaching, &[0; 9])
+            .unwrap();
         assert_eq!(
             behaviours
                 .walking_layer()
@@ -168,7 +164,7 @@ mod tests {
         let behaviours = Behaviours::paper_default();
         assert_eq!(behaviours.walking_layer().commands(), &WalkingCommand::ALL);
         assert_eq!(
-            behaviours.walking_layer().singleton_command(3),
+            behaviours.walking_layer().commands()[3],
             WalkingCommand::LeftTurn
         );
     }

@@ -20,7 +20,7 @@ pub use self::fitness::{FITNESS_DISTANCE_MM, Fitness};
 pub use self::learner::Learner;
 pub use self::observer::{LearningObserver, NoopObserver};
 pub use self::records::{ControlPeriodRecord, DiscardedRun, RunRecord, TransitionRecord};
-pub use self::run_directory::RunDirectory;
+pub use self::run_directory::{LOG_FILE, RunDirectory};
 pub use self::state::{LearningState, Trials};
 pub use self::summary::{BehaviourSummary, LearningSummary};
 

@@ -36,33 +36,6 @@ pub struct NoopObserver;
 
 impl LearningObserver for NoopObserver {}
 
-impl<T: LearningObserver + ?Sized> LearningObserver for &mut T {
-    fn on_session(&mut self, facts: &SessionFacts, config: &LearningConfig) {
-        (**self).on_session(facts, config);
-    }
-    fn on_control_period(&mut self, record: &ControlPeriodRecord) {
-        (**self).on_control_period(record);
-    }
-    fn on_transition(&mut self, record: &TransitionRecord) {
-        (**self).on_transition(record);
-    }
-    fn on_event(&mut self, event: &TimedEvent) {
-        (**self).on_event(event);
-    }
-    fn on_run(&mut self, record: &RunRecord) {
-        (**self).on_run(record);
-    }
-    fn on_discarded_run(&mut self, record: &DiscardedRun) {
-        (**self).on_discarded_run(record);
-    }
-    fn on_generation(&mut self, behaviour: LearnedBehaviour, stats: &GenerationStats) {
-        (**self).on_generation(behaviour, stats);
-    }
-    fn on_finish(&mut self, summary: &LearningSummary) {
-        (**self).on_finish(summary);
-    }
-}
-
 /// Two observers, told everything in order: the first, then the second.
 impl<A: LearningObserver, B: LearningObserver> LearningObserver for (A, B) {
     fn on_session(&mut self, facts: &SessionFacts, config: &LearningConfig) {

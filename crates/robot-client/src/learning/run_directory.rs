@@ -20,6 +20,10 @@ use super::LearningSummary;
 use crate::error::ClientError;
 use crate::layers::behaviour::LearnedBehaviour;
 
+/// The name of a learning's log in its run directory (a resumed learning's later parts are `log-1.mcap`,
+/// `log-2.mcap`, ...: an MCAP file cannot be appended to once its summary is written).
+pub const LOG_FILE: &str = "log.mcap";
+
 /// The output directory of one learning.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct RunDirectory {
@@ -66,10 +70,18 @@ impl RunDirectory {
         self.root.join("checkpoint.json")
     }
 
-    /// Where a logging observer writes the log.
+    /// Where the log of this part of the learning goes: the first of [`LOG_FILE`], `log-1.mcap`, `log-2.mcap`, ...
+    /// that does not exist yet, so a resumed learning keeps the logs of its earlier parts.
     #[must_use]
-    pub fn log_path(&self) -> PathBuf {
-        self.root.join("log.mcap")
+    pub fn free_log_path(&self) -> PathBuf {
+        let first = self.root.join(LOG_FILE);
+        if !first.exists() {
+            return first;
+        }
+        (1..)
+            .map(|k| self.root.join(format!("log-{k}.mcap")))
+            .find(|path| !path.exists())
+            .unwrap_or(first)
     }
 
     /// Where the best controller of `behaviour` in `generation` is kept.
@@ -130,4 +142,25 @@ fn write(path: &Path, text: &str) -> Result<(), ClientError> {
         fs::create_dir_all(parent).map_err(|error| ClientError::io(parent, error))?;
     }
     fs::write(path, text).map_err(|error| ClientError::io(path, error))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_resumed_learning_logs_to_the_next_free_file() {
+        let root = std::env::temp_dir().join(format!("robot-client-logs-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&root);
+        let directory = RunDirectory::create(&root).unwrap();
+        assert_eq!(directory.free_log_path(), root.join(LOG_FILE));
+        for k in 1..=2 {
+            fs::write(directory.free_log_path(), b"").unwrap();
+            assert_eq!(
+                directory.free_log_path(),
+                root.join(format!("log-{k}.mcap"))
+            );
+        }
+        fs::remove_dir_all(&root).unwrap();
+    }
 }

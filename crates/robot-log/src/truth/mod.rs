@@ -47,12 +47,6 @@ pub trait GroundTruth {
     fn truth_at(&mut self, step: u64) -> Result<Option<TruthFrame>, ClientError>;
 }
 
-impl<T: GroundTruth + ?Sized> GroundTruth for &mut T {
-    fn truth_at(&mut self, step: u64) -> Result<Option<TruthFrame>, ClientError> {
-        (**self).truth_at(step)
-    }
-}
-
 impl<T: GroundTruth + ?Sized> GroundTruth for Box<T> {
     fn truth_at(&mut self, step: u64) -> Result<Option<TruthFrame>, ClientError> {
         (**self).truth_at(step)

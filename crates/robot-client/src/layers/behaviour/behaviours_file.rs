@@ -185,30 +185,6 @@ impl Behaviours {
         Ok(controller)
     }
 
-    /// A ball-chasing controller with the given consequents.
-    ///
-    /// # Errors
-    ///
-    /// As [`Behaviours::controller`].
-    pub fn ball_chasing_controller(
-        &self,
-        consequents: &[usize],
-    ) -> Result<Controller, ClientError> {
-        self.controller(LearnedBehaviour::BallChasing, consequents)
-    }
-
-    /// A position-reaching controller with the given consequents.
-    ///
-    /// # Errors
-    ///
-    /// As [`Behaviours::controller`].
-    pub fn position_reaching_controller(
-        &self,
-        consequents: &[usize],
-    ) -> Result<Controller, ClientError> {
-        self.controller(LearnedBehaviour::PositionReaching, consequents)
-    }
-
     /// Which learned behaviour a saved controller belongs to, judged by its input names, if either.
     #[must_use]
     pub fn behaviour_of(controller: &Controller) -> Option<LearnedBehaviour> {
@@ -287,13 +263,17 @@ mod tests {
     #[test]
     fn a_saved_controller_is_recognised() {
         let behaviours = Behaviours::paper_default();
-        let controller = behaviours.ball_chasing_controller(&[1; 27]).unwrap();
+        let controller = behaviours
+            .controller(LearnedBehaviour::BallChasing, &[1; 27])
+            .unwrap();
         let loaded = Controller::from_json(&controller.to_json_pretty()).unwrap();
         assert_eq!(
             Behaviours::behaviour_of(&loaded),
             Some(LearnedBehaviour::BallChasing)
         );
-        let reaching = behaviours.position_reaching_controller(&[1; 9]).unwrap();
+        let reaching = behaviours
+            .controller(LearnedBehaviour::PositionReaching, &[1; 9])
+            .unwrap();
         assert_eq!(
             Behaviours::behaviour_of(&reaching),
             Some(LearnedBehaviour::PositionReaching)
