@@ -75,7 +75,7 @@ mod tests {
     use fuzzy::Controller;
     use sim::WalkingCommand;
 
-    use crate::{Behaviours, LearnedBehaviour};
+    use crate::layers::behaviour::{Behaviours, LearnedBehaviour};
 
     /// A position-reaching controller with every rule `consequent` except rule `rule`, which is `special`.
     fn controller(
