@@ -101,7 +101,7 @@ impl FromStr for Method {
 }
 
 /// The paper's real-robot troubles, raised for the robustness study: the overhead camera's noise and missed
-/// detections, and the walk's slips.
+/// detections, the walk's slips, and the onboard camera's missed sightings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Disturbance {
     /// The monitor's position noise, std per axis, in mm (default 30; the world's default is 10).
@@ -112,6 +112,14 @@ pub struct Disturbance {
     pub miss_probability: f64,
     /// The probability of a slip per control period (default 0.10; the world's 0.02).
     pub slip_probability: f64,
+    /// The probability that the robot's own camera misses a ball in view, per control period (default 0.20; the
+    /// world's 0.05).
+    #[serde(default = "raised_ball_miss_probability")]
+    pub ball_miss_probability: f64,
+}
+
+fn raised_ball_miss_probability() -> f64 {
+    0.20
 }
 
 impl Default for Disturbance {
@@ -121,6 +129,7 @@ impl Default for Disturbance {
             camera_heading_std_deg: 6.0,
             miss_probability: 0.15,
             slip_probability: 0.10,
+            ball_miss_probability: raised_ball_miss_probability(),
         }
     }
 }
@@ -134,6 +143,7 @@ impl Disturbance {
         world.camera.heading_std = self.camera_heading_std_deg.to_radians();
         world.camera.miss_probability = self.miss_probability;
         world.motion.slip.probability = self.slip_probability;
+        world.onboard.ball_miss_probability = self.ball_miss_probability;
         world
     }
 }

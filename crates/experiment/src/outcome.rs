@@ -11,7 +11,7 @@ use crate::error::ExperimentError;
 use crate::figures;
 use robot_client::app::TestReport;
 use robot_client::layers::behaviour::{LearnedBehaviour, PerBehaviour, RunEnd};
-use robot_client::learning::{LearningObserver, RunRecord};
+use robot_client::learning::{LearningObserver, RunRecord, TimeBudget};
 
 /// What one learning gave for one of its learned behaviours.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -97,6 +97,9 @@ pub struct SeedOutcome {
     pub runs_scored: u64,
     /// The simulated time of the learning, in seconds.
     pub simulated_time_s: f64,
+    /// Where that time went: by behaviour, inside scored runs, and the searches for the ball.
+    #[serde(default)]
+    pub time: TimeBudget,
 }
 
 impl SeedOutcome {

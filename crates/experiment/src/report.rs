@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 
 use crate::config::Method;
 use crate::mann_whitney::MannWhitney;
-use crate::outcome::{BehaviourOutcome, ExperimentResults, RunEnds};
+use crate::outcome::{BehaviourOutcome, ExperimentResults, RunEnds, SeedOutcome};
 use robot_client::layers::behaviour::LearnedBehaviour;
 use robot_client::learning::EpisodeStarts;
 
@@ -108,8 +108,60 @@ impl ExperimentResults {
                 );
             }
             md.push('\n');
+            md.push_str(&self.time_markdown(c));
         }
         md.push_str(&self.significance_markdown());
+        md
+    }
+
+    /// Where the simulated time of a condition's learnings went, per method: the share inside scored runs (the
+    /// rest is searching for the ball, avoiding obstacles and runs that were not scored), the share spent
+    /// searching, and the longest search of any seed.
+    fn time_markdown(&self, condition: usize) -> String {
+        let mut md = String::new();
+        let _ = writeln!(
+            md,
+            "Where the simulated time went (per learning, over its seeds: median, and the range):\n\n\
+             | method | simulated time (s) | inside scored runs | ball-searching | searches | longest search (s) |\n\
+             |---|---|---|---|---|---|"
+        );
+        for &method in &self.config.methods {
+            let seeds: Vec<_> = self
+                .outcomes
+                .iter()
+                .filter(|o| o.condition == condition && o.method == method && o.time.total_ns() > 0)
+                .collect();
+            // A hand-written controller learns nothing, so it has no time to account for.
+            if seeds.is_empty() {
+                continue;
+            }
+            let spread = |f: &dyn Fn(&SeedOutcome) -> f64, scale: f64, digits: usize| {
+                let values: Vec<f64> = seeds.iter().map(|o| f(o) * scale).collect();
+                let (low, high) = values
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
+                        (l.min(v), h.max(v))
+                    });
+                format!(
+                    "{:.digits$} ({low:.digits$}–{high:.digits$})",
+                    median(&values)
+                )
+            };
+            let longest = seeds
+                .iter()
+                .map(|o| o.time.longest_search_s())
+                .fold(0.0, f64::max);
+            let _ = writeln!(
+                md,
+                "| {} | {} | {} % | {} % | {} | {longest:.1} |",
+                method.name(),
+                spread(&|o| o.simulated_time_s, 1.0, 0),
+                spread(&|o| o.time.scored_share(), 100.0, 1),
+                spread(&|o| o.time.searching_share(), 100.0, 1),
+                spread(&|o| o.time.searches as f64, 1.0, 0),
+            );
+        }
+        md.push('\n');
         md
     }
 
@@ -167,16 +219,18 @@ impl ExperimentResults {
         if let Some(d) = &config.disturbance {
             let _ = writeln!(
                 md,
-                "Raised noise: monitor position noise {} mm, heading noise {}°, missed detections {}, slips {} \
-                 (the world's defaults: {} mm, {:.0}°, {}, {}).\n",
+                "Raised noise: monitor position noise {} mm, heading noise {}°, missed detections {}, slips {}, \
+                 onboard missed sightings of the ball {} (the world's defaults: {} mm, {:.0}°, {}, {}, {}).\n",
                 d.camera_position_std_mm,
                 d.camera_heading_std_deg,
                 d.miss_probability,
                 d.slip_probability,
+                d.ball_miss_probability,
                 config.world.camera.position_std_mm,
                 config.world.camera.heading_std.to_degrees(),
                 config.world.camera.miss_probability,
                 config.world.motion.slip.probability,
+                config.world.onboard.ball_miss_probability,
             );
         }
         let _ = writeln!(
@@ -343,7 +397,8 @@ impl ExperimentResults {
     pub fn seeds_csv(&self) -> String {
         let mut csv = String::from(
             "condition,behaviour,method,seed,best_fitness,first_mean,last_mean,test_successes,test_starts,\
-             test_mean_fitness,runs_reached,runs_obstacle,runs_timed_out,runs_scored,simulated_time_s,best_chromosome\n",
+             test_mean_fitness,runs_reached,runs_obstacle,runs_timed_out,runs_scored,simulated_time_s,scored_time_share,searching_time_share,searches,\
+             longest_search_s,best_chromosome\n",
         );
         let conditions = self.config.conditions();
         for outcome in &self.outcomes {
@@ -356,7 +411,7 @@ impl ExperimentResults {
                     .collect();
                 let _ = writeln!(
                     csv,
-                    "{},{},{},{},{:.6},{:.6},{:.6},{},{},{:.6},{},{},{},{},{:.1},{}",
+                    "{},{},{},{},{:.6},{:.6},{:.6},{},{},{:.6},{},{},{},{},{:.1},{:.4},{:.4},{},{:.1},{}",
                     conditions[outcome.condition].name(),
                     b.behaviour,
                     outcome.method.name(),
@@ -372,6 +427,10 @@ impl ExperimentResults {
                     b.run_ends.timed_out,
                     outcome.runs_scored,
                     outcome.simulated_time_s,
+                    outcome.time.scored_share(),
+                    outcome.time.searching_share(),
+                    outcome.time.searches,
+                    outcome.time.longest_search_s(),
                     genes.join(" ")
                 );
             }

@@ -181,6 +181,7 @@ fn run_learning(
         behaviours: outcomes,
         runs_scored: summary.runs_scored,
         simulated_time_s: summary.simulated_time_s,
+        time: summary.time,
     })
 }
 

@@ -103,9 +103,10 @@ fn disturbance_and_conditions() {
     assert_eq!(
         (
             disturbed.camera.miss_probability,
-            disturbed.motion.slip.probability
+            disturbed.motion.slip.probability,
+            disturbed.onboard.ball_miss_probability
         ),
-        (0.15, 0.10)
+        (0.15, 0.10, 0.20)
     );
     let config = ExperimentConfig::default();
     let names: Vec<String> = config.conditions().iter().map(Condition::name).collect();

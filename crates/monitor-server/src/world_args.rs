@@ -26,6 +26,9 @@ pub(crate) struct WorldArgs {
     /// Probability per frame per object that the overhead camera misses it (tracking failure; default 0.02).
     #[arg(long, value_name = "P")]
     miss_probability: Option<f64>,
+    /// Probability per control period that a robot's own camera misses a ball in view (default 0.05).
+    #[arg(long, value_name = "P")]
+    ball_miss_probability: Option<f64>,
     /// Probability per control period that the walking robot slips (default 0.02).
     #[arg(long, value_name = "P")]
     slip_probability: Option<f64>,
@@ -85,6 +88,9 @@ impl WorldArgs {
         }
         if let Some(p) = self.miss_probability {
             config.camera.miss_probability = p;
+        }
+        if let Some(p) = self.ball_miss_probability {
+            config.onboard.ball_miss_probability = p;
         }
         if let Some(p) = self.slip_probability {
             config.motion.slip.probability = p;

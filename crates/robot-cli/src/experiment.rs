@@ -55,6 +55,9 @@ pub(crate) struct ExperimentArgs {
     /// Robustness study: the probability of a slip per control period.
     #[arg(long, default_value_t = Disturbance::default().slip_probability, value_name = "P")]
     slip_probability: f64,
+    /// Robustness study: the probability that the robot's own camera misses a ball in view, per control period.
+    #[arg(long, default_value_t = Disturbance::default().ball_miss_probability, value_name = "P")]
+    ball_miss_probability: f64,
     /// Random test starts per best controller.
     #[arg(long, default_value_t = 100, value_name = "N")]
     test_starts: usize,
@@ -103,6 +106,7 @@ impl ExperimentArgs {
                 camera_heading_std_deg: self.camera_heading_noise_deg,
                 miss_probability: self.miss_probability,
                 slip_probability: self.slip_probability,
+                ball_miss_probability: self.ball_miss_probability,
             }),
             test_starts: self.test_starts,
             validation_starts: self.validation_starts,

@@ -36,7 +36,7 @@ pub use self::layers::{CognitionState, Predicates, transition};
 pub use self::learning::{
     Checkpoint, ControlPeriodRecord, DiscardedRun, EpisodeStarts, Fitness, LOG_FILE, Learner,
     LearningConfig, LearningObserver, LearningState, LearningSummary, NoopObserver, RunRecord,
-    Schedule, TransitionRecord, Trials,
+    Schedule, TimeBudget, TransitionRecord, Trials,
 };
 pub use self::link::{
     Body, LinkConfig, LocalLink, Monitor, ReconnectPolicy, Sensed, TimedEvent, WorldLink,

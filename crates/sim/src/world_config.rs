@@ -141,6 +141,14 @@ pub struct OnboardSensorConfig {
     pub infrared_std_mm: f64,
     /// Whether the infrared beam sees the ball (*assumed* false: the ball passes under it).
     pub infrared_sees_ball: bool,
+    /// Probability per control period that the camera misses a ball it has in view (*assumed* 0.05: a blurred
+    /// frame, a colour threshold missed). Other robots between the camera and the ball hide it regardless.
+    #[serde(default = "default_ball_miss_probability")]
+    pub ball_miss_probability: f64,
+}
+
+fn default_ball_miss_probability() -> f64 {
+    0.05
 }
 
 impl Default for OnboardSensorConfig {
@@ -156,6 +164,7 @@ impl Default for OnboardSensorConfig {
             infrared_max: 900.0,
             infrared_std_mm: 5.0,
             infrared_sees_ball: false,
+            ball_miss_probability: default_ball_miss_probability(),
         }
     }
 }
@@ -286,6 +295,7 @@ impl WorldConfig {
         o.ball_bearing_std = 0.0;
         o.goal_bearing_std = 0.0;
         o.infrared_std_mm = 0.0;
+        o.ball_miss_probability = 0.0;
         self.camera.position_std_mm = 0.0;
         self.camera.heading_std = 0.0;
         self.camera.miss_probability = 0.0;
@@ -405,7 +415,12 @@ impl WorldConfig {
             "onboard.infrared_max",
             "must be finite and above infrared_min",
         )?;
-        non_negative(o.infrared_std_mm, "onboard.infrared_std_mm")
+        non_negative(o.infrared_std_mm, "onboard.infrared_std_mm")?;
+        check(
+            (0.0..=1.0).contains(&o.ball_miss_probability),
+            "onboard.ball_miss_probability",
+            "must be in [0, 1]",
+        )
     }
 
     /// Checks the `camera` section.
@@ -516,6 +531,10 @@ mod tests {
             "camera.miss_probability"
         );
         assert_eq!(
+            refused_field(|c| c.onboard.ball_miss_probability = f64::NAN),
+            "onboard.ball_miss_probability"
+        );
+        assert_eq!(
             refused_field(|c| c.onboard.infrared_max = 50.0),
             "onboard.infrared_max"
         );
@@ -535,5 +554,13 @@ mod tests {
         let config = WorldConfig::default();
         let json = serde_json::to_string(&config).unwrap();
         assert_eq!(serde_json::from_str::<WorldConfig>(&json).unwrap(), config);
+        // A file written before the onboard camera could miss the ball reads with the default.
+        let mut value: serde_json::Value = serde_json::from_str(&json).unwrap();
+        value["onboard"]
+            .as_object_mut()
+            .unwrap()
+            .remove("ball_miss_probability");
+        let older: WorldConfig = serde_json::from_value(value).unwrap();
+        assert_eq!(older.onboard.ball_miss_probability, 0.05);
     }
 }

@@ -3,7 +3,9 @@
 //! in-process world.
 
 mod learn;
+mod search;
 mod test;
 
 pub use self::learn::{LearnOptions, LearnOutcome, LearningLog, learn, learn_logged};
+pub use self::search::{SearchOutcome, search_for_the_ball};
 pub use self::test::{TestOptions, TestReport, test_controller};

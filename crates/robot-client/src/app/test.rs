@@ -8,9 +8,10 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use sim::{Pose, WalkingCommand};
 
+use super::search_for_the_ball;
 use crate::error::ClientError;
 use crate::layers::behaviour::{Behaviours, LearnedBehaviour, RunEnd, Situation};
-use crate::layers::{BallSearching, CognitionState, WalkingLayer, obstacle_found};
+use crate::layers::{CognitionState, WalkingLayer, obstacle_found};
 use crate::learning::{Fitness, LearningConfig, detect_end, random_start, robot_pose};
 use crate::link::{Body, Monitor, Sensed, WorldLink, with_links};
 
@@ -89,7 +90,7 @@ fn run_test(
     let period_s = body.control_period_ns() as f64 * 1e-9;
     let max_periods = (config.max_run_time_s / period_s).ceil() as u64;
     if CognitionState::episode_start(behaviour) == CognitionState::BallSearching {
-        sensed = search_for_the_ball(config, body, sensed, 4 * max_periods)?;
+        sensed = search_for_the_ball(config, body, monitor, sensed, 4 * max_periods)?.sensed;
     }
     let run = TestRun {
         behaviour,
@@ -220,22 +221,4 @@ impl TestRun<'_> {
             None
         }
     }
-}
-
-/// Searches with the ball-searching heuristic until the ball is seen or `max_periods` are used up (this is not
-/// counted in the run's time, as in the learning).
-fn search_for_the_ball(
-    config: &LearningConfig,
-    body: &mut dyn Body,
-    mut sensed: Sensed,
-    max_periods: u64,
-) -> Result<Sensed, ClientError> {
-    let mut search = BallSearching::new(config.search);
-    let mut periods = 0;
-    while sensed.readings.ball.is_none() && periods < max_periods {
-        let obstacle = obstacle_found(&sensed.readings, config.obstacle_range_mm);
-        sensed = body.walk(search.command(&sensed.readings, obstacle))?;
-        periods += 1;
-    }
-    Ok(sensed)
 }

@@ -12,7 +12,7 @@ mod homing;
 mod obstacle_avoiding;
 mod walking;
 
-pub use self::ball_searching::{BallSearching, SearchConfig};
+pub use self::ball_searching::{BallSearching, SearchConfig, vantage_points};
 pub use self::cognition::{CognitionState, Predicates, Transition, transition};
 pub use self::homing::homing_command;
 pub use self::obstacle_avoiding::{AvoidConfig, ObstacleAvoiding, obstacle_found};

@@ -257,6 +257,9 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
         let robot = self.body.robot();
         self.monitor.place_robot(robot, start)?;
         self.monitor.place_ball(ball)?;
+        // The robot put the ball there itself, so that is where it looks first.
+        self.state.search.remember_ball(ball);
+        self.state.time.end_search();
         self.state.cognition = CognitionState::episode_start(behaviour);
         self.state.search.restart();
         self.state.last_ball = None;
@@ -302,19 +305,26 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
         let before = self.state.cognition;
         let (command, inputs) = self.decide(before, &sensed.readings);
         let mut sensed = self.walk(command)?;
+        let period_ns = self.monitor.session().control_period_ns;
+        self.state.time.add_period(before.behaviour(), period_ns);
         let readings = sensed.readings;
-        self.state.search.observe(&readings);
         if readings.ball.is_some() {
             self.state.last_ball = readings.ball;
         }
+        // Position-reaching steers by the monitor's pose; the search asks for it when it walks somewhere (not once
+        // the ball is found).
+        let searching_on = before == CognitionState::BallSearching
+            && readings.ball.is_none()
+            && self.state.search.needs_pose();
         let mut monitor_pose = None;
-        if before == CognitionState::PositionReaching {
+        if before == CognitionState::PositionReaching || searching_on {
             let observation = self.monitor.positions()?;
             monitor_pose = robot_pose(&observation, self.body.robot());
             if monitor_pose.is_some() {
                 self.state.pose_estimate = monitor_pose;
             }
         }
+        self.state.search.observe(&readings, monitor_pose);
         let predicates = self.predicates(before, &readings, sensed.time_ns);
         self.observer.on_control_period(&ControlPeriodRecord {
             step: sensed.step,
@@ -359,7 +369,10 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
         match (before, &self.active) {
             (CognitionState::BallSearching, _) => {
                 let obstacle = obstacle_found(readings, self.config.obstacle_range_mm);
-                (self.state.search.command(readings, obstacle), Vec::new())
+                let pitch = &self.monitor.session().pitch;
+                let pose = self.state.pose_estimate;
+                let command = self.state.search.command(readings, obstacle, pose, pitch);
+                (command, Vec::new())
             }
             (CognitionState::ObstacleAvoiding { .. }, _) => {
                 (self.state.avoid.command(readings), Vec::new())
@@ -441,6 +454,9 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
             to,
             run_ended,
         });
+        if from == CognitionState::BallSearching {
+            self.state.time.end_search();
+        }
         match to {
             CognitionState::ObstacleAvoiding { .. } => {
                 let left = self.state.search.last_seen_left();
@@ -507,6 +523,10 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
             return Ok(RunOutcome::Redo);
         };
         self.state.pose_estimate = Some(pose);
+        if run.behaviour == LearnedBehaviour::BallChasing {
+            // The monitor just said where the ball is: where the next search looks first.
+            self.state.search.remember_ball(goal);
+        }
         self.advance_target(run.behaviour);
         let elapsed_s = (end_time_ns - run.start_time_ns) as f64 * 1e-9;
         let fitness = Fitness::at_end(pose, goal, elapsed_s, self.config.max_run_time_s);
@@ -550,6 +570,9 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
         let history =
             (closed.is_some() && self.directory.is_some()).then(|| engine.history().to_vec());
         self.state.runs_scored += 1;
+        self.state
+            .time
+            .add_scored_run(end_time_ns.saturating_sub(run.start_time_ns));
         self.runs_this_process += 1;
         self.observer.on_run(&RunRecord {
             behaviour: run.behaviour,

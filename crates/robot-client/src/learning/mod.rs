@@ -13,6 +13,7 @@ mod run_directory;
 mod run_end;
 mod state;
 mod summary;
+mod time_budget;
 
 pub use self::checkpoint::Checkpoint;
 pub use self::config::{EpisodeStarts, LearningConfig, Schedule, default_targets};
@@ -23,6 +24,7 @@ pub use self::records::{ControlPeriodRecord, DiscardedRun, RunRecord, Transition
 pub use self::run_directory::{LOG_FILE, RunDirectory};
 pub use self::state::{LearningState, Trials};
 pub use self::summary::{BehaviourSummary, LearningSummary};
+pub use self::time_budget::TimeBudget;
 
 pub(crate) use self::episode::random_start;
 pub(crate) use self::run_end::{detect_end, robot_pose};

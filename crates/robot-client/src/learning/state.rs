@@ -8,7 +8,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use sim::{BallSighting, Pose, RobotId};
 
-use super::LearningConfig;
+use super::{LearningConfig, TimeBudget};
 use crate::error::ClientError;
 use crate::layers::behaviour::{Behaviours, LearnedBehaviour, PerBehaviour};
 use crate::layers::{BallSearching, CognitionState, ObstacleAvoiding};
@@ -48,6 +48,9 @@ pub struct LearningState {
     /// run.
     #[serde(default)]
     pub trials: PerBehaviour<Trials>,
+    /// Where the simulated time went so far.
+    #[serde(default)]
+    pub time: TimeBudget,
 }
 
 /// The runs that evaluated the current individual so far; the GA is told their mean when they are complete.
@@ -123,13 +126,14 @@ impl LearningState {
             runs_scored: 0,
             runs_discarded: 0,
             robot: None,
-            search: BallSearching::new(config.search),
+            search: BallSearching::new(config.search, config.avoid),
             avoid: ObstacleAvoiding::new(config.avoid),
             last_ball: None,
             pose_estimate: None,
             episode_pending: config.schedule.needs_placement(),
             next_episode: learned[0],
             trials: PerBehaviour::default(),
+            time: TimeBudget::default(),
         })
     }
 

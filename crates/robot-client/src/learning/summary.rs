@@ -5,7 +5,7 @@ use std::fmt;
 use ga::Chromosome;
 use serde::{Deserialize, Serialize};
 
-use super::LearningState;
+use super::{LearningState, TimeBudget};
 use crate::layers::behaviour::LearnedBehaviour;
 
 /// The outcome of one learned behaviour.
@@ -40,6 +40,9 @@ pub struct LearningSummary {
     pub finished: bool,
     /// The world's time at the end, in seconds.
     pub simulated_time_s: f64,
+    /// Where the simulated time went: by behaviour, inside scored runs, and the searches for the ball.
+    #[serde(default)]
+    pub time: TimeBudget,
 }
 
 impl LearningSummary {
@@ -69,6 +72,7 @@ impl LearningSummary {
             runs_discarded: state.runs_discarded,
             finished,
             simulated_time_s: time_ns as f64 * 1e-9,
+            time: state.time,
         }
     }
 
@@ -101,6 +105,15 @@ impl fmt::Display for LearningSummary {
                 number(b.last_std_dev)
             )?;
         }
+        let time = &self.time;
+        writeln!(
+            f,
+            "{:.1} % of the time in scored runs, {:.1} % ball-searching ({} searches, the longest {:.1} s)",
+            100.0 * time.scored_share(),
+            100.0 * time.searching_share(),
+            time.searches,
+            time.longest_search_s()
+        )?;
         write!(
             f,
             "{} runs scored, {} discarded and run again, {:.0} s of simulated time{}",

@@ -37,6 +37,31 @@ impl World {
             .min_by(f32::total_cmp)
     }
 
+    /// Whether another robot's body stands between `robot`'s centre at `from` and the ball at `ball`, hiding it
+    /// from the onboard camera.
+    fn ball_hidden(&self, robot: usize, from: &Pose, ball: nalgebra::Point2<f64>) -> bool {
+        let offset = ball - from.position;
+        let distance = offset.norm();
+        if distance <= f64::EPSILON {
+            return false;
+        }
+        let direction = offset / distance;
+        let ray = Ray::new(
+            to_m(from.position),
+            RVector::new(direction.x as f32, direction.y as f32),
+        );
+        let max = (distance / MM_PER_M) as f32;
+        self.robots
+            .iter()
+            .enumerate()
+            .filter(|&(other, _)| other != robot)
+            .any(|(_, other)| {
+                let collider = &self.physics.colliders[other.collider];
+                let pose = *self.physics.bodies[other.body].position();
+                collider.shape().intersects_ray(&pose, &ray, max)
+            })
+    }
+
     /// Reads every sensor once, in a fixed order, and caches the readings.
     pub(super) fn sense(&mut self) {
         let ball = self.ball_position();
@@ -49,13 +74,18 @@ impl World {
         let o = &self.config.onboard;
         let goal = self.config.pitch.opponent_goal_centre();
         let mut onboard = Vec::with_capacity(poses.len());
-        for (r, pose) in self.robots.iter().zip(&poses) {
+        for (i, (r, pose)) in self.robots.iter().zip(&poses).enumerate() {
             let rng = &mut self.onboard_rng;
             let (z_distance, z_bearing, z_goal, z_infrared) =
                 (normal(rng), normal(rng), normal(rng), normal(rng));
+            // Drawn whether the ball is in view or not, so that the stream does not depend on where things are.
+            let missed = rng.random::<f64>() < o.ball_miss_probability;
             let distance = pose.distance_to(ball);
             let bearing = pose.bearing_to(ball);
-            let seen = distance <= o.ball_range && bearing.abs() <= o.ball_half_angle;
+            let seen = distance <= o.ball_range
+                && bearing.abs() <= o.ball_half_angle
+                && !missed
+                && !self.ball_hidden(i, pose, ball);
             let ball_sighting = seen.then(|| BallSighting {
                 distance: (distance
                     + (o.ball_distance_std_fraction * distance + o.ball_distance_std_mm)

@@ -264,6 +264,50 @@ fn the_ball_is_seen_only_inside_the_field_of_regard_and_range() {
 }
 
 #[test]
+fn another_robot_between_the_camera_and_the_ball_hides_it() {
+    let mut config = WorldConfig::noiseless();
+    config.robots = RobotsConfig::in_a_row(2);
+    config.robots.start_poses = vec![Pose::new(-1000.0, 0.0, 0.0), Pose::new(0.0, 0.0, FRAC_PI_2)];
+    config.ball.start = Point2::new(1000.0, 0.0);
+    let mut world = World::new(config, 1).unwrap();
+    assert!(
+        world.onboard_readings(R0).unwrap().ball.is_none(),
+        "robot 1 stands on the line from robot 0 to the ball"
+    );
+    assert!(
+        world.onboard_readings(RobotId(1)).unwrap().ball.is_some(),
+        "nothing between robot 1 and the ball"
+    );
+    world
+        .set_robot_pose(RobotId(1), Pose::new(0.0, 600.0, FRAC_PI_2))
+        .unwrap();
+    assert!(
+        world.onboard_readings(R0).unwrap().ball.is_some(),
+        "robot 1 moved aside"
+    );
+}
+
+#[test]
+fn the_onboard_camera_misses_a_ball_in_view_as_configured() {
+    let sightings = |probability: f64| {
+        let mut config = WorldConfig::noiseless();
+        config.onboard.ball_miss_probability = probability;
+        config.ball.start = Point2::new(0.0, 0.0);
+        let mut world = World::new(config, 3).unwrap();
+        (0..400)
+            .filter(|_| {
+                world.step();
+                world.onboard_readings(R0).unwrap().ball.is_some()
+            })
+            .count()
+    };
+    assert_eq!(sightings(0.0), 400);
+    assert_eq!(sightings(1.0), 0);
+    let seen = sightings(0.25);
+    assert!((260..=340).contains(&seen), "about 300 of 400 seen: {seen}");
+}
+
+#[test]
 fn readings_are_cached_and_reading_does_not_draw() {
     let mut a = World::new(WorldConfig::default(), 9).unwrap();
     let mut b = World::new(WorldConfig::default(), 9).unwrap();
