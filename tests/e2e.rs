@@ -7,6 +7,7 @@ mod robot_log;
 mod robot_reconnect;
 mod robot_resume;
 mod robot_search;
+mod robot_transfer;
 mod robot_trials;
 mod server_protocol;
 mod util;

@@ -301,28 +301,14 @@ impl ExperimentConfig {
                 reason: reason.into(),
             })
         };
-        if self.seeds == 0 {
-            return invalid("seeds", "must be at least 1");
-        }
-        if self.first_seed.checked_add(self.seeds as u64).is_none() {
-            return invalid("first_seed", "the seed range overflows u64");
-        }
+        check_seeds(self.seeds, self.first_seed)?;
         if self.schedules.is_empty() {
             return invalid("schedules", "must name at least one schedule");
         }
         if self.methods.is_empty() {
             return invalid("methods", "must name at least one method");
         }
-        if self.test_starts == 0 {
-            return invalid("test_starts", "must be at least 1");
-        }
-        if self
-            .test_seed
-            .checked_add(self.test_starts as u64)
-            .is_none()
-        {
-            return invalid("test_seed", "the test seed range overflows u64");
-        }
+        check_test_starts(self.test_starts, self.test_seed)?;
         let tests = self.test_seed..self.test_seed + self.test_starts as u64;
         let Some(validation_end) = self
             .validation_seed
@@ -358,12 +344,47 @@ impl ExperimentConfig {
     }
 
     pub(crate) fn thread_count(&self, jobs: usize) -> usize {
-        let available = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
-        let threads = if self.threads == 0 {
-            available
-        } else {
-            self.threads
-        };
-        threads.clamp(1, jobs.max(1))
+        thread_count(self.threads, jobs)
     }
+}
+
+/// Worker threads for `jobs` jobs: `threads`, or with 0 every core, and never more than the jobs.
+pub(crate) fn thread_count(threads: usize, jobs: usize) -> usize {
+    let available = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    let threads = if threads == 0 { available } else { threads };
+    threads.clamp(1, jobs.max(1))
+}
+
+/// Refuses no seeds, or a seed range beyond `u64`.
+pub(crate) fn check_seeds(seeds: usize, first_seed: u64) -> Result<(), ExperimentError> {
+    if seeds == 0 {
+        return Err(ExperimentError::InvalidConfig {
+            field: "seeds",
+            reason: "must be at least 1".into(),
+        });
+    }
+    if first_seed.checked_add(seeds as u64).is_none() {
+        return Err(ExperimentError::InvalidConfig {
+            field: "first_seed",
+            reason: "the seed range overflows u64".into(),
+        });
+    }
+    Ok(())
+}
+
+/// Refuses no test starts, or a test seed range beyond `u64`.
+pub(crate) fn check_test_starts(test_starts: usize, test_seed: u64) -> Result<(), ExperimentError> {
+    if test_starts == 0 {
+        return Err(ExperimentError::InvalidConfig {
+            field: "test_starts",
+            reason: "must be at least 1".into(),
+        });
+    }
+    if test_seed.checked_add(test_starts as u64).is_none() {
+        return Err(ExperimentError::InvalidConfig {
+            field: "test_seed",
+            reason: "the test seed range overflows u64".into(),
+        });
+    }
+    Ok(())
 }

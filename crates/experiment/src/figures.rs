@@ -33,7 +33,7 @@ fn colour(method: Method) -> RGBColor {
     }
 }
 
-fn figure_error(path: &Path, reason: &dyn std::fmt::Display) -> ExperimentError {
+pub(crate) fn figure_error(path: &Path, reason: &dyn std::fmt::Display) -> ExperimentError {
     ExperimentError::Figure(LogError::Plot {
         path: path.to_owned(),
         reason: reason.to_string(),
@@ -51,11 +51,15 @@ pub(crate) fn write_figures(
     let config = &results.config;
     for (c, condition) in config.conditions().iter().enumerate() {
         for behaviour in results.behaviours_of(c) {
-            let series: Vec<(Method, Curves)> = config
+            let series: Vec<Series> = config
                 .methods
                 .iter()
-                .map(|&method| (method, curves(&results.cell(c, behaviour, method))))
-                .filter(|(_, curves)| !curves.mean.is_empty())
+                .map(|&method| Series {
+                    label: method.label().to_owned(),
+                    colour: colour(method),
+                    curves: curves(&results.cell(c, behaviour, method)),
+                })
+                .filter(|series| !series.curves.mean.is_empty())
                 .collect();
             let path = dir.join(format!("fitness_{}_{behaviour}.png", condition.name()));
             let title = format!(
@@ -88,12 +92,22 @@ pub(crate) fn write_figures(
     Ok(written)
 }
 
-/// Two panels: above, each method's mean fitness per generation (mean across seeds ± one std band); below, the
+/// One line of a fitness figure: a method's, or a condition's.
+pub(crate) struct Series {
+    /// The legend's label.
+    pub(crate) label: String,
+    /// The line's colour.
+    pub(crate) colour: RGBColor,
+    /// Its values per generation across seeds.
+    pub(crate) curves: Curves,
+}
+
+/// Two panels: above, each series' mean fitness per generation (mean across seeds ± one std band); below, the
 /// best fitness so far (likewise).
-fn fitness_figure(
+pub(crate) fn fitness_figure(
     path: &Path,
     title: &str,
-    series: &[(Method, Curves)],
+    series: &[Series],
 ) -> Result<(), ExperimentError> {
     let error = |e: &dyn std::fmt::Display| figure_error(path, e);
     let root = BitMapBackend::new(path, SIZE).into_drawing_area();
@@ -102,7 +116,7 @@ fn fitness_figure(
     let (upper, lower) = root.split_vertically(SIZE.1 / 2 - 20);
     let last = series
         .iter()
-        .map(|(_, c)| c.mean.len())
+        .map(|series| series.curves.mean.len())
         .max()
         .unwrap_or(1)
         .saturating_sub(1)
@@ -130,13 +144,18 @@ fn fitness_figure(
             axis_desc_size: 15,
         };
         let mut chart = generation_chart(area, last, &axes).map_err(|e| error(&e))?;
-        for (method, curves) in series {
+        for Series {
+            label,
+            colour: c,
+            curves,
+        } in series
+        {
             let points = if best_so_far {
                 &curves.best_so_far
             } else {
                 &curves.mean
             };
-            let c = colour(*method);
+            let c = *c;
             let band: Vec<_> = points
                 .iter()
                 .enumerate()
@@ -154,7 +173,7 @@ fn fitness_figure(
                     c.stroke_width(3),
                 ))
                 .map_err(|e| error(&e))?
-                .label(method.label())
+                .label(label.as_str())
                 .legend(move |(x, y)| {
                     PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(3))
                 });

@@ -27,6 +27,7 @@ mod report;
 mod run;
 #[cfg(test)]
 mod tests;
+pub mod transfer;
 
 pub use self::config::{Condition, Disturbance, ExperimentConfig, Method};
 pub use self::error::ExperimentError;

@@ -4,6 +4,8 @@
 
 use std::fmt::Write as _;
 
+use ga::GenerationStats;
+
 use crate::config::Method;
 use crate::mann_whitney::MannWhitney;
 use crate::outcome::{BehaviourOutcome, ExperimentResults, RunEnds, SeedOutcome};
@@ -36,11 +38,18 @@ pub(crate) struct Curves {
 }
 
 pub(crate) fn curves(cell: &[(u64, &BehaviourOutcome)]) -> Curves {
-    let generations = cell.iter().map(|(_, b)| b.history.len()).min().unwrap_or(0);
+    let histories: Vec<&[GenerationStats]> = cell.iter().map(|(_, b)| &b.history[..]).collect();
+    curves_of(&histories)
+}
+
+/// The curves across the learnings whose generation statistics are `histories` (as many generations as the
+/// shortest has).
+pub(crate) fn curves_of(histories: &[&[GenerationStats]]) -> Curves {
+    let generations = histories.iter().map(|h| h.len()).min().unwrap_or(0);
     let mut curves = Curves::default();
-    let mut best: Vec<f64> = vec![f64::NEG_INFINITY; cell.len()];
+    let mut best: Vec<f64> = vec![f64::NEG_INFINITY; histories.len()];
     for g in 0..generations {
-        let stats: Vec<_> = cell.iter().map(|(_, b)| &b.history[g]).collect();
+        let stats: Vec<_> = histories.iter().map(|h| &h[g]).collect();
         for (best, s) in best.iter_mut().zip(&stats) {
             *best = best.max(s.max);
         }
@@ -439,7 +448,7 @@ impl ExperimentResults {
     }
 }
 
-fn median(values: &[f64]) -> f64 {
+pub(crate) fn median(values: &[f64]) -> f64 {
     let mut sorted = values.to_vec();
     sorted.sort_by(f64::total_cmp);
     match sorted.len() {

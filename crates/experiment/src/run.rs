@@ -13,7 +13,7 @@ use crate::hand_written::hand_written_consequents;
 use crate::outcome::{BehaviourOutcome, ExperimentResults, RunEndTally, RunEnds, SeedOutcome};
 use robot_client::app::{TestOptions, TestReport, test_controller};
 use robot_client::layers::behaviour::{Behaviours, LearnedBehaviour, RunEnd};
-use robot_client::learning::{Learner, LearningConfig, LearningState};
+use robot_client::learning::{Evaluation, FitnessMemory, Learner, LearningConfig, LearningState};
 use robot_client::link::{LocalLink, WorldLink};
 
 /// Runs every learning of the experiment (and the tests of its best controllers) on worker threads, telling
@@ -66,22 +66,47 @@ pub fn run_experiment(
             }
         }
     }
+    let outcomes = run_jobs(
+        &jobs,
+        config.thread_count(jobs.len()),
+        |&(condition, method, seed)| {
+            run_learning(config, conditions[condition], condition, method, seed)
+        },
+        on_done,
+    )?;
+    Ok(ExperimentResults {
+        config: config.clone(),
+        outcomes,
+    })
+}
+
+/// Runs `work` on every job on `threads` worker threads, telling `on_done` about each finished one (with the
+/// number done so far and the total, from the worker threads, in no particular order); returns the results in
+/// the jobs' order.
+///
+/// # Errors
+///
+/// The first error of a job (the jobs not yet started are then skipped), or [`ExperimentError::Incomplete`].
+pub(crate) fn run_jobs<J: Sync, T: Send>(
+    jobs: &[J],
+    threads: usize,
+    work: impl Fn(&J) -> Result<T, ExperimentError> + Sync,
+    on_done: &(dyn Fn(&T, usize, usize) + Sync),
+) -> Result<Vec<T>, ExperimentError> {
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
     let failed = AtomicBool::new(false);
-    let slots: Mutex<Vec<Option<Result<SeedOutcome, ExperimentError>>>> =
+    let slots: Mutex<Vec<Option<Result<T, ExperimentError>>>> =
         Mutex::new((0..jobs.len()).map(|_| None).collect());
     std::thread::scope(|scope| {
-        for _ in 0..config.thread_count(jobs.len()) {
+        for _ in 0..threads.max(1) {
             scope.spawn(|| {
                 loop {
                     let index = next.fetch_add(1, Ordering::Relaxed);
                     if index >= jobs.len() || failed.load(Ordering::Relaxed) {
                         break;
                     }
-                    let (condition, method, seed) = jobs[index];
-                    let result =
-                        run_learning(config, conditions[condition], condition, method, seed);
+                    let result = work(&jobs[index]);
                     match &result {
                         Ok(outcome) => {
                             let count = done.fetch_add(1, Ordering::Relaxed) + 1;
@@ -104,7 +129,7 @@ pub fn run_experiment(
         match slot {
             Some(Ok(outcome)) => outcomes.push(outcome),
             Some(Err(error)) => return Err(error),
-            // Skipped after another learning's error, which this loop returns.
+            // Skipped after another job's error, which this loop returns.
             None => {}
         }
     }
@@ -113,10 +138,7 @@ pub fn run_experiment(
             missing: jobs.len() - outcomes.len(),
         });
     }
-    Ok(ExperimentResults {
-        config: config.clone(),
-        outcomes,
-    })
+    Ok(outcomes)
 }
 
 /// One learning and the tests of its best controllers.
@@ -171,7 +193,8 @@ fn run_learning(
     for behaviour in condition.schedule.learned() {
         if let Some(engine) = learner.state().engine(behaviour) {
             let run_ends = learner.observer().0[behaviour];
-            outcomes.push(learned.outcome(behaviour, engine, run_ends)?);
+            let memory = &learner.state().fitness_memory[behaviour];
+            outcomes.push(learned.outcome(behaviour, engine, memory, run_ends)?);
         }
     }
     Ok(SeedOutcome {
@@ -200,6 +223,7 @@ impl Learned<'_> {
         &self,
         behaviour: LearnedBehaviour,
         engine: &Engine,
+        memory: &FitnessMemory,
         run_ends: RunEnds,
     ) -> Result<BehaviourOutcome, ExperimentError> {
         let config = self.config;
@@ -207,7 +231,7 @@ impl Learned<'_> {
             .best_ever()
             .ok_or(ExperimentError::NoGeneration { behaviour })?;
         let (tested, validation_mean_fitness) = if config.validation_starts == 0 {
-            (best.best_chromosome.clone(), None)
+            (tested_chromosome(self.learning, best, memory), None)
         } else {
             let (chromosome, mean) = validate(
                 config,
@@ -238,6 +262,23 @@ impl Learned<'_> {
             first_test: test.first,
             run_ends,
         })
+    }
+}
+
+/// The controller a learning hands on without validation starts: the chromosome of its best-scoring run (the
+/// paper's rule), or with the noise-robust evaluation the one with the best mean over at least two runs (the
+/// luckiest single run otherwise, when no chromosome ran twice).
+pub(crate) fn tested_chromosome(
+    learning: &LearningConfig,
+    best: &GenerationStats,
+    memory: &FitnessMemory,
+) -> Chromosome {
+    match learning.evaluation {
+        Evaluation::Paper => best.best_chromosome.clone(),
+        Evaluation::MeanOfEvaluations => memory.best(2).map_or_else(
+            || best.best_chromosome.clone(),
+            |entry| entry.chromosome.clone(),
+        ),
     }
 }
 

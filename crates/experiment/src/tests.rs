@@ -342,3 +342,87 @@ fn a_less_noisy_evaluation_learns_position_reaching() {
         "test successes of the generation best: {before} → {after} of 20"
     );
 }
+
+/// A transfer experiment small enough for a test: two seeds, a few generations of four.
+fn tiny_transfer(threads: usize) -> transfer::TransferConfig {
+    let mut config = transfer::TransferConfig::new(WorldConfig::default().without_noise());
+    config.seeds = 2;
+    for learning in [&mut config.simulation, &mut config.online] {
+        learning.ga.population_size = 4;
+        learning.generations = 2;
+        learning.max_run_time_s = 4.0;
+    }
+    config.simulation.runs_per_individual = 1;
+    config.test_starts = 3;
+    config.threads = threads;
+    config
+}
+
+#[test]
+fn the_transfer_seeds_the_on_line_learning_with_the_simulations_population_whatever_the_threads() {
+    let one = transfer::run_transfer(&tiny_transfer(1), &|_, _, _| {}).unwrap();
+    let two = transfer::run_transfer(&tiny_transfer(2), &|_, _, _| {}).unwrap();
+    assert_eq!(one.seeds_csv(), two.seeds_csv());
+    assert_eq!(one.results_markdown(), two.results_markdown());
+    // 6 conditions × 2 seeds; the unrefined simulation controller runs nothing on-line.
+    assert_eq!(one.outcomes.len(), 12);
+    for outcome in &one.outcomes {
+        let simulation = one
+            .simulations
+            .iter()
+            .find(|s| s.seed == outcome.seed)
+            .unwrap();
+        for behaviour in LearnedBehaviour::ALL {
+            let online = outcome.behaviour(behaviour).unwrap();
+            let simulated = simulation.behaviour(behaviour).unwrap();
+            match outcome.condition {
+                transfer::TransferCondition::Simulation => {
+                    assert_eq!(outcome.runs_scored, 0);
+                    assert_eq!(online.tested, simulated.controller);
+                    assert_eq!(online.test, simulated.in_target);
+                }
+                condition => {
+                    assert_eq!(outcome.runs_scored, 2 * 2 * 4, "{condition:?}");
+                    let first = &online.history[0];
+                    // A seeded learning's first generation is the simulation's last population; the others are not.
+                    let seeded = simulated.population.contains(&first.best_chromosome);
+                    assert_eq!(seeded, condition.seeded(), "{condition:?}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn transfer_settings_are_checked() {
+    let mut config = tiny_transfer(1);
+    config.online.ga.population_size = 5;
+    let error = config.validate().unwrap_err().to_string();
+    assert!(error.contains("population"), "{error}");
+    let mut config = tiny_transfer(1);
+    config.conditions.clear();
+    assert!(
+        config
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("conditions")
+    );
+}
+
+#[test]
+fn saved_simulation_learnings_give_the_same_transfer_and_other_settings_are_refused() {
+    let config = tiny_transfer(2);
+    let first = transfer::run_transfer(&config, &|_, _, _| {}).unwrap();
+    let saved = transfer::SavedSimulations {
+        simulation: config.simulation.clone(),
+        simulation_world: config.simulation_world.clone(),
+        simulations: first.simulations.clone(),
+    };
+    let again = transfer::run_transfer_from(&config, Some(saved.clone()), &|_, _, _| {}).unwrap();
+    assert_eq!(again.seeds_csv(), first.seeds_csv());
+    let mut other = config.clone();
+    other.first_seed = 5;
+    let error = transfer::run_transfer_from(&other, Some(saved), &|_, _, _| {}).unwrap_err();
+    assert!(error.to_string().contains("simulations"), "{error}");
+}

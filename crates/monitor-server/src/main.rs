@@ -48,6 +48,10 @@ struct Cli {
     /// How many observers may connect at once.
     #[arg(long, default_value_t = 16, value_name = "N")]
     max_observers: usize,
+    /// Print the world configuration the flags describe (JSON, the `--world-config` shape) and exit, e.g. to save
+    /// a world built from motion samples and raised noise as one file.
+    #[arg(long)]
+    print_world_config: bool,
     #[command(flatten)]
     world: WorldArgs,
 }
@@ -67,8 +71,13 @@ fn main() -> anyhow::Result<()> {
         )
         .with_writer(std::io::stderr)
         .init();
+    let world = cli.world.world_config()?;
+    if cli.print_world_config {
+        println!("{}", serde_json::to_string_pretty(&world)?);
+        return Ok(());
+    }
     let config = Config {
-        world: cli.world.world_config()?,
+        world,
         seed: cli.seed,
         clock: match cli.clock {
             Clock::Lockstep => ClockMode::Lockstep,

@@ -10,6 +10,7 @@ use experiment::{Disturbance, ExperimentConfig, Method, SeedOutcome, run_experim
 use robot_client::{LearningConfig, Schedule};
 
 use crate::ga_args::GaArgs;
+use crate::monitor_args::read_world;
 
 /// A schedule of the experiment.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -58,6 +59,10 @@ pub(crate) struct ExperimentArgs {
     /// Robustness study: the probability that the robot's own camera misses a ball in view, per control period.
     #[arg(long, default_value_t = Disturbance::default().ball_miss_probability, value_name = "P")]
     ball_miss_probability: f64,
+    /// The world the learnings and tests run in (JSON, the `sim::WorldConfig` shape), e.g.
+    /// `worlds/real-robot.json` [default: the simulator's nominal world].
+    #[arg(long, value_name = "FILE")]
+    world: Option<PathBuf>,
     /// Random test starts per best controller.
     #[arg(long, default_value_t = 100, value_name = "N")]
     test_starts: usize,
@@ -77,8 +82,12 @@ pub(crate) struct ExperimentArgs {
 }
 
 impl ExperimentArgs {
-    fn config(&self) -> ExperimentConfig {
+    fn config(&self) -> Result<ExperimentConfig> {
         let defaults = ExperimentConfig::default();
+        let world = match &self.world {
+            Some(path) => read_world(path)?,
+            None => defaults.world.clone(),
+        };
         let learning = self.ga.apply(LearningConfig::default());
         let schedules = if self.schedules.is_empty() {
             defaults.schedules.clone()
@@ -91,10 +100,11 @@ impl ExperimentArgs {
                 })
                 .collect()
         };
-        ExperimentConfig {
+        Ok(ExperimentConfig {
             seeds: self.seeds,
             first_seed: self.first_seed,
             learning,
+            world,
             schedules,
             methods: if self.methods.is_empty() {
                 defaults.methods.clone()
@@ -113,13 +123,13 @@ impl ExperimentArgs {
             tournament_size: self.tournament_size,
             threads: self.threads.unwrap_or(0),
             ..defaults
-        }
+        })
     }
 }
 
 /// Runs the experiment, writes its files and prints where they are and how long it took.
 pub(crate) fn run(args: &ExperimentArgs) -> Result<()> {
-    let config = args.config();
+    let config = args.config()?;
     let conditions = config.conditions();
     let started = Instant::now();
     let quiet = args.quiet;

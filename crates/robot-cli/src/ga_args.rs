@@ -2,6 +2,7 @@
 //! the learning's default (the paper's setting).
 
 use clap::{Args, ValueEnum};
+use robot_client::learning::Evaluation;
 use robot_client::{EpisodeStarts, LearningConfig};
 
 /// The GA's settings and the evaluation budget.
@@ -37,6 +38,10 @@ pub(crate) struct GaArgs {
     /// T, the maximum time of one run, in seconds of simulated time [default: 30].
     #[arg(long, value_name = "S")]
     max_run_time: Option<f64>,
+    /// How the GA is told an individual's fitness: its own run's (`paper`), or the mean of every run its
+    /// chromosome has had so far (`mean-of-evaluations`, noise-robust, not the paper's) [default: paper].
+    #[arg(long, value_name = "MODE")]
+    evaluation: Option<Evaluation>,
 }
 
 impl GaArgs {
@@ -61,6 +66,7 @@ impl GaArgs {
                 .episode_starts
                 .map_or(config.episode_starts, EpisodeStartsArg::into_starts),
             max_run_time_s: self.max_run_time.unwrap_or(config.max_run_time_s),
+            evaluation: self.evaluation.unwrap_or(config.evaluation),
             ..config
         }
     }

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use nalgebra::Point2;
+use robot_client::learning::SeedPopulation;
 use robot_client::{
     Behaviours, LearnOptions, LearnedBehaviour, LearningConfig, Schedule, learn, learn_logged,
 };
@@ -53,6 +54,15 @@ pub(crate) struct LearnArgs {
     /// embedded default.
     #[arg(long, value_name = "FILE")]
     behaviours: Option<PathBuf>,
+    /// Start the GA from another learning's last population (a run directory, e.g. a simulation's, to refine it
+    /// on-line: transfer), or from a saved controller and mutants of it (a controller file, for its behaviour);
+    /// repeat for one source per behaviour. The others start from random chromosomes as usual.
+    #[arg(
+        long = "seed-population",
+        value_name = "FROM",
+        conflicts_with = "resume"
+    )]
+    seed_population: Vec<PathBuf>,
     /// The output directory (default: a fresh runs/seed-<seed>).
     #[arg(long, value_name = "DIR", conflicts_with = "resume")]
     out: Option<PathBuf>,
@@ -104,13 +114,25 @@ impl LearnArgs {
             behaviours,
             ..defaults
         };
-        Ok(self.ga.apply(config))
+        let mut config = self.ga.apply(config);
+        if !self.seed_population.is_empty() {
+            let behaviours = config.validate()?;
+            config.seed_population = Some(SeedPopulation::load(
+                &self.seed_population,
+                &config,
+                &behaviours,
+            )?);
+        }
+        Ok(config)
     }
 }
 
 /// Runs the learning `args` asks for and prints its summary and where its files are.
 pub(crate) fn run(args: &LearnArgs) -> Result<()> {
     let config = args.config()?;
+    if let Some(seed) = &config.seed_population {
+        println!("seeded: {}", seed.describe());
+    }
     let link = args.monitor.link(config.seed)?;
     let options = LearnOptions {
         config,

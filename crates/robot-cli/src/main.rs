@@ -2,7 +2,8 @@
 //!
 //! `robot-client` alone runs the whole learning of the paper with an embedded monitor server; `test` runs a
 //! saved controller; `show` prints a controller's rules, evaluates it and exports it to FLL; `review` reads a
-//! learning's log back; `experiment` runs the paper's experiments over many seeds with baselines.
+//! learning's log back; `experiment` runs the paper's experiments over many seeds with baselines; `transfer` runs
+//! the transfer from simulation to a world that stands for the real robot.
 
 mod experiment;
 mod ga_args;
@@ -13,6 +14,7 @@ mod progress;
 mod review;
 mod show;
 mod test;
+mod transfer;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
@@ -42,6 +44,9 @@ enum Command {
     /// Run the paper's simulated experiments over many seeds with baselines; write a results table, CSV files and
     /// figures.
     Experiment(experiment::ExperimentArgs),
+    /// Run the transfer experiment: a simulation learning per seed, then on-line learnings at the paper's budget
+    /// in a world that stands for the real robot, from scratch and seeded from the simulation.
+    Transfer(transfer::TransferArgs),
 }
 
 fn main() -> Result<()> {
@@ -57,5 +62,6 @@ fn main() -> Result<()> {
         Some(Command::Show(args)) => show::run(&args),
         Some(Command::Review(args)) => review::run(&args),
         Some(Command::Experiment(args)) => experiment::run(&args),
+        Some(Command::Transfer(args)) => transfer::run(&args),
     }
 }

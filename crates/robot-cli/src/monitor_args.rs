@@ -1,6 +1,7 @@
 //! Where the monitor is: the flags shared by `learn` and `test`.
 
 use std::net::{SocketAddr, ToSocketAddrs};
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use anyhow::{Context, Result};
@@ -28,6 +29,10 @@ pub(crate) struct MonitorArgs {
     /// detections).
     #[arg(long)]
     noiseless: bool,
+    /// The embedded or in-process world's configuration (JSON, the `sim::WorldConfig` shape, as the monitor
+    /// server's `--world-config` reads it), e.g. `worlds/real-robot.json`; `--noiseless` then takes its noise away.
+    #[arg(long, value_name = "FILE", conflicts_with = "monitor")]
+    world: Option<PathBuf>,
     /// Connection attempts after a lost connection before giving up.
     #[arg(long, default_value_t = 10, value_name = "N")]
     reconnect_attempts: u32,
@@ -47,11 +52,13 @@ impl MonitorArgs {
             initial_delay: Duration::from_millis(self.reconnect_delay_ms),
             max_delay: Duration::from_millis(self.reconnect_max_delay_ms),
         };
-        let world = if self.noiseless {
-            WorldConfig::noiseless()
-        } else {
-            WorldConfig::default()
+        let mut world = match &self.world {
+            Some(path) => read_world(path)?,
+            None => WorldConfig::default(),
         };
+        if self.noiseless {
+            world = world.without_noise();
+        }
         let seed = self.world_seed.unwrap_or(seed);
         Ok(match &self.monitor {
             Some(address) => {
@@ -77,4 +84,16 @@ impl MonitorArgs {
             },
         })
     }
+}
+
+/// Reads and validates a world configuration file.
+pub(crate) fn read_world(path: &Path) -> Result<WorldConfig> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let world: WorldConfig = serde_json::from_str(&text)
+        .with_context(|| format!("parsing the world configuration {}", path.display()))?;
+    world
+        .validate()
+        .with_context(|| format!("invalid world configuration {}", path.display()))?;
+    Ok(world)
 }

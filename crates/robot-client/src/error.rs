@@ -80,6 +80,14 @@ pub enum ClientError {
         /// What is wrong with it.
         reason: String,
     },
+    /// A seed population could not be read or does not fit the learning.
+    #[error("seed population {path}: {reason}")]
+    SeedPopulation {
+        /// The run directory or controller file it was read from.
+        path: PathBuf,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// The learning's log could not be created.
     #[error("the log {path}")]
     Log {

@@ -5,6 +5,7 @@ use ga::GaConfig;
 use nalgebra::Point2;
 use serde::{Deserialize, Serialize};
 
+use super::{Evaluation, SeedPopulation};
 use crate::error::ClientError;
 use crate::layers::behaviour::{Behaviours, BehavioursFile, LearnedBehaviour, Nearness};
 use crate::layers::{AvoidConfig, SearchConfig};
@@ -107,6 +108,13 @@ pub struct LearningConfig {
     pub avoid: AvoidConfig,
     /// The antecedents of the learned behaviours and the walking-command singletons.
     pub behaviours: BehavioursFile,
+    /// How the GA is told an individual's fitness (default the paper's).
+    #[serde(default)]
+    pub evaluation: Evaluation,
+    /// The first generation of the behaviours that do not start from random chromosomes (transfer), and where it
+    /// came from.
+    #[serde(default)]
+    pub seed_population: Option<SeedPopulation>,
 }
 
 impl Default for LearningConfig {
@@ -128,6 +136,8 @@ impl Default for LearningConfig {
             search: SearchConfig::default(),
             avoid: AvoidConfig::default(),
             behaviours: Behaviours::paper_default().file().clone(),
+            evaluation: Evaluation::Paper,
+            seed_population: None,
         }
     }
 }
@@ -212,7 +222,31 @@ impl LearningConfig {
         if !(self.placement_margin_mm.is_finite() && self.placement_margin_mm >= 0.0) {
             return invalid("placement_margin_mm", "must be a distance of at least 0 mm");
         }
-        Behaviours::from_file(self.behaviours.clone())
+        let behaviours = Behaviours::from_file(self.behaviours.clone())?;
+        if let Some(seed) = &self.seed_population {
+            for behaviour in LearnedBehaviour::ALL {
+                let Some(population) = &seed.populations[behaviour] else {
+                    continue;
+                };
+                let rules = behaviours.rule_count(behaviour);
+                let fits = population.len() == self.ga.population_size
+                    && population.iter().all(|chromosome| {
+                        chromosome.genes().len() == rules
+                            && chromosome
+                                .genes()
+                                .iter()
+                                .all(|&gene| gene < behaviours.singleton_count())
+                    });
+                if !fits {
+                    return invalid(
+                        "seed_population",
+                        "must hold population-size chromosomes of the behaviour's rule count, each gene a walking \
+                         command",
+                    );
+                }
+            }
+        }
+        Ok(behaviours)
     }
 }
 

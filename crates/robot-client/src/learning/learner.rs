@@ -12,9 +12,9 @@ use sim::{OnboardReadings, Pose, WalkingCommand};
 use super::episode::{random_start, shared_start_rng};
 use super::run_end::{detect_end, robot_pose};
 use super::{
-    Checkpoint, ControlPeriodRecord, DiscardedRun, EpisodeStarts, Fitness, LearningConfig,
-    LearningObserver, LearningState, LearningSummary, RunDirectory, RunRecord, Schedule,
-    TransitionRecord,
+    Checkpoint, ControlPeriodRecord, DiscardedRun, EpisodeStarts, Evaluation, Fitness,
+    LearningConfig, LearningObserver, LearningState, LearningSummary, RunDirectory, RunRecord,
+    Schedule, TransitionRecord,
 };
 use crate::error::ClientError;
 use crate::layers::behaviour::{Behaviours, LearnedBehaviour, PerBehaviour, RunEnd, Situation};
@@ -547,7 +547,12 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
     ) -> Result<(), ClientError> {
         let trials = &mut self.state.trials[run.behaviour];
         let trial = trials.runs;
-        let individual_fitness = trials.add(fitness.value, self.config.runs_per_individual);
+        let mut individual_fitness = trials.add(fitness.value, self.config.runs_per_individual);
+        if self.config.evaluation == Evaluation::MeanOfEvaluations {
+            let mean =
+                self.state.fitness_memory[run.behaviour].add(&candidate.chromosome, fitness.value);
+            individual_fitness = individual_fitness.map(|_| mean);
+        }
         let engine = self.state.engine_mut(run.behaviour).ok_or_else(|| {
             ClientError::Protocol("a learning run of a behaviour without a GA".into())
         })?;

@@ -5,23 +5,27 @@
 mod checkpoint;
 mod config;
 mod episode;
+mod evaluation;
 mod fitness;
 mod learner;
 mod observer;
 mod records;
 mod run_directory;
 mod run_end;
+mod seed_population;
 mod state;
 mod summary;
 mod time_budget;
 
 pub use self::checkpoint::Checkpoint;
 pub use self::config::{EpisodeStarts, LearningConfig, Schedule, default_targets};
+pub use self::evaluation::{Evaluation, FitnessMemory, Remembered};
 pub use self::fitness::{FITNESS_DISTANCE_MM, Fitness};
 pub use self::learner::Learner;
 pub use self::observer::{LearningObserver, NoopObserver};
 pub use self::records::{ControlPeriodRecord, DiscardedRun, RunRecord, TransitionRecord};
 pub use self::run_directory::{LOG_FILE, RunDirectory};
+pub use self::seed_population::{SeedKind, SeedPopulation, SeedSource};
 pub use self::state::{LearningState, Trials};
 pub use self::summary::{BehaviourSummary, LearningSummary};
 pub use self::time_budget::TimeBudget;

@@ -8,7 +8,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use sim::{BallSighting, Pose, RobotId};
 
-use super::{LearningConfig, TimeBudget};
+use super::{FitnessMemory, LearningConfig, TimeBudget};
 use crate::error::ClientError;
 use crate::layers::behaviour::{Behaviours, LearnedBehaviour, PerBehaviour};
 use crate::layers::{BallSearching, CognitionState, ObstacleAvoiding};
@@ -51,6 +51,9 @@ pub struct LearningState {
     /// Where the simulated time went so far.
     #[serde(default)]
     pub time: TimeBudget,
+    /// With the noise-robust evaluation: every run's fitness per chromosome, per behaviour.
+    #[serde(default)]
+    pub fitness_memory: PerBehaviour<FitnessMemory>,
 }
 
 /// The runs that evaluated the current individual so far; the GA is told their mean when they are complete.
@@ -108,12 +111,21 @@ impl LearningState {
                 if !learned.contains(&behaviour) {
                     return Ok(None);
                 }
-                Ok(Some(Engine::new(
-                    ga,
-                    behaviours.rule_count(behaviour),
-                    behaviours.singleton_count(),
-                    seed,
-                )?))
+                let seeded = config
+                    .seed_population
+                    .as_ref()
+                    .and_then(|seed| seed.populations[behaviour].clone());
+                Ok(Some(match seeded {
+                    Some(population) => {
+                        Engine::with_population(ga, behaviours.singleton_count(), population, seed)?
+                    }
+                    None => Engine::new(
+                        ga,
+                        behaviours.rule_count(behaviour),
+                        behaviours.singleton_count(),
+                        seed,
+                    )?,
+                }))
             };
         let ball_chasing = engine(LearnedBehaviour::BallChasing, config.ga)?;
         let position_reaching = engine(LearnedBehaviour::PositionReaching, config.ga)?;
@@ -134,6 +146,7 @@ impl LearningState {
             next_episode: learned[0],
             trials: PerBehaviour::default(),
             time: TimeBudget::default(),
+            fitness_memory: PerBehaviour::default(),
         })
     }
 
