@@ -16,6 +16,8 @@ mod show;
 mod test;
 mod transfer;
 
+use std::process::ExitCode;
+
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 
@@ -49,12 +51,25 @@ enum Command {
     Transfer(transfer::TransferArgs),
 }
 
-fn main() -> Result<()> {
+fn main() -> ExitCode {
     tracing_subscriber::fmt()
         .with_env_filter(tracing_subscriber::EnvFilter::from_default_env())
         .with_writer(std::io::stderr)
         .init();
     let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) => {
+            // The chain of causes on one line; no backtrace, whatever RUST_BACKTRACE says: a user's mistake is
+            // not a crash.
+            eprintln!("error: {error:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// Runs the command the line asks for.
+fn run(cli: Cli) -> Result<()> {
     match cli.command {
         None => learn::run(&cli.learn),
         Some(Command::Learn(args)) => learn::run(&args),

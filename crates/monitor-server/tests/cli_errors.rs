@@ -1,0 +1,39 @@
+//! A user's mistake on the server's command line is one clear line on stderr and a failing exit status, never a
+//! stack backtrace, even with `RUST_BACKTRACE=1` set.
+
+use std::process::Command;
+
+#[test]
+fn a_missing_world_file_is_one_line_naming_it() {
+    let output = Command::new(env!("CARGO_BIN_EXE_monitor-server"))
+        .args([
+            "--world-config",
+            "/nonexistent/world.json",
+            "--print-world-config",
+        ])
+        .env("RUST_BACKTRACE", "1")
+        .output()
+        .expect("the binary runs");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success());
+    assert!(!stderr.contains("backtrace"), "no backtrace: {stderr}");
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "one line: {stderr}");
+    assert!(lines[0].starts_with("error: "), "{stderr}");
+    assert!(
+        lines[0].contains("/nonexistent/world.json"),
+        "names the file: {stderr}"
+    );
+}
+
+#[test]
+fn the_printed_world_reads_back_as_the_world_it_describes() {
+    let output = Command::new(env!("CARGO_BIN_EXE_monitor-server"))
+        .args(["--slip-probability", "0.3", "--print-world-config"])
+        .output()
+        .expect("the binary runs");
+    assert!(output.status.success());
+    let world: sim::WorldConfig = serde_json::from_slice(&output.stdout).unwrap();
+    world.validate().unwrap();
+    assert_eq!(world.motion.slip.probability, 0.3);
+}

@@ -1,0 +1,44 @@
+//! A user's mistake on the command line is one clear line on stderr and a failing exit status, never a stack
+//! backtrace, even with `RUST_BACKTRACE=1` set (as it is in this project's environment).
+
+use std::process::Command;
+
+fn robot_client(args: &[&str]) -> (bool, String) {
+    let output = Command::new(env!("CARGO_BIN_EXE_robot-client"))
+        .args(args)
+        .env("RUST_BACKTRACE", "1")
+        .output()
+        .expect("the binary runs");
+    (
+        output.status.success(),
+        String::from_utf8_lossy(&output.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn a_missing_controller_file_is_one_line_naming_it() {
+    let (ok, stderr) = robot_client(&["test", "/nonexistent/gen-029.json"]);
+    assert!(!ok, "a failing exit status");
+    assert!(!stderr.contains("backtrace"), "no backtrace: {stderr}");
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "one line: {stderr}");
+    assert!(lines[0].starts_with("error: "), "{stderr}");
+    assert!(
+        lines[0].contains("/nonexistent/gen-029.json"),
+        "names the file: {stderr}"
+    );
+}
+
+#[test]
+fn a_bad_world_file_says_what_is_wrong_with_it() {
+    let dir = std::env::temp_dir().join(format!("robot-cli-errors-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let world = dir.join("world.json");
+    std::fs::write(&world, "{\"pitch\": 3}").unwrap();
+    let (ok, stderr) = robot_client(&["--world", world.to_str().unwrap(), "--in-process"]);
+    assert!(!ok);
+    assert!(!stderr.contains("backtrace"), "no backtrace: {stderr}");
+    assert!(stderr.starts_with("error: "), "{stderr}");
+    assert!(stderr.contains("world.json"), "names the file: {stderr}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
