@@ -1,5 +1,6 @@
 //! `monitor-server`: the global monitor over TCP, hosting the simulated pitch. See `PROTOCOL.md`.
 
+use std::io::IsTerminal as _;
 use std::net::SocketAddr;
 use std::process::ExitCode;
 use std::time::Duration;
@@ -83,6 +84,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
         )
         .with_writer(std::io::stderr)
+        // Colours for a person at a terminal, plain text for a pipe or a file.
+        .with_ansi(std::io::stderr().is_terminal())
         .init();
     let world = cli.world.world_config()?;
     if cli.print_world_config {

@@ -1,5 +1,6 @@
-//! A user's mistake on the command line is one clear line on stderr and a failing exit status, never a stack
-//! backtrace, even with `RUST_BACKTRACE=1` set (as it is in this project's environment).
+//! What the binary writes to stderr: a user's mistake is one clear line and a failing exit status, never a stack
+//! backtrace, even with `RUST_BACKTRACE=1` set (as it is in this project's environment); log lines carry colour
+//! codes only on a terminal.
 
 use std::process::Command;
 
@@ -40,5 +41,35 @@ fn a_bad_world_file_says_what_is_wrong_with_it() {
     assert!(!stderr.contains("backtrace"), "no backtrace: {stderr}");
     assert!(stderr.starts_with("error: "), "{stderr}");
     assert!(stderr.contains("world.json"), "names the file: {stderr}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn log_lines_to_a_pipe_carry_no_colour_codes() {
+    let dir = std::env::temp_dir().join(format!("robot-cli-colour-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let output = Command::new(env!("CARGO_BIN_EXE_robot-client"))
+        .args([
+            "--quiet",
+            "--no-log",
+            "--generations",
+            "1",
+            "--population",
+            "2",
+        ])
+        .args(["--max-run-time", "2", "--out", dir.to_str().unwrap()])
+        .env("RUST_LOG", "info")
+        .output()
+        .expect("the binary runs");
+    assert!(output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("embedded monitor server started"),
+        "{stderr}"
+    );
+    assert!(
+        !stderr.contains('\u{1b}'),
+        "no escape codes in a pipe: {stderr:?}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
