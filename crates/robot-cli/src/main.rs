@@ -25,7 +25,13 @@ use clap::{Parser, Subcommand};
 /// The robot of "GA-based Learning in Behaviour Based Robotics" (Gu, Hu, Reynolds, Tsang, 2003): it learns
 /// ball-chasing and position-reaching on-line, talking to the global monitor over TCP.
 #[derive(Debug, Parser)]
-#[command(name = "robot-client", version, args_conflicts_with_subcommands = true)]
+#[command(
+    name = "robot-client",
+    version,
+    args_conflicts_with_subcommands = true,
+    // `--mutation -0.1` reaches the value parser (and its clear error), not clap's "unexpected argument '-0'".
+    allow_negative_numbers = true
+)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
@@ -36,19 +42,25 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Learn ball-chasing and position-reaching (the default when no command is given).
+    #[command(allow_negative_numbers = true)]
     Learn(learn::LearnArgs),
     /// Run a saved controller once from a given or random start; print where it ended, why, and its fitness.
+    #[command(allow_negative_numbers = true)]
     Test(test::TestArgs),
     /// Print a controller's rules in words, evaluate it at given inputs, export it to FLL.
+    #[command(allow_negative_numbers = true)]
     Show(show::ShowArgs),
     /// Review a learning's MCAP log: its configuration and, per behaviour, the table of generations; `--plots`
     /// writes the figures.
+    #[command(allow_negative_numbers = true)]
     Review(review::ReviewArgs),
     /// Run the paper's simulated experiments over many seeds with baselines; write a results table, CSV files and
     /// figures.
+    #[command(allow_negative_numbers = true)]
     Experiment(experiment::ExperimentArgs),
     /// Run the transfer experiment: a simulation learning per seed, then on-line learnings at the paper's budget
     /// in a world that stands for the real robot, from scratch and seeded from the simulation.
+    #[command(allow_negative_numbers = true)]
     Transfer(transfer::TransferArgs),
 }
 

@@ -35,7 +35,8 @@ pub(crate) struct TestArgs {
     /// T, the maximum time of the run, in seconds of simulated time.
     #[arg(long, default_value_t = 30.0, value_name = "S")]
     max_run_time: f64,
-    /// Print the robot's path (the monitor's poses) as CSV lines `x_mm,y_mm,heading_deg`.
+    /// Print the robot's path (the monitor's poses) as CSV: a header line `x_mm,y_mm,heading_deg`, then one line per
+    /// pose.
     #[arg(long)]
     path: bool,
 }
@@ -70,14 +71,14 @@ pub(crate) fn run(args: &TestArgs) -> Result<()> {
             reached += 1;
         }
         println!(
-            "{} from ({:.0}, {:.0}, {:.0}°), ball at ({:.0}, {:.0}): ended {:?}{} after {:.1} s, fitness {}",
+            "{} from ({:.0}, {:.0}, {:.0}°), ball at ({:.0}, {:.0}): ended {}{} after {:.1} s, fitness {}",
             report.behaviour,
             start.position.x,
             start.position.y,
             start.heading.to_degrees(),
             report.ball_start.x,
             report.ball_start.y,
-            report.end,
+            report.end.name(),
             report.end_pose.map_or_else(String::new, |p| format!(
                 " at ({:.0}, {:.0}, {:.0}°)",
                 p.position.x,
@@ -94,6 +95,7 @@ pub(crate) fn run(args: &TestArgs) -> Result<()> {
             ),
         );
         if args.path {
+            println!("x_mm,y_mm,heading_deg");
             for pose in &report.path {
                 println!(
                     "{:.1},{:.1},{:.1}",

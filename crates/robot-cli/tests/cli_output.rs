@@ -73,3 +73,55 @@ fn log_lines_to_a_pipe_carry_no_colour_codes() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_negative_number_reaches_the_settings_check() {
+    let (ok, stderr) = robot_client(&["--mutation", "-0.1", "--quiet", "--in-process"]);
+    assert!(!ok);
+    assert!(!stderr.contains("unexpected argument"), "{stderr}");
+    assert!(stderr.contains("mutation_probability"), "{stderr}");
+}
+
+#[test]
+fn a_test_names_its_end_as_the_log_does_and_its_path_csv_has_a_header() {
+    let dir = std::env::temp_dir().join(format!("robot-cli-path-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let run = Command::new(env!("CARGO_BIN_EXE_robot-client"))
+        .args(["--quiet", "--no-log", "--in-process", "--generations", "1"])
+        .args(["--population", "2", "--out", dir.to_str().unwrap()])
+        .output()
+        .expect("the binary runs");
+    assert!(run.status.success());
+    let controller = dir.join("position_reaching/gen-000.json");
+    let output = Command::new(env!("CARGO_BIN_EXE_robot-client"))
+        .args([
+            "test",
+            controller.to_str().unwrap(),
+            "--in-process",
+            "--path",
+        ])
+        .args(["--start", "-1000,-500,-90"])
+        .output()
+        .expect("the binary runs");
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(output.status.success(), "{stdout}");
+    let mut lines = stdout.lines();
+    let summary = lines.next().unwrap();
+    assert!(
+        summary.contains("from (-1000, -500, -90°)"),
+        "a negative start: {summary}"
+    );
+    assert!(
+        ["target_reached", "timed_out", "obstacle"]
+            .iter()
+            .any(|end| summary.contains(&format!("ended {end}"))),
+        "snake_case, as in the log: {summary}"
+    );
+    assert_eq!(lines.next(), Some("x_mm,y_mm,heading_deg"));
+    assert!(
+        lines
+            .next()
+            .is_some_and(|line| line.split(',').count() == 3)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
