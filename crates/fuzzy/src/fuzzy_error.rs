@@ -154,5 +154,13 @@ pub enum FuzzyError {
     },
     /// A controller file is not valid JSON of the expected shape (the message names the field, line and column).
     #[error("bad controller file: {0}")]
-    Json(#[from] serde_json::Error),
+    Json(serde_json::Error),
+}
+
+// By hand rather than `#[from]`: the message already says the inner error, which as a `source` would be said a
+// second time by every printer of the chain (`anyhow`'s `{:#}`).
+impl From<serde_json::Error> for FuzzyError {
+    fn from(error: serde_json::Error) -> Self {
+        FuzzyError::Json(error)
+    }
 }

@@ -79,7 +79,11 @@ fn a_negative_number_reaches_the_settings_check() {
     let (ok, stderr) = robot_client(&["--mutation", "-0.1", "--quiet", "--in-process"]);
     assert!(!ok);
     assert!(!stderr.contains("unexpected argument"), "{stderr}");
-    assert!(stderr.contains("mutation_probability"), "{stderr}");
+    assert_eq!(
+        stderr.matches("mutation_probability").count(),
+        1,
+        "said once, not again as its own cause: {stderr}"
+    );
 }
 
 #[test]
@@ -124,4 +128,19 @@ fn a_test_names_its_end_as_the_log_does_and_its_path_csv_has_a_header() {
             .is_some_and(|line| line.split(',').count() == 3)
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_cause_is_said_once() {
+    let (ok, stderr) = robot_client(&["--resume", "/nonexistent/run", "--quiet"]);
+    assert!(!ok);
+    assert!(
+        stderr.contains("/nonexistent/run/checkpoint.json"),
+        "{stderr}"
+    );
+    assert_eq!(
+        stderr.matches("No such file or directory").count(),
+        1,
+        "{stderr}"
+    );
 }

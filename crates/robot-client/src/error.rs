@@ -54,16 +54,16 @@ pub enum ClientError {
     Behaviours(String),
     /// A controller could not be built or read.
     #[error("fuzzy controller: {0}")]
-    Fuzzy(#[from] fuzzy::FuzzyError),
+    Fuzzy(fuzzy::FuzzyError),
     /// The GA refused a setting or a report.
     #[error("genetic algorithm: {0}")]
-    Ga(#[from] ga::GaError),
+    Ga(ga::GaError),
     /// The simulated world refused something (in-process link only).
     #[error("simulation: {0}")]
-    Sim(#[from] sim::SimError),
+    Sim(sim::SimError),
     /// The embedded monitor server could not start.
     #[error("embedded monitor server: {0}")]
-    Server(#[from] monitor_server::ServerError),
+    Server(monitor_server::ServerError),
     /// A learning setting is out of range.
     #[error("invalid setting `{field}`: {reason}")]
     InvalidConfig {
@@ -98,12 +98,12 @@ pub enum ClientError {
         source: Box<dyn std::error::Error + Send + Sync>,
     },
     /// Reading or writing a file failed.
-    #[error("{path}: {source}")]
+    #[error("{path}: {error}")]
     Io {
         /// The file or directory concerned.
         path: PathBuf,
         /// The underlying error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
 }
 
@@ -118,7 +118,33 @@ impl ClientError {
     pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> ClientError {
         ClientError::Io {
             path: path.into(),
-            source,
+            error: source,
         }
+    }
+}
+
+// By hand rather than `#[from]`: the message already says the inner error, which as a `source` would be said a
+// second time by every printer of the chain (`anyhow`'s `{:#}`).
+impl From<fuzzy::FuzzyError> for ClientError {
+    fn from(error: fuzzy::FuzzyError) -> Self {
+        ClientError::Fuzzy(error)
+    }
+}
+
+impl From<ga::GaError> for ClientError {
+    fn from(error: ga::GaError) -> Self {
+        ClientError::Ga(error)
+    }
+}
+
+impl From<sim::SimError> for ClientError {
+    fn from(error: sim::SimError) -> Self {
+        ClientError::Sim(error)
+    }
+}
+
+impl From<monitor_server::ServerError> for ClientError {
+    fn from(error: monitor_server::ServerError) -> Self {
+        ClientError::Server(error)
     }
 }

@@ -9,17 +9,16 @@ use robot_client::ClientError;
 #[non_exhaustive]
 pub enum LogError {
     /// A file could not be created, read or written.
-    #[error("{path}: {source}")]
+    #[error("{path}: {error}")]
     Io {
         /// The file.
         path: PathBuf,
         /// What the system said.
-        #[source]
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// The MCAP writer failed (the log stops at the first failure; the learning goes on).
     #[error("writing the MCAP log: {0}")]
-    Write(#[from] mcap::McapError),
+    Write(mcap::McapError),
     /// The file is not an MCAP file at all (wrong magic bytes).
     #[error("{path} is not an MCAP file (it does not start with the MCAP magic bytes)")]
     NotMcap {
@@ -60,7 +59,15 @@ impl LogError {
     pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> LogError {
         LogError::Io {
             path: path.into(),
-            source,
+            error: source,
         }
+    }
+}
+
+// By hand rather than `#[from]`: the message already says the inner error, which as a `source` would be said a
+// second time by every printer of the chain (`anyhow`'s `{:#}`).
+impl From<mcap::McapError> for LogError {
+    fn from(error: mcap::McapError) -> Self {
+        LogError::Write(error)
     }
 }
