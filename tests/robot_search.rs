@@ -80,6 +80,7 @@ fn the_search_finds_the_ball_anywhere_within_30_seconds() {
     );
     // The far corner takes a walk across the pitch: the bound is not met by a ball found at once.
     assert!(longest > 100, "longest search {longest} periods");
+    eprintln!("the longest search took {longest} periods");
 }
 
 #[test]

@@ -146,11 +146,7 @@ impl ExperimentResults {
             }
             let spread = |f: &dyn Fn(&SeedOutcome) -> f64, scale: f64, digits: usize| {
                 let values: Vec<f64> = seeds.iter().map(|o| f(o) * scale).collect();
-                let (low, high) = values
-                    .iter()
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
-                        (l.min(v), h.max(v))
-                    });
+                let (low, high) = range(&values);
                 format!(
                     "{:.digits$} ({low:.digits$}–{high:.digits$})",
                     median(&values)
@@ -446,6 +442,15 @@ impl ExperimentResults {
         }
         csv
     }
+}
+
+/// The smallest and the largest of `values` (∞ and −∞ when there are none).
+pub(crate) fn range(values: &[f64]) -> (f64, f64) {
+    values
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(low, high), &v| {
+            (low.min(v), high.max(v))
+        })
 }
 
 pub(crate) fn median(values: &[f64]) -> f64 {

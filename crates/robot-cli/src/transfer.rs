@@ -19,7 +19,8 @@ const REAL_ROBOT_WORLD: &str = include_str!("../../../worlds/real-robot.json");
 
 #[derive(Debug, Clone, Args)]
 pub(crate) struct TransferArgs {
-    /// The output directory (results.md, seeds.csv, figures/, timing.txt); must be new or empty.
+    /// The output directory (results.md, seeds.csv, simulations.json, figures/, timing.txt); must be new or
+    /// empty.
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
     /// The world that stands for the real robot (JSON, the `sim::WorldConfig` shape) [default: the shipped
@@ -95,9 +96,12 @@ impl TransferArgs {
 pub(crate) fn run(args: &TransferArgs) -> Result<()> {
     let config = args.config()?;
     // Refused before hours of learning, not after.
-    if std::fs::read_dir(&args.out).is_ok_and(|mut entries| entries.next().is_some()) {
+    let used = args.out.exists()
+        && std::fs::read_dir(&args.out).map_or(true, |mut entries| entries.next().is_some());
+    if used {
         bail!(
-            "{} is not empty: give a new directory (the transfer experiment does not overwrite results)",
+            "{} is not a new or empty directory: give a new one (the transfer experiment does not overwrite \
+             results)",
             args.out.display()
         );
     }

@@ -12,7 +12,7 @@ use super::run::{SavedSimulations, Tested, TransferResults};
 use crate::error::ExperimentError;
 use crate::figures::{Series, fitness_figure};
 use crate::mann_whitney::MannWhitney;
-use crate::report::{curves_of, mean_std, median};
+use crate::report::{curves_of, mean_std, median, range};
 use robot_client::layers::behaviour::LearnedBehaviour;
 use robot_log::plots::{register_font, title};
 
@@ -58,8 +58,7 @@ fn percent(successes: f64, starts: usize) -> f64 {
 /// Median, mean ± std and range of test success rates, in %.
 fn rates(values: &[f64]) -> String {
     let (mean, std) = mean_std(values);
-    let low = values.iter().copied().fold(f64::INFINITY, f64::min);
-    let high = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let (low, high) = range(values);
     format!(
         "{:.1} % | {mean:.1} % ± {std:.1} | {low:.0}–{high:.0} %",
         median(values)
@@ -243,7 +242,7 @@ impl TransferResults {
                 if values.is_empty() {
                     continue;
                 }
-                let low = values.iter().copied().fold(f64::INFINITY, f64::min);
+                let (low, _) = range(&values);
                 let med = median(&values);
                 let _ = writeln!(
                     md,

@@ -174,8 +174,8 @@ pub fn run_transfer(
 }
 
 /// As [`run_transfer`], but with the simulation learnings of an earlier run (its [`SavedSimulations`], e.g. read
-/// from its `simulations.json`) instead of learning them again; their controllers are tested again in this
-/// target world.
+/// from its `simulations.json`) instead of learning them again; their controllers are tested again, in both
+/// worlds, from this configuration's test starts.
 ///
 /// # Errors
 ///
@@ -217,15 +217,15 @@ pub fn run_transfer_from(
                 });
             }
             let mut simulations = saved.simulations;
+            // Tested again in both worlds: the test starts, the thresholds and the target world may have changed.
             for simulation in &mut simulations {
                 for b in &mut simulation.behaviours {
-                    b.in_target = test(
-                        config,
-                        &behaviours,
-                        b.behaviour,
-                        &b.controller,
-                        &config.target_world,
-                    )?;
+                    for (world, tested) in [
+                        (&config.simulation_world, &mut b.in_simulation),
+                        (&config.target_world, &mut b.in_target),
+                    ] {
+                        *tested = test(config, &behaviours, b.behaviour, &b.controller, world)?;
+                    }
                 }
             }
             simulations

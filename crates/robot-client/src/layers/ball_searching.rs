@@ -211,7 +211,7 @@ impl BallSearching {
             return command;
         }
         // Turn away towards the side the search is heading for, and walk on once the way is clear.
-        let left = match (self.destination(pose, pitch), pose) {
+        let left = match (self.destination(pitch), pose) {
             (Some(target), Some(pose)) => pose.bearing_to(target) >= 0.0,
             _ => self.last_seen_left,
         };
@@ -222,10 +222,10 @@ impl BallSearching {
     }
 
     /// Where the search is walking to now, if anywhere.
-    fn destination(&self, pose: Option<Pose>, pitch: &Pitch) -> Option<Point2<f64>> {
+    fn destination(&self, pitch: &Pitch) -> Option<Point2<f64>> {
         match self.phase {
             Phase::Recall { .. } => self.remembered,
-            Phase::Travel { vantage, .. } => pose.map(|_| vantage_points(pitch)[vantage]),
+            Phase::Travel { vantage, .. } => Some(vantage_points(pitch)[vantage]),
             Phase::Scan { .. } | Phase::BlindWalk { .. } => None,
         }
     }

@@ -5,7 +5,7 @@ use ga::GaConfig;
 use nalgebra::Point2;
 use serde::{Deserialize, Serialize};
 
-use super::{Evaluation, SeedPopulation};
+use super::{Evaluation, SeedPopulation, check_fits};
 use crate::error::ClientError;
 use crate::layers::behaviour::{Behaviours, BehavioursFile, LearnedBehaviour, Nearness};
 use crate::layers::{AvoidConfig, SearchConfig};
@@ -228,21 +228,11 @@ impl LearningConfig {
                 let Some(population) = &seed.populations[behaviour] else {
                     continue;
                 };
-                let rules = behaviours.rule_count(behaviour);
-                let fits = population.len() == self.ga.population_size
-                    && population.iter().all(|chromosome| {
-                        chromosome.genes().len() == rules
-                            && chromosome
-                                .genes()
-                                .iter()
-                                .all(|&gene| gene < behaviours.singleton_count())
-                    });
-                if !fits {
-                    return invalid(
-                        "seed_population",
-                        "must hold population-size chromosomes of the behaviour's rule count, each gene a walking \
-                         command",
-                    );
+                if population.len() != self.ga.population_size {
+                    return invalid("seed_population", "must hold population-size chromosomes");
+                }
+                if let Err(reason) = check_fits(population, behaviour, &behaviours) {
+                    return invalid("seed_population", &reason);
                 }
             }
         }

@@ -120,16 +120,4 @@ impl FitnessMemory {
                 if better { entry } else { best }
             })
     }
-
-    /// How many distinct chromosomes were run.
-    #[must_use]
-    pub fn len(&self) -> usize {
-        self.entries.len()
-    }
-
-    /// Whether nothing was run yet.
-    #[must_use]
-    pub fn is_empty(&self) -> bool {
-        self.entries.is_empty()
-    }
 }

@@ -259,7 +259,6 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
         self.monitor.place_ball(ball)?;
         // The robot put the ball there itself, so that is where it looks first.
         self.state.search.remember_ball(ball);
-        self.state.time.end_search();
         self.state.cognition = CognitionState::episode_start(behaviour);
         self.state.search.restart();
         self.state.last_ball = None;

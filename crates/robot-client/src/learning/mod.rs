@@ -32,3 +32,4 @@ pub use self::time_budget::TimeBudget;
 
 pub(crate) use self::episode::random_start;
 pub(crate) use self::run_end::{detect_end, robot_pose};
+pub(crate) use self::seed_population::check_fits;

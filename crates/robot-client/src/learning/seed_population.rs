@@ -146,7 +146,9 @@ fn read_source(path: &Path) -> Result<(SeedKind, Found), String> {
     ))
 }
 
-fn check_fits(
+/// Checks that `chromosomes` are `behaviour`'s under `behaviours`: at least one, each with one gene per rule and
+/// every gene a walking command.
+pub(crate) fn check_fits(
     chromosomes: &[Chromosome],
     behaviour: LearnedBehaviour,
     behaviours: &Behaviours,

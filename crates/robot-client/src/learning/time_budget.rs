@@ -36,7 +36,7 @@ pub struct TimeBudget {
     pub obstacle_avoiding_ns: u64,
     /// Time inside scored runs, from each run's start to its end.
     pub scored_runs_ns: u64,
-    /// Searches that ended (by finding the ball, or by an episode's placement).
+    /// Searches that ended (by finding the ball).
     pub searches: u64,
     /// The longest search that ended.
     pub longest_search_ns: u64,
