@@ -1,5 +1,6 @@
 //! End-to-end tests: the monitor server and the robot client over real TCP on loopback.
 
+mod raw_client;
 mod robot_experiment;
 mod robot_fsm_and_fitness;
 mod robot_learning;
@@ -9,5 +10,7 @@ mod robot_resume;
 mod robot_search;
 mod robot_transfer;
 mod robot_trials;
+mod server_poison;
 mod server_protocol;
+mod server_stall;
 mod util;

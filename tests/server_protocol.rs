@@ -1,115 +1,13 @@
 //! The monitor server over real TCP: the handshake, the services, the clock, and every kind of bad input.
 
-use std::io::{BufRead, BufReader, Read, Write};
-use std::net::{SocketAddr, TcpStream};
+use std::net::SocketAddr;
 use std::time::Duration;
 
 use monitor_server::protocol::{ClockMode, ErrorCode, Response, ResponseFrame};
 use monitor_server::{BackgroundServer, Config, ServerError};
-use serde_json::{Value, json};
-use sim::WorldConfig;
+use serde_json::json;
 
-/// A raw line-level client, so tests can send anything, well-formed or not.
-struct RawClient {
-    reader: BufReader<TcpStream>,
-    writer: TcpStream,
-}
-
-impl RawClient {
-    fn connect(address: SocketAddr) -> RawClient {
-        let stream = TcpStream::connect(address).unwrap();
-        stream
-            .set_read_timeout(Some(Duration::from_secs(20)))
-            .unwrap();
-        RawClient {
-            reader: BufReader::new(stream.try_clone().unwrap()),
-            writer: stream,
-        }
-    }
-
-    fn send_raw(&mut self, bytes: &[u8]) {
-        self.writer.write_all(bytes).unwrap();
-    }
-
-    fn send(&mut self, frame: Value) {
-        self.send_raw(format!("{frame}\n").as_bytes());
-    }
-
-    /// The next frame, or `None` when the server closed the connection.
-    fn receive(&mut self) -> Option<ResponseFrame> {
-        let mut line = String::new();
-        match self.reader.read_line(&mut line) {
-            Ok(0) => None,
-            Ok(_) => Some(
-                serde_json::from_str(&line).unwrap_or_else(|e| panic!("bad frame {line}: {e}")),
-            ),
-            Err(error) if error.kind() == std::io::ErrorKind::ConnectionReset => None,
-            Err(error) => panic!("read failed: {error}"),
-        }
-    }
-
-    fn request(&mut self, frame: Value) -> ResponseFrame {
-        self.send(frame);
-        self.receive()
-            .expect("the server closed instead of answering")
-    }
-
-    /// The next frame that answers a request, skipping pushes.
-    fn reply(&mut self) -> ResponseFrame {
-        loop {
-            let frame = self
-                .receive()
-                .expect("the server closed instead of answering");
-            if frame.id.is_some() {
-                return frame;
-            }
-        }
-    }
-
-    fn hello(address: SocketAddr, role: &str) -> RawClient {
-        let mut client = RawClient::connect(address);
-        let welcome = client.request(json!({"id": 0, "type": "hello", "version": 1, "role": role}));
-        assert!(
-            matches!(welcome.response, Response::Welcome { .. }),
-            "{welcome:?}"
-        );
-        client
-    }
-
-    fn walk(&mut self, id: u64, command: &str) -> ResponseFrame {
-        self.send(json!({"id": id, "type": "walk", "command": command}));
-        self.reply()
-    }
-
-    /// Reads until the server closes; true if it did (a reset counts: the server closed with our bytes unread).
-    fn closed(&mut self) -> bool {
-        let mut rest = Vec::new();
-        match self.reader.read_to_end(&mut rest) {
-            Ok(_) => true,
-            Err(error) => error.kind() == std::io::ErrorKind::ConnectionReset,
-        }
-    }
-}
-
-fn expect_error(frame: &ResponseFrame, id: Option<u64>, code: ErrorCode) -> String {
-    assert_eq!(frame.id, id, "{frame:?}");
-    match &frame.response {
-        Response::Error { code: got, message } => {
-            assert_eq!(*got, code, "{message}");
-            message.clone()
-        }
-        other => panic!("expected a {code:?} error, got {other:?}"),
-    }
-}
-
-fn noiseless(robots: usize) -> Config {
-    let mut world = WorldConfig::noiseless();
-    world.robots = sim::RobotsConfig::in_a_row(robots);
-    Config {
-        world,
-        ..Config::default()
-    }
-}
+use crate::raw_client::{RawClient, expect_error, noiseless};
 
 fn robot_x(frame: &ResponseFrame, robot: usize) -> f64 {
     match &frame.response {

@@ -6,6 +6,9 @@ use sim::WorldConfig;
 
 use crate::protocol::{ClockMode, DEFAULT_MAX_FRAME_BYTES};
 
+/// The default of [`Config::max_queued_bytes`]: 4 MiB, some thousands of camera frames.
+pub const DEFAULT_MAX_QUEUED_BYTES: usize = 4 * 1024 * 1024;
+
 /// Everything the monitor server needs to know to run; `Default` is loopback-friendly and lockstep.
 #[derive(Debug, Clone)]
 pub struct Config {
@@ -23,8 +26,18 @@ pub struct Config {
     pub token: Option<String>,
     /// The largest frame accepted, in bytes; a longer one closes the connection after an error.
     pub max_frame_bytes: usize,
-    /// A connection that sends nothing for this long is closed.
+    /// A connection that sends nothing for this long is closed; a robot waiting at the lockstep barrier for the
+    /// others is not silent, the world is.
     pub idle_timeout: Duration,
+    /// A connection that has not said `hello` this long after it opened is closed, whatever else it sends.
+    pub hello_timeout: Duration,
+    /// How many connections may be open at once without having said `hello`; more are refused at once.
+    pub max_unopened: usize,
+    /// A write to a client that does not finish within this long (the client is not reading) closes it.
+    pub write_timeout: Duration,
+    /// The most bytes that may wait to be written to one client. Pushes beyond it are dropped (and counted);
+    /// a reply beyond it closes the connection, as the client asks faster than it reads.
+    pub max_queued_bytes: usize,
     /// How many observers may be connected at once.
     pub max_observers: usize,
 }
@@ -40,6 +53,10 @@ impl Default for Config {
             token: None,
             max_frame_bytes: DEFAULT_MAX_FRAME_BYTES,
             idle_timeout: Duration::from_secs(120),
+            hello_timeout: Duration::from_secs(10),
+            max_unopened: 64,
+            write_timeout: Duration::from_secs(10),
+            max_queued_bytes: DEFAULT_MAX_QUEUED_BYTES,
             max_observers: 16,
         }
     }

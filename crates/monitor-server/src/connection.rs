@@ -4,19 +4,26 @@
 //! (owning one body) or an observer. Any bad frame is answered with an error naming the problem and the connection
 //! stays open, except for the few errors that close it (version mismatch, wrong token, oversized frame, idle).
 
+use std::collections::VecDeque;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::Duration;
 
-use futures_util::{SinkExt, StreamExt};
+use bytes::{Buf, BufMut, BytesMut};
+use futures_util::StreamExt;
 use nalgebra::Point2;
 use sim::{Pose, RobotId, WalkingCommand};
+use tokio::io::AsyncWriteExt;
 use tokio::net::TcpStream;
-use tokio::sync::{broadcast, mpsc};
+use tokio::net::tcp::OwnedWriteHalf;
+use tokio::sync::broadcast;
 use tokio::time::{Instant, sleep_until};
-use tokio_util::codec::Framed;
+use tokio_util::codec::FramedRead;
 
 use crate::config::Config;
-use crate::hub::{ClientId, Hub, OUTBOX_CAPACITY, Subscription, positions_frame};
+use crate::hub::{ClientId, Hub, Subscription, positions_frame};
 use crate::line_codec::{Line, LineCodec, LineError};
+use crate::outbox::{Inbox, Outbox, outbox};
 use crate::protocol::{
     ClockMode, ErrorCode, MAX_BATCH, PROTOCOL_VERSION, Request, Response, ResponseFrame, Role,
     SessionFacts, decode_request, encode,
@@ -26,6 +33,8 @@ use crate::protocol::{
 pub(crate) struct Shared {
     pub(crate) hub: Mutex<Hub>,
     pub(crate) config: Config,
+    /// How many connections have not said `hello` yet (see [`Config::max_unopened`]).
+    pub(crate) unopened: AtomicUsize,
 }
 
 impl Shared {
@@ -49,6 +58,8 @@ enum Reply {
     Typed(Response),
     /// A frame already encoded (the camera frame is encoded once per step, not once per request).
     Encoded(String),
+    /// An encoded frame to send when it is due (the monitor's latency).
+    Later(Instant, String),
 }
 
 /// What to do after handling a frame.
@@ -57,7 +68,100 @@ enum Next {
     Close,
 }
 
-/// Serves one connection until the client leaves, misbehaves fatally, idles out, or the server shuts down.
+/// How long a connection shut down with the server may take to write its last frames.
+const SHUTDOWN_GRACE: Duration = Duration::from_secs(1);
+
+/// How often a connection reports the pushes it dropped (one line per period, not one per drop).
+const DROP_REPORT_PERIOD: Duration = Duration::from_secs(10);
+
+/// The most bytes written to the socket at once.
+const WRITE_CHUNK: usize = 64 * 1024;
+
+/// Why a connection ends, for the server's log.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Ending {
+    /// The client left or sent something that closes the session.
+    Client,
+    /// The client asked faster than it read: a reply did not fit its outbox.
+    SlowConsumer,
+    /// The client took nothing written to it for the write timeout.
+    Stalled,
+    /// The socket failed.
+    Failed,
+    /// Nothing arrived for the idle timeout, or no `hello` for the hello timeout.
+    Idle,
+    /// The server is shutting down.
+    Shutdown,
+}
+
+/// What waits to be written to the socket: frames taken out of the outbox, as bytes.
+struct Unwritten {
+    bytes: BytesMut,
+    /// When the socket last took something while bytes waited; a stall is measured from here.
+    progress: Instant,
+}
+
+impl Unwritten {
+    /// Moves every frame waiting in the inbox to the bytes to write, in order.
+    fn take(&mut self, inbox: &mut Inbox) {
+        if self.bytes.is_empty() {
+            self.progress = Instant::now();
+        }
+        while let Some(line) = inbox.try_recv() {
+            self.append(&line);
+        }
+    }
+
+    fn append(&mut self, line: &str) {
+        self.bytes.reserve(line.len() + 1);
+        self.bytes.put_slice(line.as_bytes());
+        self.bytes.put_u8(b'\n');
+    }
+
+    /// Writes what the socket takes now, without waiting.
+    fn write_ready(&mut self, writer: &OwnedWriteHalf, inbox: &Inbox) -> Result<(), Ending> {
+        while !self.bytes.is_empty() {
+            let chunk = self.bytes.len().min(WRITE_CHUNK);
+            match writer.try_write(&self.bytes[..chunk]) {
+                Ok(0) => return Err(Ending::Failed),
+                Ok(written) => {
+                    self.bytes.advance(written);
+                    inbox.written(written);
+                    self.progress = Instant::now();
+                }
+                Err(error) if error.kind() == std::io::ErrorKind::WouldBlock => return Ok(()),
+                Err(_) => return Err(Ending::Failed),
+            }
+        }
+        // A burst may have grown the buffer; do not keep its memory for the rest of the session.
+        if self.bytes.capacity() > 4 * WRITE_CHUNK {
+            self.bytes = BytesMut::new();
+        }
+        Ok(())
+    }
+
+    /// Writes everything left, for at most `grace`.
+    async fn finish(&mut self, writer: &mut OwnedWriteHalf, grace: Duration) {
+        let _ = tokio::time::timeout(grace, async {
+            writer.write_all(&self.bytes).await?;
+            writer.shutdown().await
+        })
+        .await;
+    }
+}
+
+/// The replies `positions` owes under a real-time clock with a monitor latency, each with when it is due.
+#[derive(Default)]
+struct Delayed {
+    replies: VecDeque<(Instant, String)>,
+    bytes: usize,
+}
+
+/// Serves one connection until the client leaves, misbehaves fatally, idles out, stalls, or the server shuts down.
+///
+/// The connection never waits on its socket's writes: frames go through the client's [`Outbox`] and are written
+/// as the socket takes them, so a client that stops reading is noticed (by its full outbox, or by the write
+/// timeout) while its requests, its idle timer and the shutdown signal are still watched.
 pub(crate) async fn serve(
     stream: TcpStream,
     client: ClientId,
@@ -65,36 +169,54 @@ pub(crate) async fn serve(
     mut shutdown: broadcast::Receiver<()>,
 ) {
     let _ = stream.set_nodelay(true);
-    let mut framed = Framed::new(stream, LineCodec::new(shared.config.max_frame_bytes));
-    let (outbox, mut inbox) = mpsc::channel::<String>(OUTBOX_CAPACITY);
+    let config = &shared.config;
+    let (reader, mut writer) = stream.into_split();
+    let mut frames = FramedRead::new(reader, LineCodec::new(config.max_frame_bytes));
+    let (outbox, mut inbox) = outbox(config.max_queued_bytes);
+    let mut unopened = Some(Unopened(Arc::clone(&shared)));
     let mut session = Session::AwaitingHello;
-    let idle_timeout = shared.config.idle_timeout;
-    let mut idle_deadline = Instant::now() + idle_timeout;
-    loop {
+    let mut unwritten = Unwritten {
+        bytes: BytesMut::new(),
+        progress: Instant::now(),
+    };
+    let mut delayed = Delayed::default();
+    let hello_deadline = Instant::now() + config.hello_timeout;
+    let mut idle_deadline = Instant::now() + config.idle_timeout;
+    let mut drop_report =
+        tokio::time::interval_at(Instant::now() + DROP_REPORT_PERIOD, DROP_REPORT_PERIOD);
+    let ending = loop {
+        let silence_deadline = match session {
+            Session::AwaitingHello => idle_deadline.min(hello_deadline),
+            Session::Open { .. } => idle_deadline,
+        };
+        let stall_deadline = unwritten.progress + config.write_timeout;
+        let delay_deadline = delayed.replies.front().map(|(due, _)| *due);
         tokio::select! {
-            frame = framed.next() => {
-                idle_deadline = Instant::now() + idle_timeout;
+            frame = frames.next() => {
+                idle_deadline = Instant::now() + config.idle_timeout;
                 // Whatever was pushed before this request goes out before its reply.
                 shared.hub().release_held(client);
-                if write_waiting_pushes(&mut framed, &mut inbox).await.is_err() {
-                    break;
-                }
+                unwritten.take(&mut inbox);
                 let next = match frame {
                     None => Next::Close,
                     Some(Ok(Line::Text(line))) => {
-                        handle_line(&line, client, &shared, &mut session, &outbox, &mut framed).await
+                        let next = handle_line(&line, client, &shared, &mut session, &outbox, &mut delayed);
+                        if matches!(session, Session::Open { .. }) {
+                            unopened = None;
+                        }
+                        next
                     }
                     Some(Ok(Line::NotUtf8)) => {
-                        send(&mut framed, None, error(ErrorCode::Malformed, "a frame must be UTF-8 text".into())).await
+                        send(&outbox, None, error(ErrorCode::Malformed, "a frame must be UTF-8 text".into()))
                     }
                     Some(Ok(Line::Truncated)) => {
                         let message = "the connection closed in the middle of a frame".to_owned();
-                        let _ = send(&mut framed, None, error(ErrorCode::Malformed, message)).await;
+                        send(&outbox, None, error(ErrorCode::Malformed, message));
                         Next::Close
                     }
                     Some(Err(LineError::TooLong)) => {
-                        let message = format!("a frame may be at most {} bytes", shared.config.max_frame_bytes);
-                        let _ = send(&mut framed, None, error(ErrorCode::FrameTooLarge, message)).await;
+                        let message = format!("a frame may be at most {} bytes", config.max_frame_bytes);
+                        send(&outbox, None, error(ErrorCode::FrameTooLarge, message));
                         Next::Close
                     }
                     Some(Err(LineError::Io(failure))) => {
@@ -103,70 +225,158 @@ pub(crate) async fn serve(
                     }
                 };
                 if let Next::Close = next {
-                    break;
+                    break Ending::Client;
+                }
+                if delayed.bytes > config.max_queued_bytes {
+                    break Ending::SlowConsumer;
+                }
+                unwritten.take(&mut inbox);
+                if let Err(ending) = unwritten.write_ready(&writer, &inbox) {
+                    break ending;
                 }
             }
             Some(line) = inbox.recv() => {
-                if framed.send(line).await.is_err() {
-                    break;
+                unwritten.take(&mut inbox);
+                unwritten.append(&line);
+                if let Err(ending) = unwritten.write_ready(&writer, &inbox) {
+                    break ending;
                 }
             }
-            _ = sleep_until(idle_deadline) => {
-                let message = format!("nothing arrived for {} s", idle_timeout.as_secs_f64());
-                let _ = send(&mut framed, None, error(ErrorCode::IdleTimeout, message)).await;
-                break;
+            ready = writer.writable(), if !unwritten.bytes.is_empty() => {
+                let written = match ready {
+                    Ok(()) => unwritten.write_ready(&writer, &inbox),
+                    Err(_) => Err(Ending::Failed),
+                };
+                if let Err(ending) = written {
+                    break ending;
+                }
             }
+            _ = sleep_until(stall_deadline), if !unwritten.bytes.is_empty() => break Ending::Stalled,
+            () = outbox.overflowed() => break Ending::SlowConsumer,
+            _ = sleep_until(delay_deadline.unwrap_or(hello_deadline)), if delay_deadline.is_some() => {
+                let now = Instant::now();
+                while delayed.replies.front().is_some_and(|(due, _)| *due <= now) {
+                    if let Some((_, line)) = delayed.replies.pop_front() {
+                        delayed.bytes -= line.len();
+                        outbox.reply(line);
+                    }
+                }
+            }
+            _ = sleep_until(silence_deadline) => {
+                if let Some(message) = silence(client, &shared, &session, hello_deadline, &mut idle_deadline) {
+                    send(&outbox, None, error(ErrorCode::IdleTimeout, message));
+                    break Ending::Idle;
+                }
+            }
+            _ = drop_report.tick() => report_drops(client, &inbox, "in the last 10 s"),
             _ = shutdown.recv() => {
-                let _ = send(&mut framed, None, error(ErrorCode::ShuttingDown, "the monitor is shutting down".into())).await;
-                break;
+                send(&outbox, None, error(ErrorCode::ShuttingDown, "the monitor is shutting down".into()));
+                break Ending::Shutdown;
             }
         }
-    }
+    };
     if let Session::Open { .. } = session {
         shared.hub().leave(client);
     }
-    tracing::debug!(client, "connection closed");
+    drop(unopened);
+    report_drops(client, &inbox, "before the connection closed");
+    match ending {
+        Ending::Client | Ending::Idle | Ending::Shutdown => {
+            // The last frames (a closing error among them) are written if the client takes them soon.
+            unwritten.take(&mut inbox);
+            let grace = if ending == Ending::Shutdown {
+                SHUTDOWN_GRACE
+            } else {
+                config.write_timeout.min(SHUTDOWN_GRACE)
+            };
+            unwritten.finish(&mut writer, grace).await;
+        }
+        Ending::SlowConsumer => {
+            tracing::info!(
+                client,
+                "closed: it asked faster than it read (its queue is full)"
+            );
+        }
+        Ending::Stalled => {
+            tracing::info!(
+                client,
+                timeout_s = config.write_timeout.as_secs_f64(),
+                "closed: it took nothing written to it"
+            );
+        }
+        Ending::Failed => {}
+    }
+    tracing::debug!(client, ?ending, "connection closed");
 }
 
-/// Writes the pushes waiting in the inbox, if any.
-async fn write_waiting_pushes(
-    framed: &mut Framed<TcpStream, LineCodec>,
-    inbox: &mut mpsc::Receiver<String>,
-) -> Result<(), LineError> {
-    let mut waiting = false;
-    while let Ok(line) = inbox.try_recv() {
-        framed.feed(line).await?;
-        waiting = true;
+/// Counts a connection among those that have not said `hello` while it holds this.
+struct Unopened(Arc<Shared>);
+
+impl Drop for Unopened {
+    fn drop(&mut self) {
+        self.0.unopened.fetch_sub(1, Ordering::Relaxed);
     }
-    if waiting {
-        framed.flush().await?;
+}
+
+/// Logs, as one line, the pushes dropped for `client` since the last report, if any.
+fn report_drops(client: ClientId, inbox: &Inbox, when: &str) {
+    let dropped = inbox.take_dropped();
+    if dropped > 0 {
+        tracing::warn!(
+            client,
+            dropped,
+            "pushed frames dropped {when}: the client reads too slowly"
+        );
     }
-    Ok(())
+}
+
+/// At the silence deadline: the message closing the connection, or `None` with the idle deadline moved on when
+/// the client is not silent of its own accord (its walk waits at the lockstep barrier).
+fn silence(
+    client: ClientId,
+    shared: &Shared,
+    session: &Session,
+    hello_deadline: Instant,
+    idle_deadline: &mut Instant,
+) -> Option<String> {
+    let now = Instant::now();
+    if matches!(session, Session::AwaitingHello) && now >= hello_deadline {
+        return Some(format!(
+            "no hello within {} s",
+            shared.config.hello_timeout.as_secs_f64()
+        ));
+    }
+    if now < *idle_deadline {
+        return None;
+    }
+    if shared.hub().awaits_step(client) {
+        *idle_deadline = now + shared.config.idle_timeout;
+        return None;
+    }
+    Some(format!(
+        "nothing arrived for {} s",
+        shared.config.idle_timeout.as_secs_f64()
+    ))
 }
 
 fn error(code: ErrorCode, message: String) -> Response {
     Response::Error { code, message }
 }
 
-async fn send(
-    framed: &mut Framed<TcpStream, LineCodec>,
-    id: Option<u64>,
-    response: Response,
-) -> Next {
-    match framed.send(encode(&ResponseFrame { id, response })).await {
-        Ok(()) => Next::Continue,
-        Err(_) => Next::Close,
-    }
+/// Queues a reply; sending never waits (the outbox closes the connection if the client does not read).
+fn send(outbox: &Outbox, id: Option<u64>, response: Response) -> Next {
+    outbox.reply(encode(&ResponseFrame { id, response }));
+    Next::Continue
 }
 
 /// Answers one text frame: decodes it and dispatches it on the session's state.
-async fn handle_line(
+fn handle_line(
     line: &str,
     client: ClientId,
     shared: &Arc<Shared>,
     session: &mut Session,
-    outbox: &mpsc::Sender<String>,
-    framed: &mut Framed<TcpStream, LineCodec>,
+    outbox: &Outbox,
+    delayed: &mut Delayed,
 ) -> Next {
     let line = line.trim();
     if line.is_empty() {
@@ -175,7 +385,7 @@ async fn handle_line(
     let frame = match decode_request(line) {
         Ok(frame) => frame,
         Err(failure) => {
-            return send(framed, failure.id, error(failure.code, failure.message)).await;
+            return send(outbox, failure.id, error(failure.code, failure.message));
         }
     };
     let id = Some(frame.id);
@@ -190,30 +400,27 @@ async fn handle_line(
             },
         ) => {
             if let Some(refusal) = refuse_hello(version, token.as_deref(), &shared.config) {
-                let _ = send(framed, id, refusal).await;
+                send(outbox, id, refusal);
                 return Next::Close;
             }
             let response = join_session(role, robot, client, shared, session, outbox);
-            send(framed, id, response).await
+            send(outbox, id, response)
         }
         (Session::AwaitingHello, request) => {
             let message = format!(
                 "`{}` before `hello`: open the session with `hello` first",
                 request.kind()
             );
-            send(framed, id, error(ErrorCode::OutOfOrder, message)).await
+            send(outbox, id, error(ErrorCode::OutOfOrder, message))
         }
-        (Session::Open { .. }, Request::Hello { .. }) => {
-            send(
-                framed,
-                id,
-                error(ErrorCode::OutOfOrder, "the session is already open".into()),
-            )
-            .await
-        }
+        (Session::Open { .. }, Request::Hello { .. }) => send(
+            outbox,
+            id,
+            error(ErrorCode::OutOfOrder, "the session is already open".into()),
+        ),
         (Session::Open { role, body }, request) => {
             let session = (*role, *body);
-            answer_open(request, frame.id, client, session, shared, outbox, framed).await
+            answer_open(request, frame.id, client, session, shared, outbox, delayed)
         }
     }
 }
@@ -248,7 +455,7 @@ fn join_session(
     client: ClientId,
     shared: &Arc<Shared>,
     session: &mut Session,
-    outbox: &mpsc::Sender<String>,
+    outbox: &Outbox,
 ) -> Response {
     let joined = shared.hub().join(
         client,
@@ -287,30 +494,30 @@ fn session_facts(body: Option<RobotId>, shared: &Shared) -> SessionFacts {
     }
 }
 
-/// Answers a request of an open session and sends the reply if it is due now; closes the
-/// connection after `bye`, or if sending fails.
-async fn answer_open(
+/// Answers a request of an open session and queues the reply if it is due now; closes the
+/// connection after `bye`.
+fn answer_open(
     request: Request,
     id: u64,
     client: ClientId,
     session: (Role, Option<RobotId>),
     shared: &Arc<Shared>,
-    outbox: &mpsc::Sender<String>,
-    framed: &mut Framed<TcpStream, LineCodec>,
+    outbox: &Outbox,
+    delayed: &mut Delayed,
 ) -> Next {
     let bye = matches!(request, Request::Bye);
-    let sent = match handle_open(request, id, client, session, shared, outbox) {
-        Some(Reply::Typed(response)) => send(framed, Some(id), response).await,
-        Some(Reply::Encoded(line)) => match framed.send(line).await {
-            Ok(()) => Next::Continue,
-            Err(_) => Next::Close,
-        },
-        None => Next::Continue,
-    };
-    match sent {
-        Next::Continue if !bye => Next::Continue,
-        _ => Next::Close,
+    match handle_open(request, id, client, session, shared) {
+        Some(Reply::Typed(response)) => {
+            send(outbox, Some(id), response);
+        }
+        Some(Reply::Encoded(line)) => outbox.reply(line),
+        Some(Reply::Later(due, line)) => {
+            delayed.bytes += line.len();
+            delayed.replies.push_back((due, line));
+        }
+        None => {}
     }
+    if bye { Next::Close } else { Next::Continue }
 }
 
 /// Answers a request of an open session; `None` when the reply comes later through the outbox.
@@ -320,13 +527,12 @@ fn handle_open(
     client: ClientId,
     (role, body): (Role, Option<RobotId>),
     shared: &Arc<Shared>,
-    outbox: &mpsc::Sender<String>,
 ) -> Option<Reply> {
     let reply = |response| Some(Reply::Typed(response));
     match request {
         Request::Hello { .. } => unreachable!("handled by the caller"),
         Request::Ping => reply(pong(shared)),
-        Request::Positions => positions(id, shared, outbox),
+        Request::Positions => Some(positions(id, shared)),
         Request::Subscribe {
             every_steps,
             truth,
@@ -363,21 +569,16 @@ fn pong(shared: &Shared) -> Response {
 }
 
 /// Answers `positions` with the overhead camera's latest frame, now or, under a real-time clock
-/// with a monitor latency, later through the outbox (`None`).
-fn positions(id: u64, shared: &Shared, outbox: &mpsc::Sender<String>) -> Option<Reply> {
+/// with a monitor latency, once the latency has passed.
+fn positions(id: u64, shared: &Shared) -> Reply {
     let observation = shared.hub().encoded_observation();
     let line = positions_frame(Some(id), &observation, None);
     let latency = shared.config.monitor_latency;
     if matches!(shared.config.clock, ClockMode::RealTime { .. }) && !latency.is_zero() {
-        // Delay the reply without blocking the connection, as a slow network would.
-        let outbox = outbox.clone();
-        tokio::spawn(async move {
-            tokio::time::sleep(latency).await;
-            let _ = outbox.send(line).await;
-        });
-        None
+        // Held by the connection, as a slow network would hold it, without blocking the connection.
+        Reply::Later(Instant::now() + latency, line)
     } else {
-        Some(Reply::Encoded(line))
+        Reply::Encoded(line)
     }
 }
 

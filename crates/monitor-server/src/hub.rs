@@ -12,20 +12,21 @@ use std::sync::Arc;
 use nalgebra::Point2;
 
 use sim::{Pose, RobotId, WalkingCommand, World};
-use tokio::sync::mpsc;
 
+use crate::outbox::Outbox;
 use crate::protocol::{ClockMode, ErrorCode, GroundTruth, Response, ResponseFrame, Role, encode};
 
 /// Identifies one connection for the lifetime of the server.
 pub(crate) type ClientId = u64;
 
-/// How many frames may wait in a client's outbox; pushes beyond it are dropped for that client.
-pub(crate) const OUTBOX_CAPACITY: usize = 1024;
+/// Real-time clock: how many walks of one body may wait for the next tick; more are refused, so a flood of
+/// walks cannot grow the hub.
+const MAX_PENDING_WALKS: usize = 16;
 
 /// What the hub knows of one open session.
 struct Client {
     role: Role,
-    outbox: mpsc::Sender<String>,
+    outbox: Outbox,
     subscription: Option<Subscription>,
     /// The pushes a batching subscription holds back, one frame per line (no newline after the last).
     held: String,
@@ -41,7 +42,7 @@ impl Client {
         if self.batches() {
             self.hold().push_str(line);
         } else {
-            send(self, line.to_owned());
+            self.outbox.push(line.to_owned());
         }
     }
 
@@ -57,7 +58,7 @@ impl Client {
     fn release(&mut self) {
         if !self.held.is_empty() {
             let held = std::mem::take(&mut self.held);
-            send(self, held);
+            self.outbox.push(held);
         }
     }
 }
@@ -139,7 +140,7 @@ impl Hub {
         client: ClientId,
         role: Role,
         wanted: Option<RobotId>,
-        outbox: mpsc::Sender<String>,
+        outbox: Outbox,
         max_observers: usize,
     ) -> Result<Option<RobotId>, Refusal> {
         let body = match role {
@@ -262,12 +263,21 @@ impl Hub {
         id: u64,
     ) -> Result<(), Refusal> {
         let index = body.0 as usize;
-        if self.clock == ClockMode::Lockstep && !self.pending_walks[index].is_empty() {
+        let waiting = self.pending_walks[index].len();
+        if self.clock == ClockMode::Lockstep && waiting > 0 {
             return Err(Refusal {
                 code: ErrorCode::OutOfOrder,
                 message:
                     "a walk is already waiting for this control period; wait for its `walked` reply"
                         .into(),
+            });
+        }
+        if waiting >= MAX_PENDING_WALKS {
+            return Err(Refusal {
+                code: ErrorCode::OutOfOrder,
+                message: format!(
+                    "{MAX_PENDING_WALKS} walks are already waiting for the next control period"
+                ),
             });
         }
         // The body was handed out by `join`, so it exists.
@@ -338,13 +348,10 @@ impl Hub {
                 };
                 // A reply: whatever the client's subscription held back goes first.
                 client.release();
-                send(
-                    client,
-                    encode(&ResponseFrame {
-                        id: Some(id),
-                        response,
-                    }),
-                );
+                client.outbox.reply(encode(&ResponseFrame {
+                    id: Some(id),
+                    response,
+                }));
             }
         }
         // Encoded at most once per kind, however many clients subscribed.
@@ -372,12 +379,23 @@ impl Hub {
                     client.release();
                 }
             } else if subscription.truth {
-                send(client, positions_frame(None, &observation, truth));
+                client
+                    .outbox
+                    .push(positions_frame(None, &observation, truth));
             } else {
                 let line = plain.get_or_insert_with(|| positions_frame(None, &observation, None));
-                send(client, line.clone());
+                client.outbox.push(line.clone());
             }
         }
+    }
+
+    /// Whether `client` owns a body whose walk waits for the next step: it waits for the world, not the other
+    /// way round, so its silence is not idleness.
+    pub(crate) fn awaits_step(&self, client: ClientId) -> bool {
+        self.owners
+            .iter()
+            .zip(&self.pending_walks)
+            .any(|(owner, pending)| *owner == Some(client) && !pending.is_empty())
     }
 
     /// Whether `body` is owned by `client`.
@@ -416,11 +434,4 @@ fn write_positions_frame(
         out.push_str(truth);
     }
     out.push('}');
-}
-
-/// Queues a frame for a client; a client whose outbox is full misses it (it is not reading).
-fn send(client: &Client, line: String) {
-    if client.outbox.try_send(line).is_err() {
-        tracing::warn!("a client's outbox is full or closed; a pushed frame was dropped");
-    }
 }

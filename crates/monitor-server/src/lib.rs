@@ -13,10 +13,11 @@ mod connection;
 mod error;
 mod hub;
 mod line_codec;
+mod outbox;
 pub mod protocol;
 mod server;
 
 pub use background::BackgroundServer;
-pub use config::Config;
+pub use config::{Config, DEFAULT_MAX_QUEUED_BYTES};
 pub use error::ServerError;
 pub use server::{check, run};

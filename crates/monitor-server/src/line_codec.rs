@@ -3,8 +3,8 @@
 //! tokio-util's `LinesCodec` ends the stream on the first line that is not UTF-8; a monitor must instead answer
 //! such a line with an error and go on serving, so the codec reports it as a value, not an error.
 
-use bytes::{BufMut, BytesMut};
-use tokio_util::codec::{Decoder, Encoder};
+use bytes::BytesMut;
+use tokio_util::codec::Decoder;
 
 /// One decoded line.
 #[derive(Debug, PartialEq)]
@@ -90,17 +90,6 @@ impl Decoder for LineCodec {
         buffer.clear();
         self.next_index = 0;
         Ok(Some(Line::Truncated))
-    }
-}
-
-impl Encoder<String> for LineCodec {
-    type Error = LineError;
-
-    fn encode(&mut self, line: String, buffer: &mut BytesMut) -> Result<(), LineError> {
-        buffer.reserve(line.len() + 1);
-        buffer.put_slice(line.as_bytes());
-        buffer.put_u8(b'\n');
-        Ok(())
     }
 }
 

@@ -7,8 +7,8 @@ use std::time::Duration;
 
 use anyhow::Context as _;
 use clap::Parser;
-use monitor_server::Config;
 use monitor_server::protocol::{ClockMode, DEFAULT_MAX_FRAME_BYTES};
+use monitor_server::{Config, DEFAULT_MAX_QUEUED_BYTES};
 
 use crate::world_args::WorldArgs;
 
@@ -44,6 +44,19 @@ struct Cli {
     /// Close a connection that sends nothing for this many seconds.
     #[arg(long, default_value_t = 120, value_name = "S")]
     idle_timeout_s: u64,
+    /// Close a connection that has not said hello this many seconds after it opened.
+    #[arg(long, default_value_t = 10, value_name = "S")]
+    hello_timeout_s: u64,
+    /// How many connections may wait at once to say hello; more are refused.
+    #[arg(long, default_value_t = 64, value_name = "N")]
+    max_unopened: usize,
+    /// Close a client that does not take a write within this many seconds (it is not reading).
+    #[arg(long, default_value_t = 10, value_name = "S")]
+    write_timeout_s: u64,
+    /// The most bytes that may wait to be written to one client: pushes beyond are dropped, a reply beyond
+    /// closes the client.
+    #[arg(long, default_value_t = DEFAULT_MAX_QUEUED_BYTES, value_name = "BYTES")]
+    max_queued_bytes: usize,
     /// The largest frame accepted, in bytes.
     #[arg(long, default_value_t = DEFAULT_MAX_FRAME_BYTES, value_name = "BYTES")]
     max_frame_bytes: usize,
@@ -104,6 +117,10 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         token: cli.token,
         max_frame_bytes: cli.max_frame_bytes,
         idle_timeout: Duration::from_secs(cli.idle_timeout_s),
+        hello_timeout: Duration::from_secs(cli.hello_timeout_s),
+        max_unopened: cli.max_unopened,
+        write_timeout: Duration::from_secs(cli.write_timeout_s),
+        max_queued_bytes: cli.max_queued_bytes,
         max_observers: cli.max_observers,
     };
     let runtime = tokio::runtime::Builder::new_multi_thread()

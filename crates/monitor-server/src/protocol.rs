@@ -90,6 +90,18 @@ pub enum Request {
 }
 
 impl Request {
+    /// Whether the request has no fields but its type.
+    fn takes_no_fields(&self) -> bool {
+        matches!(
+            self,
+            Request::Ping
+                | Request::Positions
+                | Request::Unsubscribe
+                | Request::Readings
+                | Request::Bye
+        )
+    }
+
     /// The request's `type` on the wire, for logs and error messages.
     pub fn kind(&self) -> &'static str {
         match self {
@@ -335,13 +347,28 @@ pub fn decode_request(line: &str) -> Result<RequestFrame, DecodeFailure> {
         }
         None => return Err(bad_id("missing field `id`".to_owned())),
     };
-    let request = serde_json::from_value(serde_json::Value::Object(object)).map_err(|error| {
-        DecodeFailure {
+    // serde's `deny_unknown_fields` does not reach the variants without fields of a tagged enum.
+    let extra = object.keys().find(|key| *key != "type").cloned();
+    let request: Request =
+        serde_json::from_value(serde_json::Value::Object(object)).map_err(|error| {
+            DecodeFailure {
+                id: Some(id),
+                code: ErrorCode::BadRequest,
+                message: error.to_string(),
+            }
+        })?;
+    if let Some(field) = extra
+        && request.takes_no_fields()
+    {
+        return Err(DecodeFailure {
             id: Some(id),
             code: ErrorCode::BadRequest,
-            message: error.to_string(),
-        }
-    })?;
+            message: format!(
+                "unknown field `{field}`: `{}` takes no fields",
+                request.kind()
+            ),
+        });
+    }
     Ok(RequestFrame { id, request })
 }
 
@@ -441,6 +468,12 @@ mod tests {
             Some(8),
             ErrorCode::BadRequest,
             "speed",
+        );
+        check_bad(
+            r#"{"id":10,"type":"ping","extra":true}"#,
+            Some(10),
+            ErrorCode::BadRequest,
+            "`extra`",
         );
         check_bad(
             r#"{"id":9,"type":"place_ball","position":[1e999,0]}"#,

@@ -2,18 +2,20 @@
 
 use std::future::Future;
 use std::net::SocketAddr;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use sim::World;
-use tokio::net::TcpListener;
+use tokio::io::AsyncWriteExt;
+use tokio::net::{TcpListener, TcpStream};
 use tokio::sync::{broadcast, mpsc};
 
 use crate::config::Config;
 use crate::connection::{self, Shared};
 use crate::error::ServerError;
 use crate::hub::Hub;
-use crate::protocol::ClockMode;
+use crate::protocol::{ClockMode, ErrorCode, Response, ResponseFrame, encode};
 
 /// Serves the monitor on `listener` until `shutdown` completes, then closes every connection and returns.
 ///
@@ -58,6 +60,7 @@ pub(crate) fn prepare(address: SocketAddr, config: Config) -> Result<Arc<Shared>
     Ok(Arc::new(Shared {
         hub: Mutex::new(Hub::new(world, clock)),
         config,
+        unopened: AtomicUsize::new(0),
     }))
 }
 
@@ -92,15 +95,30 @@ pub(crate) async fn serve(listener: TcpListener, shared: Arc<Shared>, shutdown: 
     tracing::info!(?address, ?clock, "monitor listening");
     tokio::pin!(shutdown);
     let mut next_client = 0u64;
+    // Counted, and logged at the 1st, 2nd, 4th, 8th… time, so that a storm cannot flood the log.
+    let (mut refused_unopened, mut failed_accepts) = (0u64, 0u64);
     loop {
         tokio::select! {
             accepted = listener.accept() => match accepted {
                 Ok((stream, peer)) => {
                     next_client += 1;
+                    let finished = finished.clone();
+                    if shared.unopened.load(Ordering::Relaxed) >= shared.config.max_unopened {
+                        refused_unopened += 1;
+                        if refused_unopened.is_power_of_two() {
+                            tracing::warn!(%peer, refused = refused_unopened, "too many connections waiting to say hello; refusing");
+                        }
+                        let limit = shared.config.max_unopened;
+                        tokio::spawn(async move {
+                            let _finished = finished;
+                            refuse(stream, limit).await;
+                        });
+                        continue;
+                    }
+                    shared.unopened.fetch_add(1, Ordering::Relaxed);
                     tracing::debug!(client = next_client, %peer, "connection accepted");
                     let shared = Arc::clone(&shared);
                     let stop = notify_shutdown.subscribe();
-                    let finished = finished.clone();
                     let client = next_client;
                     tokio::spawn(async move {
                         let _finished = finished;
@@ -109,7 +127,10 @@ pub(crate) async fn serve(listener: TcpListener, shared: Arc<Shared>, shutdown: 
                 }
                 Err(error) => {
                     // Usually out of file descriptors: wait a little instead of spinning, and keep serving.
-                    tracing::warn!(%error, "accept failed");
+                    failed_accepts += 1;
+                    if failed_accepts.is_power_of_two() {
+                        tracing::warn!(%error, failed = failed_accepts, "accept failed");
+                    }
                     tokio::time::sleep(Duration::from_millis(50)).await;
                 }
             },
@@ -120,6 +141,24 @@ pub(crate) async fn serve(listener: TcpListener, shared: Arc<Shared>, shutdown: 
     drop(notify_shutdown);
     drop(finished);
     let _ = all_finished.recv().await;
+}
+
+/// Tells a connection beyond the cap of those without `hello` that it is refused, and closes it.
+async fn refuse(mut stream: TcpStream, limit: usize) {
+    let refusal = encode(&ResponseFrame {
+        id: None,
+        response: Response::Error {
+            code: ErrorCode::Forbidden,
+            message: format!(
+                "too many connections ({limit}) are waiting to say hello; try again later"
+            ),
+        },
+    });
+    let _ = tokio::time::timeout(Duration::from_secs(1), async {
+        stream.write_all(format!("{refusal}\n").as_bytes()).await?;
+        stream.shutdown().await
+    })
+    .await;
 }
 
 fn validate(config: &Config) -> Result<(), ServerError> {
@@ -134,6 +173,18 @@ fn validate(config: &Config) -> Result<(), ServerError> {
     }
     if config.idle_timeout.is_zero() {
         return invalid("the idle timeout must be longer than zero");
+    }
+    if config.hello_timeout.is_zero() {
+        return invalid("the hello timeout must be longer than zero");
+    }
+    if config.write_timeout.is_zero() {
+        return invalid("the write timeout must be longer than zero");
+    }
+    if config.max_unopened == 0 {
+        return invalid("at least one connection must be allowed to wait for its hello");
+    }
+    if config.max_queued_bytes < 4 * config.max_frame_bytes {
+        return invalid("the queue per client must hold at least 4 frames of the largest size");
     }
     if config.token.as_deref() == Some("") {
         return invalid("the token must not be empty");

@@ -326,14 +326,13 @@ impl MotionModel {
                 ("turning", m.turning),
             ] {
                 let field = format!("{prefix}.{command}.{axis}");
-                if !a.mean.is_finite() {
-                    return Err(bad(format!("{field}.mean"), "must be finite"));
+                // Per-period motion far beyond any pitch would overflow the physics' f32.
+                let limit = crate::world_config::MAX_QUANTITY;
+                if !(a.mean.is_finite() && a.mean.abs() <= limit) {
+                    return Err(bad(format!("{field}.mean"), "must be a number within ±1e6"));
                 }
-                if !(a.std.is_finite() && a.std >= 0.0) {
-                    return Err(bad(
-                        format!("{field}.std"),
-                        "must be finite and not negative",
-                    ));
+                if !(a.std.is_finite() && (0.0..=limit).contains(&a.std)) {
+                    return Err(bad(format!("{field}.std"), "must be a number in [0, 1e6]"));
                 }
             }
         }

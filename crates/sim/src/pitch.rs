@@ -184,10 +184,10 @@ impl Pitch {
             ("wall_thickness", self.wall_thickness),
         ];
         for (name, v) in positive {
-            if !(v.is_finite() && v > 0.0) {
+            if !(v.is_finite() && v > 0.0 && v <= crate::world_config::MAX_QUANTITY) {
                 return Err(SimError::InvalidConfig {
                     field: format!("{prefix}.{name}"),
-                    reason: format!("must be finite and positive, found {v}"),
+                    reason: format!("must be a positive number at most 1e6 mm, found {v}"),
                 });
             }
         }
@@ -198,10 +198,11 @@ impl Pitch {
             });
         }
         for (i, l) in self.landmarks.iter().enumerate() {
-            if !(l.position.x.is_finite() && l.position.y.is_finite()) {
+            let bound = |v: f64| v.is_finite() && v.abs() <= crate::world_config::MAX_QUANTITY;
+            if !(bound(l.position.x) && bound(l.position.y)) {
                 return Err(SimError::InvalidConfig {
                     field: format!("{prefix}.landmarks[{i}].position"),
-                    reason: "must be finite".into(),
+                    reason: "must be finite, within 1e6 mm of the centre".into(),
                 });
             }
         }

@@ -342,16 +342,13 @@ impl World {
     ///
     /// # Errors
     /// [`SimError::UnknownRobot`] for an id outside `0..robot_count()`;
-    /// [`SimError::BadPlacement`] if the pose is non-finite or its centre is not inside the field
-    /// shrunk by half the robot's width.
+    /// [`SimError::BadPlacement`], naming what is wrong, if the heading is not within [−2π, 2π]
+    /// rad, or the centre is not finite and inside the field shrunk by half the robot's width.
     pub fn set_robot_pose(&mut self, robot: RobotId, pose: Pose) -> Result<(), SimError> {
         self.robot(robot)?;
-        if !self.config.robot_pose_allowed(&pose) {
+        if let Some(reason) = self.config.robot_pose_refusal(&pose) {
             return Err(SimError::BadPlacement {
-                reason: format!(
-                    "robot pose ({}, {}, {}) is non-finite or outside the field",
-                    pose.position.x, pose.position.y, pose.heading
-                ),
+                reason: format!("robot pose: {reason}"),
             });
         }
         let r = &mut self.robots[robot.index()];

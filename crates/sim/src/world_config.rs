@@ -250,6 +250,10 @@ pub struct WorldConfig {
     pub referee: RefereeConfig,
 }
 
+/// The largest heading, either way, a placement may give: one turn beyond a half turn, so any
+/// angle a program computes by adding a turn to a heading in (−π, π] is accepted as it is.
+const MAX_HEADING_RAD: f64 = 2.0 * std::f64::consts::PI;
+
 fn check(ok: bool, field: &str, reason: &str) -> Result<(), SimError> {
     if ok {
         Ok(())
@@ -261,19 +265,23 @@ fn check(ok: bool, field: &str, reason: &str) -> Result<(), SimError> {
     }
 }
 
+/// The largest magnitude a size, mass or spread of the world may have (1 km in mm). The physics
+/// runs in f32: beyond such values its numbers overflow or lose every digit that matters.
+pub(crate) const MAX_QUANTITY: f64 = 1e6;
+
 fn non_negative(v: f64, field: &str) -> Result<(), SimError> {
     check(
-        v.is_finite() && v >= 0.0,
+        v.is_finite() && (0.0..=MAX_QUANTITY).contains(&v),
         field,
-        "must be finite and not negative",
+        "must be a number in [0, 1e6]",
     )
 }
 
 fn positive(v: f64, field: &str) -> Result<(), SimError> {
     check(
-        v.is_finite() && v > 0.0,
+        v.is_finite() && v > 0.0 && v <= MAX_QUANTITY,
         field,
-        "must be finite and positive",
+        "must be a positive number at most 1e6",
     )
 }
 
@@ -336,7 +344,7 @@ impl WorldConfig {
             check(
                 self.robot_pose_allowed(pose),
                 &format!("robots.start_poses[{i}]"),
-                "must be finite and inside the field",
+                "must be inside the field, with a heading within [-2π, 2π] rad",
             )?;
         }
         Ok(())
@@ -456,19 +464,41 @@ impl WorldConfig {
                     && spot.x.is_finite()
                     && spot.y.is_finite(),
                 &format!("referee.return_spots[{i}]"),
-                "must be finite and inside the field",
+                "must be inside the field, with a heading within [-2π, 2π] rad",
             )?;
         }
         Ok(())
     }
 
-    /// Whether a robot may be placed at `pose`: finite, with its centre inside the field shrunk
-    /// by half the robot's width.
+    /// Whether a robot may be placed at `pose`: a heading in [−2π, 2π], and a finite centre inside
+    /// the field shrunk by half the robot's width.
     pub(crate) fn robot_pose_allowed(&self, pose: &Pose) -> bool {
-        pose.heading.is_finite()
-            && pose.position.x.is_finite()
-            && pose.position.y.is_finite()
-            && self.pitch.in_field(pose.position, self.robots.width / 2.0)
+        self.robot_pose_refusal(pose).is_none()
+    }
+
+    /// Why a robot may not be placed at `pose`, naming the offending part; `None` when it may.
+    pub(crate) fn robot_pose_refusal(&self, pose: &Pose) -> Option<String> {
+        // The physics holds angles as f32: a finite f64 such as 1e39 would become infinite there,
+        // and its rotation NaN.
+        if !(pose.heading.is_finite() && pose.heading.abs() <= MAX_HEADING_RAD) {
+            return Some(format!(
+                "heading {} is not an angle in radians within [-2π, 2π]",
+                pose.heading
+            ));
+        }
+        let p = pose.position;
+        if !(p.x.is_finite() && p.y.is_finite()) {
+            return Some(format!("position ({}, {}) is not finite", p.x, p.y));
+        }
+        if !self.pitch.in_field(p, self.robots.width / 2.0) {
+            return Some(format!(
+                "position ({}, {}) is outside the field (the robot's centre must lie {} mm inside it)",
+                p.x,
+                p.y,
+                self.robots.width / 2.0
+            ));
+        }
+        None
     }
 
     /// Whether the ball may be placed at `p`: finite and on the pitch (field or goal) with its
@@ -486,6 +516,16 @@ impl WorldConfig {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sizes_the_physics_cannot_hold_are_refused() {
+        assert_eq!(refused_field(|c| c.robots.mass = 1e308), "robots.mass");
+        assert_eq!(refused_field(|c| c.pitch.length = 1e39), "pitch.length");
+        assert_eq!(
+            refused_field(|c| c.camera.position_std_mm = 1e308),
+            "camera.position_std_mm"
+        );
+    }
 
     fn refused_field(edit: impl FnOnce(&mut WorldConfig)) -> String {
         let mut config = WorldConfig::default();

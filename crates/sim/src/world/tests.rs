@@ -547,3 +547,103 @@ fn the_camera_misses_and_noise_follow_the_config() {
     assert!((std - 10.0).abs() < 2.0, "camera x std {std}");
     assert!(n < 200.0 && n > 180.0, "about 2 % missed: {n} of 200 seen");
 }
+
+/// Every number the world reports after adversarial placements and steps is finite.
+fn assert_all_finite(world: &World, context: &str) {
+    for index in 0..world.robot_count() {
+        let robot = RobotId(index as u32);
+        let pose = world.robot_pose(robot).unwrap();
+        assert!(
+            pose.position.x.is_finite() && pose.position.y.is_finite() && pose.heading.is_finite(),
+            "{context}: robot {index} at {pose:?}"
+        );
+        let readings = world.onboard_readings(robot).unwrap();
+        assert!(readings.goal_bearing.is_finite(), "{context}: {readings:?}");
+        assert!(
+            readings.infrared_range.is_none_or(f64::is_finite),
+            "{context}: {readings:?}"
+        );
+        if let Some(ball) = readings.ball {
+            assert!(
+                ball.distance.is_finite() && ball.bearing.is_finite(),
+                "{context}: {readings:?}"
+            );
+        }
+    }
+    let ball = world.ball_position();
+    assert!(
+        ball.x.is_finite() && ball.y.is_finite(),
+        "{context}: ball at {ball:?}"
+    );
+    let observation = world.overhead_observation();
+    for sighting in &observation.robots {
+        if let Some(pose) = sighting.pose {
+            assert!(
+                pose.position.x.is_finite()
+                    && pose.position.y.is_finite()
+                    && pose.heading.is_finite(),
+                "{context}: seen at {pose:?}"
+            );
+        }
+    }
+    if let Some(ball) = observation.ball {
+        assert!(
+            ball.x.is_finite() && ball.y.is_finite(),
+            "{context}: ball seen at {ball:?}"
+        );
+    }
+}
+
+#[test]
+fn no_placement_can_put_a_non_finite_number_into_the_world() {
+    let extremes = [
+        0.0,
+        -0.0,
+        1.0,
+        -500.0,
+        7.0,
+        1e6,
+        1e30,
+        1e39,
+        1e308,
+        -1e308,
+        f64::MAX,
+        f64::MIN,
+        f64::MIN_POSITIVE,
+        f64::EPSILON,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NAN,
+    ];
+    let mut world = World::new(WorldConfig::default(), 7).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let mut accepted = 0;
+    for &x in &extremes {
+        for &y in &extremes {
+            for &heading in &extremes {
+                let pose = Pose {
+                    position: Point2::new(x, y),
+                    heading,
+                };
+                if world.set_robot_pose(R0, pose).is_ok() {
+                    accepted += 1;
+                }
+                let _ = world.set_ball_position(Point2::new(heading, x));
+                let command = WalkingCommand::ALL[rng.random_range(0..WalkingCommand::ALL.len())];
+                world.set_command(R0, command).unwrap();
+                world.step();
+                assert_all_finite(&world, &format!("after placing at {pose:?}"));
+            }
+        }
+    }
+    // Sane values are still accepted: the check refuses only what would poison the world.
+    assert!(accepted > 0);
+    assert!(
+        world
+            .set_robot_pose(R0, Pose::new(0.0, 0.0, 1e308))
+            .unwrap_err()
+            .to_string()
+            .contains("heading"),
+        "the refusal names the heading"
+    );
+}
