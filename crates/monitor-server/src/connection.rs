@@ -23,7 +23,7 @@ use tokio_util::codec::FramedRead;
 use crate::config::Config;
 use crate::hub::{ClientId, Hub, Subscription, positions_frame};
 use crate::line_codec::{Line, LineCodec, LineError};
-use crate::outbox::{Inbox, Outbox, outbox};
+use crate::outbox::{Inbox, Outbox, Queued, outbox};
 use crate::protocol::{
     ClockMode, ErrorCode, MAX_BATCH, PROTOCOL_VERSION, Request, Response, ResponseFrame, Role,
     SessionFacts, decode_request, encode,
@@ -103,19 +103,25 @@ struct Unwritten {
 
 impl Unwritten {
     /// Moves every frame waiting in the inbox to the bytes to write, in order.
-    fn take(&mut self, inbox: &mut Inbox) {
+    fn take(&mut self, inbox: &mut Inbox) -> Result<(), Ending> {
+        while let Some(item) = inbox.try_recv() {
+            self.put(item)?;
+        }
+        Ok(())
+    }
+
+    /// Adds a frame taken from the inbox to the bytes to write.
+    fn put(&mut self, item: Queued) -> Result<(), Ending> {
+        let Queued::Frame(line) = item else {
+            return Err(Ending::SlowConsumer);
+        };
         if self.bytes.is_empty() {
             self.progress = Instant::now();
         }
-        while let Some(line) = inbox.try_recv() {
-            self.append(&line);
-        }
-    }
-
-    fn append(&mut self, line: &str) {
         self.bytes.reserve(line.len() + 1);
         self.bytes.put_slice(line.as_bytes());
         self.bytes.put_u8(b'\n');
+        Ok(())
     }
 
     /// Writes what the socket takes now, without waiting.
@@ -182,21 +188,28 @@ pub(crate) async fn serve(
     let mut delayed = Delayed::default();
     let hello_deadline = Instant::now() + config.hello_timeout;
     let mut idle_deadline = Instant::now() + config.idle_timeout;
-    let mut drop_report =
-        tokio::time::interval_at(Instant::now() + DROP_REPORT_PERIOD, DROP_REPORT_PERIOD);
+    let mut next_report = Instant::now() + DROP_REPORT_PERIOD;
+    // One timer for every deadline. The idle deadline moves on with every frame without touching the timer: when
+    // it fires early, the deadlines are looked at again and it is set anew.
+    let timer = sleep_until(hello_deadline.min(idle_deadline));
+    tokio::pin!(timer);
     let ending = loop {
-        let silence_deadline = match session {
-            Session::AwaitingHello => idle_deadline.min(hello_deadline),
-            Session::Open { .. } => idle_deadline,
-        };
-        let stall_deadline = unwritten.progress + config.write_timeout;
-        let delay_deadline = delayed.replies.front().map(|(due, _)| *due);
+        let stall =
+            (!unwritten.bytes.is_empty()).then(|| unwritten.progress + config.write_timeout);
+        let due = delayed.replies.front().map(|(due, _)| *due);
+        if let Some(sooner) = stall.into_iter().chain(due).min()
+            && sooner < timer.deadline()
+        {
+            timer.as_mut().reset(sooner);
+        }
         tokio::select! {
             frame = frames.next() => {
                 idle_deadline = Instant::now() + config.idle_timeout;
                 // Whatever was pushed before this request goes out before its reply.
                 shared.hub().release_held(client);
-                unwritten.take(&mut inbox);
+                if let Err(ending) = unwritten.take(&mut inbox) {
+                    break ending;
+                }
                 let next = match frame {
                     None => Next::Close,
                     Some(Ok(Line::Text(line))) => {
@@ -230,15 +243,13 @@ pub(crate) async fn serve(
                 if delayed.bytes > config.max_queued_bytes {
                     break Ending::SlowConsumer;
                 }
-                unwritten.take(&mut inbox);
-                if let Err(ending) = unwritten.write_ready(&writer, &inbox) {
+                if let Err(ending) = unwritten.take(&mut inbox).and_then(|()| unwritten.write_ready(&writer, &inbox)) {
                     break ending;
                 }
             }
-            Some(line) = inbox.recv() => {
-                unwritten.take(&mut inbox);
-                unwritten.append(&line);
-                if let Err(ending) = unwritten.write_ready(&writer, &inbox) {
+            Some(item) = inbox.recv() => {
+                let taken = unwritten.put(item).and_then(|()| unwritten.take(&mut inbox));
+                if let Err(ending) = taken.and_then(|()| unwritten.write_ready(&writer, &inbox)) {
                     break ending;
                 }
             }
@@ -251,24 +262,31 @@ pub(crate) async fn serve(
                     break ending;
                 }
             }
-            _ = sleep_until(stall_deadline), if !unwritten.bytes.is_empty() => break Ending::Stalled,
-            () = outbox.overflowed() => break Ending::SlowConsumer,
-            _ = sleep_until(delay_deadline.unwrap_or(hello_deadline)), if delay_deadline.is_some() => {
+            () = &mut timer => {
                 let now = Instant::now();
+                if stall.is_some_and(|stall| stall <= now) {
+                    break Ending::Stalled;
+                }
                 while delayed.replies.front().is_some_and(|(due, _)| *due <= now) {
                     if let Some((_, line)) = delayed.replies.pop_front() {
                         delayed.bytes -= line.len();
                         outbox.reply(line);
                     }
                 }
-            }
-            _ = sleep_until(silence_deadline) => {
+                if now >= next_report {
+                    report_drops(client, &inbox, "in the last 10 s");
+                    next_report = now + DROP_REPORT_PERIOD;
+                }
                 if let Some(message) = silence(client, &shared, &session, hello_deadline, &mut idle_deadline) {
                     send(&outbox, None, error(ErrorCode::IdleTimeout, message));
                     break Ending::Idle;
                 }
+                let silence_deadline = match session {
+                    Session::AwaitingHello => idle_deadline.min(hello_deadline),
+                    Session::Open { .. } => idle_deadline,
+                };
+                timer.as_mut().reset(silence_deadline.min(next_report));
             }
-            _ = drop_report.tick() => report_drops(client, &inbox, "in the last 10 s"),
             _ = shutdown.recv() => {
                 send(&outbox, None, error(ErrorCode::ShuttingDown, "the monitor is shutting down".into()));
                 break Ending::Shutdown;
@@ -283,7 +301,7 @@ pub(crate) async fn serve(
     match ending {
         Ending::Client | Ending::Idle | Ending::Shutdown => {
             // The last frames (a closing error among them) are written if the client takes them soon.
-            unwritten.take(&mut inbox);
+            let _ = unwritten.take(&mut inbox);
             let grace = if ending == Ending::Shutdown {
                 SHUTDOWN_GRACE
             } else {

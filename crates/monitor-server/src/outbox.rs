@@ -8,19 +8,28 @@
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 
-use tokio::sync::{Notify, mpsc};
+use tokio::sync::mpsc;
 
 /// The sending side of a client's outbox; cheap to clone, one clone in the hub and one in the connection.
 #[derive(Clone)]
 pub(crate) struct Outbox {
-    sender: mpsc::UnboundedSender<String>,
+    sender: mpsc::UnboundedSender<Queued>,
     state: Arc<State>,
 }
 
 /// The receiving side, owned by the client's connection.
 pub(crate) struct Inbox {
-    receiver: mpsc::UnboundedReceiver<String>,
+    receiver: mpsc::UnboundedReceiver<Queued>,
     state: Arc<State>,
+}
+
+/// What the connection takes out of its inbox.
+#[derive(Debug, PartialEq)]
+pub(crate) enum Queued {
+    /// A frame to write, without its newline.
+    Frame(String),
+    /// A reply did not fit: the client asks faster than it reads, and its connection closes.
+    Overflowed,
 }
 
 struct State {
@@ -30,9 +39,8 @@ struct State {
     queued: AtomicUsize,
     /// Pushes dropped since the connection last reported them.
     dropped: AtomicU64,
-    /// A reply did not fit.
+    /// A reply did not fit (and [`Queued::Overflowed`] was sent).
     overflowed: AtomicBool,
-    overflow: Notify,
 }
 
 /// A new outbox that holds at most `limit` bytes.
@@ -43,7 +51,6 @@ pub(crate) fn outbox(limit: usize) -> (Outbox, Inbox) {
         queued: AtomicUsize::new(0),
         dropped: AtomicU64::new(0),
         overflowed: AtomicBool::new(false),
-        overflow: Notify::new(),
     });
     (
         Outbox {
@@ -66,15 +73,8 @@ impl Outbox {
     /// Queues a reply; one that does not fit marks the outbox overflowed, and the connection closes.
     pub(crate) fn reply(&self, line: String) {
         if !self.offer(line) && !self.state.overflowed.swap(true, Ordering::Relaxed) {
-            // A stored permit: the connection sees it even if it is not waiting right now.
-            self.state.overflow.notify_one();
-        }
-    }
-
-    /// Waits until a reply did not fit.
-    pub(crate) async fn overflowed(&self) {
-        if !self.state.overflowed.load(Ordering::Relaxed) {
-            self.state.overflow.notified().await;
+            // Behind every frame already queued; a closed receiver has nobody left to tell.
+            let _ = self.sender.send(Queued::Overflowed);
         }
     }
 
@@ -90,7 +90,7 @@ impl Outbox {
         if reserved.is_err() {
             return false;
         }
-        if self.sender.send(line).is_err() {
+        if self.sender.send(Queued::Frame(line)).is_err() {
             self.state.queued.fetch_sub(bytes, Ordering::Relaxed);
         }
         true
@@ -98,13 +98,13 @@ impl Outbox {
 }
 
 impl Inbox {
-    /// The next frame put in, waiting for one.
-    pub(crate) async fn recv(&mut self) -> Option<String> {
+    /// The next item put in, waiting for one.
+    pub(crate) async fn recv(&mut self) -> Option<Queued> {
         self.receiver.recv().await
     }
 
-    /// The next frame put in, if one is waiting.
-    pub(crate) fn try_recv(&mut self) -> Option<String> {
+    /// The next item put in, if one is waiting.
+    pub(crate) fn try_recv(&mut self) -> Option<Queued> {
         self.receiver.try_recv().ok()
     }
 
@@ -139,7 +139,9 @@ mod tests {
         assert_eq!(inbox.queued(), 90);
         assert_eq!(inbox.take_dropped(), 7);
         assert_eq!(inbox.take_dropped(), 0);
-        let taken = inbox.try_recv().unwrap();
+        let Some(Queued::Frame(taken)) = inbox.try_recv() else {
+            panic!("a frame was queued");
+        };
         inbox.written(taken.len() + 1);
         assert_eq!(inbox.queued(), 60);
         outbox.push("y".repeat(29));
@@ -147,15 +149,17 @@ mod tests {
         assert_eq!(inbox.take_dropped(), 0);
     }
 
-    #[tokio::test]
-    async fn a_reply_that_does_not_fit_overflows_the_outbox() {
-        let (outbox, inbox) = outbox(100);
+    #[test]
+    fn a_reply_that_does_not_fit_overflows_the_outbox() {
+        let (outbox, mut inbox) = outbox(100);
         outbox.reply("x".repeat(60));
-        assert!(!inbox.state.overflowed.load(Ordering::Relaxed));
         outbox.reply("x".repeat(60));
-        // Already overflowed before anyone waited: the wait returns at once.
-        outbox.overflowed().await;
+        outbox.reply("x".repeat(60));
         assert_eq!(inbox.queued(), 61);
+        assert_eq!(inbox.try_recv(), Some(Queued::Frame("x".repeat(60))));
+        // Said once, behind the frames queued before it.
+        assert_eq!(inbox.try_recv(), Some(Queued::Overflowed));
+        assert_eq!(inbox.try_recv(), None);
         assert_eq!(inbox.take_dropped(), 0, "a reply is never dropped silently");
     }
 }
