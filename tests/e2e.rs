@@ -1,5 +1,6 @@
 //! End-to-end tests: the monitor server and the robot client over real TCP on loopback.
 
+mod link_faults;
 mod robot_experiment;
 mod robot_fsm_and_fitness;
 mod robot_learning;

@@ -37,6 +37,7 @@ pub(crate) fn link(address: std::net::SocketAddr) -> LinkConfig {
             initial_delay: Duration::from_millis(10),
             max_delay: Duration::from_millis(200),
         },
+        ..LinkConfig::new(address)
     }
 }
 

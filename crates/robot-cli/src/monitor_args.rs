@@ -6,7 +6,7 @@ use std::time::Duration;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use robot_client::{LinkConfig, ReconnectPolicy, WorldLink};
+use robot_client::{Heartbeat, LinkConfig, ReconnectPolicy, WorldLink};
 use sim::WorldConfig;
 
 /// Where the monitor is.
@@ -42,6 +42,14 @@ pub(crate) struct MonitorArgs {
     /// The longest wait between reconnection attempts, in milliseconds.
     #[arg(long, default_value_t = 2000, value_name = "MS")]
     reconnect_max_delay_ms: u64,
+    /// With `--monitor`: ping the monitor after this many milliseconds without a word from it while waiting for
+    /// it (a lockstep walk may wait long for other robots; the monitor answers pings meanwhile).
+    #[arg(long, default_value_t = 2000, value_name = "MS", value_parser = clap::value_parser!(u64).range(1..))]
+    heartbeat_ms: u64,
+    /// With `--monitor`: count the connection as lost, and reconnect, after this many milliseconds without a byte
+    /// from the monitor (a frozen monitor, a broken link); longer than `--heartbeat-ms`.
+    #[arg(long, default_value_t = 10_000, value_name = "MS")]
+    link_timeout_ms: u64,
 }
 
 impl MonitorArgs {
@@ -52,6 +60,13 @@ impl MonitorArgs {
             initial_delay: Duration::from_millis(self.reconnect_delay_ms),
             max_delay: Duration::from_millis(self.reconnect_max_delay_ms),
         };
+        let heartbeat = Heartbeat {
+            interval: Duration::from_millis(self.heartbeat_ms),
+            timeout: Duration::from_millis(self.link_timeout_ms),
+        };
+        heartbeat
+            .validate()
+            .context("--heartbeat-ms and --link-timeout-ms")?;
         let mut world = match &self.world {
             Some(path) => read_world(path)?,
             None => WorldConfig::default(),
@@ -73,6 +88,7 @@ impl MonitorArgs {
                     address,
                     token: self.token.clone(),
                     reconnect,
+                    heartbeat,
                 })
             }
             None if self.in_process => WorldLink::InProcess { world, seed },

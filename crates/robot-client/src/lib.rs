@@ -39,5 +39,5 @@ pub use self::learning::{
     Schedule, TimeBudget, TransitionRecord, Trials,
 };
 pub use self::link::{
-    Body, LinkConfig, LocalLink, Monitor, ReconnectPolicy, Sensed, TimedEvent, WorldLink,
+    Body, Heartbeat, LinkConfig, LocalLink, Monitor, ReconnectPolicy, Sensed, TimedEvent, WorldLink,
 };

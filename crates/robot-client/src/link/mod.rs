@@ -10,8 +10,10 @@ mod traits;
 mod world_link;
 
 pub use self::local::LocalLink;
-pub use self::session::{IgnorePushes, JsonLinesSession, Pushes, SessionOptions};
-pub use self::tcp::{LinkConfig, ReconnectPolicy, TcpBody, TcpMonitor};
+pub use self::session::{
+    IgnorePushes, JsonLinesSession, Pushes, SessionOptions, closes_connection,
+};
+pub use self::tcp::{Heartbeat, LinkConfig, ReconnectPolicy, TcpBody, TcpMonitor};
 pub use self::traits::{Body, Monitor, Sensed, TimedEvent};
 pub use self::world_link::{TruthSource, WorldLink};
 

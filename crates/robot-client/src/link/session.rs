@@ -2,9 +2,9 @@
 //! frames in, replies matched to requests by id, pushes handed to the caller. The body, the monitor and the log's
 //! ground-truth reader all speak through it.
 
-use std::io::{BufRead, BufReader, Write};
+use std::io::{BufRead, BufReader, ErrorKind, Write};
 use std::net::{SocketAddr, TcpStream};
-use std::time::Duration;
+use std::time::Instant;
 
 use monitor_server::protocol::{
     ErrorCode, PROTOCOL_VERSION, Request, RequestFrame, Response, ResponseFrame, Role,
@@ -12,7 +12,7 @@ use monitor_server::protocol::{
 };
 use sim::RobotId;
 
-use super::LinkConfig;
+use super::{Heartbeat, LinkConfig};
 use crate::error::ClientError;
 
 /// How a session's socket is set up.
@@ -22,20 +22,17 @@ pub struct SessionOptions {
     pub role: Role,
     /// The body asked for (robots only; any free one when `None`).
     pub robot: Option<RobotId>,
-    /// A read that waits longer than this fails as a lost connection (`None`: wait for ever).
-    pub read_timeout: Option<Duration>,
     /// The read buffer's size, in bytes.
     pub read_buffer_bytes: usize,
 }
 
 impl SessionOptions {
-    /// A session in `role`, asking for body `robot`, with no read timeout and the standard buffer.
+    /// A session in `role`, asking for body `robot`, with the standard buffer.
     #[must_use]
     pub fn new(role: Role, robot: Option<RobotId>) -> SessionOptions {
         SessionOptions {
             role,
             robot,
-            read_timeout: None,
             read_buffer_bytes: 8 * 1024,
         }
     }
@@ -64,15 +61,25 @@ impl Pushes for IgnorePushes {
 }
 
 /// One open session with the monitor server over a blocking TCP socket.
+///
+/// A read never blocks for ever: while it waits, the session sends a `ping` after every heartbeat interval of
+/// quiet (the monitor answers one at once, even while a lockstep `walk` waits at the barrier), and declares the
+/// connection lost when nothing at all (reply, pong or push) has arrived for the heartbeat's timeout: a frozen
+/// monitor or a half-open link then takes the reconnection path like a closed one. Pings touch no world, and
+/// their pongs are told from the awaited reply by id.
 #[derive(Debug)]
 pub struct JsonLinesSession {
     address: SocketAddr,
     reader: BufReader<TcpStream>,
     writer: TcpStream,
     next_id: u64,
-    line: String,
+    /// The line being read; a read cut short by the heartbeat's timeout keeps its bytes here.
+    line: Vec<u8>,
     facts: SessionFacts,
     broken: bool,
+    heartbeat: Heartbeat,
+    /// Since when the read under way has heard nothing (the start of the wait, or the last byte).
+    quiet_since: Instant,
 }
 
 impl JsonLinesSession {
@@ -89,14 +96,21 @@ impl JsonLinesSession {
         pushes: &mut impl Pushes,
     ) -> Result<JsonLinesSession, ClientError> {
         let address = link.address;
+        let heartbeat = link.heartbeat;
+        heartbeat.validate()?;
         let lost = |error: std::io::Error| ClientError::ConnectionLost {
             address: address.to_string(),
             reason: error.to_string(),
         };
-        let stream = TcpStream::connect(address).map_err(lost)?;
+        // A monitor that does not even complete the handshake is as lost as one that stops answering.
+        let stream = TcpStream::connect_timeout(&address, heartbeat.timeout).map_err(lost)?;
         stream.set_nodelay(true).map_err(lost)?;
+        // Reads wake up every interval to ping; a write that cannot drain for the timeout is a dead link too.
         stream
-            .set_read_timeout(options.read_timeout)
+            .set_read_timeout(Some(heartbeat.interval))
+            .map_err(lost)?;
+        stream
+            .set_write_timeout(Some(heartbeat.timeout))
             .map_err(lost)?;
         let writer = stream.try_clone().map_err(lost)?;
         let mut session = JsonLinesSession {
@@ -104,9 +118,11 @@ impl JsonLinesSession {
             reader: BufReader::with_capacity(options.read_buffer_bytes, stream),
             writer,
             next_id: 1,
-            line: String::new(),
+            line: Vec::new(),
             facts: placeholder_facts(),
             broken: false,
+            heartbeat,
+            quiet_since: Instant::now(),
         };
         let hello = Request::Hello {
             version: PROTOCOL_VERSION,
@@ -123,6 +139,50 @@ impl JsonLinesSession {
                 "expected `welcome`, got {other:?}"
             ))),
         }
+    }
+
+    /// Opens a session as [`open`](Self::open) does, again and again with the link's backoff
+    /// ([`ReconnectPolicy`](super::ReconnectPolicy)), until it succeeds or the policy is used up: the way back
+    /// after a lost connection.
+    ///
+    /// # Errors
+    ///
+    /// [`ClientError::ReconnectFailed`] when every attempt failed, or the first error that makes further attempts
+    /// pointless (a refused token or version).
+    pub fn reopen(
+        link: &LinkConfig,
+        options: SessionOptions,
+        pushes: &mut impl Pushes,
+    ) -> Result<JsonLinesSession, ClientError> {
+        let policy = link.reconnect;
+        let mut delay = policy.initial_delay;
+        let mut last = String::from("no attempt was made");
+        for attempt in 1..=policy.attempts {
+            if attempt > 1 {
+                std::thread::sleep(delay);
+                delay = (delay * 2).min(policy.max_delay);
+            }
+            match JsonLinesSession::open(link, options, pushes) {
+                Ok(session) => {
+                    tracing::info!(attempt, address = %link.address, role = ?options.role, "reconnected to the monitor");
+                    return Ok(session);
+                }
+                // The server may not have noticed the old connection's end yet: its body is still owned.
+                Err(ClientError::Refused {
+                    code: ErrorCode::NoBody,
+                    message,
+                    ..
+                }) => last = message,
+                Err(ClientError::ConnectionLost { reason, .. }) => last = reason,
+                Err(other) => return Err(other),
+            }
+            tracing::warn!(attempt, address = %link.address, reason = %last, "reconnecting to the monitor failed");
+        }
+        Err(ClientError::ReconnectFailed {
+            address: link.address.to_string(),
+            attempts: policy.attempts,
+            reason: last,
+        })
     }
 
     /// The facts of the session, as the `welcome` gave them.
@@ -175,19 +235,63 @@ impl JsonLinesSession {
         &mut self,
         pushes: &mut impl Pushes,
     ) -> Result<Option<ResponseFrame>, ClientError> {
-        self.line.clear();
-        match self.reader.read_line(&mut self.line) {
-            Ok(0) => return Err(self.lost("the monitor closed the connection")),
-            Ok(_) => {}
-            Err(error) => return Err(self.lost(error.to_string())),
-        }
-        let text = self.line.trim_end();
+        self.read_line()?;
+        let text = match std::str::from_utf8(&self.line) {
+            Ok(text) => text.trim_end(),
+            Err(error) => {
+                return Err(ClientError::Protocol(format!(
+                    "a frame that is not UTF-8: {error}"
+                )));
+            }
+        };
         if pushes.take_line(text) {
             return Ok(None);
         }
         serde_json::from_str(text)
             .map(Some)
             .map_err(|error| ClientError::Protocol(format!("undecodable frame {text:?}: {error}")))
+    }
+
+    /// Reads one whole line into `self.line`, pinging after every heartbeat interval of quiet and failing as a
+    /// lost connection after the heartbeat's timeout of silence.
+    fn read_line(&mut self) -> Result<(), ClientError> {
+        if self.broken {
+            return Err(self.lost("the connection broke earlier"));
+        }
+        self.line.clear();
+        // Silence counts from the start of this wait: a session left unused for a while is not dead for it.
+        self.quiet_since = Instant::now();
+        loop {
+            let before = self.line.len();
+            // `read_until` keeps in `line` the bytes it consumed before a timeout, so a frame cut by one is
+            // completed by the next read.
+            let read = self.reader.read_until(b'\n', &mut self.line);
+            if self.line.len() > before {
+                self.quiet_since = Instant::now();
+            }
+            match read {
+                Ok(_) if self.line.ends_with(b"\n") => return Ok(()),
+                Ok(0) if self.line.is_empty() => {
+                    return Err(self.lost("the monitor closed the connection"));
+                }
+                Ok(_) => return Err(self.lost("the monitor closed the connection mid-frame")),
+                Err(error)
+                    if matches!(error.kind(), ErrorKind::WouldBlock | ErrorKind::TimedOut) =>
+                {
+                    let silent = self.quiet_since.elapsed();
+                    if silent >= self.heartbeat.timeout {
+                        return Err(self.lost(format!(
+                            "nothing heard from the monitor for {:.1} s (frozen, or the link is broken)",
+                            silent.as_secs_f64()
+                        )));
+                    }
+                    // Its pong (or anything else) proves the monitor alive; `request` skips it by its id.
+                    self.send(Request::Ping)?;
+                }
+                Err(error) if error.kind() == ErrorKind::Interrupted => {}
+                Err(error) => return Err(self.lost(error.to_string())),
+            }
+        }
     }
 
     /// Sends one request and waits for its reply, handing the pushes that arrive in between to `pushes`.
@@ -246,7 +350,8 @@ fn placeholder_facts() -> SessionFacts {
 /// Whether an error with this code means the connection is gone but may come back (the server closes after it).
 ///
 /// A version mismatch or a wrong token also closes, but retrying cannot help, so those are refusals.
-fn closes_connection(code: ErrorCode) -> bool {
+#[must_use]
+pub fn closes_connection(code: ErrorCode) -> bool {
     matches!(
         code,
         ErrorCode::ShuttingDown | ErrorCode::IdleTimeout | ErrorCode::FrameTooLarge

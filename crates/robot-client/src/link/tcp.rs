@@ -4,7 +4,7 @@
 use std::net::SocketAddr;
 use std::time::Duration;
 
-use monitor_server::protocol::{ErrorCode, Request, Response, Role, SessionFacts};
+use monitor_server::protocol::{Request, Response, Role, SessionFacts};
 use nalgebra::Point2;
 use sim::{OverheadObservation, Pose, RobotId, WalkingCommand};
 
@@ -34,7 +34,57 @@ impl Default for ReconnectPolicy {
     }
 }
 
-/// Where and how to connect: the monitor's address, its token, and the reconnection policy.
+/// How a session tells a silent monitor from a busy one: while it waits for anything from the monitor, it sends a
+/// `ping` after every `interval` of quiet, and gives the connection up as lost after `timeout` without a byte.
+///
+/// A lockstep `walk` may wait at the barrier for other robots for as long as they take; the monitor answers the
+/// pings meanwhile, so only a frozen monitor or a broken link goes silent. Pings change nothing in the world, so
+/// the same seed still gives the same learning and the same log.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Heartbeat {
+    /// The quiet after which a waiting session pings the monitor.
+    pub interval: Duration,
+    /// The silence (no reply, no pong, no push) after which the connection counts as lost.
+    pub timeout: Duration,
+}
+
+impl Default for Heartbeat {
+    /// A ping after 2 s of quiet; lost after 10 s of silence (five unanswered pings).
+    fn default() -> Self {
+        Heartbeat {
+            interval: Duration::from_secs(2),
+            timeout: Duration::from_secs(10),
+        }
+    }
+}
+
+impl Heartbeat {
+    /// Checks that the interval is positive and shorter than the timeout (so a ping can be answered in time).
+    ///
+    /// # Errors
+    ///
+    /// [`ClientError::InvalidConfig`] naming the setting that is out of range.
+    pub fn validate(&self) -> Result<(), ClientError> {
+        if self.interval.is_zero() {
+            return Err(ClientError::InvalidConfig {
+                field: "heartbeat.interval",
+                reason: "must be more than 0".into(),
+            });
+        }
+        if self.timeout <= self.interval {
+            return Err(ClientError::InvalidConfig {
+                field: "heartbeat.timeout",
+                reason: format!(
+                    "{:?} must be longer than the heartbeat interval ({:?})",
+                    self.timeout, self.interval
+                ),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Where and how to connect: the monitor's address, its token, the reconnection policy and the heartbeat.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct LinkConfig {
     /// The monitor server's address.
@@ -43,16 +93,19 @@ pub struct LinkConfig {
     pub token: Option<String>,
     /// How a lost connection is retried.
     pub reconnect: ReconnectPolicy,
+    /// How a silent monitor is noticed.
+    pub heartbeat: Heartbeat,
 }
 
 impl LinkConfig {
-    /// A link to `address` without a token and with the default reconnection policy.
+    /// A link to `address` without a token and with the default reconnection policy and heartbeat.
     #[must_use]
     pub fn new(address: SocketAddr) -> LinkConfig {
         LinkConfig {
             address,
             token: None,
             reconnect: ReconnectPolicy::default(),
+            heartbeat: Heartbeat::default(),
         }
     }
 }
@@ -78,44 +131,6 @@ impl Pushes for KeepEvents {
             other => tracing::debug!(?other, "ignored a pushed frame"),
         }
     }
-}
-
-/// Opens a connection again and again, with backoff, until it succeeds or the policy is used up.
-fn reconnect(
-    link: &LinkConfig,
-    role: Role,
-    robot: Option<RobotId>,
-    pushes: &mut impl Pushes,
-) -> Result<JsonLinesSession, ClientError> {
-    let policy = link.reconnect;
-    let mut delay = policy.initial_delay;
-    let mut last = String::from("no attempt was made");
-    for attempt in 1..=policy.attempts {
-        if attempt > 1 {
-            std::thread::sleep(delay);
-            delay = (delay * 2).min(policy.max_delay);
-        }
-        match JsonLinesSession::open(link, SessionOptions::new(role, robot), pushes) {
-            Ok(connection) => {
-                tracing::info!(attempt, address = %link.address, ?role, "reconnected to the monitor");
-                return Ok(connection);
-            }
-            // The server may not have noticed the old connection's end yet: its body is still owned.
-            Err(ClientError::Refused {
-                code: ErrorCode::NoBody,
-                message,
-                ..
-            }) => last = message,
-            Err(ClientError::ConnectionLost { reason, .. }) => last = reason,
-            Err(other) => return Err(other),
-        }
-        tracing::warn!(attempt, address = %link.address, reason = %last, "reconnecting to the monitor failed");
-    }
-    Err(ClientError::ReconnectFailed {
-        address: link.address.to_string(),
-        attempts: policy.attempts,
-        reason: last,
-    })
 }
 
 /// The robot's body in simulation, over a `role: robot` connection to the monitor server.
@@ -207,7 +222,11 @@ impl Body for TcpBody {
     fn reconnect(&mut self) -> Result<(), ClientError> {
         // The events of the lost session went with it.
         self.pushes = KeepEvents::default();
-        self.session = reconnect(&self.link, Role::Robot, Some(self.robot), &mut self.pushes)?;
+        self.session = JsonLinesSession::reopen(
+            &self.link,
+            SessionOptions::new(Role::Robot, Some(self.robot)),
+            &mut self.pushes,
+        )?;
         Ok(())
     }
 }
@@ -282,7 +301,11 @@ impl Monitor for TcpMonitor {
     }
 
     fn reconnect(&mut self) -> Result<(), ClientError> {
-        self.session = reconnect(&self.link, Role::Observer, None, &mut IgnorePushes)?;
+        self.session = JsonLinesSession::reopen(
+            &self.link,
+            SessionOptions::new(Role::Observer, None),
+            &mut IgnorePushes,
+        )?;
         Ok(())
     }
 }

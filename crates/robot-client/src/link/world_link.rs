@@ -6,7 +6,9 @@ use monitor_server::protocol::ClockMode;
 use sim::{World, WorldConfig};
 
 use super::core_sharing::{CorePlan, pin_current_thread};
-use super::{Body, LinkConfig, LocalLink, Monitor, ReconnectPolicy, TcpBody, TcpMonitor};
+use super::{
+    Body, Heartbeat, LinkConfig, LocalLink, Monitor, ReconnectPolicy, TcpBody, TcpMonitor,
+};
 use crate::error::ClientError;
 
 /// Where the monitor is, and so how the robot reaches the world.
@@ -93,6 +95,8 @@ pub(crate) fn with_links_and_truth<R>(
                 address: server.address(),
                 token: None,
                 reconnect: *reconnect,
+                // An embedded server cannot freeze apart from this process; the default only bounds a bug.
+                heartbeat: Heartbeat::default(),
             };
             let mut body = TcpBody::connect(link.clone(), robot)?;
             let mut monitor = TcpMonitor::connect(link.clone())?;

@@ -45,11 +45,26 @@ pub trait GroundTruth {
     /// [`ClientError::ConnectionLost`] when the source's link dropped, [`ClientError::Protocol`] for a frame that
     /// makes no sense.
     fn truth_at(&mut self, step: u64) -> Result<Option<TruthFrame>, ClientError>;
+
+    /// Opens the source afresh for a session that has just reopened (after a lost connection): its truth from
+    /// then on is that of the world the robot walks in now. A source without a connection does nothing.
+    ///
+    /// # Errors
+    ///
+    /// [`ClientError::ReconnectFailed`] when the source's link could not be opened again, or the error that made
+    /// further attempts pointless.
+    fn reconnect(&mut self) -> Result<(), ClientError> {
+        Ok(())
+    }
 }
 
 impl<T: GroundTruth + ?Sized> GroundTruth for Box<T> {
     fn truth_at(&mut self, step: u64) -> Result<Option<TruthFrame>, ClientError> {
         (**self).truth_at(step)
+    }
+
+    fn reconnect(&mut self) -> Result<(), ClientError> {
+        (**self).reconnect()
     }
 }
 

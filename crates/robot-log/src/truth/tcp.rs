@@ -1,15 +1,13 @@
 //! The ground truth over an observer connection of the log's own to the monitor server, through the same
 //! [`JsonLinesSession`] as the body and the monitor.
 
-use std::time::Duration;
-
 use monitor_server::protocol::{self, ErrorCode, Request, Response, ResponseFrame, Role};
 use serde::Deserialize;
 use sim::OverheadObservation;
 
 use super::{BATCH_STEPS, GroundTruth, TruthFrame};
 use robot_client::ClientError;
-use robot_client::link::{JsonLinesSession, LinkConfig, Pushes, SessionOptions};
+use robot_client::link::{JsonLinesSession, LinkConfig, Pushes, SessionOptions, closes_connection};
 
 /// How many truth reads pass between two pings, so the server never sees the observer idle (its default idle
 /// timeout is 120 s; 256 control periods of 100 ms are 25.6 s even in real time).
@@ -107,8 +105,12 @@ impl Pushes for LatestTruth {
 /// In lockstep the push for step k is queued with the robot's `walked` reply for step k, so reading pushes until
 /// one of step k or later arrives gives the same frame every time. When the frame wanted has not arrived and
 /// nothing more is to be read, it may be held back in the server's batch: a `ping` makes the server write it.
+///
+/// A lost connection fails [`GroundTruth::truth_at`]; [`GroundTruth::reconnect`] opens and subscribes a fresh
+/// one with the link's backoff, as the body and the monitor reconnect.
 #[derive(Debug)]
 pub struct TcpGroundTruth {
+    link: LinkConfig,
     session: JsonLinesSession,
     pushes: LatestTruth,
     reads: u32,
@@ -124,14 +126,17 @@ impl TcpGroundTruth {
     /// [`ClientError::ConnectionLost`] when the connection cannot be opened, [`ClientError::Refused`] when the
     /// server refuses the session or the subscription (e.g. a real monitor with no ground truth).
     pub fn connect(link: &LinkConfig) -> Result<TcpGroundTruth, ClientError> {
-        let options = SessionOptions {
-            // A generous bound so that a monitor that stopped pushing fails the log, not the learning.
-            read_timeout: Some(Duration::from_secs(30)),
-            read_buffer_bytes: READ_BUFFER_BYTES,
-            ..SessionOptions::new(Role::Observer, None)
-        };
         let mut pushes = LatestTruth::default();
-        let mut session = JsonLinesSession::open(link, options, &mut pushes)?;
+        let session = JsonLinesSession::open(link, session_options(), &mut pushes)?;
+        TcpGroundTruth::subscribed(link, session, pushes)
+    }
+
+    /// Subscribes `session` to the truth of every step.
+    fn subscribed(
+        link: &LinkConfig,
+        mut session: JsonLinesSession,
+        mut pushes: LatestTruth,
+    ) -> Result<TcpGroundTruth, ClientError> {
         let batched = session.request(
             Request::Subscribe {
                 every_steps: 1,
@@ -157,6 +162,7 @@ impl TcpGroundTruth {
         };
         match subscribed {
             Response::Subscribed { .. } => Ok(TcpGroundTruth {
+                link: link.clone(),
                 session,
                 pushes,
                 reads: 0,
@@ -198,6 +204,13 @@ impl GroundTruth for TcpGroundTruth {
                 .and_then(|frame| self.pushes.keep(frame))
                 .map(|frame| frame.response)
             {
+                // The server closes after these (stopping, idle): the connection is lost, not refused.
+                Some(Response::Error { code, message }) if closes_connection(code) => {
+                    return Err(ClientError::ConnectionLost {
+                        address: self.link.address.to_string(),
+                        reason: format!("{code:?}: {message}"),
+                    });
+                }
                 Some(Response::Error { code, message }) => {
                     return Err(ClientError::Refused {
                         request: "subscribe",
@@ -210,5 +223,23 @@ impl GroundTruth for TcpGroundTruth {
             }
         }
         Ok(self.pushes.latest.clone())
+    }
+
+    /// Opens a fresh observer connection and subscription (the old one is dropped, whatever its state), with the
+    /// link's backoff; the truth read so far is forgotten, so no frame of the old connection's world is given for
+    /// a step of the new one.
+    fn reconnect(&mut self) -> Result<(), ClientError> {
+        let mut pushes = LatestTruth::default();
+        let session = JsonLinesSession::reopen(&self.link, session_options(), &mut pushes)?;
+        *self = TcpGroundTruth::subscribed(&self.link, session, pushes)?;
+        Ok(())
+    }
+}
+
+/// The truth session's options: an observer with a buffer large enough for a batch.
+fn session_options() -> SessionOptions {
+    SessionOptions {
+        read_buffer_bytes: READ_BUFFER_BYTES,
+        ..SessionOptions::new(Role::Observer, None)
     }
 }

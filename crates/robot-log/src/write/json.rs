@@ -147,9 +147,10 @@ impl Json<'_> {
 
     /// The `ga_robotics.ControlPeriod` of `record`: what `ControlPeriodMessage::from(record)` serialises to,
     /// without building it (its map of inputs costs an allocation per input).
-    pub(crate) fn control_period(&mut self, record: &ControlPeriodRecord) {
+    /// Writes `record` as its message at log time `time_ns` (the record's own, or later after a monitor restart).
+    pub(crate) fn control_period(&mut self, record: &ControlPeriodRecord, time_ns: u64) {
         self.raw(r#"{"timestamp":"#);
-        self.time(Time::from_ns(record.time_ns));
+        self.time(Time::from_ns(time_ns));
         self.raw(r#","step":"#);
         self.u64(record.step);
         self.raw(r#","behaviour":"#);
@@ -216,7 +217,7 @@ mod tests {
 
     fn check_control_period(record: &ControlPeriodRecord) {
         let mut fast = Vec::new();
-        Json(&mut fast).control_period(record);
+        Json(&mut fast).control_period(record, record.time_ns);
         let serde = serde_json::to_vec(&ControlPeriodMessage::from(record)).unwrap();
         assert_eq!(
             String::from_utf8(fast).unwrap(),

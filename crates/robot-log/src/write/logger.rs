@@ -37,6 +37,24 @@ use robot_client::link::TimedEvent;
 /// The name of the metadata record that describes the learning (configuration, seed, version, GA settings).
 pub const LEARNING_METADATA: &str = "learning";
 
+/// The name of the metadata record written for every stretch of control periods the log has no ground truth for
+/// (its source's connection was lost): `start_ns` (the log time of the first period without it), `end_ns` (of the
+/// first period with it again; empty when it never came back), `periods` (how many went without), `reason`.
+pub const TRUTH_GAP_METADATA: &str = "truth_gap";
+
+/// A stretch of control periods without the ground truth, still open.
+#[derive(Debug, Clone)]
+struct TruthGap {
+    /// The log time of its first period.
+    start_ns: u64,
+    /// How many periods it has lasted so far.
+    periods: u64,
+    /// Why the truth went missing.
+    reason: String,
+    /// The source's connection is lost: it is not asked again until the session reopens and it reconnects.
+    awaiting_session: bool,
+}
+
 /// The channel ids of every topic.
 #[derive(Debug, Clone, Copy)]
 struct Channels {
@@ -137,7 +155,12 @@ pub struct McapLogger<W: Write + Seek, G> {
     robot: RobotId,
     sequence: u32,
     time_ns: u64,
+    /// Added to the world's times to make the log's: after the monitor restarted (its clock back at 0), the
+    /// log's time goes on from where it was rather than starting again within one file.
+    offset_ns: u64,
     sessions: u32,
+    /// The stretch of periods without the truth under way, if any.
+    truth_gap: Option<TruthGap>,
     /// The message being encoded, reused so that encoding allocates nothing in the steady state.
     buffer: Vec<u8>,
     /// The period's frames, reused likewise.
@@ -198,7 +221,9 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
             robot: RobotId(0),
             sequence: 0,
             time_ns: 0,
+            offset_ns: 0,
             sessions: 0,
+            truth_gap: None,
             buffer: Vec::with_capacity(4096),
             transforms: Vec::new(),
             error: None,
@@ -346,11 +371,117 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
         self.write(self.channels.bodies, time_ns, &update);
     }
 
-    /// Asks the truth source for the period's truth; a failing source is dropped with a warning.
+    /// Asks the truth source for the period's truth (at log time `time_ns`). A lost connection opens a gap,
+    /// and the source is not asked again until the session reopens; any other failure drops the source with a
+    /// warning and opens a gap that lasts to the end. A gap closes at the first period with truth again, and is
+    /// written down then.
     fn truth_at(&mut self, step: u64, time_ns: u64) -> Option<TruthFrame> {
-        let source = self.truth.as_mut()?;
+        let waiting = self
+            .truth_gap
+            .as_ref()
+            .is_some_and(|gap| gap.awaiting_session);
+        let Some(source) = self.truth.as_mut().filter(|_| !waiting) else {
+            if let Some(gap) = &mut self.truth_gap {
+                gap.periods += 1;
+            }
+            return None;
+        };
         match source.truth_at(step) {
-            Ok(frame) => frame,
+            Ok(Some(frame)) => {
+                self.close_truth_gap(Some(time_ns));
+                Some(frame)
+            }
+            Ok(None) => None,
+            Err(error) => {
+                let lost = error.is_connection_lost();
+                let error = LogError::GroundTruth(error);
+                let text = if lost {
+                    tracing::warn!(%error, "the MCAP log goes without the ground truth until the link reopens");
+                    format!("{error}; no ground truth until the link to the monitor reopens")
+                } else {
+                    self.truth = None;
+                    tracing::warn!(%error, "the MCAP log goes on without the ground truth");
+                    format!("{error}; the log goes on without the truth")
+                };
+                self.log(time_ns, LogLevel::Warning, "ground_truth", text);
+                self.open_truth_gap(time_ns, &error, lost).periods += 1;
+                None
+            }
+        }
+    }
+
+    /// The gap under way, opened at `time_ns` if none is; `awaiting_session` says whether the source waits for
+    /// the session to reopen.
+    fn open_truth_gap(
+        &mut self,
+        time_ns: u64,
+        reason: &LogError,
+        awaiting_session: bool,
+    ) -> &mut TruthGap {
+        let gap = self.truth_gap.get_or_insert_with(|| TruthGap {
+            start_ns: time_ns,
+            periods: 0,
+            reason: reason.to_string(),
+            awaiting_session,
+        });
+        gap.awaiting_session = awaiting_session;
+        gap
+    }
+
+    /// Writes the gap under way, if any, down: a `/log` line and a [`TRUTH_GAP_METADATA`] record. `end_ns` is the
+    /// log time of the first period with truth again, `None` when the log ends without it.
+    fn close_truth_gap(&mut self, end_ns: Option<u64>) {
+        let Some(gap) = self.truth_gap.take() else {
+            return;
+        };
+        let seconds = |ns: u64| ns as f64 * 1e-9;
+        let text = match end_ns {
+            Some(end) => format!(
+                "the ground truth is back: it was missing for {} control periods, from {:.1} s to {:.1} s ({})",
+                gap.periods,
+                seconds(gap.start_ns),
+                seconds(end),
+                gap.reason
+            ),
+            None => format!(
+                "the ground truth did not come back: missing for the last {} control periods, from {:.1} s ({})",
+                gap.periods,
+                seconds(gap.start_ns),
+                gap.reason
+            ),
+        };
+        let time_ns = end_ns.unwrap_or(self.time_ns);
+        self.log(time_ns, LogLevel::Warning, "ground_truth", text);
+        let mut fields = BTreeMap::new();
+        fields.insert("start_ns".to_owned(), gap.start_ns.to_string());
+        fields.insert(
+            "end_ns".to_owned(),
+            end_ns.map_or_else(String::new, |end| end.to_string()),
+        );
+        fields.insert("periods".to_owned(), gap.periods.to_string());
+        fields.insert("reason".to_owned(), gap.reason);
+        let Some(writer) = self.writer.as_mut() else {
+            return;
+        };
+        let result = writer.write_metadata(&Metadata {
+            name: TRUTH_GAP_METADATA.to_owned(),
+            metadata: fields,
+        });
+        self.keep(result.map_err(LogError::from));
+    }
+
+    /// A session reopened: the truth source is opened afresh for it (a fresh connection always, since a
+    /// restarted monitor's world is not the old one, and the old connection may not have noticed yet).
+    fn reopen_truth(&mut self, time_ns: u64) {
+        let Some(source) = self.truth.as_mut() else {
+            return;
+        };
+        match source.reconnect() {
+            Ok(()) => {
+                if let Some(gap) = &mut self.truth_gap {
+                    gap.awaiting_session = false;
+                }
+            }
             Err(error) => {
                 self.truth = None;
                 let error = LogError::GroundTruth(error);
@@ -361,7 +492,7 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
                     "ground_truth",
                     format!("{error}; the log goes on without the truth"),
                 );
-                None
+                self.open_truth_gap(time_ns, &error, false);
             }
         }
     }
@@ -396,9 +527,10 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
     fn on_session(&mut self, facts: &SessionFacts, config: &LearningConfig) {
         self.sessions += 1;
         self.robot = facts.robot.unwrap_or(RobotId(0));
-        let time_ns = facts.step * facts.control_period_ns;
-        self.time_ns = self.time_ns.max(time_ns);
+        let world_ns = facts.step * facts.control_period_ns;
         if self.sessions == 1 {
+            let time_ns = world_ns;
+            self.time_ns = self.time_ns.max(time_ns);
             self.write_metadata(facts, config);
             self.write_pitch(time_ns, &facts.pitch, config);
             self.write_bodies(time_ns, facts.robot_count);
@@ -412,20 +544,37 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
                 ),
             );
         } else {
+            let behind = world_ns + self.offset_ns < self.time_ns;
+            if behind {
+                // A restarted monitor: its clock starts again, the log's goes on.
+                self.offset_ns = self.time_ns - world_ns;
+            }
+            let time_ns = world_ns + self.offset_ns;
+            self.time_ns = time_ns;
+            let clock = if behind {
+                format!(
+                    " (the monitor's clock went back to {:.1} s: the log's time goes on from {:.1} s)",
+                    world_ns as f64 * 1e-9,
+                    time_ns as f64 * 1e-9
+                )
+            } else {
+                String::new()
+            };
             self.log(
                 time_ns,
                 LogLevel::Warning,
                 "session",
-                format!("session reopened at step {}", facts.step),
+                format!("session reopened at step {}{clock}", facts.step),
             );
+            self.reopen_truth(time_ns);
         }
     }
 
     fn on_control_period(&mut self, record: &ControlPeriodRecord) {
-        let time_ns = record.time_ns;
+        let time_ns = record.time_ns + self.offset_ns;
         self.time_ns = time_ns;
         self.write_json(self.channels.control_period, time_ns, |json| {
-            json.control_period(record);
+            json.control_period(record, time_ns);
         });
         let robot = self.robot;
         let mut transforms = std::mem::take(&mut self.transforms);
@@ -501,7 +650,12 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
             record.from.behaviour(),
             record.to.behaviour()
         );
-        self.log(record.time_ns, LogLevel::Info, "cognition", message);
+        self.log(
+            record.time_ns + self.offset_ns,
+            LogLevel::Info,
+            "cognition",
+            message,
+        );
     }
 
     fn on_event(&mut self, event: &TimedEvent) {
@@ -512,12 +666,21 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
             ),
             WorldEvent::RobotBumped { robot } => format!("robot {robot} bumped into something"),
         };
-        self.log(event.time_ns, LogLevel::Info, "referee", message);
+        self.log(
+            event.time_ns + self.offset_ns,
+            LogLevel::Info,
+            "referee",
+            message,
+        );
     }
 
     fn on_run(&mut self, record: &RunRecord) {
-        let message = RunMessage::from(record);
-        let time_ns = record.end_time_ns;
+        let mut message = RunMessage::from(record);
+        // The run's times on the log's clock, as its frames are (the review finds a trajectory by them).
+        message.start_time_ns += self.offset_ns;
+        message.end_time_ns += self.offset_ns;
+        message.timestamp = Time::from_ns(message.end_time_ns);
+        let time_ns = message.end_time_ns;
         self.time_ns = self.time_ns.max(time_ns);
         self.write(self.channels.run, time_ns, &message);
         let f = &record.fitness;
@@ -541,7 +704,7 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
             .behaviour
             .map_or_else(|| "a run".to_owned(), |b| format!("a {b} run"));
         self.log(
-            record.time_ns,
+            record.time_ns + self.offset_ns,
             LogLevel::Warning,
             "learning",
             format!(
@@ -581,6 +744,7 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
             summary.runs_discarded
         );
         self.log(time_ns, LogLevel::Info, "learning", text);
+        self.close_truth_gap(None);
         self.close();
     }
 }

@@ -8,7 +8,7 @@ mod scene;
 pub(crate) mod schema;
 mod threaded;
 
-pub use self::logger::{LEARNING_METADATA, McapLogger};
+pub use self::logger::{LEARNING_METADATA, McapLogger, TRUTH_GAP_METADATA};
 pub use self::schema::{
     ControlPeriodMessage, FitnessMessage, GenerationMessage, PointMm, PoseMm, ReadingsMessage,
     RunMessage, Time, topics,

@@ -33,7 +33,8 @@ const CAPACITY: usize = 4;
 
 /// One call of a [`LearningObserver`] method, with owned arguments.
 enum Happening {
-    Session(Box<(SessionFacts, LearningConfig)>),
+    /// A session (re)opened, with the channel the observer's thread acknowledges it on.
+    Session(Box<(SessionFacts, LearningConfig)>, SyncSender<()>),
     /// A control period, with its ground truth when it is read on the learning's thread.
     ControlPeriod(ControlPeriodRecord, Option<TruthRead>),
     Transition(TransitionRecord),
@@ -200,7 +201,10 @@ fn serve<O: LearningObserver>(
     for mut batch in receiver {
         for happening in &mut batch {
             match happening {
-                Happening::Session(session) => observer.on_session(&session.0, &session.1),
+                Happening::Session(session, seen) => {
+                    observer.on_session(&session.0, &session.1);
+                    let _ = seen.send(());
+                }
                 Happening::ControlPeriod(record, truth) => {
                     if let Some(handed) = handed {
                         handed.hand(match truth {
@@ -230,9 +234,14 @@ fn serve<O: LearningObserver>(
 }
 
 impl<O> LearningObserver for ThreadedObserver<O> {
+    /// Waits until the observer has seen the session: a log then reopens its ground truth's connection before
+    /// the robot walks in a restarted monitor's world, so the new world's truth is complete from its first step.
     fn on_session(&mut self, facts: &SessionFacts, config: &LearningConfig) {
         let session = Box::new((facts.clone(), config.clone()));
-        self.send(Happening::Session(session), true);
+        let (seen, wait) = sync_channel(1);
+        self.send(Happening::Session(session, seen), true);
+        // An error means the observer's thread is gone (it panicked); `join` reports that.
+        let _ = wait.recv();
     }
     fn on_control_period(&mut self, record: &ControlPeriodRecord) {
         let truth = self.truth.as_mut().map(|truth| truth.truth_at(record.step));

@@ -386,3 +386,145 @@ fn run_choices_parse() {
     );
     assert!("kicking:1:2".parse::<crate::review::RunChoice>().is_err());
 }
+
+/// A ground truth that answers from a script: the truth of every step asked for, except that its connection is
+/// lost at `lost_at` (until it reconnects); it remembers what it was asked.
+struct ScriptedTruth {
+    lost_at: u64,
+    connected: bool,
+    asked: std::sync::Arc<std::sync::Mutex<Vec<String>>>,
+}
+
+impl crate::truth::GroundTruth for ScriptedTruth {
+    fn truth_at(
+        &mut self,
+        step: u64,
+    ) -> Result<Option<crate::truth::TruthFrame>, robot_client::ClientError> {
+        self.asked.lock().unwrap().push(format!("truth {step}"));
+        if self.connected && step == self.lost_at {
+            self.connected = false;
+        }
+        if !self.connected {
+            return Err(robot_client::ClientError::ConnectionLost {
+                address: "127.0.0.1:1".into(),
+                reason: "the monitor closed the connection".into(),
+            });
+        }
+        Ok(Some(crate::truth::TruthFrame {
+            step,
+            time_ns: step * PERIOD_NS,
+            robots: vec![sim::Pose::new(1.0, 2.0, 0.0)],
+            ball: nalgebra::Point2::new(3.0, 4.0),
+            observation: sim::OverheadObservation {
+                step,
+                time_ns: step * PERIOD_NS,
+                robots: Vec::new(),
+                ball: None,
+            },
+        }))
+    }
+
+    fn reconnect(&mut self) -> Result<(), robot_client::ClientError> {
+        self.asked.lock().unwrap().push("reconnect".into());
+        self.connected = true;
+        Ok(())
+    }
+}
+
+const PERIOD_NS: u64 = 100_000_000;
+
+fn facts(step: u64) -> monitor_server::protocol::SessionFacts {
+    monitor_server::protocol::SessionFacts {
+        robot: Some(sim::RobotId(0)),
+        robot_count: 1,
+        pitch: sim::Pitch::default(),
+        control_period_ns: PERIOD_NS,
+        clock: monitor_server::protocol::ClockMode::Lockstep,
+        step,
+        placement_allowed: false,
+    }
+}
+
+fn period(step: u64) -> robot_client::ControlPeriodRecord {
+    robot_client::ControlPeriodRecord {
+        step,
+        time_ns: step * PERIOD_NS,
+        behaviour: robot_client::layers::behaviour::Behaviour::BallSearching,
+        inputs: Vec::new(),
+        command: sim::WalkingCommand::Stop,
+        readings: sim::OnboardReadings {
+            ball: None,
+            goal_bearing: 0.0,
+            infrared_range: None,
+            bumped: false,
+        },
+        monitor_pose: None,
+    }
+}
+
+/// A truth connection lost at step 6 of a monitor's world, and that monitor restarted (its clock at 0 again): the
+/// log records the gap from the first period without truth to the first with it again, asks the truth source for
+/// nothing while it is lost, reconnects it when the session reopens, and its clock never goes back.
+#[test]
+fn a_lost_truth_is_a_recorded_gap_and_the_log_time_goes_on_after_a_restart() {
+    let asked = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+    let truth = ScriptedTruth {
+        lost_at: 6,
+        connected: true,
+        asked: asked.clone(),
+    };
+    let mut bytes = Vec::new();
+    let mut logger = McapLogger::new(Cursor::new(&mut bytes), truth).unwrap();
+    logger.on_session(&facts(0), &short_config());
+    for step in 1..=8 {
+        logger.on_control_period(&period(step));
+    }
+    // The monitor restarted: its world begins again at step 0.
+    logger.on_session(&facts(0), &short_config());
+    for step in 1..=3 {
+        logger.on_control_period(&period(step));
+    }
+    logger.finish().unwrap();
+
+    let asked: Vec<String> = asked.lock().unwrap().clone();
+    let expected: Vec<String> = (1..=6)
+        .map(|step| format!("truth {step}"))
+        .chain(["reconnect".to_owned()])
+        .chain((1..=3).map(|step| format!("truth {step}")))
+        .collect();
+    assert_eq!(asked, expected, "nothing asked while lost");
+
+    let summary = mcap::read::Summary::read(&bytes).unwrap().unwrap();
+    let gaps: Vec<BTreeMap<String, String>> = summary
+        .metadata_indexes
+        .iter()
+        .filter(|index| index.name == crate::write::TRUTH_GAP_METADATA)
+        .map(|index| mcap::read::metadata(&bytes, index).unwrap().metadata)
+        .collect();
+    assert_eq!(gaps.len(), 1, "{gaps:?}");
+    // Steps 6, 7, 8 had no truth; the restarted world's step 1 comes at 0.8 s + 0.1 s on the log's clock.
+    assert_eq!(gaps[0]["start_ns"], (6 * PERIOD_NS).to_string());
+    assert_eq!(gaps[0]["end_ns"], (9 * PERIOD_NS).to_string());
+    assert_eq!(gaps[0]["periods"], "3");
+    assert!(gaps[0]["reason"].contains("lost"), "{gaps:?}");
+
+    let mut last = 0;
+    let mut periods = Vec::new();
+    let mut truth_times = Vec::new();
+    for message in mcap::MessageStream::new(&bytes).unwrap() {
+        let message = message.unwrap();
+        assert!(
+            message.log_time >= last,
+            "{} went back",
+            message.channel.topic
+        );
+        last = message.log_time;
+        match message.channel.topic.as_str() {
+            topics::CONTROL_PERIOD => periods.push(message.log_time / PERIOD_NS),
+            topics::TF => truth_times.push(message.log_time / PERIOD_NS),
+            _ => {}
+        }
+    }
+    assert_eq!(periods, (1..=11).collect::<Vec<_>>());
+    assert_eq!(truth_times, [1, 2, 3, 4, 5, 9, 10, 11]);
+}
