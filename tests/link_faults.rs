@@ -475,3 +475,53 @@ fn the_heartbeat_changes_nothing_in_the_learning_or_its_log() {
         .collect();
     assert!(logs[0] == logs[1], "the heartbeat changed the log");
 }
+
+/// What the heartbeat relies on, against the real monitor: a robot whose `walk` waits at the lockstep barrier (the
+/// other robot has not walked) is answered a `ping` at once, and the walk once the other robot walks.
+#[test]
+fn the_monitor_answers_a_ping_while_a_walk_waits_at_the_barrier() {
+    let mut world = sim::WorldConfig::noiseless();
+    world.robots = sim::RobotsConfig::in_a_row(2);
+    let server = BackgroundServer::start(monitor_server::Config {
+        world,
+        ..monitor_server::Config::default()
+    })
+    .unwrap();
+    // Robot 0 over a raw connection, so that the test sees every frame it gets.
+    let stream = TcpStream::connect(server.address()).unwrap();
+    let mut reader = BufReader::new(stream.try_clone().unwrap());
+    let mut writer = stream;
+    let mut next_reply = move || -> ResponseFrame {
+        loop {
+            let mut text = String::new();
+            reader.read_line(&mut text).expect("a frame");
+            let frame: ResponseFrame = serde_json::from_str(&text).expect("a frame");
+            if frame.id.is_some() {
+                return frame;
+            }
+        }
+    };
+    let mut send = move |text: &str| writer.write_all(format!("{text}\n").as_bytes()).unwrap();
+    send(r#"{"id": 1, "type": "hello", "version": 1, "role": "robot", "robot": 0}"#);
+    assert!(matches!(next_reply().response, Response::Welcome { .. }));
+    let mut other =
+        TcpBody::connect(fake_link(server.address()), Some(RobotId(1))).expect("robot 1");
+
+    send(r#"{"id": 2, "type": "walk", "command": "move_forward"}"#);
+    send(r#"{"id": 3, "type": "ping"}"#);
+    // Robot 1 has not walked, so the walk cannot be answered: the first reply is the pong.
+    let pong = next_reply();
+    assert_eq!(pong.id, Some(3), "{pong:?}");
+    assert!(
+        matches!(pong.response, Response::Pong { step: 0, .. }),
+        "{pong:?}"
+    );
+    let sensed = other.walk(WalkingCommand::Stop).expect("robot 1 walks");
+    assert_eq!(sensed.step, 1);
+    let walked = next_reply();
+    assert_eq!(walked.id, Some(2), "{walked:?}");
+    assert!(
+        matches!(walked.response, Response::Walked { step: 1, .. }),
+        "{walked:?}"
+    );
+}
