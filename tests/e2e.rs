@@ -9,5 +9,6 @@ mod robot_resume;
 mod robot_search;
 mod robot_transfer;
 mod robot_trials;
+mod run_directories;
 mod server_protocol;
 mod util;

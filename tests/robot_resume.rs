@@ -17,6 +17,7 @@ fn options(
         config: small_learning(21, 3, BALL_CHASING_ALONE),
         link: WorldLink::Remote(link(address)),
         out: (!resume).then(|| out.to_owned()),
+        force: false,
         resume: resume.then(|| out.to_owned()),
         stop_after_runs,
     }

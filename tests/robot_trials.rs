@@ -134,6 +134,7 @@ fn a_learning_stopped_between_two_runs_of_an_individual_resumes_to_the_same_end(
         config: config(32, 2),
         link: WorldLink::Remote(link(address)),
         out: (!resume).then(|| out.to_owned()),
+        force: false,
         resume: resume.then(|| out.to_owned()),
         stop_after_runs,
     };

@@ -50,6 +50,7 @@ pub(crate) fn learn_options(
         config,
         link: WorldLink::Remote(link(address)),
         out: Some(out),
+        force: false,
         resume: None,
         stop_after_runs: None,
     }

@@ -63,10 +63,15 @@ pub(crate) struct LearnArgs {
         conflicts_with = "resume"
     )]
     seed_population: Vec<PathBuf>,
-    /// The output directory (default: a fresh runs/seed-<seed>).
+    /// The output directory (default: a fresh runs/seed-<seed>); it must be new or empty, unless --force.
     #[arg(long, value_name = "DIR", conflicts_with = "resume")]
     out: Option<PathBuf>,
-    /// Continue the learning checkpointed in DIR (its settings are used; DIR stays the output directory).
+    /// Start over in a used --out DIR: first remove the earlier learning's files there (checkpoint, summary,
+    /// logs, controllers, histories); refused if DIR holds any file a learning did not write.
+    #[arg(long, requires = "out")]
+    force: bool,
+    /// Continue the learning checkpointed in DIR (its settings are used; DIR stays the output directory). A
+    /// learning that is already finished is left as it is.
     #[arg(long, value_name = "DIR")]
     resume: Option<PathBuf>,
     /// Stop after N scored runs, right after their checkpoint (for tests and scheduled battery changes; continue
@@ -138,6 +143,7 @@ pub(crate) fn run(args: &LearnArgs) -> Result<()> {
         config,
         link,
         out: args.out.clone(),
+        force: args.force,
         resume: args.resume.clone(),
         stop_after_runs: args.stop_after_runs,
     };
@@ -147,6 +153,12 @@ pub(crate) fn run(args: &LearnArgs) -> Result<()> {
     } else {
         learn_logged(options, progress, &McapLog)?
     };
+    if outcome.already_finished {
+        println!(
+            "the learning in {} is already finished (all its generations done): nothing to resume, nothing changed",
+            outcome.directory.display()
+        );
+    }
     println!("{}", outcome.summary);
     println!("results in {}", outcome.directory.display());
     if let Some(log) = &outcome.log {

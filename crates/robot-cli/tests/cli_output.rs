@@ -132,12 +132,16 @@ fn a_test_names_its_end_as_the_log_does_and_its_path_csv_has_a_header() {
 
 #[test]
 fn a_cause_is_said_once() {
-    let (ok, stderr) = robot_client(&["--resume", "/nonexistent/run", "--quiet"]);
+    // A file that cannot be read: the IO error is the cause (a missing --resume directory is refused before any
+    // read, see tests/run_directories.rs).
+    let missing = std::env::temp_dir().join(format!(
+        "robot-cli-missing-{}/behaviours.json",
+        std::process::id()
+    ));
+    let missing = missing.to_str().unwrap();
+    let (ok, stderr) = robot_client(&["--behaviours", missing, "--quiet", "--in-process"]);
     assert!(!ok);
-    assert!(
-        stderr.contains("/nonexistent/run/checkpoint.json"),
-        "{stderr}"
-    );
+    assert!(stderr.contains(missing), "{stderr}");
     assert_eq!(
         stderr.matches("No such file or directory").count(),
         1,

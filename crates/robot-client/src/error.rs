@@ -88,6 +88,15 @@ pub enum ClientError {
         /// What is wrong with it.
         reason: String,
     },
+    /// A run directory cannot be used as asked: it holds an earlier learning or files a learning did not write,
+    /// another learner holds it, or there is nothing in it to resume.
+    #[error("run directory {path}: {reason}")]
+    RunDirectory {
+        /// The run directory.
+        path: PathBuf,
+        /// Why it cannot be used, and what to do instead.
+        reason: String,
+    },
     /// The learning's log could not be created.
     #[error("the log {path}")]
     Log {

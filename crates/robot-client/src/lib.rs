@@ -34,9 +34,9 @@ pub use self::layers::behaviour::{
 };
 pub use self::layers::{CognitionState, Predicates, transition};
 pub use self::learning::{
-    Checkpoint, ControlPeriodRecord, DiscardedRun, EpisodeStarts, Fitness, LOG_FILE, Learner,
-    LearningConfig, LearningObserver, LearningState, LearningSummary, NoopObserver, RunRecord,
-    Schedule, TimeBudget, TransitionRecord, Trials,
+    Checkpoint, ControlPeriodRecord, DiscardedRun, EpisodeStarts, Fitness, LOCK_FILE, LOG_FILE,
+    Learner, LearningConfig, LearningObserver, LearningState, LearningSummary, NoopObserver,
+    RunRecord, Schedule, TimeBudget, TransitionRecord, Trials,
 };
 pub use self::link::{
     Body, LinkConfig, LocalLink, Monitor, ReconnectPolicy, Sensed, TimedEvent, WorldLink,

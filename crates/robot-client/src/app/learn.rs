@@ -17,8 +17,12 @@ pub struct LearnOptions {
     pub config: LearningConfig,
     /// How the robot reaches the world.
     pub link: WorldLink,
-    /// The output directory; `None` makes a fresh `runs/seed-<seed>`.
+    /// The output directory; `None` makes a fresh `runs/seed-<seed>`. It must be new or empty (a lock file
+    /// aside) unless `force`.
     pub out: Option<PathBuf>,
+    /// Start over in a used `out`: remove the files of the learning there first (refused if it holds files no
+    /// learning wrote).
+    pub force: bool,
     /// A run directory whose checkpoint to continue from (it is also the output directory).
     pub resume: Option<PathBuf>,
     /// Stop after this many scored runs of this process, right after their checkpoint.
@@ -34,6 +38,9 @@ pub struct LearnOutcome {
     pub directory: PathBuf,
     /// The log written, if the learning was logged ([`learn_logged`]).
     pub log: Option<PathBuf>,
+    /// The resumed learning had already done all its generations: nothing was run and nothing written (the
+    /// summary is the one it ended with).
+    pub already_finished: bool,
 }
 
 /// Runs a learning (or continues one) without a log and writes its results into the run directory.
@@ -71,20 +78,32 @@ fn learn_with<L: LearningLog>(
 ) -> Result<LearnOutcome, ClientError> {
     let (config, state, directory) = match &options.resume {
         Some(dir) => {
-            let directory = RunDirectory::create(dir)?;
-            let checkpoint = Checkpoint::load(&directory.checkpoint_path())?;
+            let directory = RunDirectory::resume(dir)?;
+            let checkpoint = match Checkpoint::load(&directory.checkpoint_path()) {
+                Ok(checkpoint) => checkpoint,
+                Err(error) => {
+                    directory.release();
+                    return Err(error);
+                }
+            };
+            if checkpoint.state.is_finished(checkpoint.config.generations) {
+                return finished(directory, &checkpoint.state);
+            }
             (checkpoint.config, Some(checkpoint.state), directory)
         }
         None => {
+            // Before anything is created: a refused learning leaves no directory behind.
+            options.config.validate()?;
             let directory = match &options.out {
-                Some(out) => RunDirectory::create(out)?,
+                Some(out) => RunDirectory::start(out, options.force)?,
                 None => RunDirectory::fresh(&PathBuf::from("runs"), options.config.seed)?,
             };
             (options.config.clone(), None, directory)
         }
     };
-    config.validate()?;
     let root = directory.root().to_owned();
+    // Held until the learning is over; the learner's own handle goes with the learner.
+    let held = directory.clone();
     let placement = config.schedule.needs_placement();
     let robot = state.as_ref().and_then(|state| state.robot);
     let log = log.map(|log| (log, directory.free_log_path()));
@@ -105,11 +124,34 @@ fn learn_with<L: LearningLog>(
         )?;
         log.close(writer);
         summary
-    })?;
+    });
+    held.release();
     Ok(LearnOutcome {
-        summary,
+        summary: summary?,
         directory: root,
         log: log.map(|(_, path)| path),
+        already_finished: false,
+    })
+}
+
+/// The outcome of resuming a learning that had already done all its generations: its summary as written at its
+/// end, nothing run and nothing changed (a summary the end did not get to write, e.g. after a kill, is written
+/// from the checkpoint's state).
+fn finished(directory: RunDirectory, state: &LearningState) -> Result<LearnOutcome, ClientError> {
+    let root = directory.root().to_owned();
+    let summary = match directory.read_summary() {
+        Some(summary) => Ok(summary),
+        None => {
+            let summary = LearningSummary::from_state(state, true, state.time.total_ns());
+            directory.write_summary(&summary).map(|()| summary)
+        }
+    };
+    directory.release();
+    Ok(LearnOutcome {
+        summary: summary?,
+        directory: root,
+        log: None,
+        already_finished: true,
     })
 }
 

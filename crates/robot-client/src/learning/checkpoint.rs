@@ -7,8 +7,9 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::{LearningConfig, LearningState};
+use super::{LearningConfig, LearningState, check_fits};
 use crate::error::ClientError;
+use crate::layers::behaviour::LearnedBehaviour;
 
 /// The `format` tag of a checkpoint file.
 const FORMAT: &str = "robot-client-checkpoint";
@@ -88,10 +89,42 @@ impl Checkpoint {
                 checkpoint.format, checkpoint.version
             )));
         }
-        checkpoint
+        let behaviours = checkpoint
             .config
             .validate()
             .map_err(|error| bad(error.to_string()))?;
+        let learned = checkpoint.config.schedule.learned();
+        for behaviour in LearnedBehaviour::ALL {
+            // An engine missing for a learned behaviour would silently skip it; one present for another would
+            // learn a behaviour the settings do not.
+            match (
+                learned.contains(&behaviour),
+                checkpoint.state.engine(behaviour),
+            ) {
+                (true, None) => {
+                    return Err(bad(format!(
+                        "`state.{behaviour}` is null, but the schedule learns {behaviour}"
+                    )));
+                }
+                (false, Some(_)) => {
+                    return Err(bad(format!(
+                        "`state.{behaviour}` holds a GA, but the schedule does not learn {behaviour}"
+                    )));
+                }
+                (true, Some(engine)) => {
+                    if engine.population().len() != checkpoint.config.ga.population_size {
+                        return Err(bad(format!(
+                            "`state.{behaviour}` holds {} chromosomes, the settings' population is {}",
+                            engine.population().len(),
+                            checkpoint.config.ga.population_size
+                        )));
+                    }
+                    check_fits(engine.population(), behaviour, &behaviours)
+                        .map_err(|reason| bad(format!("`state.{behaviour}`: {reason}")))?;
+                }
+                (false, None) => {}
+            }
+        }
         Ok(checkpoint)
     }
 }
@@ -102,7 +135,7 @@ mod tests {
 
     use super::*;
     use crate::layers::CognitionState;
-    use crate::layers::behaviour::{Behaviours, LearnedBehaviour};
+    use crate::layers::behaviour::Behaviours;
 
     fn temporary_dir(name: &str) -> std::path::PathBuf {
         let dir = std::env::temp_dir().join(format!("robot-client-{name}-{}", std::process::id()));
@@ -154,6 +187,25 @@ mod tests {
         }
         assert_eq!(original.population(), restored.population());
         let _ = Behaviours::paper_default();
+        fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn a_checkpoint_without_the_ga_of_a_learned_behaviour_is_refused() {
+        let config = LearningConfig::default();
+        let behaviours = config.validate().unwrap();
+        let state = LearningState::new(&config, &behaviours).unwrap();
+        let dir = temporary_dir("null-engine");
+        let path = dir.join("checkpoint.json");
+        let mut json = serde_json::to_value(Checkpoint::new(config, state)).unwrap();
+        json["state"]["position_reaching"] = serde_json::Value::Null;
+        fs::write(&path, json.to_string()).unwrap();
+        let error = Checkpoint::load(&path).unwrap_err().to_string();
+        assert!(
+            error.contains("state.position_reaching") && error.contains("null"),
+            "{error}"
+        );
+        assert!(error.contains("checkpoint.json"), "names the file: {error}");
         fs::remove_dir_all(dir).unwrap();
     }
 

@@ -142,6 +142,21 @@ impl Default for LearningConfig {
     }
 }
 
+/// The largest population a learning accepts (the paper's is 10).
+pub const MAX_POPULATION: usize = 10_000;
+
+/// The most generations a learning accepts (the paper's are 30).
+pub const MAX_GENERATIONS: usize = 1_000_000;
+
+/// The most runs per individual a learning accepts (the paper's is 1).
+pub const MAX_RUNS_PER_INDIVIDUAL: usize = 10_000;
+
+/// The longest run a learning accepts, in seconds of simulated time (the paper's T is *assumed* 30 s).
+pub const MAX_RUN_TIME_S: f64 = 3600.0;
+
+/// The most detection retries a learning accepts (each is one control period).
+pub const MAX_DETECTION_RETRIES: u32 = 1_000;
+
 /// The paper's one run per individual (and what a checkpoint written before the setting existed means).
 fn one_run() -> usize {
     1
@@ -169,6 +184,43 @@ impl LearningConfig {
         }
     }
 
+    /// Checks the settings that depend on the world's pitch (known once the monitor says it): every
+    /// position-reaching target inside the field (one off the pitch can never be reached, so every run would
+    /// score 0), and an episodic placement margin that leaves room to place anything.
+    ///
+    /// # Errors
+    ///
+    /// [`ClientError::InvalidConfig`] naming `targets` and the first target outside, or `placement_margin_mm`.
+    pub fn check_pitch(&self, pitch: &sim::Pitch) -> Result<(), ClientError> {
+        let (half_length, half_width) = (pitch.length / 2.0, pitch.width / 2.0);
+        if let Some(target) = self
+            .targets
+            .iter()
+            .find(|target| !pitch.in_field(**target, 0.0))
+        {
+            return Err(ClientError::InvalidConfig {
+                field: "targets",
+                reason: format!(
+                    "({}, {}) mm is off the pitch (its field spans x ±{half_length} mm, y ±{half_width} mm): no run \
+                     could reach it",
+                    target.x, target.y
+                ),
+            });
+        }
+        if self.schedule.needs_placement()
+            && self.placement_margin_mm >= half_length.min(half_width)
+        {
+            return Err(ClientError::InvalidConfig {
+                field: "placement_margin_mm",
+                reason: format!(
+                    "{} mm leaves no room on a {} × {} mm field",
+                    self.placement_margin_mm, pitch.length, pitch.width
+                ),
+            });
+        }
+        Ok(())
+    }
+
     /// Checks the settings and the behaviours file.
     ///
     /// # Errors
@@ -183,11 +235,36 @@ impl LearningConfig {
             })
         };
         self.ga.validate()?;
+        // Bounds far above any learning a robot could run, so that a slip of the keyboard is an error rather than
+        // an allocation abort, an overflow or a run that never ends.
+        if self.ga.population_size > MAX_POPULATION {
+            return invalid(
+                "population_size",
+                &format!(
+                    "must be at most {MAX_POPULATION} (one robot run per individual and generation)"
+                ),
+            );
+        }
         if self.generations == 0 {
             return invalid("generations", "must be at least 1");
         }
+        if self.generations > MAX_GENERATIONS {
+            return invalid("generations", &format!("must be at most {MAX_GENERATIONS}"));
+        }
         if self.runs_per_individual == 0 {
             return invalid("runs_per_individual", "must be at least 1");
+        }
+        if self.runs_per_individual > MAX_RUNS_PER_INDIVIDUAL {
+            return invalid(
+                "runs_per_individual",
+                &format!("must be at most {MAX_RUNS_PER_INDIVIDUAL}"),
+            );
+        }
+        if self.detection_retries > MAX_DETECTION_RETRIES {
+            return invalid(
+                "detection_retries",
+                &format!("must be at most {MAX_DETECTION_RETRIES}"),
+            );
         }
         if self.episode_starts == EpisodeStarts::Shared && !self.schedule.needs_placement() {
             return invalid(
@@ -196,8 +273,13 @@ impl LearningConfig {
             );
         }
         let positive = |x: f64| x.is_finite() && x > 0.0;
-        if !positive(self.max_run_time_s) {
-            return invalid("max_run_time_s", "must be a positive number of seconds");
+        if !positive(self.max_run_time_s) || self.max_run_time_s > MAX_RUN_TIME_S {
+            return invalid(
+                "max_run_time_s",
+                &format!(
+                    "must be a positive number of seconds, at most {MAX_RUN_TIME_S} (one hour)"
+                ),
+            );
         }
         if self.targets.is_empty()
             || self
@@ -276,6 +358,48 @@ mod tests {
             "placement_margin_mm",
         );
         check_refused(|c| c.ga.population_size = 0, "population_size");
+    }
+
+    #[test]
+    fn absurd_settings_are_refused_by_name_with_their_bound() {
+        check_refused(|c| c.max_run_time_s = 1e308, "at most 3600");
+        check_refused(|c| c.max_run_time_s = 1e308, "max_run_time_s");
+        check_refused(|c| c.ga.population_size = 1_000_000_000, "population_size");
+        check_refused(|c| c.ga.population_size = 1_000_000_000, "at most 10000");
+        check_refused(|c| c.generations = usize::MAX, "generations");
+        check_refused(
+            |c| c.runs_per_individual = usize::MAX,
+            "runs_per_individual",
+        );
+        check_refused(|c| c.detection_retries = u32::MAX, "detection_retries");
+        // The bounds themselves are allowed.
+        let mut config = LearningConfig {
+            max_run_time_s: MAX_RUN_TIME_S,
+            generations: MAX_GENERATIONS,
+            ..LearningConfig::default()
+        };
+        config.ga.population_size = MAX_POPULATION;
+        config.validate().unwrap();
+    }
+
+    #[test]
+    fn targets_off_the_pitch_are_refused_naming_the_target() {
+        let pitch = sim::Pitch::default();
+        LearningConfig::default().check_pitch(&pitch).unwrap();
+        let mut config = LearningConfig::default();
+        config.targets.push(Point2::new(2500.0, 0.0));
+        let error = config.check_pitch(&pitch).unwrap_err().to_string();
+        assert!(
+            error.contains("targets") && error.contains("(2500, 0)"),
+            "{error}"
+        );
+        let config = LearningConfig {
+            schedule: Schedule::Episodic { behaviour: None },
+            placement_margin_mm: 1500.0,
+            ..LearningConfig::default()
+        };
+        let error = config.check_pitch(&pitch).unwrap_err().to_string();
+        assert!(error.contains("placement_margin_mm"), "{error}");
     }
 
     #[test]

@@ -154,7 +154,8 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
     ///
     /// # Errors
     ///
-    /// [`ClientError::PlacementNotAllowed`] for the episodic schedule on a monitor without placement, a
+    /// [`ClientError::PlacementNotAllowed`] for the episodic schedule on a monitor without placement,
+    /// [`ClientError::InvalidConfig`] for targets off the monitor's pitch ([`LearningConfig::check_pitch`]), a
     /// reconnection that failed, a refused request, or a file that could not be written.
     pub fn run(&mut self) -> Result<LearningSummary, ClientError> {
         if self.config.schedule.needs_placement() && !self.monitor.session().placement_allowed {
@@ -162,6 +163,8 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
                 address: "the monitor".into(),
             });
         }
+        // Before the first checkpoint: a learning refused here writes nothing.
+        self.config.check_pitch(&self.monitor.session().pitch)?;
         self.state.robot = Some(self.body.robot());
         self.saved.robot = self.state.robot;
         self.observer

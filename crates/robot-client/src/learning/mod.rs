@@ -18,13 +18,16 @@ mod summary;
 mod time_budget;
 
 pub use self::checkpoint::Checkpoint;
-pub use self::config::{EpisodeStarts, LearningConfig, Schedule, default_targets};
+pub use self::config::{
+    EpisodeStarts, LearningConfig, MAX_DETECTION_RETRIES, MAX_GENERATIONS, MAX_POPULATION,
+    MAX_RUN_TIME_S, MAX_RUNS_PER_INDIVIDUAL, Schedule, default_targets,
+};
 pub use self::evaluation::{Evaluation, FitnessMemory, Remembered};
 pub use self::fitness::{FITNESS_DISTANCE_MM, Fitness};
 pub use self::learner::Learner;
 pub use self::observer::{LearningObserver, NoopObserver};
 pub use self::records::{ControlPeriodRecord, DiscardedRun, RunRecord, TransitionRecord};
-pub use self::run_directory::{LOG_FILE, RunDirectory};
+pub use self::run_directory::{LOCK_FILE, LOG_FILE, RunDirectory};
 pub use self::seed_population::{SeedKind, SeedPopulation, SeedSource};
 pub use self::state::{LearningState, Trials};
 pub use self::summary::{BehaviourSummary, LearningSummary};

@@ -3,7 +3,7 @@
 //! `crates/robot-client/behaviours.json` is the default (embedded in the binary); `--behaviours FILE` loads
 //! another with the same shape, so a user can change the fuzzy sets without recompiling.
 
-use fuzzy::{Controller, ControllerDefinition, InputVariable, Singleton, TNorm};
+use fuzzy::{Controller, ControllerDefinition, InputVariable, Membership, Singleton, TNorm};
 use serde::{Deserialize, Serialize};
 use sim::WalkingCommand;
 
@@ -103,6 +103,9 @@ impl Behaviours {
                     "{which} must have the inputs {names:?} in this order, found {given:?}"
                 )));
             }
+            for input in &inputs.inputs {
+                check_coverage(which, input)?;
+            }
             let rules: usize = inputs.inputs.iter().map(|input| input.sets.len()).product();
             let stop = walking
                 .commands()
@@ -199,6 +202,42 @@ impl Behaviours {
     }
 }
 
+/// Checks that some fuzzy set of `input` has a membership above 0 at every value of its range: a value in a gap
+/// fires no rule, so the behaviour would have no walking command there and its runs would score 0.
+///
+/// The sets are piecewise linear, so between two neighbouring breakpoints of all the sets every membership is
+/// linear: checking the breakpoints and the midpoints between them checks the whole range.
+fn check_coverage(which: &str, input: &InputVariable) -> Result<(), ClientError> {
+    if !(input.min.is_finite() && input.max.is_finite() && input.min <= input.max) {
+        // The fuzzy crate names this error with its own words.
+        return Ok(());
+    }
+    let mut points = vec![input.min, input.max];
+    for set in &input.sets {
+        let breakpoints: &[f64] = match &set.membership {
+            Membership::Triangle { a, b, c } => &[*a, *b, *c],
+            Membership::Trapezoid { a, b, c, d } => &[*a, *b, *c, *d],
+        };
+        points.extend(
+            breakpoints
+                .iter()
+                .filter(|&&p| p > input.min && p < input.max),
+        );
+    }
+    points.sort_by(f64::total_cmp);
+    points.dedup();
+    let midpoints: Vec<f64> = points.windows(2).map(|w| (w[0] + w[1]) / 2.0).collect();
+    let covered = |x: f64| input.sets.iter().any(|set| set.membership.degree(x) > 0.0);
+    match points.iter().chain(&midpoints).find(|&&x| !covered(x)) {
+        Some(x) => Err(ClientError::Behaviours(format!(
+            "{which}: no fuzzy set of input `{}` covers {x} (its range is [{}, {}]); every value needs a set with a \
+             membership above 0, or no rule fires there",
+            input.name, input.min, input.max
+        ))),
+        None => Ok(()),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -258,6 +297,23 @@ mod tests {
             "position_reaching",
         );
         check_refused(|v| v["extra"] = 1.into(), "extra");
+    }
+
+    #[test]
+    fn fuzzy_sets_with_a_gap_are_refused_naming_the_input() {
+        // `medium` moved right: between 1000 and 1100 mm no set of the target distance has a membership.
+        check_refused(
+            |v| {
+                v["position_reaching"]["inputs"][0]["sets"][1]["membership"]["triangle"] =
+                    serde_json::json!({"a": 1100.0, "b": 1500.0, "c": 2000.0});
+            },
+            "no fuzzy set of input `target_distance` covers 1000",
+        );
+        // An angle range wider than its sets: nothing covers the edge.
+        check_refused(
+            |v| v["ball_chasing"]["inputs"][1]["min"] = (-270.0).into(),
+            "ball_angle",
+        );
     }
 
     #[test]
