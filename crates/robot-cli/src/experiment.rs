@@ -130,6 +130,7 @@ impl ExperimentArgs {
 /// Runs the experiment, writes its files and prints where they are and how long it took.
 pub(crate) fn run(args: &ExperimentArgs) -> Result<()> {
     let config = args.config()?;
+    refuse_used_output(&args.out, "experiment")?;
     let conditions = config.conditions();
     let started = Instant::now();
     let quiet = args.quiet;
@@ -171,5 +172,19 @@ pub(crate) fn run(args: &ExperimentArgs) -> Result<()> {
         written.len() + 1,
         args.out.display()
     );
+    Ok(())
+}
+
+/// Refuses an output directory that exists and is not empty (or is not a directory), before hours of work rather
+/// than after: the experiments never overwrite results (`what` names the command in the message).
+pub(crate) fn refuse_used_output(out: &std::path::Path, what: &str) -> Result<()> {
+    let used =
+        out.exists() && std::fs::read_dir(out).map_or(true, |mut entries| entries.next().is_some());
+    if used {
+        anyhow::bail!(
+            "{} is not a new or empty directory: give a new one (the {what} experiment does not overwrite results)",
+            out.display()
+        );
+    }
     Ok(())
 }

@@ -1,5 +1,6 @@
-//! Progress for a person: live bars on a terminal (per behaviour: generation, individual, best and mean
-//! fitness), plain lines otherwise, nothing when quiet. It is a [`LearningObserver`] like any other.
+//! Progress for a person: live bars on a terminal (per behaviour: runs done, time elapsed and the estimated time
+//! left, generation, individual, best and mean fitness), plain lines otherwise, nothing when quiet. It is a
+//! [`LearningObserver`] like any other.
 
 use std::io::IsTerminal;
 
@@ -41,7 +42,8 @@ impl ProgressMode {
 pub(crate) struct Progress {
     mode: ProgressMode,
     multi: MultiProgress,
-    bars: Vec<(LearnedBehaviour, ProgressBar)>,
+    /// Per learned behaviour its bar, and whether it has shown a run of this process yet.
+    bars: Vec<(LearnedBehaviour, ProgressBar, bool)>,
     generations: usize,
     population: usize,
     runs_per_individual: usize,
@@ -53,22 +55,20 @@ impl Progress {
     /// A progress display in `mode`.
     #[must_use]
     pub(crate) fn new(mode: ProgressMode) -> Progress {
+        Progress::drawn_by(mode, MultiProgress::new())
+    }
+
+    /// A progress display in `mode` whose bars are drawn by `multi` (on stderr, or elsewhere in tests).
+    fn drawn_by(mode: ProgressMode, multi: MultiProgress) -> Progress {
         Progress {
             mode,
-            multi: MultiProgress::new(),
+            multi,
             bars: Vec::new(),
             generations: 0,
             population: 0,
             runs_per_individual: 1,
             figures: [(0.0, None); 2],
         }
-    }
-
-    fn bar(&self, behaviour: LearnedBehaviour) -> Option<&ProgressBar> {
-        self.bars
-            .iter()
-            .find(|(b, _)| *b == behaviour)
-            .map(|(_, bar)| bar)
     }
 
     fn message(&self, record: &RunRecord) -> String {
@@ -89,6 +89,16 @@ impl Progress {
     }
 }
 
+/// A behaviour's bar: its runs done of all it will run, the time elapsed and the estimated time left, then the
+/// message (generation, individual, fitness).
+fn bar_style() -> ProgressStyle {
+    ProgressStyle::with_template(
+        "{prefix:>18} [{bar:30}] {pos}/{len} runs {elapsed_precise} (ETA {eta_precise})  {msg}",
+    )
+    .unwrap_or_else(|_| ProgressStyle::default_bar())
+    .progress_chars("=> ")
+}
+
 impl LearningObserver for Progress {
     fn on_session(&mut self, _facts: &SessionFacts, config: &LearningConfig) {
         self.generations = config.generations;
@@ -97,9 +107,7 @@ impl LearningObserver for Progress {
         if self.mode != ProgressMode::Bars || !self.bars.is_empty() {
             return;
         }
-        let style = ProgressStyle::with_template("{prefix:>18} [{bar:30}] {pos}/{len} runs  {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> ");
+        let style = bar_style();
         for behaviour in config.schedule.learned() {
             let total = (config.generations
                 * config.ga.population_size
@@ -108,7 +116,7 @@ impl LearningObserver for Progress {
                 .multi
                 .add(ProgressBar::new(total).with_style(style.clone()));
             bar.set_prefix(behaviour.name());
-            self.bars.push((behaviour, bar));
+            self.bars.push((behaviour, bar, false));
         }
     }
 
@@ -119,9 +127,17 @@ impl LearningObserver for Progress {
             *best = best.max(told);
         }
         let message = self.message(record);
-        if let Some(bar) = self.bar(record.behaviour) {
-            let individuals = record.generation * self.population + record.individual;
-            bar.set_position((individuals * self.runs_per_individual + record.trial + 1) as u64);
+        let individuals = record.generation * self.population + record.individual;
+        let position = (individuals * self.runs_per_individual + record.trial + 1) as u64;
+        if let Some((_, bar, shown)) = self.bars.iter_mut().find(|(b, ..)| *b == record.behaviour) {
+            if !*shown {
+                // A resumed learning starts further on: the estimate counts from there, not from a jump of
+                // all the earlier runs in the first second.
+                bar.set_position(position - 1);
+                bar.reset_eta();
+                *shown = true;
+            }
+            bar.set_position(position);
             bar.set_message(message);
         }
     }
@@ -140,9 +156,72 @@ impl LearningObserver for Progress {
         }
     }
 
-    fn on_finish(&mut self, _summary: &LearningSummary) {
-        for (_, bar) in &self.bars {
-            bar.finish();
+    fn on_finish(&mut self, summary: &LearningSummary) {
+        for (_, bar, _) in &self.bars {
+            if summary.finished {
+                bar.finish();
+            } else {
+                // Stopped early (--stop-after-runs): the bar stays where the learning is.
+                bar.abandon();
+            }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::io;
+    use std::sync::{Arc, Mutex};
+
+    use indicatif::{ProgressDrawTarget, TermLike};
+
+    use super::*;
+
+    /// A terminal that keeps what is written to it.
+    #[derive(Debug, Clone, Default)]
+    struct Screen(Arc<Mutex<String>>);
+
+    impl TermLike for Screen {
+        fn width(&self) -> u16 {
+            200
+        }
+        fn move_cursor_up(&self, _n: usize) -> io::Result<()> {
+            Ok(())
+        }
+        fn move_cursor_down(&self, _n: usize) -> io::Result<()> {
+            Ok(())
+        }
+        fn move_cursor_right(&self, _n: usize) -> io::Result<()> {
+            Ok(())
+        }
+        fn move_cursor_left(&self, _n: usize) -> io::Result<()> {
+            Ok(())
+        }
+        fn write_line(&self, s: &str) -> io::Result<()> {
+            self.write_str(s)?;
+            self.write_str("\n")
+        }
+        fn write_str(&self, s: &str) -> io::Result<()> {
+            self.0.lock().unwrap().push_str(s);
+            Ok(())
+        }
+        fn clear_line(&self) -> io::Result<()> {
+            Ok(())
+        }
+        fn flush(&self) -> io::Result<()> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn a_bar_shows_the_time_elapsed_and_the_time_left() {
+        let screen = Screen::default();
+        let target = ProgressDrawTarget::term_like(Box::new(screen.clone()));
+        let bar = ProgressBar::with_draw_target(Some(300), target).with_style(bar_style());
+        bar.set_prefix("ball_chasing");
+        bar.set_position(120);
+        bar.finish();
+        let shown = screen.0.lock().unwrap().clone();
+        assert!(shown.contains("120/300 runs 00:00:00 (ETA "), "{shown}");
     }
 }

@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use clap::Args;
 use experiment::transfer::{
     SavedSimulations, TransferCondition, TransferConfig, run_transfer_from,
@@ -95,16 +95,7 @@ impl TransferArgs {
 /// Runs the transfer experiment, writes its files and prints where they are and how long it took.
 pub(crate) fn run(args: &TransferArgs) -> Result<()> {
     let config = args.config()?;
-    // Refused before hours of learning, not after.
-    let used = args.out.exists()
-        && std::fs::read_dir(&args.out).map_or(true, |mut entries| entries.next().is_some());
-    if used {
-        bail!(
-            "{} is not a new or empty directory: give a new one (the transfer experiment does not overwrite \
-             results)",
-            args.out.display()
-        );
-    }
+    crate::experiment::refuse_used_output(&args.out, "transfer")?;
     let started = Instant::now();
     let quiet = args.quiet;
     let progress = |what: &str, done: usize, total: usize| {

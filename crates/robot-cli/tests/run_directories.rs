@@ -252,3 +252,40 @@ fn absurd_settings_are_refused_by_name() {
         assert!(!out.exists());
     }
 }
+
+#[test]
+fn the_experiments_refuse_a_used_output_directory_and_change_nothing() {
+    for command in ["experiment", "transfer"] {
+        let out = fresh_path(command);
+        std::fs::create_dir_all(&out).unwrap();
+        std::fs::write(out.join("results.md"), "earlier results").unwrap();
+        let mut args = vec![
+            command,
+            "--quiet",
+            "--seeds",
+            "1",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        if command == "experiment" {
+            // Small enough to finish quickly if it were not refused.
+            args.extend([
+                "--method",
+                "hand_written",
+                "--schedule",
+                "episodic",
+                "--no-robustness",
+            ]);
+            args.extend(["--test-starts", "1", "--threads", "1"]);
+        }
+        let refused = run(&args);
+        let message = stderr(&refused);
+        assert_eq!(refused.status.code(), Some(1), "{command}: {message}");
+        assert!(message.contains(out.to_str().unwrap()), "{message}");
+        assert_eq!(
+            std::fs::read_to_string(out.join("results.md")).unwrap(),
+            "earlier results"
+        );
+        std::fs::remove_dir_all(out).unwrap();
+    }
+}
