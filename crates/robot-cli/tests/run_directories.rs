@@ -235,7 +235,8 @@ fn absurd_settings_are_refused_by_name() {
         ("--target", "99999,0", "targets"),
     ] {
         let out = fresh_path("absurd");
-        let mut args = vec!["--quiet", "--no-log", "--generations", "1", flag, value];
+        // With the log on: a learning refused once the monitor tells the pitch creates no log either.
+        let mut args = vec!["--quiet", "--generations", "1", flag, value];
         for (default_flag, default_value) in [("--population", "2"), ("--max-run-time", "2")] {
             if default_flag != flag {
                 args.extend([default_flag, default_value]);
@@ -249,7 +250,10 @@ fn absurd_settings_are_refused_by_name() {
             message.contains(field),
             "{flag} {value} names {field}: {message}"
         );
-        assert!(!out.exists());
+        assert!(
+            !out.exists(),
+            "{flag} {value}: no directory, no log left behind"
+        );
     }
 }
 

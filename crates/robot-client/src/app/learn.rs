@@ -108,6 +108,8 @@ fn learn_with<L: LearningLog>(
     let robot = state.as_ref().and_then(|state| state.robot);
     let log = log.map(|log| (log, directory.free_log_path()));
     let summary = with_links_and_truth(&options.link, placement, robot, |body, monitor, truth| {
+        // The learner checks it too; here it is checked before the log is created, so a refusal writes nothing.
+        config.check_pitch(&monitor.session().pitch)?;
         let stop = options.stop_after_runs;
         let Some((log, path)) = &log else {
             return run_learner(config, state, body, monitor, observer, directory, stop)?.0;
