@@ -1,11 +1,13 @@
 //! Run directories over TCP: a fresh learning never overwrites an earlier one, a learning refused for its
 //! settings (also one refused only once the monitor tells the pitch) leaves no directory behind, resuming a
-//! finished learning changes nothing, and a checkpoint missing a learned behaviour's GA is refused by name.
+//! finished learning changes nothing, a directory another learner holds is refused naming the holder, and a
+//! checkpoint missing a learned behaviour's GA is refused by name.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use nalgebra::Point2;
+use robot_client::learning::RunDirectory;
 use robot_client::{LearnOptions, NoopObserver, learn, learn_logged};
 use robot_log::McapLog;
 
@@ -153,5 +155,30 @@ fn a_checkpoint_without_a_learned_behaviours_ga_is_refused_by_name() {
         "{error}"
     );
     assert_eq!(snapshot(&out), before, "nothing written");
+    std::fs::remove_dir_all(out).unwrap();
+}
+
+#[test]
+fn a_directory_another_learner_holds_is_refused_naming_the_holder() {
+    let server = start_server(56, false);
+    let out = temporary_dir("rundir-held");
+    let options = || {
+        learn_options(
+            small_learning(56, 1, BALL_CHASING_ALONE),
+            server.address(),
+            out.clone(),
+        )
+    };
+    let held = RunDirectory::start(&out, false).expect("the directory is free");
+    let error = learn(options(), NoopObserver)
+        .expect_err("locked out")
+        .to_string();
+    assert!(
+        error.contains(out.to_str().unwrap())
+            && error.contains(&format!("pid {}", std::process::id())),
+        "{error}"
+    );
+    held.release();
+    learn(options(), NoopObserver).expect("free once released");
     std::fs::remove_dir_all(out).unwrap();
 }
