@@ -183,9 +183,12 @@ impl RunDirectory {
             return Err(refused(
                 &self.root,
                 &format!(
-                    "holds {}, which no learning wrote ({} such entries); {what}: move them away or give another --out",
+                    "holds {}, which no learning wrote{}; {what}: move it away or give another --out",
                     file.display(),
-                    foreign.len()
+                    match foreign.len() {
+                        1 => String::new(),
+                        n => format!(" (and {} more such entries)", n - 1),
+                    }
                 ),
             ));
         }
@@ -198,9 +201,10 @@ impl RunDirectory {
             return Err(refused(
                 &self.root,
                 &format!(
-                    "{earlier}; continue it with --resume {}, start it over with --force (removes its {} files),                      or give another --out",
+                    "{earlier}; continue it with --resume {}, start it over with --force (removes its {} files), \
+                     or give another --out",
                     self.root.display(),
-                    ours.len()
+                    ours.iter().filter(|path| path.is_file()).count()
                 ),
             ));
         }
