@@ -1,7 +1,8 @@
 //! Run directories as a user meets them through the binary: a fresh learning never overwrites one (`--force`
-//! starts over, and only over a learning's own files), a refused setting or a missing `--resume` directory
-//! leaves nothing behind, resuming a finished learning changes nothing, and a second learner is locked out of a
-//! directory in use, but not by a learner killed with SIGKILL.
+//! starts over, and only over a learning's own files), a refused setting, an unreachable monitor or a missing
+//! `--resume` directory leaves nothing behind, resuming a finished learning changes nothing, a second learner is
+//! locked out of a directory in use, but not by a learner killed with SIGKILL, and the experiments refuse a used
+//! `--out`.
 
 use std::collections::BTreeMap;
 use std::net::TcpListener;
@@ -292,4 +293,21 @@ fn the_experiments_refuse_a_used_output_directory_and_change_nothing() {
         );
         std::fs::remove_dir_all(out).unwrap();
     }
+}
+
+#[test]
+fn a_learning_that_never_reaches_its_monitor_leaves_no_directory_behind() {
+    let out = fresh_path("unreachable");
+    // A port nobody listens on any more.
+    let address = TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .to_string();
+    let mut args = SMALL.to_vec();
+    args.extend(["--monitor", &address, "--reconnect-attempts", "1"]);
+    args.extend(["--reconnect-delay-ms", "1", "--out", out.to_str().unwrap()]);
+    let refused = run(&args);
+    assert_eq!(refused.status.code(), Some(1), "{}", stderr(&refused));
+    assert!(!out.exists(), "no empty directory left behind");
 }
