@@ -11,6 +11,7 @@ mod robot_resume;
 mod robot_search;
 mod robot_transfer;
 mod robot_trials;
+mod run_directories;
 mod server_poison;
 mod server_protocol;
 mod server_stall;
