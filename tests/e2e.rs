@@ -1,5 +1,6 @@
 //! End-to-end tests: the monitor server and the robot client over real TCP on loopback.
 
+mod damaged_files;
 mod robot_experiment;
 mod robot_fsm_and_fitness;
 mod robot_learning;

@@ -1,14 +1,12 @@
-//! The offline review of a learning's MCAP log: it reads the file back with the `mcap` crate (through its summary
-//! and indexes when the file is whole, sequentially up to the last complete chunk when it is not) and prints the
-//! configuration and, per behaviour, the table of generations; `--plots` adds the figures.
+//! The offline review of a learning's MCAP log: it reads the file back record by record (`records.rs`, which
+//! trusts no length a damaged file states), up to its end or its first damage, and prints the configuration and,
+//! per behaviour, the table of generations; `--plots` adds the figures.
 
 use std::collections::{BTreeMap, HashMap};
 use std::fmt;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
-use mcap::read::{ChunkReader, LinearReader, Options, Summary};
-use mcap::records::Record;
 use monitor_server::protocol::SessionFacts;
 use nalgebra::Point2;
 use sim::{Pitch, Pose};
@@ -17,7 +15,11 @@ use crate::error::LogError;
 use crate::write::schema::{FoxglovePose, FrameTransforms, PoseInFrame};
 use crate::write::{GenerationMessage, LEARNING_METADATA, RunMessage, topics};
 use robot_client::layers::behaviour::LearnedBehaviour;
-use robot_client::learning::{EpisodeStarts, LearningConfig};
+use robot_client::learning::{EpisodeStarts, LearningConfig, Schedule};
+
+use self::records::{Ending, Item};
+
+mod records;
 
 /// What to review: a learning's MCAP log, and what to draw from it.
 #[derive(Debug, Clone, PartialEq)]
@@ -67,12 +69,12 @@ impl FromStr for RunChoice {
 /// How much of the file could be read.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Readable {
-    /// The whole file, through its summary section and indexes.
+    /// The whole file: its data section to its data end record, checksums matching, and a sound summary section.
     Whole,
-    /// The file has no usable summary (a client killed mid-run, a damaged file): it was read sequentially, up to
-    /// its last complete chunk.
+    /// The file is cut (a client killed mid-run) or damaged: it was read up to its last complete chunk before the
+    /// first damage, or read whole but with a missing or damaged summary or a checksum that does not match.
     Sequential {
-        /// Why reading stopped.
+        /// Why reading stopped, and where.
         stopped: String,
     },
 }
@@ -154,11 +156,10 @@ struct Gathered {
     messages: u64,
 }
 
-fn decode<T: serde::de::DeserializeOwned>(topic: &str, data: &[u8]) -> Result<T, LogError> {
-    serde_json::from_slice(data).map_err(|error| LogError::BadMessage {
-        topic: topic.to_owned(),
-        reason: error.to_string(),
-    })
+/// Decodes a message of `topic`; a message that does not match its schema is damage.
+fn decode<T: serde::de::DeserializeOwned>(topic: &str, data: &[u8]) -> Result<T, String> {
+    serde_json::from_slice(data)
+        .map_err(|error| format!("a message on `{topic}` does not match its schema ({error})"))
 }
 
 impl Gathered {
@@ -191,7 +192,7 @@ impl Gathered {
         }
     }
 
-    fn message(&mut self, topic: &str, log_time: u64, data: &[u8]) -> Result<(), LogError> {
+    fn message(&mut self, topic: &str, log_time: u64, data: &[u8]) -> Result<(), String> {
         self.messages += 1;
         let pose =
             |data: &[u8]| decode::<PoseInFrame>(topic, data).map(|message| message.pose.to_pose());
@@ -207,101 +208,27 @@ impl Gathered {
     }
 }
 
-/// Reads a whole file through its summary: the metadata by its index, the messages chunk by chunk.
-fn read_indexed(bytes: &[u8], summary: &Summary) -> Result<Gathered, LogError> {
-    let mut gathered = Gathered::default();
-    for index in &summary.metadata_indexes {
-        let metadata = mcap::read::metadata(bytes, index)?;
-        gathered.metadata(&metadata.name, &metadata.metadata);
-    }
-    let mut chunks = summary.chunk_indexes.clone();
-    chunks.sort_by_key(|index| index.chunk_start_offset);
-    for index in &chunks {
-        for message in summary.stream_chunk(bytes, index)? {
-            let message = message?;
-            gathered.message(&message.channel.topic, message.log_time, &message.data)?;
-        }
-    }
-    Ok(gathered)
-}
-
-/// Takes one record of the data section (or of a chunk).
-fn take_record(
-    record: Record<'_>,
+/// Takes one item of the file; `channels` maps the channel ids read so far to their topics.
+fn take_item(
+    item: Item,
     channels: &mut HashMap<u16, String>,
     gathered: &mut Gathered,
-) -> Result<(), LogError> {
-    match record {
-        Record::Channel(channel) => {
-            channels.insert(channel.id, channel.topic);
+) -> Result<(), String> {
+    match item {
+        Item::Channel { id, topic } => {
+            channels.insert(id, topic);
         }
-        Record::Message { header, data } => {
-            let topic = channels
-                .get(&header.channel_id)
-                .cloned()
-                .unwrap_or_default();
-            gathered.message(&topic, header.log_time, &data)?;
+        Item::Message {
+            channel,
+            log_time,
+            data,
+        } => {
+            let topic = channels.get(&channel).map_or("", String::as_str);
+            gathered.message(topic, log_time, &data)?;
         }
-        Record::Metadata(metadata) => gathered.metadata(&metadata.name, &metadata.metadata),
-        _ => {}
+        Item::Metadata { name, fields } => gathered.metadata(&name, &fields),
     }
     Ok(())
-}
-
-/// Reads a file from its start, record by record, until its data section ends or the file stops making sense;
-/// returns what was read and why reading stopped.
-fn read_sequential(bytes: &[u8]) -> Result<(Gathered, String), LogError> {
-    let mut gathered = Gathered::default();
-    let mut channels = HashMap::new();
-    let reader = match LinearReader::new_with_options(bytes, Options::IgnoreEndMagic.into()) {
-        Ok(reader) => reader,
-        Err(error) => return Ok((gathered, error.to_string())),
-    };
-    for record in reader {
-        let record = match record {
-            Ok(record) => record,
-            Err(error) => {
-                return Ok((
-                    gathered,
-                    format!("the file is cut or damaged after its last complete record ({error})"),
-                ));
-            }
-        };
-        match record {
-            Record::DataEnd(_) => {
-                return Ok((
-                    gathered,
-                    "the data section is whole but the summary is missing".to_owned(),
-                ));
-            }
-            Record::Chunk { header, data } => {
-                let chunk = match ChunkReader::new(header, &data) {
-                    Ok(chunk) => chunk,
-                    Err(error) => {
-                        return Ok((gathered, format!("a chunk could not be opened ({error})")));
-                    }
-                };
-                // A chunk is taken whole or not at all.
-                let mut records = Vec::new();
-                for record in chunk {
-                    match record {
-                        Ok(record) => records.push(record),
-                        Err(error) => {
-                            return Ok((gathered, format!("a chunk is damaged ({error})")));
-                        }
-                    }
-                }
-                for record in records {
-                    take_record(record, &mut channels, &mut gathered)?;
-                }
-            }
-            other => take_record(other, &mut channels, &mut gathered)?,
-        }
-    }
-    Ok((
-        gathered,
-        "the file ends before its data end record".to_owned(),
-    ))
 }
 
 impl Review {
@@ -310,8 +237,7 @@ impl Review {
     /// # Errors
     ///
     /// [`LogError::Io`] when the file cannot be read, [`LogError::NotMcap`] for a file that is not MCAP,
-    /// [`LogError::NotALearningLog`] for an MCAP file without the learning's metadata, [`LogError::BadMessage`]
-    /// for a message that does not decode as its topic's schema.
+    /// [`LogError::NotALearningLog`] for an MCAP file without the learning's metadata before its first damage.
     pub fn read(path: &Path) -> Result<Review, LogError> {
         let bytes = std::fs::read(path).map_err(|error| LogError::io(path, error))?;
         Review::from_bytes(path, &bytes)
@@ -319,8 +245,10 @@ impl Review {
 
     /// Reads a log held in memory; `path` names it in messages.
     ///
-    /// A whole file is read through its summary and indexes; a file whose summary is missing or damaged is read
-    /// sequentially, up to its last complete chunk, and says so in [`Review::readable`].
+    /// The records are read in file order up to the data end record, or up to the first that is cut or damaged
+    /// (a chunk is taken whole or not at all; a message that does not match its schema ends the reading too);
+    /// [`Review::readable`] says which, and where reading stopped. No damage makes it panic or reserve more memory
+    /// than the file's size or a chunk's ceiling.
     ///
     /// # Errors
     ///
@@ -331,18 +259,12 @@ impl Review {
                 path: path.to_owned(),
             });
         }
-        let indexed = match Summary::read(bytes) {
-            Ok(Some(summary)) if !summary.chunk_indexes.is_empty() => {
-                read_indexed(bytes, &summary).ok()
-            }
-            _ => None,
-        };
-        let (gathered, readable) = match indexed {
-            Some(gathered) => (gathered, Readable::Whole),
-            None => {
-                let (gathered, reason) = read_sequential(bytes)?;
-                (gathered, Readable::Sequential { stopped: reason })
-            }
+        let mut gathered = Gathered::default();
+        let mut channels = HashMap::new();
+        let ending = records::read(bytes, |item| take_item(item, &mut channels, &mut gathered));
+        let readable = match ending {
+            Ending::Whole => Readable::Whole,
+            Ending::Stopped(stopped) => Readable::Sequential { stopped },
         };
         let Some(metadata) = gathered.metadata else {
             let detail = match &readable {
@@ -459,6 +381,36 @@ impl Review {
     }
 }
 
+/// A behaviour as the command line names it (`ball-chasing`).
+fn behaviour_words(behaviour: LearnedBehaviour) -> String {
+    behaviour.name().replace('_', "-")
+}
+
+/// A schedule in the words of `learn --schedule`, for a reader rather than as the log's JSON.
+pub(crate) fn schedule_words(schedule: Schedule) -> String {
+    let other = |behaviour| {
+        LearnedBehaviour::ALL
+            .into_iter()
+            .find(|other| *other != behaviour)
+            .map_or_else(String::new, behaviour_words)
+    };
+    match schedule {
+        Schedule::Alternating => {
+            "alternating: ball-chasing and position-reaching runs alternate, both learned"
+                .to_owned()
+        }
+        Schedule::Alone { behaviour } => format!(
+            "alone: {} learned, {} runs driven by a hand-written heuristic",
+            behaviour_words(behaviour),
+            other(behaviour)
+        ),
+        Schedule::Episodic { behaviour } => format!(
+            "episodic: robot and ball placed at random before each run, {} learned",
+            behaviour.map_or_else(|| "both behaviours".to_owned(), behaviour_words)
+        ),
+    }
+}
+
 impl fmt::Display for Review {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let field = |key: &str| self.metadata.get(key).map_or("-", String::as_str);
@@ -479,7 +431,19 @@ impl fmt::Display for Review {
             field("mutation_probability"),
             field("elite_count")
         )?;
-        writeln!(f, "  schedule      {}", field("schedule"))?;
+        let schedule = self
+            .config
+            .as_ref()
+            .map(|config| config.schedule)
+            .or_else(|| {
+                self.metadata
+                    .get("schedule")
+                    .and_then(|text| serde_json::from_str(text).ok())
+            });
+        match schedule {
+            Some(schedule) => writeln!(f, "  schedule      {}", schedule_words(schedule))?,
+            None => writeln!(f, "  schedule      {}", field("schedule"))?,
+        }
         if let Some(config) = &self.config {
             writeln!(f, "  max run time  {} s", config.max_run_time_s)?;
             writeln!(
@@ -499,10 +463,7 @@ impl fmt::Display for Review {
             self.messages
         )?;
         if let Readable::Sequential { stopped } = &self.readable {
-            writeln!(
-                f,
-                "  note          no usable summary: read sequentially; {stopped}"
-            )?;
+            writeln!(f, "  note          read sequentially, not whole: {stopped}")?;
         }
         for behaviour in self.behaviours() {
             writeln!(f)?;

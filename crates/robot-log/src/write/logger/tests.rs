@@ -386,3 +386,131 @@ fn run_choices_parse() {
     );
     assert!("kicking:1:2".parse::<crate::review::RunChoice>().is_err());
 }
+
+/// The top-level records of a sound log: offset, opcode, whole length (head and body).
+fn records_of(bytes: &[u8]) -> Vec<(usize, u8, usize)> {
+    let mut records = Vec::new();
+    let mut at = mcap::MAGIC.len();
+    while at < bytes.len() - mcap::MAGIC.len() {
+        let len = u64::from_le_bytes(bytes[at + 1..at + 9].try_into().unwrap());
+        let len = 9 + usize::try_from(len).unwrap();
+        records.push((at, bytes[at], len));
+        at += len;
+    }
+    records
+}
+
+/// The campaign's abort: a record length that asks for 56 PB.
+const LYING_LENGTH: u64 = 56_301_031_339_687_225;
+
+#[test]
+fn a_chunk_that_lies_about_its_length_stops_the_reading_there_and_says_where() {
+    let (bytes, _) = learning();
+    let whole = Review::from_bytes(Path::new("whole.mcap"), bytes).unwrap();
+    let chunks: Vec<_> = records_of(bytes)
+        .into_iter()
+        .filter(|&(_, opcode, _)| opcode == mcap::records::op::CHUNK)
+        .collect();
+    assert!(chunks.len() > 2, "{} chunks", chunks.len());
+    // The length of the record, then the chunk's uncompressed size: both lies are refused before any reserving.
+    for (field, what) in [(1, "claims"), (9 + 16, "once decompressed")] {
+        let (at, _, _) = chunks[chunks.len() / 2];
+        let mut damaged = bytes.clone();
+        damaged[at + field..at + field + 8].copy_from_slice(&LYING_LENGTH.to_le_bytes());
+        let review = Review::from_bytes(Path::new("lying.mcap"), &damaged).unwrap();
+        let Readable::Sequential { stopped } = &review.readable else {
+            panic!("a damaged file read as whole");
+        };
+        assert!(
+            stopped.contains(&format!("chunk at byte {at}"))
+                || stopped.contains(&format!("record at byte {at}")),
+            "{stopped}"
+        );
+        assert!(stopped.contains(what), "{stopped}");
+        assert!(!review.runs.is_empty() && review.runs.len() < whole.runs.len());
+        assert_eq!(
+            review.runs[..],
+            whole.runs[..review.runs.len()],
+            "a prefix, nothing invented"
+        );
+        assert!(
+            review.to_string().contains(stopped.as_str()),
+            "the review prints where it stopped"
+        );
+    }
+}
+
+#[test]
+fn a_summary_that_lost_a_chunk_index_is_not_called_whole_and_loses_no_run() {
+    let (bytes, _) = learning();
+    let whole = Review::from_bytes(Path::new("whole.mcap"), bytes).unwrap();
+    let (at, _, len) = records_of(bytes)
+        .into_iter()
+        .find(|&(_, opcode, _)| opcode == mcap::records::op::CHUNK_INDEX)
+        .unwrap();
+    let mut damaged = bytes.clone();
+    damaged.drain(at..at + len);
+    let review = Review::from_bytes(Path::new("no-index.mcap"), &damaged).unwrap();
+    let Readable::Sequential { stopped } = &review.readable else {
+        panic!(
+            "read as whole with {} of {} runs",
+            review.runs.len(),
+            whole.runs.len()
+        );
+    };
+    assert!(stopped.contains("summary"), "{stopped}");
+    assert_eq!(review.runs, whole.runs);
+    assert_eq!(review.generations, whole.generations);
+}
+
+#[test]
+fn a_damaged_metadata_value_is_caught_by_the_data_sections_checksum() {
+    let (bytes, _) = learning();
+    // The `seed` field of the learning's metadata: key "seed", value "11", each after its u32 length.
+    let field = b"\x04\x00\x00\x00seed\x02\x00\x00\x0011";
+    let at = bytes
+        .windows(field.len())
+        .position(|window| window == field)
+        .expect("the seed's field");
+    let mut damaged = bytes.clone();
+    damaged[at + field.len() - 1] = b'2';
+    let review = Review::from_bytes(Path::new("seed.mcap"), &damaged).unwrap();
+    assert_eq!(review.metadata["seed"], "12");
+    let Readable::Sequential { stopped } = &review.readable else {
+        panic!("a damaged seed read as whole");
+    };
+    assert!(stopped.contains("checksum"), "{stopped}");
+}
+
+#[test]
+fn the_review_prints_the_schedule_in_words() {
+    let (bytes, _) = learning();
+    let text = Review::from_bytes(Path::new("learning.mcap"), bytes)
+        .unwrap()
+        .to_string();
+    let line = text
+        .lines()
+        .find(|line| line.trim_start().starts_with("schedule"))
+        .unwrap();
+    assert_eq!(
+        line,
+        "  schedule      alternating: ball-chasing and position-reaching runs alternate, both learned"
+    );
+    use crate::review::schedule_words;
+    assert_eq!(
+        schedule_words(Schedule::Alone {
+            behaviour: LearnedBehaviour::PositionReaching
+        }),
+        "alone: position-reaching learned, ball-chasing runs driven by a hand-written heuristic"
+    );
+    assert_eq!(
+        schedule_words(Schedule::Episodic { behaviour: None }),
+        "episodic: robot and ball placed at random before each run, both behaviours learned"
+    );
+    assert_eq!(
+        schedule_words(Schedule::Episodic {
+            behaviour: Some(LearnedBehaviour::BallChasing)
+        }),
+        "episodic: robot and ball placed at random before each run, ball-chasing learned"
+    );
+}
