@@ -231,6 +231,27 @@ fn take_item(
     Ok(())
 }
 
+/// The bytes of a regular file, reserved up front: a device or a pipe (`/dev/zero`) would be read forever, and a
+/// file too large for the memory must be an error, not an abort.
+fn read_file(path: &Path) -> std::io::Result<Vec<u8>> {
+    use std::io::{Error, ErrorKind, Read};
+    let mut file = std::fs::File::open(path)?;
+    let metadata = file.metadata()?;
+    if !metadata.is_file() {
+        return Err(Error::new(ErrorKind::InvalidInput, "not a regular file"));
+    }
+    let len = usize::try_from(metadata.len()).unwrap_or(usize::MAX);
+    let mut bytes = Vec::new();
+    bytes.try_reserve_exact(len).map_err(|_| {
+        Error::new(
+            ErrorKind::OutOfMemory,
+            format!("{len} bytes are too many to hold in memory"),
+        )
+    })?;
+    file.read_to_end(&mut bytes)?;
+    Ok(bytes)
+}
+
 impl Review {
     /// Reads the log at `path`.
     ///
@@ -239,7 +260,7 @@ impl Review {
     /// [`LogError::Io`] when the file cannot be read, [`LogError::NotMcap`] for a file that is not MCAP,
     /// [`LogError::NotALearningLog`] for an MCAP file without the learning's metadata before its first damage.
     pub fn read(path: &Path) -> Result<Review, LogError> {
-        let bytes = std::fs::read(path).map_err(|error| LogError::io(path, error))?;
+        let bytes = read_file(path).map_err(|error| LogError::io(path, error))?;
         Review::from_bytes(path, &bytes)
     }
 

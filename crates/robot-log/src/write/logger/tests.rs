@@ -323,6 +323,14 @@ fn foreign_and_corrupt_files_give_clear_errors() {
     assert!(matches!(error, LogError::Io { .. }), "{error}");
 }
 
+#[cfg(unix)]
+#[test]
+fn a_device_that_never_ends_is_refused_not_read_forever() {
+    let error = Review::read(Path::new("/dev/zero")).unwrap_err();
+    assert!(matches!(error, LogError::Io { .. }), "{error}");
+    assert_eq!(error.to_string(), "/dev/zero: not a regular file");
+}
+
 /// How many distinct colours a PNG has, and which share of its pixels are not white.
 fn variety(path: &Path) -> (usize, f64) {
     let image = image::open(path).unwrap().to_rgb8();
