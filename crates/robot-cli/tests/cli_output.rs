@@ -144,3 +144,100 @@ fn a_cause_is_said_once() {
         "{stderr}"
     );
 }
+
+#[test]
+fn review_prints_the_schedule_in_words_and_a_damaged_log_cleanly() {
+    let dir = std::env::temp_dir().join(format!("robot-cli-review-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let learned = Command::new(env!("CARGO_BIN_EXE_robot-client"))
+        .args([
+            "--quiet",
+            "--in-process",
+            "--generations",
+            "1",
+            "--population",
+            "2",
+        ])
+        .args([
+            "--max-run-time",
+            "2",
+            "--schedule",
+            "alone",
+            "--behaviour",
+            "ball-chasing",
+        ])
+        .args(["--out", dir.to_str().unwrap()])
+        .output()
+        .expect("the binary runs");
+    assert!(learned.status.success(), "{learned:?}");
+    let log = dir.join("log.mcap");
+    let review = |path: &std::path::Path| {
+        let output = Command::new(env!("CARGO_BIN_EXE_robot-client"))
+            .arg("review")
+            .arg(path)
+            .env("RUST_BACKTRACE", "1")
+            .output()
+            .expect("the binary runs");
+        (
+            output.status.success(),
+            String::from_utf8_lossy(&output.stdout).into_owned(),
+            String::from_utf8_lossy(&output.stderr).into_owned(),
+        )
+    };
+    let (ok, stdout, stderr) = review(&log);
+    assert!(ok, "{stderr}");
+    assert!(
+        stdout.contains(
+            "\n  schedule      alone: ball-chasing learned, position-reaching runs driven by a hand-written heuristic\n"
+        ),
+        "{stdout}"
+    );
+    assert!(!stdout.contains("\"kind\""), "no JSON: {stdout}");
+
+    // Its length said to be 56 PB (the campaign's abort): the review reads what comes before and says where it
+    // stopped.
+    let bytes = std::fs::read(&log).unwrap();
+    let last_chunk = {
+        let (mut at, mut chunk) = (8, None);
+        while bytes[at] != 0x0f {
+            if bytes[at] == 0x06 {
+                chunk = Some(at);
+            }
+            at += 9 + usize::try_from(u64::from_le_bytes(
+                bytes[at + 1..at + 9].try_into().unwrap(),
+            ))
+            .unwrap();
+        }
+        chunk.expect("a chunk")
+    };
+    let mut lying = bytes.clone();
+    lying[last_chunk + 1..last_chunk + 9]
+        .copy_from_slice(&56_301_031_339_687_225_u64.to_le_bytes());
+    let damaged = dir.join("damaged.mcap");
+    std::fs::write(&damaged, &lying).unwrap();
+    let (ok, stdout, stderr) = review(&damaged);
+    assert!(ok, "a partial read is not a failure: {stderr}");
+    assert!(
+        stdout.contains(&format!(
+            "read sequentially, not whole: the chunk record at byte {last_chunk} claims 56301031339687225 bytes"
+        )),
+        "{stdout}"
+    );
+
+    // Damaged before its metadata: one line naming the file and where reading stopped.
+    let mut garbled = bytes;
+    for byte in &mut garbled[8..200] {
+        *byte ^= 0x5a;
+    }
+    std::fs::write(&damaged, &garbled).unwrap();
+    let (ok, _, stderr) = review(&damaged);
+    assert!(!ok);
+    assert!(!stderr.contains("backtrace"), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(stderr.starts_with("error: "), "{stderr}");
+    assert!(
+        stderr.contains("damaged.mcap") && stderr.contains("reading stopped"),
+        "{stderr}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
