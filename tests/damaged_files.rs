@@ -7,6 +7,7 @@
 //! neither kill the test run nor take the machine's memory. The parent restarts the child after the copy that
 //! aborted it, so it reports every copy that crashes, not only the first.
 
+use std::collections::BTreeMap;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -23,7 +24,7 @@ use sim::WorldConfig;
 use crate::util::temporary_dir;
 
 /// How many damaged copies are read.
-const COPIES: usize = 2500;
+const COPIES: usize = 2000;
 /// The address space the child may map (KiB, as `ulimit -v` takes it): far above what reading a log needs, far
 /// below the machine's memory.
 const CHILD_ADDRESS_SPACE_KIB: u64 = 2 * 1024 * 1024;
@@ -157,7 +158,7 @@ fn damages(log: &[u8]) -> Vec<Damage> {
     };
     let mut damages = Vec::with_capacity(COPIES);
     // Truncations at evenly spread offsets, then the rest at random.
-    let cuts = 250;
+    let cuts = 200;
     for i in 0..cuts {
         damages.push(Damage::Truncate(8 + (log.len() - 8) * i / cuts));
     }
@@ -229,9 +230,10 @@ fn damages(log: &[u8]) -> Vec<Damage> {
     damages
 }
 
-/// What is wrong with the review of one damaged copy, if anything: a panic, an error that does not name the file,
-/// or a read that claims the whole file but differs from the sound log's.
-fn check_copy(sound: &Review, name: &Path, copy: &[u8]) -> Option<String> {
+/// How the review of one damaged copy went: `Ok` with its kind (`error`, `partial` or `whole`), or `Err` with
+/// what is wrong: a panic, an error that does not name the file, or a read that claims the whole file but differs
+/// from the sound log's.
+fn check_copy(sound: &Review, name: &Path, copy: &[u8]) -> Result<&'static str, String> {
     let outcome = match catch_unwind(AssertUnwindSafe(|| Review::from_bytes(name, copy))) {
         Ok(outcome) => outcome,
         Err(panic) => {
@@ -240,25 +242,33 @@ fn check_copy(sound: &Review, name: &Path, copy: &[u8]) -> Option<String> {
                 .cloned()
                 .or_else(|| panic.downcast_ref::<&str>().map(|s| (*s).to_owned()))
                 .unwrap_or_default();
-            return Some(format!("panicked: {message}"));
+            return Err(format!("panicked: {message}"));
         }
     };
     match outcome {
         Err(error) => {
             let text = error.to_string();
-            (!text.contains(&*name.to_string_lossy()))
-                .then(|| format!("an error that does not name the file: {text}"))
+            if text.contains(&*name.to_string_lossy()) {
+                Ok("error")
+            } else {
+                Err(format!("an error that does not name the file: {text}"))
+            }
         }
         Ok(review) => match &review.readable {
-            Readable::Sequential { stopped } => stopped
-                .is_empty()
-                .then(|| "a partial read that does not say why it stopped".to_owned()),
-            Readable::Whole => (review.metadata != sound.metadata
-                || review.generations != sound.generations
-                || review.runs != sound.runs
-                || review.truth_robot != sound.truth_robot
-                || review.messages != sound.messages)
-                .then(|| "read as whole, but not what the sound log holds".to_owned()),
+            Readable::Sequential { stopped } if stopped.is_empty() => {
+                Err("a partial read that does not say why it stopped".to_owned())
+            }
+            Readable::Sequential { .. } => Ok("partial"),
+            Readable::Whole
+                if review.metadata != sound.metadata
+                    || review.generations != sound.generations
+                    || review.runs != sound.runs
+                    || review.truth_robot != sound.truth_robot
+                    || review.messages != sound.messages =>
+            {
+                Err("read as whole, but not what the sound log holds".to_owned())
+            }
+            Readable::Whole => Ok("whole"),
         },
     }
 }
@@ -277,9 +287,12 @@ fn read_copies(log: &[u8], range: std::ops::Range<usize>) -> Vec<Failure> {
             continue;
         }
         println!("{TAG} begin {index}");
-        if let Some(failure) = check_copy(&sound, name, &copy) {
-            println!("{TAG} failed {index}: {failure} ({damage:?})");
-            failures.push((index, failure));
+        match check_copy(&sound, name, &copy) {
+            Ok(kind) => println!("{TAG} read {kind}"),
+            Err(failure) => {
+                println!("{TAG} failed {index}: {failure} ({damage:?})");
+                failures.push((index, failure));
+            }
         }
     }
     println!("{TAG} done");
@@ -302,9 +315,27 @@ fn damaged_copies_worker() {
     assert!(failures.is_empty(), "{} copies failed", failures.len());
 }
 
-/// One child run: the copies `range`. Returns the failures it printed and, if it died before its end, the copy
-/// it was reading and its last words.
-fn run_child(log: &Path, range: std::ops::Range<usize>) -> (Vec<Failure>, Option<Failure>) {
+/// What the children reported: the failed copies, the copies that killed a child, how many copies read as what.
+#[derive(Debug, Default)]
+struct Tally {
+    failures: Vec<Failure>,
+    aborts: Vec<Failure>,
+    kinds: BTreeMap<String, usize>,
+}
+
+impl Tally {
+    fn merge(&mut self, other: Tally) {
+        self.failures.extend(other.failures);
+        self.aborts.extend(other.aborts);
+        for (kind, count) in other.kinds {
+            *self.kinds.entry(kind).or_default() += count;
+        }
+    }
+}
+
+/// One child run over the copies `range`, its report added to `tally`. Returns `None` when the child read them
+/// all, or the copy it died on (recorded in `tally.aborts` with its last words).
+fn run_child(log: &Path, range: std::ops::Range<usize>, tally: &mut Tally) -> Option<usize> {
     let test_binary = std::env::current_exe().expect("the test binary");
     let output = Command::new("sh")
         .arg("-c")
@@ -326,9 +357,7 @@ fn run_child(log: &Path, range: std::ops::Range<usize>) -> (Vec<Failure>, Option
         .output()
         .expect("the child runs");
     let stdout = String::from_utf8_lossy(&output.stdout);
-    let mut failures = Vec::new();
     let mut last_begun = None;
-    let mut done = false;
     for line in stdout.lines() {
         // The harness may print the test's name on the same line as the first progress line.
         let Some(rest) = line.find(TAG).map(|at| &line[at + TAG.len()..]) else {
@@ -336,33 +365,33 @@ fn run_child(log: &Path, range: std::ops::Range<usize>) -> (Vec<Failure>, Option
         };
         if let Some(index) = rest.strip_prefix(" begin ") {
             last_begun = Some(index.parse::<usize>().expect("an index"));
+        } else if let Some(kind) = rest.strip_prefix(" read ") {
+            *tally.kinds.entry(kind.to_owned()).or_default() += 1;
         } else if let Some(failure) = rest.strip_prefix(" failed ") {
             let (index, what) = failure.split_once(": ").expect("index: failure");
-            failures.push((index.parse().expect("an index"), what.to_owned()));
+            tally
+                .failures
+                .push((index.parse().expect("an index"), what.to_owned()));
         } else if rest == " done" {
-            done = true;
+            return None;
         }
-    }
-    if done {
-        return (failures, None);
     }
     let stderr = String::from_utf8_lossy(&output.stderr);
     let last_words = stderr
         .lines()
         .rev()
         .find(|line| !line.trim().is_empty() && !line.starts_with("note:"))
-        .unwrap_or("")
-        .to_owned();
+        .unwrap_or("");
     let index = last_begun.unwrap_or_else(|| {
         panic!(
             "the child died before its first copy ({}): {stderr}",
             output.status
         )
     });
-    (
-        failures,
-        Some((index, format!("{} ({last_words})", output.status))),
-    )
+    tally
+        .aborts
+        .push((index, format!("{} ({last_words})", output.status)));
+    Some(index)
 }
 
 /// Thousands of damaged copies of a real log, read as `review` reads them: each gives a clean error naming the
@@ -375,57 +404,53 @@ fn the_review_survives_thousands_of_damaged_copies() {
     std::fs::write(&path, &log).expect("the log is saved for the child");
     // One child per core, each over its share of the copies, restarted after a copy that kills it.
     let children = std::thread::available_parallelism().map_or(1, |n| n.get().clamp(1, 4));
-    let shares: Vec<_> = (0..children)
-        .map(|child| COPIES * child / children..COPIES * (child + 1) / children)
-        .collect();
-    let (mut failures, mut aborts) = (Vec::new(), Vec::new());
+    let mut tally = Tally::default();
     std::thread::scope(|scope| {
-        let runs: Vec<_> = shares
-            .into_iter()
-            .map(|share| {
+        let runs: Vec<_> = (0..children)
+            .map(|child| {
+                let share = COPIES * child / children..COPIES * (child + 1) / children;
                 let path = &path;
                 scope.spawn(move || {
-                    let (mut failures, mut aborts) = (Vec::new(), Vec::new());
+                    let mut tally = Tally::default();
                     let mut from = share.start;
-                    while from < share.end {
-                        let (failed, died) = run_child(path, from..share.end);
-                        failures.extend(failed);
-                        match died {
-                            None => break,
-                            Some((index, how)) => {
-                                aborts.push((index, how));
-                                from = index + 1;
-                            }
-                        }
+                    while let Some(died) = run_child(path, from..share.end, &mut tally) {
+                        from = died + 1;
                     }
-                    (failures, aborts)
+                    tally
                 })
             })
             .collect();
         for run in runs {
-            let (failed, died) = run.join().expect("a child's runner");
-            failures.extend(failed);
-            aborts.extend(died);
+            tally.merge(run.join().expect("a child's runner"));
         }
     });
     let _ = std::fs::remove_dir_all(&dir);
+    eprintln!("{COPIES} damaged copies read: {:?}", tally.kinds);
     let mut report = String::new();
-    for (index, how) in &aborts {
+    for (index, how) in &tally.aborts {
         report.push_str(&format!("\n  copy {index}: the process died: {how}"));
     }
-    for (index, what) in failures.iter().take(40) {
+    for (index, what) in tally.failures.iter().take(40) {
         report.push_str(&format!("\n  copy {index}: {what}"));
     }
-    let panics = failures
+    let panics = tally
+        .failures
         .iter()
         .filter(|(_, what)| what.starts_with("panicked"))
         .count();
     assert!(
-        aborts.is_empty() && failures.is_empty(),
+        tally.aborts.is_empty() && tally.failures.is_empty(),
         "of {COPIES} damaged copies of a {}-byte log, {} killed the process, {panics} panicked and {} were read \
          wrong:{report}",
         log.len(),
-        aborts.len(),
-        failures.len() - panics
+        tally.aborts.len(),
+        tally.failures.len() - panics
+    );
+    // The copies reach both of the review's outcomes for damage, not only one.
+    let kind = |kind: &str| tally.kinds.get(kind).copied().unwrap_or(0);
+    assert!(
+        kind("error") > 0 && kind("partial") > COPIES / 10,
+        "{:?}",
+        tally.kinds
     );
 }

@@ -80,7 +80,6 @@ pub(super) fn read(bytes: &[u8], mut take: impl FnMut(Item) -> Result<(), Damage
             }
             Err(damage) => return Ending::Stopped(damage),
         };
-        let name = record_name(opcode);
         match opcode {
             op::DATA_END => {
                 if let Err(damage) = check_data_crc(bytes, at, body) {
@@ -119,14 +118,16 @@ pub(super) fn read(bytes: &[u8], mut take: impl FnMut(Item) -> Result<(), Damage
                 Ok(Some(item)) => {
                     if let Err(damage) = take(item) {
                         return Ending::Stopped(format!(
-                            "at the {name} record at byte {at}: {damage}"
+                            "at the {} record at byte {at}: {damage}",
+                            record_name(opcode)
                         ));
                     }
                 }
                 Ok(None) => {}
                 Err(damage) => {
                     return Ending::Stopped(format!(
-                        "the {name} record at byte {at} is damaged ({damage})"
+                        "the {} record at byte {at} is damaged ({damage})",
+                        record_name(opcode)
                     ));
                 }
             },
@@ -391,7 +392,10 @@ fn check_summary(bytes: &[u8], start: usize, chunks: &[(usize, usize)]) -> Resul
     let summary_start = fields.u64("summary start")?;
     let summary_offset_start = fields.u64("summary offset start")?;
     let saved = fields.u32("summary CRC")?;
-    if records.is_empty() || summary_start != start as u64 {
+    if summary_start == 0 || records.is_empty() {
+        return Err("the footer says there is none".to_owned());
+    }
+    if summary_start != start as u64 {
         return Err(format!(
             "the footer places the summary at byte {summary_start}, not at byte {start}"
         ));
