@@ -1,5 +1,6 @@
 //! End-to-end tests: the monitor server and the robot client over real TCP on loopback.
 
+mod damaged_files;
 mod link_faults;
 mod raw_client;
 mod robot_experiment;
