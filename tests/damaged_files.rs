@@ -57,6 +57,7 @@ fn sound_log() -> Vec<u8> {
         },
         out: Some(out.clone()),
         resume: None,
+        force: false,
         stop_after_runs: None,
     };
     let outcome = learn_logged(options, NoopObserver, &McapLog).expect("the learning runs");
