@@ -196,8 +196,9 @@ impl Condition {
     }
 }
 
-/// Everything the experiment does.
-#[derive(Debug, Clone, PartialEq)]
+/// Everything the experiment does (serialised into a plan's `plan.json`, so that `report` knows the settings).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ExperimentConfig {
     /// Seeds per method and condition (S); seed `first_seed + i` seeds both the client and the world of the
     /// `i`th learning, the same for every method.

@@ -42,6 +42,30 @@ pub enum ExperimentError {
     /// A figure could not be drawn.
     #[error(transparent)]
     Figure(#[from] LogError),
+    /// A plan's `plan.json` is not one this version wrote, or was changed after it was written.
+    #[error("plan {path} refused: {reason}")]
+    Plan {
+        /// The plan file.
+        path: PathBuf,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A job's result file is not this plan's, or was changed after it was written.
+    #[error("job result {path} refused: {reason}")]
+    JobResult {
+        /// The result file.
+        path: PathBuf,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A job index beyond the plan.
+    #[error("job {job} is out of range: the plan has {jobs} jobs, 0 to {last}", last = jobs.saturating_sub(1))]
+    JobOutOfRange {
+        /// The index asked for.
+        job: usize,
+        /// How many jobs the plan has.
+        jobs: usize,
+    },
     /// A file could not be written.
     #[error("{path}")]
     Io {

@@ -16,6 +16,10 @@
 //! [`ExperimentResults::write`] writes `results.md` (the table, with a Mann–Whitney U test of the GA against
 //! random search), `generations.csv` (per generation, the mean across seeds and its spread), `seeds.csv` (one line
 //! per learning) and the figures (`figures/`).
+//!
+//! The same experiment also runs as a [`Plan`] of independent jobs (one learning and its tests each), written to
+//! a directory, run one job at a time by any machine that shares it (a Slurm job array), and merged by
+//! [`Plan::report`] into the very same files.
 
 mod config;
 mod error;
@@ -23,6 +27,7 @@ mod figures;
 mod hand_written;
 mod mann_whitney;
 mod outcome;
+mod plan;
 mod report;
 mod run;
 #[cfg(test)]
@@ -34,4 +39,7 @@ pub use self::error::ExperimentError;
 pub use self::hand_written::hand_written_consequents;
 pub use self::mann_whitney::MannWhitney;
 pub use self::outcome::{BehaviourOutcome, ExperimentResults, RunEnds, SeedOutcome};
+pub use self::plan::{
+    Collected, JOBS_DIR, Job, JobRun, MISSING_FILE, PLAN_FILE, Plan, Report, job_ranges,
+};
 pub use self::run::run_experiment;

@@ -129,10 +129,23 @@ impl ExperimentResults {
     /// [`ExperimentError::Io`] when a file cannot be written, [`ExperimentError::Figure`] when a figure cannot be
     /// drawn.
     pub fn write(&self, dir: &Path) -> Result<Vec<PathBuf>, ExperimentError> {
+        self.write_with_notice(dir, None)
+    }
+
+    /// [`ExperimentResults::write`], with `notice` (a partial plan's warning) opening `results.md`.
+    pub(crate) fn write_with_notice(
+        &self,
+        dir: &Path,
+        notice: Option<&str>,
+    ) -> Result<Vec<PathBuf>, ExperimentError> {
         std::fs::create_dir_all(dir).map_err(|error| ExperimentError::io(dir, error))?;
         let mut written = Vec::new();
+        let markdown = match notice {
+            Some(notice) => format!("{notice}\n\n{}", self.results_markdown()),
+            None => self.results_markdown(),
+        };
         for (name, text) in [
-            ("results.md", self.results_markdown()),
+            ("results.md", markdown),
             ("generations.csv", self.generations_csv()),
             ("seeds.csv", self.seeds_csv()),
         ] {

@@ -7,10 +7,11 @@ use std::sync::{Mutex, PoisonError};
 use ga::{Chromosome, Engine, GenerationStats};
 use sim::{World, WorldConfig};
 
-use crate::config::{Condition, ExperimentConfig, Method};
+use crate::config::{ExperimentConfig, Method};
 use crate::error::ExperimentError;
 use crate::hand_written::hand_written_consequents;
 use crate::outcome::{BehaviourOutcome, ExperimentResults, RunEndTally, RunEnds, SeedOutcome};
+use crate::plan::{Job, Plan};
 use robot_client::app::{TestOptions, TestReport, test_controller};
 use robot_client::layers::behaviour::{Behaviours, LearnedBehaviour, RunEnd};
 use robot_client::learning::{Evaluation, FitnessMemory, Learner, LearningConfig, LearningState};
@@ -56,22 +57,11 @@ pub fn run_experiment(
     config: &ExperimentConfig,
     on_done: &(dyn Fn(&SeedOutcome, usize, usize) + Sync),
 ) -> Result<ExperimentResults, ExperimentError> {
-    config.validate()?;
-    let conditions = config.conditions();
-    let mut jobs = Vec::new();
-    for condition in 0..conditions.len() {
-        for &method in &config.methods {
-            for i in 0..config.seeds {
-                jobs.push((condition, method, config.first_seed + i as u64));
-            }
-        }
-    }
+    let plan = Plan::new(config)?;
     let outcomes = run_jobs(
-        &jobs,
-        config.thread_count(jobs.len()),
-        |&(condition, method, seed)| {
-            run_learning(config, conditions[condition], condition, method, seed)
-        },
+        plan.jobs(),
+        config.thread_count(plan.jobs().len()),
+        run_learning,
         on_done,
     )?;
     Ok(ExperimentResults {
@@ -141,24 +131,15 @@ pub(crate) fn run_jobs<J: Sync, T: Send>(
     Ok(outcomes)
 }
 
-/// One learning and the tests of its best controllers.
-fn run_learning(
-    config: &ExperimentConfig,
-    condition: Condition,
-    condition_index: usize,
-    method: Method,
-    seed: u64,
-) -> Result<SeedOutcome, ExperimentError> {
-    let learning = LearningConfig {
-        seed,
-        schedule: condition.schedule,
-        ga: method.ga_config(config.learning.ga, config.tournament_size),
-        ..config.learning.clone()
-    };
+/// One job: its learning and the tests of its best controllers, from nothing but the job's own description.
+pub(crate) fn run_learning(job: &Job) -> Result<SeedOutcome, ExperimentError> {
+    let learning = &job.learning;
+    let schedule = learning.schedule;
+    let seed = learning.seed;
     let behaviours = learning.validate()?;
-    let mut state = LearningState::new(&learning, &behaviours)?;
-    if method == Method::HandWritten {
-        for behaviour in condition.schedule.learned() {
+    let mut state = LearningState::new(learning, &behaviours)?;
+    if job.method == Method::HandWritten {
+        for behaviour in schedule.learned() {
             let genes = hand_written_consequents(&behaviours, behaviour)?;
             let population = vec![Chromosome::new(genes); learning.ga.population_size];
             *state.engine_slot(behaviour) = Some(Engine::with_population(
@@ -169,10 +150,9 @@ fn run_learning(
             )?);
         }
     }
-    let world = config.world_of(condition);
     let link = LocalLink::new(
-        World::new(world.clone(), seed)?,
-        condition.schedule.needs_placement(),
+        World::new(job.world.clone(), seed)?,
+        schedule.needs_placement(),
     );
     let mut learner = Learner::new(
         learning.clone(),
@@ -184,13 +164,11 @@ fn run_learning(
     )?;
     let summary = learner.run()?;
     let learned = Learned {
-        config,
-        world: &world,
-        learning: &learning,
+        job,
         behaviours: &behaviours,
     };
     let mut outcomes = Vec::new();
-    for behaviour in condition.schedule.learned() {
+    for behaviour in schedule.learned() {
         if let Some(engine) = learner.state().engine(behaviour) {
             let run_ends = learner.observer().0[behaviour];
             let memory = &learner.state().fitness_memory[behaviour];
@@ -198,8 +176,8 @@ fn run_learning(
         }
     }
     Ok(SeedOutcome {
-        condition: condition_index,
-        method,
+        condition: job.condition,
+        method: job.method,
         seed,
         behaviours: outcomes,
         runs_scored: summary.runs_scored,
@@ -210,9 +188,7 @@ fn run_learning(
 
 /// What a finished learning's behaviours are tested with.
 struct Learned<'a> {
-    config: &'a ExperimentConfig,
-    world: &'a WorldConfig,
-    learning: &'a LearningConfig,
+    job: &'a Job,
     behaviours: &'a Behaviours,
 }
 
@@ -226,30 +202,23 @@ impl Learned<'_> {
         memory: &FitnessMemory,
         run_ends: RunEnds,
     ) -> Result<BehaviourOutcome, ExperimentError> {
-        let config = self.config;
+        let job = self.job;
         let best = engine
             .best_ever()
             .ok_or(ExperimentError::NoGeneration { behaviour })?;
-        let (tested, validation_mean_fitness) = if config.validation_starts == 0 {
-            (tested_chromosome(self.learning, best, memory), None)
+        let (tested, validation_mean_fitness) = if job.validation_starts == 0 {
+            (tested_chromosome(&job.learning, best, memory), None)
         } else {
-            let (chromosome, mean) = validate(
-                config,
-                self.world,
-                self.learning,
-                self.behaviours,
-                behaviour,
-                engine.history(),
-            )?;
+            let (chromosome, mean) = validate(job, self.behaviours, behaviour, engine.history())?;
             (chromosome, Some(mean))
         };
         let controller = self.behaviours.controller(behaviour, tested.genes())?;
         let test = run_from_starts(
             &controller,
-            self.world,
-            self.learning,
-            config.test_seed,
-            config.test_starts,
+            &job.world,
+            &job.learning,
+            job.test_seed,
+            job.test_starts,
         )?;
         Ok(BehaviourOutcome {
             behaviour,
@@ -338,9 +307,7 @@ pub(crate) fn run_from_starts(
 /// once), the one with the best mean fitness from the validation starts, the earliest on a tie; returns it with
 /// that mean.
 fn validate(
-    config: &ExperimentConfig,
-    world: &WorldConfig,
-    learning: &LearningConfig,
+    job: &Job,
     behaviours: &Behaviours,
     behaviour: LearnedBehaviour,
     history: &[GenerationStats],
@@ -356,10 +323,10 @@ fn validate(
         let controller = behaviours.controller(behaviour, chromosome.genes())?;
         let mean = run_from_starts(
             &controller,
-            world,
-            learning,
-            config.validation_seed,
-            config.validation_starts,
+            &job.world,
+            &job.learning,
+            job.validation_seed,
+            job.validation_starts,
         )?
         .mean_fitness;
         if chosen.as_ref().is_none_or(|(_, best)| mean > *best) {

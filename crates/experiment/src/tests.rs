@@ -426,3 +426,238 @@ fn saved_simulation_learnings_give_the_same_transfer_and_other_settings_are_refu
     let error = transfer::run_transfer_from(&other, Some(saved), &|_, _, _| {}).unwrap_err();
     assert!(error.to_string().contains("simulations"), "{error}");
 }
+
+/// A fresh, empty directory under the system's temporary directory.
+fn fresh_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("experiment-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Every file under `dir` (but the plan's own and the jobs' results) with its bytes, by path relative to `dir`.
+fn report_files(dir: &std::path::Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+    let mut files = std::collections::BTreeMap::new();
+    let mut pending = vec![dir.to_owned()];
+    while let Some(next) = pending.pop() {
+        for entry in std::fs::read_dir(&next).unwrap() {
+            let path = entry.unwrap().path();
+            let relative = path
+                .strip_prefix(dir)
+                .unwrap()
+                .to_string_lossy()
+                .into_owned();
+            if relative == PLAN_FILE || relative == JOBS_DIR {
+                continue;
+            }
+            if path.is_dir() {
+                pending.push(path);
+            } else {
+                files.insert(relative, std::fs::read(&path).unwrap());
+            }
+        }
+    }
+    files
+}
+
+/// Both schedules' plain and disturbed worlds are in the jobs; the GA and the hand-written FLC, two seeds.
+fn tiny_plan_config() -> ExperimentConfig {
+    let mut config = tiny(
+        vec![Method::Ga, Method::HandWritten],
+        Some(Disturbance::default()),
+    );
+    config.schedules = vec![Schedule::Episodic { behaviour: None }];
+    config
+}
+
+#[test]
+fn a_plan_run_job_by_job_reports_the_single_machine_files_byte_for_byte() {
+    let config = tiny_plan_config();
+    let single = fresh_dir("single");
+    run_experiment(&config, &|_, _, _| {})
+        .unwrap()
+        .write(&single)
+        .unwrap();
+
+    let dir = fresh_dir("plan");
+    let plan = Plan::new(&config).unwrap();
+    assert_eq!(plan.jobs().len(), 2 * 2 * 2, "conditions × methods × seeds");
+    assert_eq!(plan.job(3).unwrap().index, 3);
+    // The disturbed condition's jobs carry its world, not the nominal one.
+    assert_eq!(plan.jobs()[4].condition_name, "episodic_disturbed");
+    assert_eq!(
+        plan.jobs()[4].world,
+        config.world_of(config.conditions()[1])
+    );
+    assert_ne!(plan.jobs()[4].world, plan.jobs()[0].world);
+    plan.write(&dir).unwrap();
+    // Every job from the plan as read back, as separate machines would; in reverse, to show order is no matter.
+    let read = Plan::read(&dir).unwrap();
+    assert_eq!(read, plan);
+    for index in (0..read.jobs().len()).rev() {
+        assert!(matches!(read.run_job(&dir, index).unwrap(), JobRun::Ran(_)));
+    }
+    let report = Plan::read(&dir).unwrap().report(&dir).unwrap();
+    assert!(report.missing.is_empty());
+    let expected = report_files(&single);
+    assert!(expected.contains_key("results.md") && expected.contains_key("seeds.csv"));
+    assert!(expected.keys().any(|name| name.ends_with(".png")));
+    assert_eq!(
+        report_files(&dir),
+        expected,
+        "results.md, the CSV files and the figures are the single-machine run's"
+    );
+
+    // A finished job is skipped, its result untouched.
+    let result = Plan::result_path(&dir, 5);
+    let before = std::fs::read(&result).unwrap();
+    assert!(matches!(
+        plan.run_job(&dir, 5).unwrap(),
+        JobRun::AlreadyDone(_)
+    ));
+    assert_eq!(std::fs::read(&result).unwrap(), before);
+
+    // Two jobs lost (and a killed run's stray temporary file): the report says so and still writes what it can.
+    std::fs::remove_file(Plan::result_path(&dir, 2)).unwrap();
+    std::fs::remove_file(Plan::result_path(&dir, 3)).unwrap();
+    std::fs::write(dir.join(JOBS_DIR).join(".job-00002.json.1-2.tmp"), "{\"cut").unwrap();
+    let partial = plan.report(&dir).unwrap();
+    assert_eq!(partial.missing, vec![2, 3]);
+    let results = std::fs::read_to_string(dir.join("results.md")).unwrap();
+    assert!(
+        results.starts_with(
+            "> **Partial report**: 2 of the plan's 8 jobs have no result yet (jobs 2-3"
+        ),
+        "{results}"
+    );
+    let missing = std::fs::read_to_string(dir.join(MISSING_FILE)).unwrap();
+    assert_eq!(
+        missing,
+        "job,condition,method,seed\n2,episodic,hand_written,1\n3,episodic,hand_written,2\n"
+    );
+    assert_eq!(
+        std::fs::read_to_string(dir.join("seeds.csv"))
+            .unwrap()
+            .lines()
+            .count(),
+        1 + 6 * 2,
+        "the six jobs done, two behaviours each"
+    );
+    // The lost jobs run again (the same bytes as before) and the complete report is the single-machine one.
+    plan.run_job(&dir, 2).unwrap();
+    plan.run_job(&dir, 3).unwrap();
+    assert!(plan.report(&dir).unwrap().missing.is_empty());
+    let mut after = report_files(&dir);
+    assert!(
+        !after.contains_key(MISSING_FILE),
+        "the stale list is removed"
+    );
+    after.retain(|name, _| !name.starts_with(JOBS_DIR));
+    assert_eq!(after, expected);
+    let _ = std::fs::remove_dir_all(&single);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn job_ranges_are_compact() {
+    assert_eq!(job_ranges(&[]), "");
+    assert_eq!(job_ranges(&[4]), "4");
+    assert_eq!(job_ranges(&[0, 1, 2, 5, 7, 8, 9]), "0-2, 5, 7-9");
+}
+
+#[test]
+fn edited_foreign_and_misplaced_plan_files_are_refused_by_name() {
+    let mut config = tiny(vec![Method::HandWritten], None);
+    config.seeds = 2;
+    config.schedules = vec![Schedule::Episodic {
+        behaviour: Some(LearnedBehaviour::PositionReaching),
+    }];
+    let dir = fresh_dir("refused");
+    let plan = Plan::new(&config).unwrap();
+    plan.write(&dir).unwrap();
+    let error = plan.write(&dir).unwrap_err().to_string();
+    assert!(error.contains("already holds a plan"), "{error}");
+    let out_of_range = plan.run_job(&dir, 2).unwrap_err();
+    assert!(
+        matches!(
+            out_of_range,
+            ExperimentError::JobOutOfRange { job: 2, jobs: 2 }
+        ),
+        "{out_of_range}"
+    );
+    assert_eq!(
+        out_of_range.to_string(),
+        "job 2 is out of range: the plan has 2 jobs, 0 to 1"
+    );
+    plan.run_job(&dir, 0).unwrap();
+    let plan_path = dir.join(PLAN_FILE);
+    let original = std::fs::read_to_string(&plan_path).unwrap();
+
+    let refused = |text: &str| {
+        std::fs::write(&plan_path, text).unwrap();
+        let error = Plan::read(&dir).unwrap_err();
+        assert!(matches!(error, ExperimentError::Plan { .. }), "{error}");
+        let message = error.to_string();
+        assert!(
+            message.contains(&plan_path.display().to_string()),
+            "{message}"
+        );
+        message
+    };
+    // An edited number: the fingerprint no longer matches.
+    let edited = original.replacen("\"test_starts\": 4", "\"test_starts\": 5", 1);
+    assert_ne!(edited, original);
+    assert!(refused(&edited).contains("changed after"));
+    let foreign = original.replacen(env!("CARGO_PKG_VERSION"), "0.0.1-other", 1);
+    assert!(refused(&foreign).contains("version \"0.0.1-other\""));
+    let other_format = original.replacen("\"format_version\": 1", "\"format_version\": 99", 1);
+    assert!(refused(&other_format).contains("format version is 99"));
+    assert!(refused("{\"a\":").contains("not JSON"));
+    assert!(refused("{\"format\": \"something else\"}").contains("its format is"));
+    std::fs::write(&plan_path, &original).unwrap();
+    let plan = Plan::read(&dir).unwrap();
+
+    // A result edited, or put in another job's place, or of another plan, is refused and left in place.
+    let result_path = Plan::result_path(&dir, 0);
+    let result = std::fs::read_to_string(&result_path).unwrap();
+    let result_refused = |path: &std::path::Path, text: &str, index: usize| {
+        std::fs::write(path, text).unwrap();
+        let error = plan.run_job(&dir, index).unwrap_err();
+        assert!(
+            matches!(error, ExperimentError::JobResult { .. }),
+            "{error}"
+        );
+        assert_eq!(
+            std::fs::read_to_string(path).unwrap(),
+            text,
+            "left as it was"
+        );
+        let message = plan.report(&dir).unwrap_err().to_string();
+        assert!(message.contains(&path.display().to_string()), "{message}");
+        message
+    };
+    let seed_edited = result.replacen("\"seed\":1,", "\"seed\":7,", 1);
+    assert_ne!(seed_edited, result);
+    assert!(result_refused(&result_path, &seed_edited, 0).contains("changed after"));
+    std::fs::write(&result_path, &result).unwrap();
+    let elsewhere = Plan::result_path(&dir, 1);
+    assert!(result_refused(&elsewhere, &result, 1).contains("result of job 0"));
+    std::fs::remove_file(&elsewhere).unwrap();
+    let other = Plan::new(&ExperimentConfig {
+        test_starts: 3,
+        ..config.clone()
+    })
+    .unwrap();
+    let other_dir = fresh_dir("refused-other");
+    other.write(&other_dir).unwrap();
+    std::fs::write(Plan::result_path(&other_dir, 0), &result).unwrap();
+    let error = other.run_job(&other_dir, 0).unwrap_err().to_string();
+    assert!(error.contains("belongs to another plan"), "{error}");
+    std::fs::write(&result_path, &result).unwrap();
+    assert!(matches!(
+        plan.run_job(&dir, 0).unwrap(),
+        JobRun::AlreadyDone(_)
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(&other_dir);
+}

@@ -1,16 +1,72 @@
-//! `experiment`: the paper's experiments over many seeds with baselines; its flags, and the run that prints
-//! progress and the wall time.
+//! `experiment`: the paper's experiments over many seeds with baselines; its flags, the run on this machine that
+//! prints progress and the wall time, and the same experiment as a plan of jobs (`plan`, `run-job`, `report`,
+//! `status`) for a cluster's scheduler.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{Context, Result};
-use clap::{Args, ValueEnum};
-use experiment::{Disturbance, ExperimentConfig, Method, SeedOutcome, run_experiment};
+use anyhow::{Context, Result, bail};
+use clap::{Args, Subcommand, ValueEnum};
+use experiment::{
+    Disturbance, ExperimentConfig, JobRun, MISSING_FILE, Method, PLAN_FILE, Plan, SeedOutcome,
+    job_ranges,
+};
 use robot_client::{LearningConfig, Schedule};
 
 use crate::ga_args::GaArgs;
 use crate::monitor_args::read_world;
+
+/// `experiment`: with no subcommand, the whole experiment on this machine's cores (its plan, every job, the
+/// report, into `--out`); with one, a step of the same experiment run as a plan of jobs.
+#[derive(Debug, Args)]
+pub(crate) struct ExperimentCommand {
+    #[command(subcommand)]
+    action: Option<ExperimentAction>,
+    #[command(flatten)]
+    args: ExperimentArgs,
+}
+
+/// The steps of an experiment run as a plan of independent jobs (a Slurm job array, GNU parallel, …).
+#[derive(Debug, Subcommand)]
+enum ExperimentAction {
+    /// Write the plan of the experiment the flags describe into `--out` (plan.json: every job with its full
+    /// settings and seed), and run nothing.
+    #[command(allow_negative_numbers = true)]
+    Plan(Box<ExperimentArgs>),
+    /// Run one job of a plan (one learning and its tests) and write its result into DIR/jobs/; a job already done
+    /// is skipped.
+    RunJob(RunJobArgs),
+    /// Merge the plan's job results into results.md, the CSV files and the figures in DIR; with jobs missing, write
+    /// what there is, marked partial, list the missing jobs and fail.
+    Report(PlanDirArgs),
+    /// Print the plan's number of jobs, how many are done and which are missing.
+    Status(PlanDirArgs),
+}
+
+/// The flags of `experiment run-job`.
+#[derive(Debug, Args)]
+struct RunJobArgs {
+    /// The plan directory (written by `experiment plan`).
+    #[arg(value_name = "DIR")]
+    dir: PathBuf,
+    /// The job's index, 0 to the number of jobs − 1 [default: the SLURM_ARRAY_TASK_ID environment variable].
+    #[arg(long, value_name = "N")]
+    job: Option<usize>,
+    /// No progress line.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+/// A plan directory.
+#[derive(Debug, Args)]
+struct PlanDirArgs {
+    /// The plan directory (written by `experiment plan`).
+    #[arg(value_name = "DIR")]
+    dir: PathBuf,
+}
+
+/// The environment variable a Slurm array task's index comes in.
+const ARRAY_TASK_ID: &str = "SLURM_ARRAY_TASK_ID";
 
 /// A schedule of the experiment.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -24,7 +80,7 @@ enum ExperimentSchedule {
 /// The flags of `experiment`; a flag left out takes the library's default (the paper's setting).
 #[derive(Debug, Args)]
 pub(crate) struct ExperimentArgs {
-    /// The output directory (results.md, generations.csv, seeds.csv, figures/, timing.txt).
+    /// The output directory (plan.json, jobs/, results.md, generations.csv, seeds.csv, figures/, timing.txt).
     #[arg(long, default_value = "results", value_name = "DIR")]
     out: PathBuf,
     /// Seeds per method and condition.
@@ -127,10 +183,24 @@ impl ExperimentArgs {
     }
 }
 
-/// Runs the experiment, writes its files and prints where they are and how long it took.
-pub(crate) fn run(args: &ExperimentArgs) -> Result<()> {
+/// Runs `experiment` as its subcommand (or its absence) asks.
+pub(crate) fn run(command: &ExperimentCommand) -> Result<()> {
+    match &command.action {
+        None => run_here(&command.args),
+        Some(ExperimentAction::Plan(args)) => write_plan(args),
+        Some(ExperimentAction::RunJob(args)) => run_job(args),
+        Some(ExperimentAction::Report(args)) => report(&args.dir),
+        Some(ExperimentAction::Status(args)) => status(&args.dir),
+    }
+}
+
+/// Runs the whole experiment on this machine: writes its plan into `--out`, runs every job on the local cores,
+/// writes the report and prints where it is and how long it took.
+fn run_here(args: &ExperimentArgs) -> Result<()> {
     let config = args.config()?;
+    let plan = Plan::new(&config)?;
     refuse_used_output(&args.out, "experiment")?;
+    plan.write(&args.out)?;
     let conditions = config.conditions();
     let started = Instant::now();
     let quiet = args.quiet;
@@ -145,9 +215,16 @@ pub(crate) fn run(args: &ExperimentArgs) -> Result<()> {
             );
         }
     };
-    let results = run_experiment(&config, &progress)?;
+    plan.run_locally(&args.out, config.threads, &progress)?;
     let elapsed = started.elapsed().as_secs_f64();
-    let written = results.write(&args.out)?;
+    let report = plan.report(&args.out)?;
+    if !report.missing.is_empty() {
+        bail!(
+            "jobs {} of the plan in {} have no result after the run",
+            job_ranges(&report.missing),
+            args.out.display()
+        );
+    }
     let threads = if config.threads == 0 {
         std::thread::available_parallelism().map_or(1, std::num::NonZero::get)
     } else {
@@ -159,19 +236,121 @@ pub(crate) fn run(args: &ExperimentArgs) -> Result<()> {
         format!(
             "{} learnings ({} conditions × {} methods × {} seeds) and their tests took {elapsed:.1} s of wall time \
              on {threads} worker threads\n",
-            results.outcomes.len(),
+            report.jobs,
             conditions.len(),
             config.methods.len(),
             config.seeds
         ),
     )
     .with_context(|| format!("cannot write {}", timing.display()))?;
-    println!("{}", results.results_markdown());
+    let results = args.out.join("results.md");
+    let table = std::fs::read_to_string(&results)
+        .with_context(|| format!("cannot read {}", results.display()))?;
+    println!("{table}");
     println!(
-        "{} files written to {} in {elapsed:.1} s (wall time, {threads} threads)",
-        written.len() + 1,
+        "{} files written to {} in {elapsed:.1} s (wall time, {threads} threads), beside the plan and its {} job \
+         results",
+        report.written.len() + 1,
+        args.out.display(),
+        report.jobs
+    );
+    Ok(())
+}
+
+/// `experiment plan`: writes the plan into `--out` and says how to run it.
+fn write_plan(args: &ExperimentArgs) -> Result<()> {
+    let plan = Plan::new(&args.config()?)?;
+    refuse_used_output(&args.out, "experiment")?;
+    let path = plan.write(&args.out)?;
+    let jobs = plan.jobs().len();
+    println!(
+        "{jobs} jobs planned in {}; run each with `robot-client experiment run-job {} --job N` (N = 0 … {}), \
+         then `robot-client experiment report {}`",
+        path.display(),
+        args.out.display(),
+        jobs - 1,
         args.out.display()
     );
+    Ok(())
+}
+
+/// The job index: `--job`, or the Slurm array task's.
+fn job_index(job: Option<usize>) -> Result<usize> {
+    if let Some(job) = job {
+        return Ok(job);
+    }
+    match std::env::var(ARRAY_TASK_ID) {
+        Ok(text) => text.trim().parse().with_context(|| {
+            format!("{ARRAY_TASK_ID} is `{text}`, not a job index (a whole number from 0)")
+        }),
+        Err(std::env::VarError::NotPresent) => bail!(
+            "which job? give --job N, or run it as a Slurm array task (which sets {ARRAY_TASK_ID})"
+        ),
+        Err(std::env::VarError::NotUnicode(_)) => bail!("{ARRAY_TASK_ID} is not a job index"),
+    }
+}
+
+/// `experiment run-job`: runs one job of a plan, unless it is done.
+fn run_job(args: &RunJobArgs) -> Result<()> {
+    let index = job_index(args.job)?;
+    let plan = Plan::read(&args.dir)?;
+    let job = plan.job(index)?;
+    let what = format!(
+        "job {index} of {} ({} {} seed {})",
+        plan.jobs().len(),
+        job.condition_name,
+        job.method.name(),
+        job.seed
+    );
+    let started = Instant::now();
+    let run = plan.run_job(&args.dir, index)?;
+    if !args.quiet {
+        match run {
+            JobRun::Ran(_) => println!(
+                "{what} done in {:.1} s (wall time): {}",
+                started.elapsed().as_secs_f64(),
+                Plan::result_path(&args.dir, index).display()
+            ),
+            JobRun::AlreadyDone(_) => println!("{what} was already done; nothing ran"),
+        }
+    }
+    Ok(())
+}
+
+/// `experiment report`: merges the results there are; fails, after writing them, when jobs are missing.
+fn report(dir: &Path) -> Result<()> {
+    let plan = Plan::read(dir)?;
+    let report = plan.report(dir)?;
+    if report.missing.is_empty() {
+        println!(
+            "the report of all {} jobs is in {} ({} files)",
+            report.jobs,
+            dir.join("results.md").display(),
+            report.written.len()
+        );
+        Ok(())
+    } else {
+        bail!(
+            "partial report: {} of {} jobs have no result (jobs {}, listed in {}); what the others give is in {}, \
+             marked partial",
+            report.missing.len(),
+            report.jobs,
+            job_ranges(&report.missing),
+            dir.join(MISSING_FILE).display(),
+            dir.join("results.md").display()
+        )
+    }
+}
+
+/// `experiment status`: the plan's jobs, those done, those missing, one `name value` line each.
+fn status(dir: &Path) -> Result<()> {
+    let plan = Plan::read(dir)?;
+    let collected = plan.collect(dir)?;
+    let jobs = plan.jobs().len();
+    println!("plan {}", dir.join(PLAN_FILE).display());
+    println!("jobs {jobs}");
+    println!("done {}", jobs - collected.missing.len());
+    println!("missing {}", job_ranges(&collected.missing));
     Ok(())
 }
 

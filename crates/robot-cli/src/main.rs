@@ -55,9 +55,10 @@ enum Command {
     #[command(allow_negative_numbers = true)]
     Review(review::ReviewArgs),
     /// Run the paper's simulated experiments over many seeds with baselines; write a results table, CSV files and
-    /// figures.
-    #[command(allow_negative_numbers = true)]
-    Experiment(experiment::ExperimentArgs),
+    /// figures. Alone it runs on this machine's cores; `plan`, `run-job` and `report` run the same experiment as a
+    /// plan of independent jobs on a cluster.
+    #[command(allow_negative_numbers = true, args_conflicts_with_subcommands = true)]
+    Experiment(Box<experiment::ExperimentCommand>),
     /// Run the transfer experiment: a simulation learning per seed, then on-line learnings at the paper's budget
     /// in a world that stands for the real robot, from scratch and seeded from the simulation.
     #[command(allow_negative_numbers = true)]

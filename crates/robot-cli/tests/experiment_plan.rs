@@ -1,0 +1,209 @@
+//! The experiment as a plan of jobs through the binary: `plan`, then `run-job` for every index (by `--job`, by
+//! `SLURM_ARRAY_TASK_ID`, and twice at once for one of them), then `report`, gives the very files of the
+//! one-command `experiment` with the same flags, byte for byte (all but `timing.txt`, whose wall time differs
+//! from run to run); a partial report fails naming what is missing; bad job indices are refused.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// Two jobs: one seed of the hand-written FLC and of random search, episodic, one generation of two.
+const TINY: &[&str] = &[
+    "--quiet",
+    "--seeds",
+    "1",
+    "--generations",
+    "1",
+    "--population",
+    "2",
+    "--max-run-time",
+    "2",
+    "--test-starts",
+    "2",
+    "--schedule",
+    "episodic",
+    "--method",
+    "hand_written",
+    "--method",
+    "random_search",
+    "--no-robustness",
+];
+
+fn robot_client() -> Command {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_robot-client"));
+    command
+        .env("RUST_BACKTRACE", "1")
+        .env_remove("SLURM_ARRAY_TASK_ID");
+    command
+}
+
+fn run(args: &[&str], extra: &[&str]) -> Output {
+    robot_client()
+        .args(args)
+        .args(extra)
+        .output()
+        .expect("the binary runs")
+}
+
+fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+/// A path under the system's temporary directory that does not exist yet.
+fn fresh_path(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("robot-cli-plan-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// Every file under `dir` with its bytes, by path relative to `dir`, but `timing.txt`.
+fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    let mut files = BTreeMap::new();
+    let mut pending = vec![dir.to_owned()];
+    while let Some(next) = pending.pop() {
+        for entry in std::fs::read_dir(&next).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                pending.push(path);
+            } else {
+                let relative = path
+                    .strip_prefix(dir)
+                    .unwrap()
+                    .to_string_lossy()
+                    .into_owned();
+                if relative != "timing.txt" {
+                    files.insert(relative, std::fs::read(&path).unwrap());
+                }
+            }
+        }
+    }
+    files
+}
+
+#[test]
+fn plan_run_job_and_report_give_the_one_command_experiments_files() {
+    let single = fresh_path("single");
+    let single_str = single.to_str().unwrap();
+    let output = run(&["experiment", "--threads", "2", "--out", single_str], TINY);
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert!(single.join("timing.txt").exists());
+
+    let dir = fresh_path("plan");
+    let dir_str = dir.to_str().unwrap();
+    let output = run(&["experiment", "plan", "--out", dir_str], TINY);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let said = String::from_utf8_lossy(&output.stdout);
+    assert!(said.starts_with("2 jobs planned"), "{said}");
+    // A plan is not written over another.
+    let again = run(&["experiment", "plan", "--out", dir_str], TINY);
+    assert!(!again.status.success());
+    assert!(
+        stderr(&again).contains("not a new or empty directory"),
+        "{}",
+        stderr(&again)
+    );
+
+    let status = run(&["experiment", "status", dir_str], &[]);
+    assert!(status.status.success(), "{}", stderr(&status));
+    let status = String::from_utf8_lossy(&status.stdout).into_owned();
+    assert!(
+        status.contains("\njobs 2\ndone 0\nmissing 0-1\n"),
+        "{status}"
+    );
+
+    // Job 0 twice at the same time: both succeed and leave one whole result.
+    let spawn = || {
+        robot_client()
+            .args(["experiment", "run-job", dir_str, "--job", "0", "--quiet"])
+            .spawn()
+            .expect("the binary runs")
+    };
+    let (mut first, mut second) = (spawn(), spawn());
+    assert!(first.wait().unwrap().success());
+    assert!(second.wait().unwrap().success());
+
+    // Before job 1 runs the report is partial: it writes what it can and fails naming job 1.
+    let partial = run(&["experiment", "report", dir_str], &[]);
+    assert!(!partial.status.success());
+    let message = stderr(&partial);
+    assert!(message.contains("partial report: 1 of 2 jobs"), "{message}");
+    assert!(message.contains("(jobs 1,"), "{message}");
+    let results = std::fs::read_to_string(dir.join("results.md")).unwrap();
+    assert!(results.starts_with("> **Partial report**"), "{results}");
+
+    // Job 1 as a Slurm array task; then once more, which is skipped.
+    for expected in ["done in", "was already done"] {
+        let output = robot_client()
+            .args(["experiment", "run-job", dir_str])
+            .env("SLURM_ARRAY_TASK_ID", "1")
+            .output()
+            .unwrap();
+        assert!(output.status.success(), "{}", stderr(&output));
+        let said = String::from_utf8_lossy(&output.stdout);
+        assert!(
+            said.starts_with("job 1 of 2 (episodic random_search seed 1)"),
+            "{said}"
+        );
+        assert!(said.contains(expected), "{said}");
+    }
+    for bad in [["--job", "2"], ["--job", "9999"]] {
+        let output = run(&["experiment", "run-job", dir_str], &bad);
+        assert!(!output.status.success());
+        assert!(
+            stderr(&output).contains("out of range: the plan has 2 jobs, 0 to 1"),
+            "{}",
+            stderr(&output)
+        );
+    }
+
+    let report = run(&["experiment", "report", dir_str], &[]);
+    assert!(report.status.success(), "{}", stderr(&report));
+    let planned = files(&dir);
+    for name in [
+        "results.md",
+        "generations.csv",
+        "seeds.csv",
+        "plan.json",
+        "jobs/job-00001.json",
+    ] {
+        assert!(planned.contains_key(name), "{name} is written");
+    }
+    assert!(
+        !planned.contains_key("missing.txt"),
+        "the partial report's list is gone"
+    );
+    assert!(planned.keys().any(|name| name.starts_with("figures/")));
+    assert_eq!(
+        planned,
+        files(&single),
+        "the plan, its results, results.md, the CSV files and the figures are the one-command run's"
+    );
+    let _ = std::fs::remove_dir_all(&single);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn an_edited_plan_is_refused_naming_its_file() {
+    let dir = fresh_path("edited");
+    let dir_str = dir.to_str().unwrap();
+    let output = run(&["experiment", "plan", "--out", dir_str], TINY);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let plan = dir.join("plan.json");
+    let text = std::fs::read_to_string(&plan).unwrap();
+    std::fs::write(&plan, text.replacen("\"seeds\": 1", "\"seeds\": 2", 1)).unwrap();
+    for args in [
+        &["experiment", "run-job", dir_str, "--job", "0"][..],
+        &["experiment", "report", dir_str],
+        &["experiment", "status", dir_str],
+    ] {
+        let output = run(args, &[]);
+        assert!(!output.status.success());
+        let message = stderr(&output);
+        assert!(message.starts_with("error: plan "), "{message}");
+        assert!(message.contains(plan.to_str().unwrap()), "{message}");
+        assert!(message.contains("changed after"), "{message}");
+        assert_eq!(message.lines().count(), 1, "{message}");
+    }
+    assert!(!dir.join("jobs/job-00000.json").exists(), "nothing ran");
+    let _ = std::fs::remove_dir_all(&dir);
+}
