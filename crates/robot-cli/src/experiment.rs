@@ -195,12 +195,16 @@ pub(crate) fn run(command: &ExperimentCommand) -> Result<()> {
 }
 
 /// Runs the whole experiment on this machine: writes its plan into `--out`, runs every job on the local cores,
-/// writes the report and prints where it is and how long it took.
+/// writes the report and prints where it is and how long it took. Over the plan of the same settings left by a
+/// run that did not finish (no `timing.txt`), it runs only the jobs without a result.
 fn run_here(args: &ExperimentArgs) -> Result<()> {
     let config = args.config()?;
     let plan = Plan::new(&config)?;
-    refuse_used_output(&args.out, "experiment")?;
-    plan.write(&args.out)?;
+    let resumed = unfinished_run(&args.out, &plan)?;
+    if resumed.is_none() {
+        refuse_used_output(&args.out, "experiment")?;
+        plan.write(&args.out)?;
+    }
     let conditions = config.conditions();
     let started = Instant::now();
     let quiet = args.quiet;
@@ -235,11 +239,14 @@ fn run_here(args: &ExperimentArgs) -> Result<()> {
         &timing,
         format!(
             "{} learnings ({} conditions × {} methods × {} seeds) and their tests took {elapsed:.1} s of wall time \
-             on {threads} worker threads\n",
+             on {threads} worker threads{}\n",
             report.jobs,
             conditions.len(),
             config.methods.len(),
-            config.seeds
+            config.seeds,
+            resumed.map_or_else(String::new, |done| format!(
+                " (resumed: {done} of them were done before)"
+            ))
         ),
     )
     .with_context(|| format!("cannot write {}", timing.display()))?;
@@ -255,6 +262,25 @@ fn run_here(args: &ExperimentArgs) -> Result<()> {
         report.jobs
     );
     Ok(())
+}
+
+/// With `out` holding the plan of `plan`'s settings from a run that did not finish (it has no `timing.txt`), the
+/// number of its jobs done; `None` when `out` holds no plan or a finished run (which [`refuse_used_output`]
+/// then refuses).
+fn unfinished_run(out: &Path, plan: &Plan) -> Result<Option<usize>> {
+    if !out.join(PLAN_FILE).exists() || out.join("timing.txt").exists() {
+        return Ok(None);
+    }
+    let existing = Plan::read(out)?;
+    if existing != *plan {
+        bail!(
+            "{} holds the plan of other settings: give a new directory, or finish that plan with `experiment \
+             run-job` and `experiment report`",
+            out.display()
+        );
+    }
+    let missing = existing.collect(out)?.missing.len();
+    Ok(Some(plan.jobs().len() - missing))
 }
 
 /// `experiment plan`: writes the plan into `--out` and says how to run it.

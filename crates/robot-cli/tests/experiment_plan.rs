@@ -1,7 +1,8 @@
 //! The experiment as a plan of jobs through the binary: `plan`, then `run-job` for every index (by `--job`, by
 //! `SLURM_ARRAY_TASK_ID`, and twice at once for one of them), then `report`, gives the very files of the
 //! one-command `experiment` with the same flags, byte for byte (all but `timing.txt`, whose wall time differs
-//! from run to run); a partial report fails naming what is missing; bad job indices are refused.
+//! from run to run); a partial report fails naming what is missing; bad job indices are refused; a one-command
+//! run that did not finish resumes over its own plan, and never over another.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -180,6 +181,51 @@ fn plan_run_job_and_report_give_the_one_command_experiments_files() {
     );
     let _ = std::fs::remove_dir_all(&single);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_one_command_run_that_did_not_finish_resumes_and_other_settings_are_refused() {
+    let dir = fresh_path("resume");
+    let dir_str = dir.to_str().unwrap();
+    // What a killed `experiment` leaves: its plan and some of its jobs' results.
+    let output = run(&["experiment", "plan", "--out", dir_str], TINY);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let output = run(
+        &["experiment", "run-job", dir_str, "--job", "1", "--quiet"],
+        &[],
+    );
+    assert!(output.status.success(), "{}", stderr(&output));
+    // The same flags but the last, `--no-robustness`: another plan.
+    let other = run(&["experiment", "--out", dir_str], &TINY[..TINY.len() - 1]);
+    assert!(!other.status.success());
+    assert!(
+        stderr(&other).contains("holds the plan of other settings"),
+        "{}",
+        stderr(&other)
+    );
+    assert!(!dir.join("jobs/job-00000.json").exists(), "nothing ran");
+
+    let resumed = run(&["experiment", "--out", dir_str], TINY);
+    assert!(resumed.status.success(), "{}", stderr(&resumed));
+    let timing = std::fs::read_to_string(dir.join("timing.txt")).unwrap();
+    assert!(
+        timing.contains("(resumed: 1 of them were done before)"),
+        "{timing}"
+    );
+    let single = fresh_path("resume-single");
+    let output = run(&["experiment", "--out", single.to_str().unwrap()], TINY);
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert_eq!(files(&dir), files(&single));
+    // A finished run is not run again.
+    let again = run(&["experiment", "--out", dir_str], TINY);
+    assert!(!again.status.success());
+    assert!(
+        stderr(&again).contains("not a new or empty directory"),
+        "{}",
+        stderr(&again)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(&single);
 }
 
 #[test]
