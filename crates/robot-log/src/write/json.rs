@@ -42,10 +42,12 @@ impl Json<'_> {
         self.raw(if value { "true" } else { "false" });
     }
 
-    fn option_f64(&mut self, value: Option<f64>) {
-        match value {
-            Some(value) => self.f64(value),
-            None => self.raw("null"),
+    /// A field whose value may be absent: `key` (its `,"name":` text) and the value when there is one, nothing
+    /// otherwise, as serde writes a `skip_serializing_if = "Option::is_none"` field.
+    fn optional_f64(&mut self, key: &str, value: Option<f64>) {
+        if let Some(value) = value {
+            self.raw(key);
+            self.f64(value);
         }
     }
 
@@ -184,23 +186,27 @@ impl Json<'_> {
         let r = &record.readings;
         self.raw(r#"},"readings":{"ball_seen":"#);
         self.bool(r.ball.is_some());
-        self.raw(r#","ball_distance_mm":"#);
-        self.option_f64(r.ball.map(|ball| rounded(ball.distance, OWN_SCALE)));
-        self.raw(r#","ball_bearing_deg":"#);
-        self.option_f64(
+        self.optional_f64(
+            r#","ball_distance_mm":"#,
+            r.ball.map(|ball| rounded(ball.distance, OWN_SCALE)),
+        );
+        self.optional_f64(
+            r#","ball_bearing_deg":"#,
             r.ball
                 .map(|ball| rounded(ball.bearing.to_degrees(), OWN_SCALE)),
         );
         self.raw(r#","goal_bearing_deg":"#);
         self.f64(rounded(r.goal_bearing.to_degrees(), OWN_SCALE));
-        self.raw(r#","infrared_range_mm":"#);
-        self.option_f64(r.infrared_range.map(|range| rounded(range, OWN_SCALE)));
+        self.optional_f64(
+            r#","infrared_range_mm":"#,
+            r.infrared_range.map(|range| rounded(range, OWN_SCALE)),
+        );
         self.raw(r#","bumped":"#);
         self.bool(r.bumped);
-        self.raw(r#"},"monitor_pose":"#);
-        match record.monitor_pose {
-            Some(pose) => self.pose_mm(PoseMm::from(pose)),
-            None => self.raw("null"),
+        self.raw("}");
+        if let Some(pose) = record.monitor_pose {
+            self.raw(r#","monitor_pose":"#);
+            self.pose_mm(PoseMm::from(pose));
         }
         self.raw("}");
     }

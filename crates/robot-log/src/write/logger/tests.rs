@@ -258,11 +258,48 @@ fn every_message_validates_against_its_schema_and_follows_the_simulation_clock()
 }
 
 #[test]
+fn every_channels_schema_follows_the_viewers_rules() {
+    // The `jsonschema` crate accepts type unions and references; the Foxglove viewer drops such a channel.
+    let (bytes, _) = learning();
+    let summary = mcap::read::Summary::read(bytes)
+        .unwrap()
+        .expect("a summary section");
+    assert_eq!(summary.channels.len(), 9);
+    let mut refused = Vec::new();
+    for channel in summary.channels.values() {
+        let schema = channel.schema.as_ref().expect("every channel has a schema");
+        let schema: serde_json::Value = serde_json::from_slice(&schema.data).unwrap();
+        for refusal in crate::write::schema::viewer::viewer_refusals(&schema) {
+            refused.push(format!("{}: {refusal}", channel.topic));
+        }
+    }
+    assert!(refused.is_empty(), "{refused:#?}");
+}
+
+#[test]
 fn a_message_of_the_wrong_shape_fails_validation() {
     // The check above can fail: a Log without its level is refused by Foxglove's schema.
     let schema: serde_json::Value = serde_json::from_str(crate::write::schema::LOG_SCHEMA).unwrap();
     let validator = jsonschema::validator_for(&schema).unwrap();
     let bad = serde_json::json!({"timestamp": {"sec": 1, "nsec": 0}, "message": "x", "name": "", "file": "", "line": 0});
+    assert!(validator.validate(&bad).is_err());
+    // And a control period with a `null` where a value is absent (what the viewer cannot read) is refused.
+    let schema: serde_json::Value = serde_json::from_str(&crate::write::schema::own_schema::<
+        crate::write::ControlPeriodMessage,
+    >())
+    .unwrap();
+    let validator = jsonschema::validator_for(&schema).unwrap();
+    let period = serde_json::json!({
+        "timestamp": {"sec": 1, "nsec": 0}, "step": 10, "behaviour": "ball_chasing", "command": "stop",
+        "command_index": 5, "inputs": {"ball_distance": 1.0, "ball_angle": 2.0, "goal_angle": 3.0},
+        "readings": {"ball_seen": false, "goal_bearing_deg": 0.0, "bumped": false},
+    });
+    assert!(validator.validate(&period).is_ok());
+    let mut bad = period.clone();
+    bad["monitor_pose"] = serde_json::Value::Null;
+    assert!(validator.validate(&bad).is_err());
+    let mut bad = period;
+    bad["inputs"]["not_an_input"] = serde_json::json!(1.0);
     assert!(validator.validate(&bad).is_err());
 }
 

@@ -1,11 +1,16 @@
 //! The learning's own messages (`/learning/…` topics), in the paper's units, with JSON Schemas derived by
 //! `schemars`.
+//!
+//! The schemas follow the Foxglove viewer's rules (which the tests check, `schema/viewer.rs`): one `type` per
+//! field, no `$ref`, no map without its `properties`. So an absent value is left out of the message, never `null`:
+//! every `Option` field is `#[serde(default, skip_serializing_if = "Option::is_none")]` (not required in the schema)
+//! with the schema of its inner type (`#[schemars(with = …)]`), and reading still accepts the `null` of older logs.
 
 use std::borrow::Cow;
 use std::collections::BTreeMap;
 
 use ga::GenerationStats;
-use schemars::JsonSchema;
+use schemars::{JsonSchema, Schema, SchemaGenerator, json_schema};
 use serde::{Deserialize, Serialize};
 use sim::Pose;
 
@@ -61,13 +66,20 @@ pub struct PointMm {
 pub struct ReadingsMessage {
     /// Whether the onboard camera saw the ball.
     pub ball_seen: bool,
-    /// The ball's distance, in mm, when seen.
+    /// The ball's distance, in mm, when seen (absent otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f64")]
     pub ball_distance_mm: Option<f64>,
-    /// The ball's bearing relative to the heading, positive to the left, in degrees, when seen.
+    /// The ball's bearing relative to the heading, positive to the left, in degrees, when seen (absent
+    /// otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f64")]
     pub ball_bearing_deg: Option<f64>,
     /// The opponent goal's bearing relative to the heading, in degrees.
     pub goal_bearing_deg: f64,
-    /// The infrared range ahead, in mm, when something is in range.
+    /// The infrared range ahead, in mm, when something is in range (absent otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f64")]
     pub infrared_range_mm: Option<f64>,
     /// Whether the body bumped into something during the period.
     pub bumped: bool,
@@ -89,11 +101,31 @@ pub struct ControlPeriodMessage {
     /// The command's index in the paper's order (0 move forward … 5 stop), for plotting.
     pub command_index: u8,
     /// The behaviour's feature states by input name (mm and degrees); empty for the heuristics.
+    #[schemars(schema_with = "inputs_schema")]
     pub inputs: BTreeMap<Cow<'static, str>, f64>,
     /// The onboard readings after the period.
     pub readings: ReadingsMessage,
-    /// The robot's pose as the monitor reported it, when the robot asked in this period.
+    /// The robot's pose as the monitor reported it, when the robot asked in this period (absent otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "PoseMm")]
     pub monitor_pose: Option<PoseMm>,
+}
+
+/// The schema of a period's inputs: an object whose properties are every learned behaviour's input names, none
+/// required (a period holds one behaviour's, or none). The viewer needs the names: it reads an object only through
+/// its `properties`, and refuses a map; no other key is allowed, so a behaviour whose inputs are not listed here
+/// fails the validation of its messages.
+fn inputs_schema(_generator: &mut SchemaGenerator) -> Schema {
+    let properties: serde_json::Map<String, serde_json::Value> = BALL_CHASING_INPUTS
+        .iter()
+        .chain(&POSITION_REACHING_INPUTS)
+        .map(|name| ((*name).to_owned(), serde_json::json!({"type": "number"})))
+        .collect();
+    json_schema!({
+        "type": "object",
+        "properties": properties,
+        "additionalProperties": false,
+    })
 }
 
 impl From<&ControlPeriodRecord> for ControlPeriodMessage {
@@ -168,12 +200,15 @@ pub struct RunMessage {
     pub chromosome: Vec<usize>,
     /// This run's fitness with its three factors.
     pub fitness: FitnessMessage,
-    /// The fitness the GA was told for the individual (the mean over its runs), present on its last run.
-    #[serde(default)]
+    /// The fitness the GA was told for the individual (the mean over its runs), present on its last run only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f64")]
     pub individual_fitness: Option<f64>,
     /// Why the run ended (`ball_reached`, `target_reached`, `timed_out`, `obstacle`).
     pub end: String,
     /// The robot's pose at the start, as the monitor reported it (absent if it was missed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "PoseMm")]
     pub start_pose: Option<PoseMm>,
     /// The robot's pose at the end, as the monitor reported it.
     pub end_pose: PoseMm,

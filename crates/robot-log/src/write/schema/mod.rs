@@ -11,6 +11,8 @@ use serde::{Deserialize, Serialize};
 
 mod foxglove;
 mod learning;
+#[cfg(test)]
+pub(crate) mod viewer;
 
 pub(crate) use self::foxglove::{
     Color, CubePrimitive, CylinderPrimitive, FoxglovePose, FrameTransform, FrameTransforms,
@@ -137,7 +139,50 @@ mod tests {
             assert!(!schema.contains("$ref"), "{schema}");
             let value: serde_json::Value = serde_json::from_str(&schema).unwrap();
             assert_eq!(value["type"], "object");
+            assert_eq!(viewer::viewer_refusals(&value), Vec::<String>::new());
         }
+    }
+
+    #[test]
+    fn absent_values_are_left_out_and_old_nulls_still_read() {
+        let run = serde_json::json!({
+            "timestamp": {"sec": 3, "nsec": 0},
+            "behaviour": "ball_chasing",
+            "generation": 1,
+            "individual": 2,
+            "trial": 0,
+            "chromosome": [0, 5, 3],
+            "fitness": {"value": 0.5, "distance_factor": 1.0, "angle_factor": 0.5, "time_factor": 1.0,
+                        "distance_mm": 0.0, "angle_deg": 90.0, "time_s": 0.0},
+            "end": "timed_out",
+            "end_pose": {"x_mm": 1.0, "y_mm": 2.0, "heading_deg": 3.0},
+            "goal": {"x_mm": 0.0, "y_mm": 0.0},
+            "start_time_ns": 0,
+            "end_time_ns": 3_000_000_000u64,
+        });
+        let absent: RunMessage = serde_json::from_value(run.clone()).unwrap();
+        assert_eq!((absent.individual_fitness, absent.start_pose), (None, None));
+        // What a log written before the viewer's rules holds: the same run with `null`s.
+        let mut with_nulls = run.clone();
+        with_nulls["individual_fitness"] = serde_json::Value::Null;
+        with_nulls["start_pose"] = serde_json::Value::Null;
+        assert_eq!(
+            serde_json::from_value::<RunMessage>(with_nulls.clone()).unwrap(),
+            absent
+        );
+        // Written back, the absent values are not there, and the schema validates the message but not the nulls.
+        assert_eq!(serde_json::to_value(&absent).unwrap(), run);
+        let schema: serde_json::Value = serde_json::from_str(&own_schema::<RunMessage>()).unwrap();
+        let validator = jsonschema::validator_for(&schema).unwrap();
+        assert!(validator.validate(&run).is_ok());
+        assert!(validator.validate(&with_nulls).is_err());
+        let mut present = run;
+        present["individual_fitness"] = serde_json::json!(0.25);
+        present["start_pose"] = serde_json::json!({"x_mm": 4.0, "y_mm": 5.0, "heading_deg": 6.0});
+        assert!(validator.validate(&present).is_ok());
+        let read: RunMessage = serde_json::from_value(present.clone()).unwrap();
+        assert_eq!(read.individual_fitness, Some(0.25));
+        assert_eq!(serde_json::to_value(&read).unwrap(), present);
     }
 
     #[test]
