@@ -23,7 +23,8 @@ use super::json::Json;
 use super::scene::{BALL_FRAME, WORLD_FRAME, body_entities, pitch_entities, robot_frame};
 use super::schema::{
     ControlPeriodMessage, FoxglovePose, FrameTransform, FrameTransformsRef, GenerationMessage, Log,
-    LogLevel, PoseInFrame, RunMessage, SceneUpdate, Time, own_schema, schema_names, topics,
+    LogLevel, PoseInFrame, RunMessage, RunNumbering, SceneUpdate, Time, own_schema, schema_names,
+    topics,
 };
 use crate::error::LogError;
 use crate::truth::{GroundTruth, TruthFrame};
@@ -161,6 +162,8 @@ pub struct McapLogger<W: Write + Seek, G> {
     sessions: u32,
     /// The stretch of periods without the truth under way, if any.
     truth_gap: Option<TruthGap>,
+    /// How the learning numbers its runs, from its configuration (told with every session, before any run).
+    numbering: Option<RunNumbering>,
     /// The message being encoded, reused so that encoding allocates nothing in the steady state.
     buffer: Vec<u8>,
     /// The period's frames, reused likewise.
@@ -224,6 +227,7 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
             offset_ns: 0,
             sessions: 0,
             truth_gap: None,
+            numbering: None,
             buffer: Vec::with_capacity(4096),
             transforms: Vec::new(),
             error: None,
@@ -526,6 +530,10 @@ fn json<T: Serialize>(value: &T) -> String {
 impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
     fn on_session(&mut self, facts: &SessionFacts, config: &LearningConfig) {
         self.sessions += 1;
+        self.numbering = Some(RunNumbering {
+            population_size: config.ga.population_size,
+            runs_per_individual: config.runs_per_individual,
+        });
         self.robot = facts.robot.unwrap_or(RobotId(0));
         let world_ns = facts.step * facts.control_period_ns;
         if self.sessions == 1 {
@@ -675,7 +683,7 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
     }
 
     fn on_run(&mut self, record: &RunRecord) {
-        let mut message = RunMessage::from(record);
+        let mut message = RunMessage::new(record, self.numbering);
         // The run's times on the log's clock, as its frames are (the review finds a trajectory by them).
         message.start_time_ns += self.offset_ns;
         message.end_time_ns += self.offset_ns;

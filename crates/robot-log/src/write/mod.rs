@@ -11,7 +11,7 @@ mod threaded;
 pub use self::logger::{LEARNING_METADATA, McapLogger, TRUTH_GAP_METADATA};
 pub use self::schema::{
     ControlPeriodMessage, FitnessMessage, GenerationMessage, PointMm, PoseMm, ReadingsMessage,
-    RunMessage, Time, topics,
+    RunMessage, RunNumbering, Time, topics,
 };
 pub use self::threaded::ThreadedObserver;
 

@@ -276,6 +276,108 @@ fn every_channels_schema_follows_the_viewers_rules() {
     assert!(refused.is_empty(), "{refused:#?}");
 }
 
+/// The values that a plot's message path of the layout selects in `messages` (topic and JSON), one per message it
+/// selects, in the log's order: `None` for a selected message where the path holds no number. Only the syntax the
+/// layout uses is known (`/topic`, an optional `{field=="text"}` filter, `.field` after `.field`); anything else
+/// fails the test, so that a path this cannot check is not taken for a good one.
+fn plot_values(path: &str, messages: &[(String, serde_json::Value)]) -> Vec<Option<f64>> {
+    let end = path.find(['{', '.']).unwrap_or(path.len());
+    let (topic, mut rest) = path.split_at(end);
+    let mut filter = None;
+    if let Some(inner) = rest.strip_prefix('{') {
+        let close = inner
+            .find('}')
+            .unwrap_or_else(|| panic!("{path}: an unclosed filter"));
+        let (field, text) = inner[..close]
+            .split_once("==")
+            .unwrap_or_else(|| panic!("{path}: a filter other than =="));
+        let text = text
+            .strip_prefix('"')
+            .and_then(|text| text.strip_suffix('"'))
+            .unwrap_or_else(|| panic!("{path}: a filter on something other than a string"));
+        filter = Some((field.to_owned(), text.to_owned()));
+        rest = &inner[close + 1..];
+    }
+    let fields: Vec<&str> = rest
+        .strip_prefix('.')
+        .unwrap_or_else(|| panic!("{path}: no field after the topic"))
+        .split('.')
+        .collect();
+    for field in &fields {
+        assert!(
+            !field.is_empty() && field.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'),
+            "{path}: a syntax this check does not know"
+        );
+    }
+    messages
+        .iter()
+        .filter(|(on, _)| on == topic)
+        .filter(|(_, message)| {
+            filter
+                .as_ref()
+                .is_none_or(|(field, text)| message[field.as_str()] == text.as_str())
+        })
+        .map(|(_, message)| {
+            fields
+                .iter()
+                .try_fold(message, |value, field| value.get(field))
+                .and_then(serde_json::Value::as_f64)
+        })
+        .collect()
+}
+
+#[test]
+fn every_plot_of_the_layout_has_a_number_on_each_path_for_each_message_of_its_x_axis() {
+    let (bytes, _) = learning();
+    let messages: Vec<(String, serde_json::Value)> = mcap::MessageStream::new(bytes)
+        .unwrap()
+        .map(|message| {
+            let message = message.unwrap();
+            let value = serde_json::from_slice(&message.data).unwrap();
+            (message.channel.topic.clone(), value)
+        })
+        .collect();
+    let layout: serde_json::Value =
+        serde_json::from_str(include_str!("../../../foxglove/layout.json")).unwrap();
+    let mut x_axes = Vec::new();
+    for (id, panel) in layout["configById"].as_object().unwrap() {
+        let Some(series) = panel["paths"].as_array() else {
+            continue;
+        };
+        // The viewer pairs a custom x axis with each series by their values' order: every path of a plot must
+        // select the same messages, each holding a number there, or the points are paired wrongly.
+        assert_eq!(
+            panel["xAxisVal"], "custom",
+            "{id}: not against a message path"
+        );
+        let x_path = panel["xAxisPath"]["value"].as_str().unwrap();
+        let x = plot_values(x_path, &messages);
+        assert!(!x.is_empty(), "{id}: {x_path} selects no message");
+        assert!(x.iter().all(Option::is_some), "{id}: {x_path}: {x:?}");
+        for path in series {
+            let path = path["value"].as_str().unwrap();
+            let y = plot_values(path, &messages);
+            assert_eq!(y.len(), x.len(), "{id}: {path} against {x_path}");
+            assert!(y.iter().all(Option::is_some), "{id}: {path}: {y:?}");
+        }
+        x_axes.push((
+            x_path.to_owned(),
+            x.into_iter().flatten().collect::<Vec<f64>>(),
+        ));
+    }
+    assert_eq!(
+        x_axes.len(),
+        4,
+        "per behaviour: fitness by generation, by run"
+    );
+    for (path, x) in x_axes {
+        // Both x axes count from 0 in steps of 1: two generations of each behaviour, three runs in each.
+        let expected = if path.ends_with(".generation") { 2 } else { 6 };
+        let counted: Vec<f64> = (0..expected).map(|k| k as f64).collect();
+        assert_eq!(x, counted, "{path}");
+    }
+}
+
 #[test]
 fn a_message_of_the_wrong_shape_fails_validation() {
     // The check above can fail: a Log without its level is refused by Foxglove's schema.

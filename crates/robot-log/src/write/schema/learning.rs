@@ -196,6 +196,13 @@ pub struct RunMessage {
     /// Which of the individual's runs this was, from 0 (always 0 with the paper's one run per individual).
     #[serde(default)]
     pub trial: usize,
+    /// The run's number among its behaviour's scored runs, from 0: `(generation × population + individual) ×
+    /// runs per individual + trial`, so that the runs count up generation by generation (the x axis of a plot of
+    /// the fitness run by run), and a resumed learning's later log goes on counting. Absent in logs written
+    /// before it was.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "usize")]
+    pub run_index: Option<usize>,
     /// The chromosome: the consequent (walking-command singleton index) of each rule.
     pub chromosome: Vec<usize>,
     /// This run's fitness with its three factors.
@@ -220,8 +227,28 @@ pub struct RunMessage {
     pub end_time_ns: u64,
 }
 
-impl From<&RunRecord> for RunMessage {
-    fn from(record: &RunRecord) -> RunMessage {
+/// How runs are numbered: the population size and the runs per individual of the learning.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RunNumbering {
+    /// Individuals per generation.
+    pub population_size: usize,
+    /// Runs per individual.
+    pub runs_per_individual: usize,
+}
+
+impl RunNumbering {
+    /// The number of `record` among its behaviour's scored runs, from 0.
+    #[must_use]
+    pub fn index(self, record: &RunRecord) -> usize {
+        (record.generation * self.population_size + record.individual) * self.runs_per_individual
+            + record.trial
+    }
+}
+
+impl RunMessage {
+    /// The message of `record`, numbered by `numbering` when it is known (the learning's configuration).
+    #[must_use]
+    pub fn new(record: &RunRecord, numbering: Option<RunNumbering>) -> RunMessage {
         let f = &record.fitness;
         RunMessage {
             timestamp: Time::from_ns(record.end_time_ns),
@@ -229,6 +256,7 @@ impl From<&RunRecord> for RunMessage {
             generation: record.generation,
             individual: record.individual,
             trial: record.trial,
+            run_index: numbering.map(|numbering| numbering.index(record)),
             chromosome: record.chromosome.genes().to_vec(),
             fitness: FitnessMessage {
                 value: f.value,
@@ -269,6 +297,15 @@ pub struct GenerationMessage {
     pub mean: f64,
     /// The population standard deviation of the fitness.
     pub std_dev: f64,
+    /// `mean + std_dev`, the top of the band a plot draws (a viewer's message path does no arithmetic). Absent
+    /// in logs written before it was.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f64")]
+    pub mean_plus_std_dev: Option<f64>,
+    /// `mean − std_dev`, the bottom of the band. Absent in logs written before it was.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "f64")]
+    pub mean_minus_std_dev: Option<f64>,
     /// The lowest fitness.
     pub min: f64,
     /// The highest fitness: the generation's best.
@@ -293,6 +330,8 @@ impl GenerationMessage {
             generation: stats.generation,
             mean: stats.mean,
             std_dev: stats.std_dev,
+            mean_plus_std_dev: Some(stats.mean + stats.std_dev),
+            mean_minus_std_dev: Some(stats.mean - stats.std_dev),
             min: stats.min,
             max: stats.max,
             best_index: stats.best_index,

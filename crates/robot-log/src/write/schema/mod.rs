@@ -22,7 +22,7 @@ pub(crate) use self::foxglove::{
 pub(crate) use self::learning::OWN_SCALE;
 pub use self::learning::{
     ControlPeriodMessage, FitnessMessage, GenerationMessage, PointMm, PoseMm, ReadingsMessage,
-    RunMessage,
+    RunMessage, RunNumbering,
 };
 
 /// The topics of the log, each with its schema name.
@@ -144,6 +144,75 @@ mod tests {
     }
 
     #[test]
+    fn runs_are_numbered_by_generation_individual_and_trial() {
+        let numbering = RunNumbering {
+            population_size: 3,
+            runs_per_individual: 2,
+        };
+        let mut seen = Vec::new();
+        for generation in 0..2 {
+            for individual in 0..3 {
+                for trial in 0..2 {
+                    seen.push(numbering.index(&run_record(generation, individual, trial)));
+                }
+            }
+        }
+        assert_eq!(seen, (0..12).collect::<Vec<_>>());
+    }
+
+    /// A run of ball-chasing, everything but its place in the learning arbitrary.
+    fn run_record(
+        generation: usize,
+        individual: usize,
+        trial: usize,
+    ) -> robot_client::learning::RunRecord {
+        robot_client::learning::RunRecord {
+            behaviour: robot_client::layers::behaviour::LearnedBehaviour::BallChasing,
+            generation,
+            individual,
+            trial,
+            chromosome: ga::Chromosome::new(vec![0, 1]),
+            fitness: robot_client::learning::Fitness::evaluate(1500.0, -45.0, 10.0, 40.0),
+            individual_fitness: None,
+            end: robot_client::layers::behaviour::RunEnd::TimedOut,
+            start_pose: None,
+            end_pose: Pose::new(0.0, 0.0, 0.0),
+            goal: nalgebra::Point2::new(0.0, 0.0),
+            start_time_ns: 0,
+            end_time_ns: 1,
+        }
+    }
+
+    #[test]
+    fn a_generation_carries_its_band_and_an_older_one_reads_without() {
+        let stats = ga::GenerationStats {
+            generation: 4,
+            mean: 0.5,
+            std_dev: 0.125,
+            min: 0.25,
+            max: 0.75,
+            best_index: 1,
+            best_chromosome: ga::Chromosome::new(vec![2, 3]),
+        };
+        let message = GenerationMessage::new(
+            robot_client::layers::behaviour::LearnedBehaviour::PositionReaching,
+            &stats,
+            9,
+        );
+        let mut value = serde_json::to_value(&message).unwrap();
+        assert_eq!(value["mean_plus_std_dev"], 0.625);
+        assert_eq!(value["mean_minus_std_dev"], 0.375);
+        let object = value.as_object_mut().unwrap();
+        object.remove("mean_plus_std_dev");
+        object.remove("mean_minus_std_dev");
+        let old: GenerationMessage = serde_json::from_value(value).unwrap();
+        assert_eq!(
+            (old.mean, old.mean_plus_std_dev, old.mean_minus_std_dev),
+            (0.5, None, None)
+        );
+    }
+
+    #[test]
     fn absent_values_are_left_out_and_old_nulls_still_read() {
         let run = serde_json::json!({
             "timestamp": {"sec": 3, "nsec": 0},
@@ -226,7 +295,13 @@ mod tests {
             if let Some(topics) = panel["topics"].as_object() {
                 named.extend(topics.keys().cloned());
             }
-            for path in panel["paths"].as_array().into_iter().flatten() {
+            let x_axis = panel.get("xAxisPath").into_iter();
+            for path in panel["paths"]
+                .as_array()
+                .into_iter()
+                .flatten()
+                .chain(x_axis)
+            {
                 let value = path["value"].as_str().unwrap();
                 named.push(value[..value.find(['{', '.']).unwrap()].to_owned());
             }
