@@ -9,7 +9,7 @@ use robot_client::learning::SeedPopulation;
 use robot_client::{
     Behaviours, LearnOptions, LearnedBehaviour, LearningConfig, Schedule, learn, learn_logged,
 };
-use robot_log::McapLog;
+use robot_log::{LogDetail, McapLogAt};
 
 use crate::ga_args::GaArgs;
 use crate::monitor_args::MonitorArgs;
@@ -25,6 +25,27 @@ enum ScheduleArg {
     Alone,
     /// Place the robot and the ball at random before each run (needs placement on the monitor).
     Episodic,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum LogDetailArg {
+    /// Generations, runs, the log lines and the scene: no per-period topic.
+    Summary,
+    /// That, and every control period of the learned behaviours' runs (frames, monitor reports, the period's
+    /// message), with a trail of one frame per simulated second elsewhere.
+    Runs,
+    /// Every control period's topics.
+    Full,
+}
+
+impl From<LogDetailArg> for LogDetail {
+    fn from(arg: LogDetailArg) -> LogDetail {
+        match arg {
+            LogDetailArg::Summary => LogDetail::Summary,
+            LogDetailArg::Runs => LogDetail::Runs,
+            LogDetailArg::Full => LogDetail::Full,
+        }
+    }
 }
 
 #[derive(Debug, Clone, Args)]
@@ -84,6 +105,9 @@ pub(crate) struct LearnArgs {
     /// Write no MCAP log (by default the learning is logged to log.mcap in the output directory).
     #[arg(long)]
     no_log: bool,
+    /// How much of the learning the MCAP log holds.
+    #[arg(long, value_enum, value_name = "LEVEL", default_value_t = LogDetailArg::Runs, conflicts_with = "no_log")]
+    log_detail: LogDetailArg,
 }
 
 impl LearnArgs {
@@ -151,7 +175,7 @@ pub(crate) fn run(args: &LearnArgs) -> Result<()> {
     let outcome = if args.no_log {
         learn(options, progress)?
     } else {
-        learn_logged(options, progress, &McapLog)?
+        learn_logged(options, progress, &McapLogAt(args.log_detail.into()))?
     };
     if outcome.already_finished {
         println!(

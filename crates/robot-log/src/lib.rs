@@ -6,7 +6,8 @@
 //!   world), for the log only;
 //! - [`review`]: reading a log back (also one cut short) and the table of generations;
 //! - [`plots`]: the paper's figures as PNGs, from plain data ([`plots::TrajectoryFigure`]) or from a review;
-//! - [`McapLog`]: the log as the learning's [`LearningLog`](robot_client::app::LearningLog).
+//! - [`McapLog`] and [`McapLogAt`]: the log as the learning's [`LearningLog`](robot_client::app::LearningLog), at
+//!   full detail or at the [`LogDetail`] chosen.
 
 pub mod plots;
 pub mod review;
@@ -17,4 +18,5 @@ mod error;
 mod sink;
 
 pub use self::error::LogError;
-pub use self::sink::{McapLog, ThreadedLog, threaded_local_log};
+pub use self::sink::{McapLog, McapLogAt, ThreadedLog, threaded_local_log};
+pub use self::write::LogDetail;

@@ -12,29 +12,45 @@ use robot_client::link::{LinkConfig, LocalLink, TruthSource, pin_current_thread}
 
 use crate::error::LogError;
 use crate::truth::{GroundTruth, HandedTruth, LocalGroundTruth, NoGroundTruth, TcpGroundTruth};
-use crate::write::{McapLogger, ThreadedObserver};
+use crate::write::{LogDetail, McapLogger, ThreadedObserver};
 
 /// The logger of one learning, on its thread, with its source of ground truth.
 pub type ThreadedLog<G> = ThreadedObserver<McapLogger<BufWriter<File>, G>>;
 
-/// The learning's MCAP log: pass it to [`robot_client::learn_logged`].
+/// The learning's MCAP log at full detail ([`LogDetail::Full`]): pass it to [`robot_client::learn_logged`].
 #[derive(Debug, Clone, Copy, Default)]
 pub struct McapLog;
 
+/// The learning's MCAP log at the level of detail it holds: pass it to [`robot_client::learn_logged`].
+#[derive(Debug, Clone, Copy, Default)]
+pub struct McapLogAt(pub LogDetail);
+
 impl LearningLog for McapLog {
+    type Writer = ThreadedLog<Box<dyn GroundTruth + Send>>;
+
+    fn open(&self, path: &Path, truth: TruthSource<'_>) -> Result<Self::Writer, ClientError> {
+        McapLogAt(LogDetail::Full).open(path, truth)
+    }
+
+    fn close(&self, writer: Self::Writer) {
+        McapLogAt(LogDetail::Full).close(writer);
+    }
+}
+
+impl LearningLog for McapLogAt {
     type Writer = ThreadedLog<Box<dyn GroundTruth + Send>>;
 
     fn open(&self, path: &Path, truth: TruthSource<'_>) -> Result<Self::Writer, ClientError> {
         match truth {
             TruthSource::Tcp(link, core) => {
                 // Over TCP the logger runs on its own thread, while the robot waits for the monitor.
-                let logger = create_log(path, tcp_truth(link))?;
+                let logger = create_log(path, tcp_truth(link))?.with_detail(self.0);
                 Ok(ThreadedObserver::spawn(move || {
                     pin_current_thread(core);
                     logger
                 }))
             }
-            TruthSource::Local(link) => threaded_local_log(path, link),
+            TruthSource::Local(link) => local_log(path, link, self.0),
         }
     }
 
@@ -59,11 +75,21 @@ pub fn threaded_local_log(
     path: &Path,
     link: &LocalLink,
 ) -> Result<ThreadedLog<Box<dyn GroundTruth + Send>>, ClientError> {
+    local_log(path, link, LogDetail::Full)
+}
+
+/// [`threaded_local_log`] at `detail`.
+fn local_log(
+    path: &Path,
+    link: &LocalLink,
+    detail: LogDetail,
+) -> Result<ThreadedLog<Box<dyn GroundTruth + Send>>, ClientError> {
     let handed = HandedTruth::new();
     let logger = create_log(
         path,
         Box::new(handed.clone()) as Box<dyn GroundTruth + Send>,
-    )?;
+    )?
+    .with_detail(detail);
     Ok(ThreadedObserver::spawn_with_truth(
         LocalGroundTruth::new(link.clone()),
         handed,

@@ -19,6 +19,7 @@ use monitor_server::protocol::SessionFacts;
 use serde::Serialize;
 use sim::{Pitch, Pose, RobotId, WorldEvent};
 
+use super::detail::LogDetail;
 use super::json::Json;
 use super::scene::{BALL_FRAME, WORLD_FRAME, body_entities, pitch_entities, robot_frame};
 use super::schema::{
@@ -164,6 +165,10 @@ pub struct McapLogger<W: Write + Seek, G> {
     truth_gap: Option<TruthGap>,
     /// How the learning numbers its runs, from its configuration (told with every session, before any run).
     numbering: Option<RunNumbering>,
+    /// How much of every control period the log holds.
+    detail: LogDetail,
+    /// The log time of the last `/tf` message written (the trail of [`LogDetail::Runs`] is thinned by it).
+    last_frames_ns: Option<u64>,
     /// The message being encoded, reused so that encoding allocates nothing in the steady state.
     buffer: Vec<u8>,
     /// The period's frames, reused likewise.
@@ -228,10 +233,19 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
             sessions: 0,
             truth_gap: None,
             numbering: None,
+            detail: LogDetail::Full,
+            last_frames_ns: None,
             buffer: Vec::with_capacity(4096),
             transforms: Vec::new(),
             error: None,
         })
+    }
+
+    /// The log at `detail` rather than [`LogDetail::Full`], its default; the metadata says which (`log_detail`).
+    #[must_use]
+    pub fn with_detail(mut self, detail: LogDetail) -> Self {
+        self.detail = detail;
+        self
     }
 
     /// The first error the log met, if any (the log stopped there).
@@ -347,6 +361,7 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
         fields.insert("elite_count".to_owned(), config.ga.elite_count.to_string());
         fields.insert("ga".to_owned(), json(&config.ga));
         fields.insert("schedule".to_owned(), json(&config.schedule));
+        fields.insert("log_detail".to_owned(), self.detail.name().to_owned());
         fields.insert("config".to_owned(), json(config));
         fields.insert("session".to_owned(), json(facts));
         let Some(writer) = self.writer.as_mut() else {
@@ -581,9 +596,14 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
     fn on_control_period(&mut self, record: &ControlPeriodRecord) {
         let time_ns = record.time_ns + self.offset_ns;
         self.time_ns = time_ns;
-        self.write_json(self.channels.control_period, time_ns, |json| {
-            json.control_period(record, time_ns);
-        });
+        let written = self.detail.topics(record, time_ns, self.last_frames_ns);
+        if written.period {
+            self.write_json(self.channels.control_period, time_ns, |json| {
+                json.control_period(record, time_ns);
+            });
+        }
+        // The truth is read at every level: its source follows the robot period by period, and a gap in it is
+        // recorded whatever the log keeps.
         let robot = self.robot;
         let mut transforms = std::mem::take(&mut self.transforms);
         transforms.clear();
@@ -617,7 +637,8 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
                 (record.monitor_pose, None)
             }
         };
-        if !transforms.is_empty() {
+        if written.frames && !transforms.is_empty() {
+            self.last_frames_ns = Some(time_ns);
             self.write_json(self.channels.tf, time_ns, |json| {
                 json.frame_transforms(&FrameTransformsRef {
                     transforms: &transforms,
@@ -625,6 +646,9 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
             });
         }
         self.transforms = transforms;
+        if !written.period {
+            return;
+        }
         if let Some(pose) = monitor_robot {
             let message = Self::pose_message(time_ns, pose);
             self.write_json(self.channels.monitor_robot, time_ns, |json| {

@@ -1,13 +1,16 @@
-//! Writing the MCAP log: the [`McapLogger`] observer, the topics and messages it writes ([`topics`], the schemas),
+//! Writing the MCAP log: the [`McapLogger`] observer, the topics and messages it writes ([`topics`], the schemas,
+//! how many of them: [`LogDetail`]),
 //! the fast JSON of the per-period messages, and the [`ThreadedObserver`] that runs the logger on a thread of its
 //! own.
 
+mod detail;
 mod json;
 mod logger;
 mod scene;
 pub(crate) mod schema;
 mod threaded;
 
+pub use self::detail::LogDetail;
 pub use self::logger::{LEARNING_METADATA, McapLogger, TRUTH_GAP_METADATA};
 pub use self::schema::{
     ControlPeriodMessage, FitnessMessage, GenerationMessage, PointMm, PoseMm, ReadingsMessage,

@@ -10,7 +10,7 @@ use crate::error::LogError;
 use crate::review::{Readable, Review};
 use crate::truth::{HandedTruth, LocalGroundTruth};
 use crate::write::schema::schema_names;
-use crate::write::{McapLogger, ThreadedObserver, topics};
+use crate::write::{LogDetail, McapLogger, ThreadedObserver, topics};
 use robot_client::layers::behaviour::LearnedBehaviour;
 use robot_client::learning::{Learner, LearningConfig, LearningObserver, Schedule};
 use robot_client::link::LocalLink;
@@ -44,11 +44,17 @@ type Learning = (Vec<u8>, Vec<(LearnedBehaviour, GenerationStats)>);
 
 /// Runs a short learning of both behaviours and returns its log and the statistics it reported.
 fn short_learning() -> Learning {
+    learning_at(LogDetail::Full)
+}
+
+/// The short learning, logged at `detail`.
+fn learning_at(detail: LogDetail) -> Learning {
     let world = sim::World::new(sim::WorldConfig::default(), 4).unwrap();
     let link = LocalLink::new(world, false);
     let mut bytes = Vec::new();
-    let logger =
-        McapLogger::new(Cursor::new(&mut bytes), LocalGroundTruth::new(link.clone())).unwrap();
+    let logger = McapLogger::new(Cursor::new(&mut bytes), LocalGroundTruth::new(link.clone()))
+        .unwrap()
+        .with_detail(detail);
     let mut learner = Learner::new(
         short_config(),
         None,
@@ -375,6 +381,122 @@ fn every_plot_of_the_layout_has_a_number_on_each_path_for_each_message_of_its_x_
         let expected = if path.ends_with(".generation") { 2 } else { 6 };
         let counted: Vec<f64> = (0..expected).map(|k| k as f64).collect();
         assert_eq!(x, counted, "{path}");
+    }
+}
+
+/// Every message of a log: its topic, log time and bytes.
+fn messages_of(bytes: &[u8]) -> Vec<(String, u64, Vec<u8>)> {
+    mcap::MessageStream::new(bytes)
+        .unwrap()
+        .map(|message| {
+            let message = message.unwrap();
+            (
+                message.channel.topic.clone(),
+                message.log_time,
+                message.data.into_owned(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn the_levels_of_detail_keep_every_run_and_generation_and_thin_only_the_periods() {
+    let (full, full_generations) = learning();
+    let full_messages = messages_of(full);
+    let per_period = [
+        topics::TF,
+        topics::MONITOR_ROBOT,
+        topics::MONITOR_BALL,
+        topics::CONTROL_PERIOD,
+    ];
+    let kept = |messages: &[(String, u64, Vec<u8>)]| -> Vec<(String, u64, Vec<u8>)> {
+        messages
+            .iter()
+            .filter(|(topic, _, _)| !per_period.contains(&topic.as_str()))
+            .cloned()
+            .collect()
+    };
+    let count = |messages: &[(String, u64, Vec<u8>)], on: &str| {
+        messages.iter().filter(|(topic, _, _)| topic == on).count()
+    };
+    for detail in [LogDetail::Summary, LogDetail::Runs] {
+        let (bytes, generations) = learning_at(detail);
+        // The log is an observer: the learning is the same at every level.
+        assert_eq!(&generations, full_generations, "{detail:?}");
+        let messages = messages_of(&bytes);
+        // The scene, the runs, the generations and the log lines are those of the full log, byte for byte.
+        assert_eq!(kept(&messages), kept(&full_messages), "{detail:?}");
+        assert!(
+            bytes.len() < full.len(),
+            "{detail:?}: {} bytes",
+            bytes.len()
+        );
+        let review = Review::from_bytes(Path::new("learning.mcap"), &bytes).unwrap();
+        assert_eq!(review.metadata["log_detail"], detail.name());
+        assert_eq!(review.runs.len(), 12);
+        match detail {
+            LogDetail::Summary => {
+                for topic in per_period {
+                    assert_eq!(count(&messages, topic), 0, "{topic}");
+                }
+            }
+            _ => {
+                // Every period of a learned behaviour, with its frames and the monitor's reports, as in full.
+                let learned = |messages: &[(String, u64, Vec<u8>)]| -> Vec<(String, u64, Vec<u8>)> {
+                    let times: std::collections::BTreeSet<u64> = messages
+                        .iter()
+                        .filter(|(topic, _, data)| {
+                            topic == topics::CONTROL_PERIOD && {
+                                let value: serde_json::Value =
+                                    serde_json::from_slice(data).unwrap();
+                                ["ball_chasing", "position_reaching"]
+                                    .contains(&value["behaviour"].as_str().unwrap())
+                            }
+                        })
+                        .map(|(_, time, _)| *time)
+                        .collect();
+                    messages
+                        .iter()
+                        .filter(|(topic, time, _)| {
+                            per_period.contains(&topic.as_str()) && times.contains(time)
+                        })
+                        .cloned()
+                        .collect()
+                };
+                let in_runs = learned(&messages);
+                assert!(!in_runs.is_empty());
+                assert_eq!(in_runs, learned(&full_messages));
+                assert_eq!(
+                    count(&messages, topics::CONTROL_PERIOD),
+                    count(&in_runs, topics::CONTROL_PERIOD),
+                    "no period of another behaviour"
+                );
+                // Elsewhere a trail of frames, at most one per simulated second, and at least one in each second
+                // the full log has frames of.
+                let seconds = |messages: &[(String, u64, Vec<u8>)]| -> Vec<u64> {
+                    messages
+                        .iter()
+                        .filter(|(topic, _, _)| topic == topics::TF)
+                        .filter(|message| !in_runs.contains(message))
+                        .map(|(_, time, _)| time / 1_000_000_000)
+                        .collect()
+                };
+                let trail = seconds(&messages);
+                let mut distinct = trail.clone();
+                distinct.dedup();
+                assert_eq!(trail, distinct, "one frame a second");
+                let mut full_seconds = seconds(&full_messages);
+                full_seconds.dedup();
+                assert!(full_seconds.iter().all(|second| {
+                    trail.contains(second)
+                        || in_runs.iter().any(|(topic, time, _)| {
+                            topic == topics::TF && time / 1_000_000_000 == *second
+                        })
+                }));
+                let run = review.default_run(LearnedBehaviour::BallChasing).unwrap();
+                assert!(review.trajectory(run).robot.len() > 1);
+            }
+        }
     }
 }
 

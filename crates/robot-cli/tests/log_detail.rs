@@ -1,0 +1,115 @@
+//! `learn --log-detail` as a user meets it through the binary: the default level is `runs`, each level says
+//! itself in the log's metadata, the levels hold less and less of the control periods, and the learning, its
+//! checkpoint and its controllers are the same whatever the log holds.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use robot_log::review::Review;
+
+/// A short learning: one behaviour alone, population 2, one generation of runs of at most 2 s.
+const SMALL: &[&str] = &[
+    "--quiet",
+    "--seed",
+    "3",
+    "--schedule",
+    "alone",
+    "--behaviour",
+    "ball-chasing",
+    "--population",
+    "2",
+    "--generations",
+    "1",
+    "--max-run-time",
+    "2",
+];
+
+fn learn(out: &Path, extra: &[&str]) -> Output {
+    let mut args = SMALL.to_vec();
+    args.extend(["--out", out.to_str().unwrap()]);
+    args.extend(extra);
+    Command::new(env!("CARGO_BIN_EXE_robot-client"))
+        .args(args)
+        .env("RUST_BACKTRACE", "1")
+        .output()
+        .expect("the binary runs")
+}
+
+/// A path under the system's temporary directory that does not exist yet.
+fn fresh_path(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!(
+        "robot-cli-log-detail-{name}-{}",
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// Every file of a learning's directory but its log and its lock, with its bytes.
+fn learning_files(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
+    let mut files = BTreeMap::new();
+    let mut pending = vec![dir.to_owned()];
+    while let Some(next) = pending.pop() {
+        for entry in std::fs::read_dir(&next).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                pending.push(path);
+            } else if !["log.mcap", "learner.lock"]
+                .contains(&path.file_name().unwrap().to_str().unwrap())
+            {
+                let bytes = std::fs::read(&path).unwrap();
+                files.insert(path.strip_prefix(dir).unwrap().to_owned(), bytes);
+            }
+        }
+    }
+    files
+}
+
+#[test]
+fn each_level_holds_less_of_the_periods_and_the_learning_stays_the_same() {
+    let levels = [
+        ("summary", vec!["--log-detail", "summary"]),
+        ("runs", vec![]),
+        ("full", vec!["--log-detail", "full"]),
+    ];
+    let mut learned = Vec::new();
+    let mut sizes = Vec::new();
+    for (level, flags) in levels {
+        let out = fresh_path(level);
+        let output = learn(&out, &flags);
+        assert!(
+            output.status.success(),
+            "{level}: {}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        let log = out.join("log.mcap");
+        let review = Review::read(&log).expect("the log reads back");
+        // Without the flag, the level is `runs`.
+        assert_eq!(review.metadata["log_detail"], level);
+        assert_eq!(review.runs.len(), 2, "{level}: every run is there");
+        assert_eq!(review.generations.len(), 1, "{level}");
+        assert_eq!(
+            review.truth_robot.is_empty(),
+            level == "summary",
+            "{level}: the true poses"
+        );
+        sizes.push(std::fs::metadata(&log).unwrap().len());
+        learned.push(learning_files(&out));
+        std::fs::remove_dir_all(out).unwrap();
+    }
+    assert!(sizes[0] < sizes[1] && sizes[1] < sizes[2], "{sizes:?}");
+    assert!(learned[0].contains_key(Path::new("checkpoint.json")));
+    assert_eq!(learned[0], learned[1], "summary against runs");
+    assert_eq!(learned[1], learned[2], "runs against full");
+}
+
+#[test]
+fn a_level_of_detail_without_a_log_is_refused() {
+    let out = fresh_path("refused");
+    let output = learn(&out, &["--no-log", "--log-detail", "full"]);
+    assert!(!output.status.success());
+    let message = String::from_utf8_lossy(&output.stderr);
+    assert!(message.contains("--log-detail"), "{message}");
+    assert!(!out.exists(), "nothing written");
+}
