@@ -10,7 +10,7 @@ use crate::error::LogError;
 use crate::review::{Readable, Review};
 use crate::truth::{HandedTruth, LocalGroundTruth};
 use crate::write::schema::schema_names;
-use crate::write::{McapLogger, ThreadedObserver, topics};
+use crate::write::{LogDetail, McapLogger, ThreadedObserver, topics};
 use robot_client::layers::behaviour::LearnedBehaviour;
 use robot_client::learning::{Learner, LearningConfig, LearningObserver, Schedule};
 use robot_client::link::LocalLink;
@@ -44,11 +44,17 @@ type Learning = (Vec<u8>, Vec<(LearnedBehaviour, GenerationStats)>);
 
 /// Runs a short learning of both behaviours and returns its log and the statistics it reported.
 fn short_learning() -> Learning {
+    learning_at(LogDetail::Full)
+}
+
+/// The short learning, logged at `detail`.
+fn learning_at(detail: LogDetail) -> Learning {
     let world = sim::World::new(sim::WorldConfig::default(), 4).unwrap();
     let link = LocalLink::new(world, false);
     let mut bytes = Vec::new();
-    let logger =
-        McapLogger::new(Cursor::new(&mut bytes), LocalGroundTruth::new(link.clone())).unwrap();
+    let logger = McapLogger::new(Cursor::new(&mut bytes), LocalGroundTruth::new(link.clone()))
+        .unwrap()
+        .with_detail(detail);
     let mut learner = Learner::new(
         short_config(),
         None,
@@ -258,11 +264,266 @@ fn every_message_validates_against_its_schema_and_follows_the_simulation_clock()
 }
 
 #[test]
+fn every_channels_schema_follows_the_viewers_rules() {
+    // The `jsonschema` crate accepts type unions and references; the Foxglove viewer drops such a channel.
+    let (bytes, _) = learning();
+    let summary = mcap::read::Summary::read(bytes)
+        .unwrap()
+        .expect("a summary section");
+    assert_eq!(summary.channels.len(), 9);
+    let mut refused = Vec::new();
+    for channel in summary.channels.values() {
+        let schema = channel.schema.as_ref().expect("every channel has a schema");
+        let schema: serde_json::Value = serde_json::from_slice(&schema.data).unwrap();
+        for refusal in crate::write::schema::viewer::viewer_refusals(&schema) {
+            refused.push(format!("{}: {refusal}", channel.topic));
+        }
+    }
+    assert!(refused.is_empty(), "{refused:#?}");
+}
+
+/// The values that a plot's message path of the layout selects in `messages` (topic and JSON), one per message it
+/// selects, in the log's order: `None` for a selected message where the path holds no number. Only the syntax the
+/// layout uses is known (`/topic`, an optional `{field=="text"}` filter, `.field` after `.field`); anything else
+/// fails the test, so that a path this cannot check is not taken for a good one.
+fn plot_values(path: &str, messages: &[(String, serde_json::Value)]) -> Vec<Option<f64>> {
+    let end = path.find(['{', '.']).unwrap_or(path.len());
+    let (topic, mut rest) = path.split_at(end);
+    let mut filter = None;
+    if let Some(inner) = rest.strip_prefix('{') {
+        let close = inner
+            .find('}')
+            .unwrap_or_else(|| panic!("{path}: an unclosed filter"));
+        let (field, text) = inner[..close]
+            .split_once("==")
+            .unwrap_or_else(|| panic!("{path}: a filter other than =="));
+        let text = text
+            .strip_prefix('"')
+            .and_then(|text| text.strip_suffix('"'))
+            .unwrap_or_else(|| panic!("{path}: a filter on something other than a string"));
+        filter = Some((field.to_owned(), text.to_owned()));
+        rest = &inner[close + 1..];
+    }
+    let fields: Vec<&str> = rest
+        .strip_prefix('.')
+        .unwrap_or_else(|| panic!("{path}: no field after the topic"))
+        .split('.')
+        .collect();
+    for field in &fields {
+        assert!(
+            !field.is_empty() && field.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'),
+            "{path}: a syntax this check does not know"
+        );
+    }
+    messages
+        .iter()
+        .filter(|(on, _)| on == topic)
+        .filter(|(_, message)| {
+            filter
+                .as_ref()
+                .is_none_or(|(field, text)| message[field.as_str()] == text.as_str())
+        })
+        .map(|(_, message)| {
+            fields
+                .iter()
+                .try_fold(message, |value, field| value.get(field))
+                .and_then(serde_json::Value::as_f64)
+        })
+        .collect()
+}
+
+#[test]
+fn every_plot_of_the_layout_has_a_number_on_each_path_for_each_message_of_its_x_axis() {
+    let (bytes, _) = learning();
+    let messages: Vec<(String, serde_json::Value)> = mcap::MessageStream::new(bytes)
+        .unwrap()
+        .map(|message| {
+            let message = message.unwrap();
+            let value = serde_json::from_slice(&message.data).unwrap();
+            (message.channel.topic.clone(), value)
+        })
+        .collect();
+    let layout: serde_json::Value =
+        serde_json::from_str(include_str!("../../../foxglove/layout.json")).unwrap();
+    let mut x_axes = Vec::new();
+    for (id, panel) in layout["configById"].as_object().unwrap() {
+        let Some(series) = panel["paths"].as_array() else {
+            continue;
+        };
+        // The viewer pairs a custom x axis with each series by their values' order: every path of a plot must
+        // select the same messages, each holding a number there, or the points are paired wrongly.
+        assert_eq!(
+            panel["xAxisVal"], "custom",
+            "{id}: not against a message path"
+        );
+        let x_path = panel["xAxisPath"]["value"].as_str().unwrap();
+        let x = plot_values(x_path, &messages);
+        assert!(!x.is_empty(), "{id}: {x_path} selects no message");
+        assert!(x.iter().all(Option::is_some), "{id}: {x_path}: {x:?}");
+        for path in series {
+            let path = path["value"].as_str().unwrap();
+            let y = plot_values(path, &messages);
+            assert_eq!(y.len(), x.len(), "{id}: {path} against {x_path}");
+            assert!(y.iter().all(Option::is_some), "{id}: {path}: {y:?}");
+        }
+        x_axes.push((
+            x_path.to_owned(),
+            x.into_iter().flatten().collect::<Vec<f64>>(),
+        ));
+    }
+    assert_eq!(
+        x_axes.len(),
+        4,
+        "per behaviour: fitness by generation, by run"
+    );
+    for (path, x) in x_axes {
+        // Both x axes count from 0 in steps of 1: two generations of each behaviour, three runs in each.
+        let expected = if path.ends_with(".generation") { 2 } else { 6 };
+        let counted: Vec<f64> = (0..expected).map(|k| k as f64).collect();
+        assert_eq!(x, counted, "{path}");
+    }
+}
+
+/// Every message of a log: its topic, log time and bytes.
+fn messages_of(bytes: &[u8]) -> Vec<(String, u64, Vec<u8>)> {
+    mcap::MessageStream::new(bytes)
+        .unwrap()
+        .map(|message| {
+            let message = message.unwrap();
+            (
+                message.channel.topic.clone(),
+                message.log_time,
+                message.data.into_owned(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn the_levels_of_detail_keep_every_run_and_generation_and_thin_only_the_periods() {
+    let (full, full_generations) = learning();
+    let full_messages = messages_of(full);
+    let per_period = [
+        topics::TF,
+        topics::MONITOR_ROBOT,
+        topics::MONITOR_BALL,
+        topics::CONTROL_PERIOD,
+    ];
+    let kept = |messages: &[(String, u64, Vec<u8>)]| -> Vec<(String, u64, Vec<u8>)> {
+        messages
+            .iter()
+            .filter(|(topic, _, _)| !per_period.contains(&topic.as_str()))
+            .cloned()
+            .collect()
+    };
+    let count = |messages: &[(String, u64, Vec<u8>)], on: &str| {
+        messages.iter().filter(|(topic, _, _)| topic == on).count()
+    };
+    for detail in [LogDetail::Summary, LogDetail::Runs] {
+        let (bytes, generations) = learning_at(detail);
+        // The log is an observer: the learning is the same at every level.
+        assert_eq!(&generations, full_generations, "{detail:?}");
+        let messages = messages_of(&bytes);
+        // The scene, the runs, the generations and the log lines are those of the full log, byte for byte.
+        assert_eq!(kept(&messages), kept(&full_messages), "{detail:?}");
+        assert!(
+            bytes.len() < full.len(),
+            "{detail:?}: {} bytes",
+            bytes.len()
+        );
+        let review = Review::from_bytes(Path::new("learning.mcap"), &bytes).unwrap();
+        assert_eq!(review.metadata["log_detail"], detail.name());
+        assert_eq!(review.runs.len(), 12);
+        match detail {
+            LogDetail::Summary => {
+                for topic in per_period {
+                    assert_eq!(count(&messages, topic), 0, "{topic}");
+                }
+            }
+            _ => {
+                // Every period of a learned behaviour, with its frames and the monitor's reports, as in full.
+                let learned = |messages: &[(String, u64, Vec<u8>)]| -> Vec<(String, u64, Vec<u8>)> {
+                    let times: std::collections::BTreeSet<u64> = messages
+                        .iter()
+                        .filter(|(topic, _, data)| {
+                            topic == topics::CONTROL_PERIOD && {
+                                let value: serde_json::Value =
+                                    serde_json::from_slice(data).unwrap();
+                                ["ball_chasing", "position_reaching"]
+                                    .contains(&value["behaviour"].as_str().unwrap())
+                            }
+                        })
+                        .map(|(_, time, _)| *time)
+                        .collect();
+                    messages
+                        .iter()
+                        .filter(|(topic, time, _)| {
+                            per_period.contains(&topic.as_str()) && times.contains(time)
+                        })
+                        .cloned()
+                        .collect()
+                };
+                let in_runs = learned(&messages);
+                assert!(!in_runs.is_empty());
+                assert_eq!(in_runs, learned(&full_messages));
+                assert_eq!(
+                    count(&messages, topics::CONTROL_PERIOD),
+                    count(&in_runs, topics::CONTROL_PERIOD),
+                    "no period of another behaviour"
+                );
+                // Elsewhere a trail of frames, at most one per simulated second, and at least one in each second
+                // the full log has frames of.
+                let seconds = |messages: &[(String, u64, Vec<u8>)]| -> Vec<u64> {
+                    messages
+                        .iter()
+                        .filter(|(topic, _, _)| topic == topics::TF)
+                        .filter(|message| !in_runs.contains(message))
+                        .map(|(_, time, _)| time / 1_000_000_000)
+                        .collect()
+                };
+                let trail = seconds(&messages);
+                let mut distinct = trail.clone();
+                distinct.dedup();
+                assert_eq!(trail, distinct, "one frame a second");
+                let mut full_seconds = seconds(&full_messages);
+                full_seconds.dedup();
+                assert!(full_seconds.iter().all(|second| {
+                    trail.contains(second)
+                        || in_runs.iter().any(|(topic, time, _)| {
+                            topic == topics::TF && time / 1_000_000_000 == *second
+                        })
+                }));
+                let run = review.default_run(LearnedBehaviour::BallChasing).unwrap();
+                assert!(review.trajectory(run).robot.len() > 1);
+            }
+        }
+    }
+}
+
+#[test]
 fn a_message_of_the_wrong_shape_fails_validation() {
     // The check above can fail: a Log without its level is refused by Foxglove's schema.
     let schema: serde_json::Value = serde_json::from_str(crate::write::schema::LOG_SCHEMA).unwrap();
     let validator = jsonschema::validator_for(&schema).unwrap();
     let bad = serde_json::json!({"timestamp": {"sec": 1, "nsec": 0}, "message": "x", "name": "", "file": "", "line": 0});
+    assert!(validator.validate(&bad).is_err());
+    // And a control period with a `null` where a value is absent (what the viewer cannot read) is refused.
+    let schema: serde_json::Value = serde_json::from_str(&crate::write::schema::own_schema::<
+        crate::write::ControlPeriodMessage,
+    >())
+    .unwrap();
+    let validator = jsonschema::validator_for(&schema).unwrap();
+    let period = serde_json::json!({
+        "timestamp": {"sec": 1, "nsec": 0}, "step": 10, "behaviour": "ball_chasing", "command": "stop",
+        "command_index": 5, "inputs": {"ball_distance": 1.0, "ball_angle": 2.0, "goal_angle": 3.0},
+        "readings": {"ball_seen": false, "goal_bearing_deg": 0.0, "bumped": false},
+    });
+    assert!(validator.validate(&period).is_ok());
+    let mut bad = period.clone();
+    bad["monitor_pose"] = serde_json::Value::Null;
+    assert!(validator.validate(&bad).is_err());
+    let mut bad = period;
+    bad["inputs"]["not_an_input"] = serde_json::json!(1.0);
     assert!(validator.validate(&bad).is_err());
 }
 

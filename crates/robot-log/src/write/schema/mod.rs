@@ -11,6 +11,8 @@ use serde::{Deserialize, Serialize};
 
 mod foxglove;
 mod learning;
+#[cfg(test)]
+pub(crate) mod viewer;
 
 pub(crate) use self::foxglove::{
     Color, CubePrimitive, CylinderPrimitive, FoxglovePose, FrameTransform, FrameTransforms,
@@ -20,7 +22,7 @@ pub(crate) use self::foxglove::{
 pub(crate) use self::learning::OWN_SCALE;
 pub use self::learning::{
     ControlPeriodMessage, FitnessMessage, GenerationMessage, PointMm, PoseMm, ReadingsMessage,
-    RunMessage,
+    RunMessage, RunNumbering,
 };
 
 /// The topics of the log, each with its schema name.
@@ -137,7 +139,119 @@ mod tests {
             assert!(!schema.contains("$ref"), "{schema}");
             let value: serde_json::Value = serde_json::from_str(&schema).unwrap();
             assert_eq!(value["type"], "object");
+            assert_eq!(viewer::viewer_refusals(&value), Vec::<String>::new());
         }
+    }
+
+    #[test]
+    fn runs_are_numbered_by_generation_individual_and_trial() {
+        let numbering = RunNumbering {
+            population_size: 3,
+            runs_per_individual: 2,
+        };
+        let mut seen = Vec::new();
+        for generation in 0..2 {
+            for individual in 0..3 {
+                for trial in 0..2 {
+                    seen.push(numbering.index(&run_record(generation, individual, trial)));
+                }
+            }
+        }
+        assert_eq!(seen, (0..12).collect::<Vec<_>>());
+    }
+
+    /// A run of ball-chasing, everything but its place in the learning arbitrary.
+    fn run_record(
+        generation: usize,
+        individual: usize,
+        trial: usize,
+    ) -> robot_client::learning::RunRecord {
+        robot_client::learning::RunRecord {
+            behaviour: robot_client::layers::behaviour::LearnedBehaviour::BallChasing,
+            generation,
+            individual,
+            trial,
+            chromosome: ga::Chromosome::new(vec![0, 1]),
+            fitness: robot_client::learning::Fitness::evaluate(1500.0, -45.0, 10.0, 40.0),
+            individual_fitness: None,
+            end: robot_client::layers::behaviour::RunEnd::TimedOut,
+            start_pose: None,
+            end_pose: Pose::new(0.0, 0.0, 0.0),
+            goal: nalgebra::Point2::new(0.0, 0.0),
+            start_time_ns: 0,
+            end_time_ns: 1,
+        }
+    }
+
+    #[test]
+    fn a_generation_carries_its_band_and_an_older_one_reads_without() {
+        let stats = ga::GenerationStats {
+            generation: 4,
+            mean: 0.5,
+            std_dev: 0.125,
+            min: 0.25,
+            max: 0.75,
+            best_index: 1,
+            best_chromosome: ga::Chromosome::new(vec![2, 3]),
+        };
+        let message = GenerationMessage::new(
+            robot_client::layers::behaviour::LearnedBehaviour::PositionReaching,
+            &stats,
+            9,
+        );
+        let mut value = serde_json::to_value(&message).unwrap();
+        assert_eq!(value["mean_plus_std_dev"], 0.625);
+        assert_eq!(value["mean_minus_std_dev"], 0.375);
+        let object = value.as_object_mut().unwrap();
+        object.remove("mean_plus_std_dev");
+        object.remove("mean_minus_std_dev");
+        let old: GenerationMessage = serde_json::from_value(value).unwrap();
+        assert_eq!(
+            (old.mean, old.mean_plus_std_dev, old.mean_minus_std_dev),
+            (0.5, None, None)
+        );
+    }
+
+    #[test]
+    fn absent_values_are_left_out_and_old_nulls_still_read() {
+        let run = serde_json::json!({
+            "timestamp": {"sec": 3, "nsec": 0},
+            "behaviour": "ball_chasing",
+            "generation": 1,
+            "individual": 2,
+            "trial": 0,
+            "chromosome": [0, 5, 3],
+            "fitness": {"value": 0.5, "distance_factor": 1.0, "angle_factor": 0.5, "time_factor": 1.0,
+                        "distance_mm": 0.0, "angle_deg": 90.0, "time_s": 0.0},
+            "end": "timed_out",
+            "end_pose": {"x_mm": 1.0, "y_mm": 2.0, "heading_deg": 3.0},
+            "goal": {"x_mm": 0.0, "y_mm": 0.0},
+            "start_time_ns": 0,
+            "end_time_ns": 3_000_000_000u64,
+        });
+        let absent: RunMessage = serde_json::from_value(run.clone()).unwrap();
+        assert_eq!((absent.individual_fitness, absent.start_pose), (None, None));
+        // What a log written before the viewer's rules holds: the same run with `null`s.
+        let mut with_nulls = run.clone();
+        with_nulls["individual_fitness"] = serde_json::Value::Null;
+        with_nulls["start_pose"] = serde_json::Value::Null;
+        assert_eq!(
+            serde_json::from_value::<RunMessage>(with_nulls.clone()).unwrap(),
+            absent
+        );
+        // Written back, the absent values are not there, and the schema validates the message but not the nulls.
+        assert_eq!(serde_json::to_value(&absent).unwrap(), run);
+        let schema: serde_json::Value = serde_json::from_str(&own_schema::<RunMessage>()).unwrap();
+        let validator = jsonschema::validator_for(&schema).unwrap();
+        assert!(validator.validate(&run).is_ok());
+        assert!(validator.validate(&with_nulls).is_err());
+        let mut present = run;
+        present["individual_fitness"] = serde_json::json!(0.25);
+        present["start_pose"] = serde_json::json!({"x_mm": 4.0, "y_mm": 5.0, "heading_deg": 6.0});
+        assert!(validator.validate(&present).is_ok());
+        let read: RunMessage = serde_json::from_value(present.clone()).unwrap();
+        assert_eq!(read.individual_fitness, Some(0.25));
+        assert_eq!(serde_json::to_value(&read).unwrap(), present);
     }
 
     #[test]
@@ -181,7 +295,13 @@ mod tests {
             if let Some(topics) = panel["topics"].as_object() {
                 named.extend(topics.keys().cloned());
             }
-            for path in panel["paths"].as_array().into_iter().flatten() {
+            let x_axis = panel.get("xAxisPath").into_iter();
+            for path in panel["paths"]
+                .as_array()
+                .into_iter()
+                .flatten()
+                .chain(x_axis)
+            {
                 let value = path["value"].as_str().unwrap();
                 named.push(value[..value.find(['{', '.']).unwrap()].to_owned());
             }
