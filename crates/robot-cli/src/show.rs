@@ -24,7 +24,8 @@ pub(crate) struct ShowArgs {
 pub(crate) fn run(args: &ShowArgs) -> Result<()> {
     let text = std::fs::read_to_string(&args.controller)
         .with_context(|| format!("cannot read {}", args.controller.display()))?;
-    let controller = fuzzy::Controller::from_json(&text)?;
+    let controller = fuzzy::Controller::from_json(&text)
+        .with_context(|| format!("{} is not a controller", args.controller.display()))?;
     let inputs: Vec<String> = controller
         .inputs()
         .iter()

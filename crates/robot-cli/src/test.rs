@@ -45,7 +45,8 @@ pub(crate) struct TestArgs {
 pub(crate) fn run(args: &TestArgs) -> Result<()> {
     let text = std::fs::read_to_string(&args.controller)
         .with_context(|| format!("cannot read {}", args.controller.display()))?;
-    let controller = fuzzy::Controller::from_json(&text)?;
+    let controller = fuzzy::Controller::from_json(&text)
+        .with_context(|| format!("{} is not a controller", args.controller.display()))?;
     let config = LearningConfig {
         max_run_time_s: args.max_run_time,
         ..LearningConfig::default()

@@ -245,3 +245,34 @@ fn review_prints_the_schedule_in_words_and_a_damaged_log_cleanly() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_controller_file_that_is_not_json_is_named() {
+    let path = std::env::temp_dir().join(format!("robot-cli-bad-{}.json", std::process::id()));
+    std::fs::write(&path, "{bad").unwrap();
+    let path = path.to_str().unwrap();
+    let (ok, stderr) = robot_client(&["show", path]);
+    assert!(!ok);
+    assert!(stderr.contains(path), "names the file: {stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+}
+
+#[test]
+fn a_monitor_never_reached_is_not_called_lost() {
+    let out = std::env::temp_dir().join(format!("robot-cli-unreached-{}", std::process::id()));
+    let (ok, stderr) = robot_client(&[
+        "--monitor",
+        "127.0.0.1:1",
+        "--reconnect-attempts",
+        "1",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!ok);
+    assert!(
+        stderr.contains("cannot reach the monitor at 127.0.0.1:1"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("lost"), "{stderr}");
+}

@@ -17,6 +17,15 @@ pub enum ClientError {
         /// What happened (an IO error, a clean close, the server shutting down).
         reason: String,
     },
+    /// No connection to the monitor could be opened (nothing listens there, or it does not accept in time); a
+    /// kind of lost connection for [`ClientError::is_connection_lost`], said as what it is.
+    #[error("cannot reach the monitor at {address}: {reason}")]
+    Unreachable {
+        /// The monitor's address.
+        address: String,
+        /// Why the connection could not be opened.
+        reason: String,
+    },
     /// The monitor could not be reached again within the reconnection policy's attempts.
     #[error("gave up reconnecting to the monitor at {address} after {attempts} attempts: {reason}")]
     ReconnectFailed {
@@ -120,7 +129,10 @@ impl ClientError {
     /// Whether this error is a lost connection, after which reconnecting may help.
     #[must_use]
     pub fn is_connection_lost(&self) -> bool {
-        matches!(self, ClientError::ConnectionLost { .. })
+        matches!(
+            self,
+            ClientError::ConnectionLost { .. } | ClientError::Unreachable { .. }
+        )
     }
 
     /// Wraps an IO error with the path it concerns.

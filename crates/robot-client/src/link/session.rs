@@ -103,7 +103,12 @@ impl JsonLinesSession {
             reason: error.to_string(),
         };
         // A monitor that does not even complete the handshake is as lost as one that stops answering.
-        let stream = TcpStream::connect_timeout(&address, heartbeat.timeout).map_err(lost)?;
+        let stream = TcpStream::connect_timeout(&address, heartbeat.timeout).map_err(|error| {
+            ClientError::Unreachable {
+                address: address.to_string(),
+                reason: error.to_string(),
+            }
+        })?;
         stream.set_nodelay(true).map_err(lost)?;
         // Reads wake up every interval to ping; a write that cannot drain for the timeout is a dead link too.
         stream
@@ -173,7 +178,10 @@ impl JsonLinesSession {
                     message,
                     ..
                 }) => last = message,
-                Err(ClientError::ConnectionLost { reason, .. }) => last = reason,
+                Err(
+                    ClientError::ConnectionLost { reason, .. }
+                    | ClientError::Unreachable { reason, .. },
+                ) => last = reason,
                 Err(other) => return Err(other),
             }
             tracing::warn!(attempt, address = %link.address, reason = %last, "reconnecting to the monitor failed");
