@@ -9,6 +9,7 @@ use robot_client::learning::SeedPopulation;
 use robot_client::{
     Behaviours, LearnOptions, LearnedBehaviour, LearningConfig, Schedule, learn, learn_logged,
 };
+use robot_log::write::Provenance;
 use robot_log::{LogDetail, McapLogAt};
 
 use crate::ga_args::GaArgs;
@@ -175,7 +176,13 @@ pub(crate) fn run(args: &LearnArgs) -> Result<()> {
     let outcome = if args.no_log {
         learn(options, progress)?
     } else {
-        learn_logged(options, progress, &McapLogAt(args.log_detail.into()))?
+        {
+            let log = McapLogAt {
+                detail: args.log_detail.into(),
+                provenance: Provenance::of_this_process(env!("ROBOT_CLIENT_COMMIT")),
+            };
+            learn_logged(options, progress, &log)?
+        }
     };
     if outcome.already_finished {
         println!(

@@ -1,9 +1,11 @@
-//! `review`: a learning's MCAP log read back, its configuration and table of generations printed, its figures
-//! drawn.
+//! `review`: a learning's MCAP log read back, its configuration, provenance, table of generations and attachments
+//! printed, its figures drawn, or one attachment extracted.
 
 use std::path::PathBuf;
 
-use anyhow::Result;
+use std::io::Write;
+
+use anyhow::{Context, Result, bail};
 use clap::Args;
 use robot_log::review::{ReviewOptions, RunChoice, review};
 
@@ -20,10 +22,41 @@ pub(crate) struct ReviewArgs {
     /// repeated. Default: each behaviour's best individual of its last generation, its last run.
     #[arg(long = "run", value_name = "RUN")]
     runs: Vec<RunChoice>,
+    /// Write the bytes of the attachment NAME (as listed, e.g. ball_chasing/gen-003.json) to standard output, or
+    /// to --out, and nothing else.
+    #[arg(long, value_name = "NAME", conflicts_with_all = ["plots", "runs"])]
+    extract: Option<String>,
+    /// Where --extract writes the attachment: a new file (an existing one is refused).
+    #[arg(long, value_name = "PATH", requires = "extract")]
+    out: Option<PathBuf>,
 }
 
-/// Prints the review of a log and the figures written.
+/// Prints the review of a log and the figures written, or extracts one attachment.
 pub(crate) fn run(args: &ReviewArgs) -> Result<()> {
+    if let Some(name) = &args.extract {
+        let review = robot_log::review::Review::read(&args.file)?;
+        match &args.out {
+            Some(out) => {
+                if out.exists() {
+                    bail!(
+                        "{} exists already: --extract does not overwrite it",
+                        out.display()
+                    );
+                }
+                review.extract(name, out)?;
+                eprintln!("wrote {name} to {}", out.display());
+            }
+            None => {
+                let attachment = review.attachment(name)?;
+                let mut stdout = std::io::stdout().lock();
+                stdout
+                    .write_all(&attachment.data)
+                    .and_then(|()| stdout.flush())
+                    .context("writing the attachment to standard output")?;
+            }
+        }
+        return Ok(());
+    }
     let outcome = review(&ReviewOptions {
         file: args.file.clone(),
         plots: args.plots.clone(),

@@ -41,6 +41,16 @@ pub enum LogError {
         /// What is wrong.
         reason: String,
     },
+    /// The log holds no attachment of the name asked for.
+    #[error("{path} has no attachment `{name}`: {available}")]
+    NoSuchAttachment {
+        /// The file.
+        path: PathBuf,
+        /// The name asked for.
+        name: String,
+        /// What it holds instead.
+        available: String,
+    },
     /// The ground-truth source failed; the log goes on without the truth.
     #[error("ground truth: {0}")]
     GroundTruth(#[source] ClientError),

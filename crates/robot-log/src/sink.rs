@@ -12,7 +12,7 @@ use robot_client::link::{LinkConfig, LocalLink, TruthSource, pin_current_thread}
 
 use crate::error::LogError;
 use crate::truth::{GroundTruth, HandedTruth, LocalGroundTruth, NoGroundTruth, TcpGroundTruth};
-use crate::write::{LogDetail, McapLogger, ThreadedObserver};
+use crate::write::{LogDetail, McapLogger, Provenance, ThreadedObserver};
 
 /// The logger of one learning, on its thread, with its source of ground truth.
 pub type ThreadedLog<G> = ThreadedObserver<McapLogger<BufWriter<File>, G>>;
@@ -21,19 +21,36 @@ pub type ThreadedLog<G> = ThreadedObserver<McapLogger<BufWriter<File>, G>>;
 #[derive(Debug, Clone, Copy, Default)]
 pub struct McapLog;
 
-/// The learning's MCAP log at the level of detail it holds: pass it to [`robot_client::learn_logged`].
-#[derive(Debug, Clone, Copy, Default)]
-pub struct McapLogAt(pub LogDetail);
+/// The learning's MCAP log with its options: the level of detail it holds and the provenance its metadata
+/// says; pass it to [`robot_client::learn_logged`].
+#[derive(Debug, Clone, Default)]
+pub struct McapLogAt {
+    /// How much of every control period the log holds.
+    pub detail: LogDetail,
+    /// The binary's commit and command line, for the metadata.
+    pub provenance: Provenance,
+}
+
+impl McapLogAt {
+    /// The log at `detail`, without provenance.
+    #[must_use]
+    pub fn new(detail: LogDetail) -> McapLogAt {
+        McapLogAt {
+            detail,
+            provenance: Provenance::default(),
+        }
+    }
+}
 
 impl LearningLog for McapLog {
     type Writer = ThreadedLog<Box<dyn GroundTruth + Send>>;
 
     fn open(&self, path: &Path, truth: TruthSource<'_>) -> Result<Self::Writer, ClientError> {
-        McapLogAt(LogDetail::Full).open(path, truth)
+        McapLogAt::new(LogDetail::Full).open(path, truth)
     }
 
     fn close(&self, writer: Self::Writer) {
-        McapLogAt(LogDetail::Full).close(writer);
+        McapLogAt::new(LogDetail::Full).close(writer);
     }
 }
 
@@ -44,13 +61,15 @@ impl LearningLog for McapLogAt {
         match truth {
             TruthSource::Tcp(link, core) => {
                 // Over TCP the logger runs on its own thread, while the robot waits for the monitor.
-                let logger = create_log(path, tcp_truth(link))?.with_detail(self.0);
+                let logger = create_log(path, tcp_truth(link))?
+                    .with_detail(self.detail)
+                    .with_provenance(self.provenance.clone());
                 Ok(ThreadedObserver::spawn(move || {
                     pin_current_thread(core);
                     logger
                 }))
             }
-            TruthSource::Local(link) => local_log(path, link, self.0),
+            TruthSource::Local(link) => local_log(path, link, self.detail, self.provenance.clone()),
         }
     }
 
@@ -75,21 +94,23 @@ pub fn threaded_local_log(
     path: &Path,
     link: &LocalLink,
 ) -> Result<ThreadedLog<Box<dyn GroundTruth + Send>>, ClientError> {
-    local_log(path, link, LogDetail::Full)
+    local_log(path, link, LogDetail::Full, Provenance::default())
 }
 
-/// [`threaded_local_log`] at `detail`.
+/// [`threaded_local_log`] at `detail`, with `provenance`.
 fn local_log(
     path: &Path,
     link: &LocalLink,
     detail: LogDetail,
+    provenance: Provenance,
 ) -> Result<ThreadedLog<Box<dyn GroundTruth + Send>>, ClientError> {
     let handed = HandedTruth::new();
     let logger = create_log(
         path,
         Box::new(handed.clone()) as Box<dyn GroundTruth + Send>,
     )?
-    .with_detail(detail);
+    .with_detail(detail)
+    .with_provenance(provenance);
     Ok(ThreadedObserver::spawn_with_truth(
         LocalGroundTruth::new(link.clone()),
         handed,

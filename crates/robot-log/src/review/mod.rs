@@ -1,6 +1,7 @@
 //! The offline review of a learning's MCAP log: it reads the file back record by record (`records.rs`, which
 //! trusts no length a damaged file states), up to its end or its first damage, and prints the configuration and,
-//! per behaviour, the table of generations; `--plots` adds the figures.
+//! per behaviour, the table of generations, the provenance and the attachments; `--plots` adds the figures, and
+//! [`Review::extract`] writes one attachment out.
 
 use std::collections::{BTreeMap, HashMap};
 use std::fmt;
@@ -79,6 +80,21 @@ pub enum Readable {
     },
 }
 
+/// One attachment of the log: a controller, a population or the final FLL.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct LogAttachment {
+    /// Its name (`ball_chasing/gen-003.json`).
+    pub name: String,
+    /// Its media type (`application/json`, `text/plain`).
+    pub media_type: String,
+    /// Its log time (ns, the simulation clock).
+    pub log_time: u64,
+    /// Its creation time (ns, the simulation clock too).
+    pub create_time: u64,
+    /// Its bytes.
+    pub data: Vec<u8>,
+}
+
 /// A run's path: the robot's true poses (or the monitor's, without truth) and the ball's positions during it.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Trajectory {
@@ -115,6 +131,8 @@ pub struct Review {
     pub monitor_ball: Vec<(u64, Point2<f64>)>,
     /// Messages read, all topics.
     pub messages: u64,
+    /// Every attachment read, in file order.
+    pub attachments: Vec<LogAttachment>,
     /// How much of the file was read.
     pub readable: Readable,
 }
@@ -154,6 +172,7 @@ struct Gathered {
     monitor_robot: Vec<(u64, Pose)>,
     monitor_ball: Vec<(u64, Point2<f64>)>,
     messages: u64,
+    attachments: Vec<LogAttachment>,
 }
 
 /// Decodes a message of `topic`; a message that does not match its schema is damage.
@@ -227,6 +246,13 @@ fn take_item(
             gathered.message(topic, log_time, &data)?;
         }
         Item::Metadata { name, fields } => gathered.metadata(&name, &fields),
+        Item::Attachment(attachment) => gathered.attachments.push(LogAttachment {
+            name: attachment.name,
+            media_type: attachment.media_type,
+            log_time: attachment.log_time,
+            create_time: attachment.create_time,
+            data: attachment.data,
+        }),
     }
     Ok(())
 }
@@ -323,8 +349,52 @@ impl Review {
             monitor_robot: gathered.monitor_robot,
             monitor_ball: gathered.monitor_ball,
             messages: gathered.messages,
+            attachments: gathered.attachments,
             readable,
         })
+    }
+
+    /// The attachment named `name` (the last of that name, should a file hold two).
+    ///
+    /// # Errors
+    ///
+    /// [`LogError::NoSuchAttachment`] naming the file and every attachment it holds.
+    pub fn attachment(&self, name: &str) -> Result<&LogAttachment, LogError> {
+        self.attachments
+            .iter()
+            .rev()
+            .find(|attachment| attachment.name == name)
+            .ok_or_else(|| LogError::NoSuchAttachment {
+                path: self.path.clone(),
+                name: name.to_owned(),
+                available: if self.attachments.is_empty() {
+                    "it holds none".to_owned()
+                } else {
+                    let names: Vec<&str> =
+                        self.attachments.iter().map(|a| a.name.as_str()).collect();
+                    format!("it holds {}", names.join(", "))
+                },
+            })
+    }
+
+    /// Writes the bytes of the attachment named `name` to a new file `out`, which must not exist yet.
+    ///
+    /// # Errors
+    ///
+    /// [`LogError::NoSuchAttachment`] as [`Review::attachment`]; [`LogError::Io`] naming `out` when it exists
+    /// already or cannot be written.
+    pub fn extract(&self, name: &str, out: &Path) -> Result<(), LogError> {
+        use std::io::Write;
+        let attachment = self.attachment(name)?;
+        // `create_new`: an existing file is refused rather than replaced, atomically.
+        let mut file = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(out)
+            .map_err(|error| LogError::io(out, error))?;
+        file.write_all(&attachment.data)
+            .and_then(|()| file.sync_all())
+            .map_err(|error| LogError::io(out, error))
     }
 
     /// The closed generations of `behaviour`, in order.
@@ -483,6 +553,18 @@ impl fmt::Display for Review {
             self.runs.len(),
             self.messages
         )?;
+        writeln!(f, "  commit        {}", field("commit"))?;
+        let command_line = self
+            .metadata
+            .get("command_line")
+            .and_then(|text| serde_json::from_str::<Vec<String>>(text).ok())
+            .map_or_else(|| "-".to_owned(), |words| words.join(" "));
+        writeln!(f, "  command line  {command_line}")?;
+        writeln!(
+            f,
+            "  behaviours    FNV-1a 64 {}",
+            field("behaviours_fnv1a64")
+        )?;
         if let Readable::Sequential { stopped } = &self.readable {
             writeln!(f, "  note          read sequentially, not whole: {stopped}")?;
         }
@@ -506,6 +588,29 @@ impl fmt::Display for Review {
                     g.generation, g.mean, g.std_dev, g.min, g.max, g.best_index
                 )?;
             }
+        }
+        writeln!(f)?;
+        writeln!(
+            f,
+            "attachments ({}; `review FILE --extract NAME` writes one out)",
+            self.attachments.len()
+        )?;
+        if !self.attachments.is_empty() {
+            writeln!(
+                f,
+                "{:<36} {:<17} {:>8} {:>12}",
+                "name", "media type", "bytes", "log time (s)"
+            )?;
+        }
+        for attachment in &self.attachments {
+            writeln!(
+                f,
+                "{:<36} {:<17} {:>8} {:>12.3}",
+                attachment.name,
+                attachment.media_type,
+                attachment.data.len(),
+                attachment.log_time as f64 * 1e-9
+            )?;
         }
         Ok(())
     }

@@ -43,6 +43,8 @@ pub(super) enum Item {
         /// The message's bytes.
         data: Vec<u8>,
     },
+    /// An attachment, its CRC checked.
+    Attachment(AttachmentItem),
     /// A metadata record.
     Metadata {
         /// Its name.
@@ -50,6 +52,21 @@ pub(super) enum Item {
         /// Its fields.
         fields: BTreeMap<String, String>,
     },
+}
+
+/// An attachment record's fields.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(super) struct AttachmentItem {
+    /// Its name.
+    pub(super) name: String,
+    /// Its media type.
+    pub(super) media_type: String,
+    /// The log time (ns).
+    pub(super) log_time: u64,
+    /// The creation time (ns).
+    pub(super) create_time: u64,
+    /// Its bytes.
+    pub(super) data: Vec<u8>,
 }
 
 /// How far a file could be read.
@@ -267,6 +284,27 @@ fn item(opcode: u8, body: &[u8]) -> Result<Option<Item>, Damage> {
             let name = fields.string("name")?;
             let fields = fields.string_map("metadata")?;
             Item::Metadata { name, fields }
+        }
+        op::ATTACHMENT => {
+            let log_time = fields.u64("log time")?;
+            let create_time = fields.u64("create time")?;
+            let name = fields.string("name")?;
+            let media_type = fields.string("media type")?;
+            let len = fields.u64("data length")?;
+            let data = fields.take(len, "data")?;
+            let crc_at = body.len() - fields.bytes.len();
+            let crc = fields.u32("CRC")?;
+            // The CRC covers every field before it (0: none was written).
+            if crc != 0 && crc32fast::hash(&body[..crc_at]) != crc {
+                return Err(format!("the attachment `{name}` does not match its CRC"));
+            }
+            Item::Attachment(AttachmentItem {
+                name,
+                media_type,
+                log_time,
+                create_time,
+                data: data.to_vec(),
+            })
         }
         _ => return Ok(None),
     }))

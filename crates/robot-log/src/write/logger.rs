@@ -14,11 +14,15 @@ use std::path::Path;
 
 use ga::GenerationStats;
 use mcap::records::{MessageHeader, Metadata};
-use mcap::{WriteOptions, Writer};
+use mcap::{Attachment, WriteOptions, Writer};
 use monitor_server::protocol::SessionFacts;
 use serde::Serialize;
 use sim::{Pitch, Pose, RobotId, WorldEvent};
 
+use super::attachments::{
+    FLL_MEDIA_TYPE, JSON_MEDIA_TYPE, Populations, Provenance, best_fll_name, fnv1a64,
+    generation_best_name, population_name,
+};
 use super::detail::LogDetail;
 use super::json::Json;
 use super::scene::{BALL_FRAME, WORLD_FRAME, body_entities, pitch_entities, robot_frame};
@@ -29,7 +33,7 @@ use super::schema::{
 };
 use crate::error::LogError;
 use crate::truth::{GroundTruth, TruthFrame};
-use robot_client::layers::behaviour::LearnedBehaviour;
+use robot_client::layers::behaviour::{Behaviours, LearnedBehaviour};
 use robot_client::learning::{
     ControlPeriodRecord, DiscardedRun, LearningConfig, LearningObserver, LearningSummary,
     RunRecord, TransitionRecord,
@@ -173,6 +177,15 @@ pub struct McapLogger<W: Write + Seek, G> {
     buffer: Vec<u8>,
     /// The period's frames, reused likewise.
     transforms: Vec<FrameTransform<'static>>,
+    /// Where the binary came from, for the metadata.
+    provenance: Provenance,
+    /// The behaviour definitions of the learning (from its configuration, told with the first session): they
+    /// turn a generation's best chromosome into the controller attached.
+    behaviours: Option<Behaviours>,
+    /// Each behaviour's populations, gathered from its runs for the population attachment.
+    populations: Populations,
+    /// Each behaviour's last closed generation: its number and best chromosome (the final FLL's controller).
+    last_best: BTreeMap<&'static str, (usize, Vec<usize>)>,
     error: Option<LogError>,
 }
 
@@ -237,6 +250,10 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
             last_frames_ns: None,
             buffer: Vec::with_capacity(4096),
             transforms: Vec::new(),
+            provenance: Provenance::default(),
+            behaviours: None,
+            populations: Populations::default(),
+            last_best: BTreeMap::new(),
             error: None,
         })
     }
@@ -245,6 +262,13 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
     #[must_use]
     pub fn with_detail(mut self, detail: LogDetail) -> Self {
         self.detail = detail;
+        self
+    }
+
+    /// The log with `provenance` (the binary's commit and command line) in its metadata rather than none.
+    #[must_use]
+    pub fn with_provenance(mut self, provenance: Provenance) -> Self {
+        self.provenance = provenance;
         self
     }
 
@@ -340,6 +364,74 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
         }
     }
 
+    /// Writes one attachment at log time `time_ns` (its creation time too: the simulation clock, so the bytes
+    /// stay the same run to run). The writer closes the chunk under way first: attachments sit between chunks.
+    fn attach(&mut self, time_ns: u64, name: String, media_type: &str, data: &[u8]) {
+        let Some(writer) = self.writer.as_mut() else {
+            return;
+        };
+        let result = writer.attach(&Attachment {
+            log_time: time_ns,
+            create_time: time_ns,
+            name,
+            media_type: media_type.to_owned(),
+            data: Cow::Borrowed(data),
+        });
+        self.keep(result.map_err(LogError::from));
+    }
+
+    /// The controller of `behaviour` that `genes` make, or `None` (with a warning in the log) when the
+    /// definitions cannot make it.
+    fn controller(
+        &mut self,
+        time_ns: u64,
+        behaviour: LearnedBehaviour,
+        genes: &[usize],
+    ) -> Option<fuzzy::Controller> {
+        let made = self.behaviours.as_ref()?.controller(behaviour, genes);
+        match made {
+            Ok(controller) => Some(controller),
+            Err(error) => {
+                self.log(
+                    time_ns,
+                    LogLevel::Warning,
+                    "attachments",
+                    format!("no controller attached for {behaviour}: {error}"),
+                );
+                None
+            }
+        }
+    }
+
+    /// Writes the attachments of the learning's end: per behaviour, its last complete population and its last
+    /// generation's best as FLL.
+    fn attach_final(&mut self) {
+        let time_ns = self.time_ns;
+        for behaviour in LearnedBehaviour::ALL {
+            if let Some(population) = self.populations.last(behaviour) {
+                let text = serde_json::to_string_pretty(population).unwrap_or_default();
+                self.attach(
+                    time_ns,
+                    population_name(behaviour),
+                    JSON_MEDIA_TYPE,
+                    text.as_bytes(),
+                );
+            }
+            let Some((generation, genes)) = self.last_best.get(behaviour.name()).cloned() else {
+                continue;
+            };
+            if let Some(controller) = self.controller(time_ns, behaviour, &genes) {
+                let fll = controller.to_fll(&format!("{}_gen_{generation:03}", behaviour.name()));
+                self.attach(
+                    time_ns,
+                    best_fll_name(behaviour),
+                    FLL_MEDIA_TYPE,
+                    fll.as_bytes(),
+                );
+            }
+        }
+    }
+
     fn write_metadata(&mut self, facts: &SessionFacts, config: &LearningConfig) {
         let mut fields = BTreeMap::new();
         fields.insert("program".to_owned(), "robot-client".to_owned());
@@ -364,6 +456,21 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
         fields.insert("log_detail".to_owned(), self.detail.name().to_owned());
         fields.insert("config".to_owned(), json(config));
         fields.insert("session".to_owned(), json(facts));
+        fields.insert(
+            "commit".to_owned(),
+            self.provenance
+                .commit
+                .clone()
+                .unwrap_or_else(|| "unknown".to_owned()),
+        );
+        fields.insert(
+            "command_line".to_owned(),
+            json(&self.provenance.command_line),
+        );
+        fields.insert(
+            "behaviours_fnv1a64".to_owned(),
+            fnv1a64(json(&config.behaviours).as_bytes()),
+        );
         let Some(writer) = self.writer.as_mut() else {
             return;
         };
@@ -553,6 +660,13 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
         let world_ns = facts.step * facts.control_period_ns;
         if self.sessions == 1 {
             let time_ns = world_ns;
+            self.behaviours = match Behaviours::from_file(config.behaviours.clone()) {
+                Ok(behaviours) => Some(behaviours),
+                Err(error) => {
+                    tracing::warn!(%error, "the MCAP log attaches no controller");
+                    None
+                }
+            };
             self.time_ns = self.time_ns.max(time_ns);
             self.write_metadata(facts, config);
             self.write_pitch(time_ns, &facts.pitch, config);
@@ -715,6 +829,7 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
         let time_ns = message.end_time_ns;
         self.time_ns = self.time_ns.max(time_ns);
         self.write(self.channels.run, time_ns, &message);
+        self.populations.run(record);
         let f = &record.fitness;
         let text = format!(
             "{} generation {} individual {}: fitness {:.3} = {:.3} × {:.3} × {:.3} ({})",
@@ -748,6 +863,23 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
 
     fn on_generation(&mut self, behaviour: LearnedBehaviour, stats: &GenerationStats) {
         let time_ns = self.time_ns;
+        // The best controller is attached before the generation's message, and both are flushed as it closes:
+        // a log that says a generation closed holds its controller, even if the learning is killed later.
+        let genes = stats.best_chromosome.genes();
+        if let Some(controller) = self.controller(time_ns, behaviour, genes) {
+            self.attach(
+                time_ns,
+                generation_best_name(behaviour, stats.generation),
+                JSON_MEDIA_TYPE,
+                controller.to_json_pretty().as_bytes(),
+            );
+        }
+        if let Some(numbering) = self.numbering {
+            self.populations
+                .close(behaviour, stats.generation, numbering.population_size);
+        }
+        self.last_best
+            .insert(behaviour.name(), (stats.generation, genes.to_vec()));
         self.write(
             self.channels.generation,
             time_ns,
@@ -777,6 +909,8 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
         );
         self.log(time_ns, LogLevel::Info, "learning", text);
         self.close_truth_gap(None);
+        self.time_ns = time_ns;
+        self.attach_final();
         self.close();
     }
 }

@@ -1,8 +1,9 @@
 //! Writing the MCAP log: the [`McapLogger`] observer, the topics and messages it writes ([`topics`], the schemas,
-//! how many of them: [`LogDetail`]),
+//! how many of them: [`LogDetail`]), the attachments and the provenance ([`Provenance`]),
 //! the fast JSON of the per-period messages, and the [`ThreadedObserver`] that runs the logger on a thread of its
 //! own.
 
+mod attachments;
 mod detail;
 mod json;
 mod logger;
@@ -10,6 +11,10 @@ mod scene;
 pub(crate) mod schema;
 mod threaded;
 
+pub use self::attachments::{
+    FLL_MEDIA_TYPE, IndividualEntry, JSON_MEDIA_TYPE, PopulationAttachment, Provenance,
+    best_fll_name, fnv1a64, generation_best_name, population_name,
+};
 pub use self::detail::LogDetail;
 pub use self::logger::{LEARNING_METADATA, McapLogger, TRUTH_GAP_METADATA};
 pub use self::schema::{

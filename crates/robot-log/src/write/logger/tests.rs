@@ -562,10 +562,166 @@ fn a_truncated_copy_is_read_up_to_its_last_complete_chunk() {
         previous_runs >= 10,
         "a copy cut at 95% keeps most runs ({previous_runs})"
     );
-    // Cut a few bytes short of the end: everything but the summary is there.
+    // Cut a few bytes short of the end: everything but the summary is there (the attachments too).
     let review = Review::from_bytes(Path::new("cut.mcap"), &bytes[..bytes.len() - 30]).unwrap();
     assert_eq!(review.generations, whole.generations);
+    assert_eq!(review.attachments, whole.attachments);
     assert!(review.to_string().contains("read sequentially"));
+}
+
+/// A killed learning's log (a copy cut anywhere) holds the best controller of every generation it says closed,
+/// and the attachments it holds are the whole log's first ones.
+#[test]
+fn a_cut_log_holds_the_controller_of_every_generation_it_says_closed() {
+    let (bytes, _) = learning();
+    let whole = Review::from_bytes(Path::new("whole.mcap"), bytes).unwrap();
+    let mut seen_generations = 0;
+    for permille in (10..1000).step_by(10) {
+        let cut = &bytes[..bytes.len() * permille / 1000];
+        let Ok(review) = Review::from_bytes(Path::new("cut.mcap"), cut) else {
+            continue;
+        };
+        assert_eq!(
+            review.attachments[..],
+            whole.attachments[..review.attachments.len()],
+            "{permille}‰: a prefix of the attachments"
+        );
+        for generation in &review.generations {
+            let behaviour: LearnedBehaviour = generation.behaviour.parse().unwrap();
+            let name = crate::write::generation_best_name(behaviour, generation.generation);
+            assert!(
+                review.attachment(&name).is_ok(),
+                "{permille}‰: generation {} of {behaviour} closed, its controller {name} is missing",
+                generation.generation
+            );
+        }
+        seen_generations = seen_generations.max(review.generations.len());
+    }
+    assert!(seen_generations >= 3, "the cuts keep generations");
+}
+
+/// Every closed generation's best controller is attached (the same controller the behaviours make of its best
+/// chromosome), and at the end each behaviour's last population and its best as FLL.
+#[test]
+fn the_log_attaches_every_generations_best_its_last_population_and_the_final_fll() {
+    use crate::write::{
+        FLL_MEDIA_TYPE, JSON_MEDIA_TYPE, PopulationAttachment, best_fll_name, generation_best_name,
+        population_name,
+    };
+    let (bytes, generations) = learning();
+    let review = Review::from_bytes(Path::new("learning.mcap"), bytes).unwrap();
+    let behaviours =
+        robot_client::layers::behaviour::Behaviours::from_file(short_config().behaviours).unwrap();
+    let mut expected = Vec::new();
+    for (behaviour, stats) in generations {
+        let name = generation_best_name(*behaviour, stats.generation);
+        let attachment = review.attachment(&name).unwrap();
+        assert_eq!(attachment.media_type, JSON_MEDIA_TYPE);
+        let text = std::str::from_utf8(&attachment.data).unwrap();
+        let loaded =
+            fuzzy::Controller::from_json(text).expect("the attachment loads as a controller");
+        let made = behaviours
+            .controller(*behaviour, stats.best_chromosome.genes())
+            .unwrap();
+        assert_eq!(loaded.to_json_pretty(), made.to_json_pretty(), "{name}");
+        assert_eq!(
+            text,
+            made.to_json_pretty(),
+            "{name}: the run directory's bytes"
+        );
+        expected.push(name);
+    }
+    for behaviour in LearnedBehaviour::ALL {
+        let last = generations
+            .iter()
+            .filter(|(b, _)| *b == behaviour)
+            .map(|(_, stats)| stats)
+            .next_back()
+            .unwrap();
+        let population = review.attachment(&population_name(behaviour)).unwrap();
+        assert_eq!(population.media_type, JSON_MEDIA_TYPE);
+        let population: PopulationAttachment = serde_json::from_slice(&population.data).unwrap();
+        assert_eq!(population.behaviour, behaviour.name());
+        assert_eq!(population.generation, last.generation);
+        let indices: Vec<usize> = population.individuals.iter().map(|i| i.index).collect();
+        assert_eq!(indices, [0, 1, 2], "the whole population");
+        let best = &population.individuals[last.best_index];
+        assert_eq!(best.chromosome, last.best_chromosome.genes());
+        assert_eq!(best.fitness, last.max);
+        let mean = population
+            .individuals
+            .iter()
+            .map(|i| i.fitness)
+            .sum::<f64>()
+            / 3.0;
+        assert!((mean - last.mean).abs() < 1e-12, "{mean} vs {}", last.mean);
+        let fll = review.attachment(&best_fll_name(behaviour)).unwrap();
+        assert_eq!(fll.media_type, FLL_MEDIA_TYPE);
+        let fll = std::str::from_utf8(&fll.data).unwrap();
+        let made = behaviours
+            .controller(behaviour, last.best_chromosome.genes())
+            .unwrap()
+            .to_fll(&format!("{}_gen_{:03}", behaviour.name(), last.generation));
+        assert!(fll.starts_with("Engine: "), "{fll}");
+        assert_eq!(fll, made);
+        expected.push(population_name(behaviour));
+        expected.push(best_fll_name(behaviour));
+    }
+    let mut names: Vec<String> = review.attachments.iter().map(|a| a.name.clone()).collect();
+    names.sort();
+    expected.sort();
+    assert_eq!(names, expected, "nothing else is attached");
+    let listing = review.to_string();
+    assert!(listing.contains("attachments (8;"), "{listing}");
+    assert!(listing.contains("ball_chasing/gen-001.json"), "{listing}");
+}
+
+/// The metadata says the binary's commit and command line (as the log's options carry them) and the hash of the
+/// behaviour definitions; without provenance, `unknown` and `[]`.
+#[test]
+fn the_metadata_holds_the_provenance() {
+    let config = short_config();
+    let hash = crate::write::fnv1a64(&serde_json::to_vec(&config.behaviours).unwrap());
+    let (bytes, _) = learning();
+    let review = Review::from_bytes(Path::new("learning.mcap"), bytes).unwrap();
+    assert_eq!(review.metadata["commit"], "unknown");
+    assert_eq!(review.metadata["command_line"], "[]");
+    assert_eq!(review.metadata["behaviours_fnv1a64"], hash);
+
+    let mut bytes = Vec::new();
+    let provenance = crate::write::Provenance {
+        commit: Some("0123abcd-dirty".to_owned()),
+        command_line: vec![
+            "robot-client".to_owned(),
+            "learn".to_owned(),
+            "--out".to_owned(),
+            "a b".to_owned(),
+        ],
+    };
+    let mut logger = McapLogger::new(Cursor::new(&mut bytes), crate::truth::NoGroundTruth)
+        .unwrap()
+        .with_provenance(provenance);
+    let mut other = config.clone();
+    other.behaviours.ball_chasing.inputs[0].name.push('x');
+    logger.on_session(&facts(0), &other);
+    logger.finish().unwrap();
+    let review = Review::from_bytes(Path::new("provenance.mcap"), &bytes).unwrap();
+    assert_eq!(review.metadata["commit"], "0123abcd-dirty");
+    let words: Vec<String> = serde_json::from_str(&review.metadata["command_line"]).unwrap();
+    assert_eq!(words, ["robot-client", "learn", "--out", "a b"]);
+    assert_ne!(
+        review.metadata["behaviours_fnv1a64"], hash,
+        "other definitions, another hash"
+    );
+    let listing = review.to_string();
+    assert!(
+        listing.contains("commit        0123abcd-dirty"),
+        "{listing}"
+    );
+    assert!(
+        listing.contains("robot-client learn --out a b"),
+        "{listing}"
+    );
 }
 
 #[test]
@@ -924,4 +1080,45 @@ fn the_review_prints_the_schedule_in_words() {
         }),
         "episodic: robot and ball placed at random before each run, ball-chasing learned"
     );
+}
+
+/// An attachment whose data length lies, or whose bytes no longer match its CRC, stops the reading at it, says
+/// so, and keeps the attachments before it.
+#[test]
+fn a_damaged_attachment_stops_the_reading_there_and_says_why() {
+    let (bytes, _) = learning();
+    let whole = Review::from_bytes(Path::new("whole.mcap"), bytes).unwrap();
+    let (at, _, len) = records_of(bytes)
+        .into_iter()
+        .filter(|&(_, opcode, _)| opcode == mcap::records::op::ATTACHMENT)
+        .nth(1)
+        .unwrap();
+    let first = &whole.attachments[0];
+    // The record's head (9), log and create time (16), name and media type (each a u32 length and its bytes).
+    let second = &whole.attachments[1];
+    let data_length_at = at + 9 + 16 + 4 + second.name.len() + 4 + second.media_type.len();
+    assert_eq!(
+        bytes[data_length_at..data_length_at + 8],
+        (second.data.len() as u64).to_le_bytes(),
+        "the data length is where the layout says"
+    );
+    let mut lying = bytes.clone();
+    lying[data_length_at..data_length_at + 8].copy_from_slice(&LYING_LENGTH.to_le_bytes());
+    let mut flipped = bytes.clone();
+    flipped[at + len - 4 - 10] ^= 0x20;
+    for (damaged, why) in [(lying, "data claims"), (flipped, "does not match its CRC")] {
+        let review = Review::from_bytes(Path::new("damaged.mcap"), &damaged).unwrap();
+        let Readable::Sequential { stopped } = &review.readable else {
+            panic!("a damaged file read as whole");
+        };
+        assert!(
+            stopped.contains(&format!("attachment record at byte {at}")) && stopped.contains(why),
+            "{stopped}"
+        );
+        assert_eq!(
+            review.attachments,
+            std::slice::from_ref(first),
+            "the attachment before it is kept"
+        );
+    }
 }
