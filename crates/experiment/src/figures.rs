@@ -16,8 +16,8 @@ use crate::report::{Curves, curves};
 use robot_client::layers::behaviour::LearnedBehaviour;
 use robot_log::LogError;
 use robot_log::plots::{
-    FONT, GenerationAxes, TrajectoryFigure, draw_legend, draw_trajectory, generation_chart,
-    register_font, run_caption, std_band, title,
+    FONT, FigureFormat, GenerationAxes, TrajectoryFigure, draw_legend, draw_trajectory,
+    generation_chart, register_font, run_caption, std_band, title,
 };
 use robot_log::write::PoseMm;
 
@@ -229,8 +229,8 @@ fn trajectory_figure(
             LearnedBehaviour::BallChasing => vec![report.ball_start, goal],
             LearnedBehaviour::PositionReaching => vec![report.ball_start],
         },
-        goal,
+        goal: Some(goal),
     };
-    draw_trajectory(path, &figure)?;
+    draw_trajectory(path, &figure, FigureFormat::Png)?;
     Ok(true)
 }

@@ -508,6 +508,7 @@ mod tests {
                 end: RunEnd::TimedOut,
                 fitness: None,
                 path: Vec::new(),
+                pitch: sim::Pitch::default(),
             },
             run_ends: RunEnds::default(),
         }

@@ -1,11 +1,14 @@
-//! `test`: a saved controller run from given or random starts, as the paper's Figs. 7, 9, 11 and 13.
+//! `test`: a saved controller run from given or random starts, as the paper's Figs. 7, 9, 11 and 13, and with
+//! `--plot` drawn on the pitch as those figures are.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use clap::Args;
 use nalgebra::Point2;
-use robot_client::{LearningConfig, RunEnd, TestOptions, test_controller};
+use robot_client::layers::behaviour::LearnedBehaviour;
+use robot_client::{LearningConfig, RunEnd, TestOptions, TestReport, test_controller};
+use robot_log::plots::{FigureFormat, TrajectoryFigure, draw_trajectory, title};
 use sim::Pose;
 
 use crate::monitor_args::MonitorArgs;
@@ -39,6 +42,112 @@ pub(crate) struct TestArgs {
     /// pose.
     #[arg(long)]
     path: bool,
+    /// Draw the run on the pitch into FILE (the monitor's path, start and end, the ball, the target): the paper's
+    /// Figs. 7, 9, 11 and 13. With `--runs N` above 1, one figure per run, named after its seed: `fig.png` becomes
+    /// `fig_seed1.png`, `fig_seed2.png`, … An existing file is never overwritten; FILE must end in the format's
+    /// extension (`.png` or `.svg`).
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
+    /// The format of the `--plot` figure: png (a bitmap) or svg (vector, for papers; the text is left to the
+    /// viewer's sans-serif font).
+    #[arg(long, default_value_t = FigureFormat::Png, value_name = "FORMAT", value_parser = parse_format, requires = "plot")]
+    format: FigureFormat,
+}
+
+/// Parses `png` or `svg`.
+pub(crate) fn parse_format(text: &str) -> Result<FigureFormat, String> {
+    text.parse()
+}
+
+/// The figure files of `--plot FILE`: FILE itself for one run, else FILE with `_seed<S>` before its extension for
+/// each run's seed; refused when FILE does not end in the format's extension, its directory is missing, or any of
+/// them exists (checked before the runs, which take time).
+fn figure_files(file: &Path, format: FigureFormat, seeds: &[u64]) -> Result<Vec<PathBuf>> {
+    let ext = format.extension();
+    let stem = match (file.file_stem(), file.extension()) {
+        (Some(stem), Some(found)) if found.eq_ignore_ascii_case(ext) => stem.to_owned(),
+        _ => bail!(
+            "--plot {}: the file name must end in .{ext} for --format {format} (the other format: --format {})",
+            file.display(),
+            match format {
+                FigureFormat::Png => "svg",
+                FigureFormat::Svg => "png",
+            }
+        ),
+    };
+    let files: Vec<PathBuf> = if let [_] = seeds {
+        vec![file.to_owned()]
+    } else {
+        seeds
+            .iter()
+            .map(|seed| {
+                let mut name = stem.clone();
+                name.push(format!("_seed{seed}.{ext}"));
+                file.with_file_name(name)
+            })
+            .collect()
+    };
+    let dir = match file.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => dir,
+        _ => Path::new("."),
+    };
+    if !dir.is_dir() {
+        bail!(
+            "--plot {}: the directory {} does not exist",
+            file.display(),
+            dir.display()
+        );
+    }
+    for path in &files {
+        if path.exists() {
+            bail!(
+                "refusing to overwrite {}: it exists (remove it or choose another --plot name)",
+                path.display()
+            );
+        }
+    }
+    Ok(files)
+}
+
+/// The figure of one test run: the monitor's path from the start, the ball (where it was placed and, for
+/// ball-chasing, where the monitor saw it at the end) and position-reaching's target.
+fn test_figure(report: &TestReport, target: Point2<f64>, seed: u64) -> TrajectoryFigure<'_> {
+    let behaviour = report.behaviour;
+    let outcome = match report.fitness {
+        Some(f) => format!("after {:.1} s, f = {:.3}", f.time_s, f.value),
+        None => "fitness unknown (no detection at the end)".to_owned(),
+    };
+    let caption = format!(
+        "{}: test, seed {seed} — {} {outcome}",
+        title(behaviour),
+        report.end.name().replace('_', " ")
+    );
+    let goal = match behaviour {
+        LearnedBehaviour::BallChasing => report.goal,
+        LearnedBehaviour::PositionReaching => Some(report.goal.unwrap_or(target)),
+    };
+    let ball = match (behaviour, report.goal) {
+        (LearnedBehaviour::BallChasing, Some(end)) => vec![report.ball_start, end],
+        _ => vec![report.ball_start],
+    };
+    TrajectoryFigure {
+        pitch: &report.pitch,
+        caption,
+        behaviour,
+        // The start, then the monitor's path: the figure draws it from the start in 40 mm steps.
+        robot: std::iter::once(report.start_pose)
+            .chain(report.path.iter().copied())
+            .collect(),
+        truth: false,
+        start: Some(report.start_pose),
+        // Where the monitor scored the end; without that detection, where it last saw the robot.
+        end: report
+            .end_pose
+            .or_else(|| report.path.last().copied())
+            .unwrap_or(report.start_pose),
+        ball,
+        goal,
+    }
 }
 
 /// Tests the controller from the starts the flags ask for and prints how each run went.
@@ -51,10 +160,15 @@ pub(crate) fn run(args: &TestArgs) -> Result<()> {
         max_run_time_s: args.max_run_time,
         ..LearningConfig::default()
     };
+    let seeds: Vec<u64> = (0..args.runs).map(|run| args.seed + run).collect();
+    let figures = match &args.plot {
+        Some(file) => Some(figure_files(file, args.format, &seeds)?),
+        None => None,
+    };
+    let target = args.target.unwrap_or(config.targets[0]);
     let mut reached = 0;
     let mut fitness_sum = 0.0;
-    for run in 0..args.runs {
-        let seed = args.seed + run;
+    for (run, &seed) in seeds.iter().enumerate() {
         let options = TestOptions {
             controller: controller.clone(),
             link: args.monitor.link(seed)?,
@@ -105,6 +219,15 @@ pub(crate) fn run(args: &TestArgs) -> Result<()> {
                     pose.heading.to_degrees()
                 );
             }
+        }
+        if let Some(files) = &figures {
+            let file = &files[run];
+            // Checked again just before drawing: another program may have written it meanwhile.
+            if file.exists() {
+                bail!("refusing to overwrite {}: it exists", file.display());
+            }
+            draw_trajectory(file, &test_figure(&report, target, seed), args.format)?;
+            println!("wrote {}", file.display());
         }
     }
     if args.runs > 1 {

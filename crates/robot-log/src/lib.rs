@@ -5,7 +5,7 @@
 //! - [`truth`]: where that ground truth comes from (an observer connection of the log's own, or the in-process
 //!   world), for the log only;
 //! - [`review`]: reading a log back (also one cut short) and the table of generations;
-//! - [`plots`]: the paper's figures as PNGs, from plain data ([`plots::TrajectoryFigure`]) or from a review;
+//! - [`plots`]: the paper's figures as PNG or SVG, from plain data ([`plots::TrajectoryFigure`]) or from a review;
 //! - [`McapLog`] and [`McapLogAt`]: the log as the learning's [`LearningLog`](robot_client::app::LearningLog), at
 //!   full detail or at the [`LogDetail`] chosen.
 

@@ -6,7 +6,7 @@ use nalgebra::Point2;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-use sim::{Pose, WalkingCommand};
+use sim::{Pitch, Pose, WalkingCommand};
 
 use super::search_for_the_ball;
 use crate::error::ClientError;
@@ -53,6 +53,10 @@ pub struct TestReport {
     pub fitness: Option<Fitness>,
     /// The robot's path as the monitor reported it, one pose per control period (missed detections left out).
     pub path: Vec<Pose>,
+    /// The pitch the monitor's session described, so the test can be drawn on it (a report saved before the
+    /// field existed reads as the default pitch).
+    #[serde(default)]
+    pub pitch: Pitch,
 }
 
 /// Runs a saved controller once from a given or random start and reports how it went (the paper's Figs. 7, 9,
@@ -121,6 +125,7 @@ fn run_test(
         end,
         fitness,
         path,
+        pitch: monitor.session().pitch.clone(),
     })
 }
 

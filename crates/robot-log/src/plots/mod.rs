@@ -1,8 +1,12 @@
-//! The review's PNG figures, after the paper's: per behaviour, the mean fitness per generation with a band of ± one
+//! The review's figures, after the paper's: per behaviour, the mean fitness per generation with a band of ± one
 //! standard deviation (Figs. 6, 8, 10, 12), and a run's trajectory on the drawn pitch with the ball and the target
-//! (Figs. 7, 9, 11, 13). Text uses DejaVu Sans, embedded in the binary, so no system font is needed.
+//! (Figs. 7, 9, 11, 13). Each is drawn once, generic over plotters' `DrawingBackend`, and saved as PNG or SVG
+//! ([`FigureFormat`]). PNG text uses DejaVu Sans, embedded in the binary, so no system font is needed; SVG text is
+//! `<text>` elements in the `sans-serif` family, so the viewer's fonts draw it.
 
+use std::fmt;
 use std::path::{Path, PathBuf};
+use std::str::FromStr;
 use std::sync::Once;
 
 use plotters::coord::Shift;
@@ -72,6 +76,76 @@ pub fn std_band(points: &[(i32, f64, f64)]) -> Vec<(i32, f64)> {
     upper.chain(lower).collect()
 }
 
+/// The file format of a figure: PNG (the default, a 1000 × 720 bitmap) or SVG (vector, for papers).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FigureFormat {
+    /// A PNG bitmap.
+    #[default]
+    Png,
+    /// An SVG drawing: lines stay sharp at any size, and the text stays text.
+    Svg,
+}
+
+impl FigureFormat {
+    /// The file name extension of the format, without the dot: `png` or `svg`.
+    #[must_use]
+    pub fn extension(self) -> &'static str {
+        match self {
+            FigureFormat::Png => "png",
+            FigureFormat::Svg => "svg",
+        }
+    }
+}
+
+impl fmt::Display for FigureFormat {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.extension())
+    }
+}
+
+impl FromStr for FigureFormat {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "png" => Ok(FigureFormat::Png),
+            "svg" => Ok(FigureFormat::Svg),
+            other => Err(format!(
+                "unknown figure format `{other}` (expected png or svg)"
+            )),
+        }
+    }
+}
+
+/// A figure drawn on any plotters backend, so that PNG and SVG share one drawing.
+trait Figure {
+    /// Draws the figure on `root`, already filled white.
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>>;
+}
+
+/// Draws `figure` into the file `path` in `format`.
+fn save(path: &Path, format: FigureFormat, figure: &impl Figure) -> Result<(), LogError> {
+    register_font();
+    let error = plot_error(path);
+    match format {
+        FigureFormat::Png => {
+            let root = BitMapBackend::new(path, SIZE).into_drawing_area();
+            root.fill(&WHITE).map_err(|e| error(&e))?;
+            figure.draw(&root).map_err(|e| error(&e))?;
+            root.present().map_err(|e| error(&e))
+        }
+        FigureFormat::Svg => {
+            let root = SVGBackend::new(path, SIZE).into_drawing_area();
+            root.fill(&WHITE).map_err(|e| error(&e))?;
+            figure.draw(&root).map_err(|e| error(&e))?;
+            root.present().map_err(|e| error(&e))
+        }
+    }
+}
+
 fn plot_error(path: &Path) -> impl Fn(&dyn std::fmt::Display) -> LogError + '_ {
     move |error| LogError::Plot {
         path: path.to_owned(),
@@ -88,26 +162,41 @@ pub fn title(behaviour: LearnedBehaviour) -> &'static str {
     }
 }
 
-/// Writes the figures of `review` into `dir` (created if missing): `fitness_<behaviour>.png` for each behaviour
-/// with a closed generation, and `trajectory_<behaviour>[_g<G>_i<I>].png` for each chosen run (by default each
-/// behaviour's best individual of its last generation, its last run). Returns the files written.
+/// Writes the figures of `review` into `dir` as PNGs: [`write_plots_as`] in [`FigureFormat::Png`].
 ///
 /// # Errors
 ///
-/// [`LogError::Io`] when the directory cannot be created, [`LogError::Plot`] when a figure cannot be drawn or
-/// saved, or a chosen run is not in the log.
+/// As [`write_plots_as`].
 pub fn write_plots(
     review: &Review,
     dir: &Path,
     choices: &[RunChoice],
 ) -> Result<Vec<PathBuf>, LogError> {
-    register_font();
+    write_plots_as(review, dir, choices, FigureFormat::Png)
+}
+
+/// Writes the figures of `review` into `dir` (created if missing) in `format` (`EXT` its extension):
+/// `fitness_<behaviour>.EXT` for each behaviour with a closed generation, and
+/// `trajectory_<behaviour>[_g<G>_i<I>].EXT` for each chosen run (by default each behaviour's best individual of its
+/// last generation, its last run). Returns the files written.
+///
+/// # Errors
+///
+/// [`LogError::Io`] when the directory cannot be created, [`LogError::Plot`] when a figure cannot be drawn or
+/// saved, or a chosen run is not in the log.
+pub fn write_plots_as(
+    review: &Review,
+    dir: &Path,
+    choices: &[RunChoice],
+    format: FigureFormat,
+) -> Result<Vec<PathBuf>, LogError> {
     std::fs::create_dir_all(dir).map_err(|error| LogError::io(dir, error))?;
+    let ext = format.extension();
     let mut written = Vec::new();
     for behaviour in review.behaviours() {
         if !review.generations_of(behaviour).is_empty() {
-            let path = dir.join(format!("fitness_{behaviour}.png"));
-            fitness_figure(review, behaviour, &path)?;
+            let path = dir.join(format!("fitness_{behaviour}.{ext}"));
+            save(&path, format, &FitnessFigure { review, behaviour })?;
             written.push(path);
         }
     }
@@ -115,13 +204,13 @@ pub fn write_plots(
     if choices.is_empty() {
         for behaviour in review.behaviours() {
             if let Some(run) = review.default_run(behaviour) {
-                runs.push((dir.join(format!("trajectory_{behaviour}.png")), run));
+                runs.push((dir.join(format!("trajectory_{behaviour}.{ext}")), run));
             }
         }
     } else {
         for choice in choices {
             let path = dir.join(format!(
-                "trajectory_{}_g{}_i{}.png",
+                "trajectory_{}_g{}_i{}.{ext}",
                 choice.behaviour, choice.generation, choice.individual
             ));
             let run = review.run(*choice).ok_or_else(|| LogError::Plot {
@@ -135,77 +224,79 @@ pub fn write_plots(
         }
     }
     for (path, run) in runs {
-        trajectory_figure(review, run, &path)?;
+        trajectory_figure(review, run, &path, format)?;
         written.push(path);
     }
     Ok(written)
 }
 
 /// Mean fitness per generation with a ± one standard deviation band, and the best of each generation.
-fn fitness_figure(
-    review: &Review,
+struct FitnessFigure<'a> {
+    review: &'a Review,
     behaviour: LearnedBehaviour,
-    path: &Path,
-) -> Result<(), LogError> {
-    let error = plot_error(path);
-    let generations = review.generations_of(behaviour);
-    let root = BitMapBackend::new(path, SIZE).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| error(&e))?;
-    let last = generations.last().map_or(1, |g| g.generation as i32).max(1);
-    let caption = format!(
-        "{}: fitness per generation (mean ± 1 std)",
-        title(behaviour)
-    );
-    let axes = GenerationAxes {
-        caption: &caption,
-        caption_size: 28,
-        margin: 20,
-        x_label_area: 55,
-        y_label_area: 70,
-        y_desc: "fitness f (dimensionless, 0–1)",
-        label_size: 16,
-        axis_desc_size: 18,
-    };
-    let mut chart = generation_chart(&root, last, &axes).map_err(|e| error(&e))?;
-    let band_colour = RGBColor(70, 110, 200);
-    let band: Vec<_> = generations
-        .iter()
-        .map(|g| (g.generation as i32, g.mean, g.std_dev))
-        .collect();
-    chart
-        .draw_series(std::iter::once(Polygon::new(
-            std_band(&band),
-            band_colour.mix(0.25).filled(),
-        )))
-        .map_err(|e| error(&e))?
-        .label("mean ± 1 std")
-        .legend(move |(x, y)| {
-            Rectangle::new(
-                [(x, y - 6), (x + 24, y + 6)],
+}
+
+impl Figure for FitnessFigure<'_> {
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+        let behaviour = self.behaviour;
+        let generations = self.review.generations_of(behaviour);
+        let last = generations.last().map_or(1, |g| g.generation as i32).max(1);
+        let caption = format!(
+            "{}: fitness per generation (mean ± 1 std)",
+            title(behaviour)
+        );
+        let axes = GenerationAxes {
+            caption: &caption,
+            caption_size: 28,
+            margin: 20,
+            x_label_area: 55,
+            y_label_area: 70,
+            y_desc: "fitness f (dimensionless, 0–1)",
+            label_size: 16,
+            axis_desc_size: 18,
+        };
+        let mut chart = generation_chart(root, last, &axes)?;
+        let band_colour = RGBColor(70, 110, 200);
+        let band: Vec<_> = generations
+            .iter()
+            .map(|g| (g.generation as i32, g.mean, g.std_dev))
+            .collect();
+        chart
+            .draw_series(std::iter::once(Polygon::new(
+                std_band(&band),
                 band_colour.mix(0.25).filled(),
-            )
-        });
-    chart
-        .draw_series(LineSeries::new(
-            generations.iter().map(|g| (g.generation as i32, g.mean)),
-            band_colour.stroke_width(3),
-        ))
-        .map_err(|e| error(&e))?
-        .label("mean")
-        .legend(move |(x, y)| {
-            PathElement::new(vec![(x, y), (x + 24, y)], band_colour.stroke_width(3))
-        });
-    let best = RGBColor(200, 60, 40);
-    chart
-        .draw_series(LineSeries::new(
-            generations.iter().map(|g| (g.generation as i32, g.max)),
-            best.stroke_width(1),
-        ))
-        .map_err(|e| error(&e))?
-        .label("best (max)")
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], best.stroke_width(1)));
-    draw_legend(&mut chart, 16, SeriesLabelPosition::UpperLeft).map_err(|e| error(&e))?;
-    root.present().map_err(|e| error(&e))
+            )))?
+            .label("mean ± 1 std")
+            .legend(move |(x, y)| {
+                Rectangle::new(
+                    [(x, y - 6), (x + 24, y + 6)],
+                    band_colour.mix(0.25).filled(),
+                )
+            });
+        chart
+            .draw_series(LineSeries::new(
+                generations.iter().map(|g| (g.generation as i32, g.mean)),
+                band_colour.stroke_width(3),
+            ))?
+            .label("mean")
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 24, y)], band_colour.stroke_width(3))
+            });
+        let best = RGBColor(200, 60, 40);
+        chart
+            .draw_series(LineSeries::new(
+                generations.iter().map(|g| (g.generation as i32, g.max)),
+                best.stroke_width(1),
+            ))?
+            .label("best (max)")
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 24, y)], best.stroke_width(1))
+            });
+        draw_legend(&mut chart, 16, SeriesLabelPosition::UpperLeft)
+    }
 }
 
 fn rgb((r, g, b): (f64, f64, f64)) -> RGBColor {
@@ -269,8 +360,9 @@ pub struct TrajectoryFigure<'a> {
     pub end: Pose,
     /// The ball's positions during the run (mm).
     pub ball: Vec<Point2<f64>>,
-    /// The run's goal: the ball at the end, or the target (mm).
-    pub goal: Point2<f64>,
+    /// The run's goal: the ball at the end, or the target (mm); `None` when it is not known (a ball-chasing test
+    /// whose end the monitor could not score).
+    pub goal: Option<Point2<f64>>,
 }
 
 /// The caption of a run's trajectory: behaviour, generation, individual, fitness and how it ended (a
@@ -291,9 +383,16 @@ pub fn run_caption(
 }
 
 /// A logged run's trajectory from the review: the true path where the log has it, else the monitor's.
-fn trajectory_figure(review: &Review, run: &RunMessage, path: &Path) -> Result<(), LogError> {
-    let error = plot_error(path);
-    let behaviour: LearnedBehaviour = run.behaviour.parse().map_err(|e: String| error(&e))?;
+fn trajectory_figure(
+    review: &Review,
+    run: &RunMessage,
+    path: &Path,
+    format: FigureFormat,
+) -> Result<(), LogError> {
+    let behaviour: LearnedBehaviour = run
+        .behaviour
+        .parse()
+        .map_err(|e: String| plot_error(path)(&e))?;
     let trajectory = review.trajectory(run);
     let figure = TrajectoryFigure {
         pitch: &review.pitch,
@@ -310,48 +409,53 @@ fn trajectory_figure(review: &Review, run: &RunMessage, path: &Path) -> Result<(
         start: run.start_pose.map(PoseMm::to_pose),
         end: run.end_pose.to_pose(),
         ball: trajectory.ball,
-        goal: Point2::new(run.goal.x_mm, run.goal.y_mm),
+        goal: Some(Point2::new(run.goal.x_mm, run.goal.y_mm)),
     };
-    draw_trajectory(path, &figure)
+    draw_trajectory(path, &figure, format)
 }
 
-/// Draws a trajectory figure into the PNG file `path`.
+/// Draws a trajectory figure into the file `path` in `format` (an existing file is replaced).
 ///
 /// # Errors
 ///
 /// [`LogError::Plot`] when the figure cannot be drawn or saved.
-pub fn draw_trajectory(path: &Path, figure: &TrajectoryFigure<'_>) -> Result<(), LogError> {
-    register_font();
-    let error = plot_error(path);
-    let root: DrawingArea<BitMapBackend<'_>, Shift> =
-        BitMapBackend::new(path, SIZE).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| error(&e))?;
-    let pitch = figure.pitch;
-    let (xr, yr) = (
-        (pitch.length / 2.0 + pitch.goal_depth) / 1000.0 + 0.15,
-        pitch.width / 2000.0 + 0.15,
-    );
-    let mut chart = ChartBuilder::on(&root)
-        .caption(&figure.caption, (FONT, 24))
-        .margin(20)
-        .x_label_area_size(55)
-        .y_label_area_size(65)
-        .build_cartesian_2d(-xr..xr, -yr..yr)
-        .map_err(|e| error(&e))?;
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .x_desc("x (m), towards the opponent goal")
-        .y_desc("y (m), to the left")
-        .label_style((FONT, 16))
-        .axis_desc_style((FONT, 18))
-        .draw()
-        .map_err(|e| error(&e))?;
-    draw_pitch(&mut chart, pitch).map_err(|e| error(&e))?;
-    draw_robot(&mut chart, figure).map_err(|e| error(&e))?;
-    draw_ball_and_goal(&mut chart, figure).map_err(|e| error(&e))?;
-    draw_legend(&mut chart, 15, SeriesLabelPosition::LowerRight).map_err(|e| error(&e))?;
-    root.present().map_err(|e| error(&e))
+pub fn draw_trajectory(
+    path: &Path,
+    figure: &TrajectoryFigure<'_>,
+    format: FigureFormat,
+) -> Result<(), LogError> {
+    save(path, format, figure)
+}
+
+impl Figure for TrajectoryFigure<'_> {
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+        let pitch = self.pitch;
+        let (xr, yr) = (
+            (pitch.length / 2.0 + pitch.goal_depth) / 1000.0 + 0.15,
+            pitch.width / 2000.0 + 0.15,
+        );
+        let mut chart = ChartBuilder::on(root)
+            .caption(&self.caption, (FONT, 24))
+            .margin(20)
+            .x_label_area_size(55)
+            .y_label_area_size(65)
+            .build_cartesian_2d(-xr..xr, -yr..yr)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("x (m), towards the opponent goal")
+            .y_desc("y (m), to the left")
+            .label_style((FONT, 16))
+            .axis_desc_style((FONT, 18))
+            .draw()?;
+        draw_pitch(&mut chart, pitch)?;
+        draw_robot(&mut chart, self)?;
+        draw_ball_and_goal(&mut chart, self)?;
+        draw_legend(&mut chart, 15, SeriesLabelPosition::LowerRight)
+    }
 }
 
 /// A chart on the pitch, in metres.
@@ -386,11 +490,14 @@ fn draw_robot<DB: DrawingBackend>(
         .iter()
         .map(|p| metres(p.position.x, p.position.y))
         .collect();
+    // One element per step rather than one thick polyline: plotters joins a thick polyline's segments with
+    // unlimited mitres, so a sharp reversal (a noisy detection, a turn on the spot) draws a long spike.
     chart
-        .draw_series(LineSeries::new(
-            points.clone(),
-            robot_colour.stroke_width(3),
-        ))?
+        .draw_series(
+            points
+                .windows(2)
+                .map(|step| PathElement::new(step.to_vec(), robot_colour.stroke_width(3))),
+        )?
         .label(format!("robot ({source})"))
         .legend(move |(x, y)| {
             PathElement::new(vec![(x, y), (x + 24, y)], robot_colour.stroke_width(3))
@@ -436,14 +543,25 @@ fn draw_ball_and_goal<DB: DrawingBackend>(
     let ball_colour = RGBColor(240, 120, 0);
     let goal_colour = RGBColor(200, 0, 0);
     let balls: Vec<(f64, f64)> = figure.ball.iter().map(|p| metres(p.x, p.y)).collect();
-    if let Some(last) = balls.last().copied() {
+    if let (Some(first), Some(last)) = (balls.first().copied(), balls.last().copied()) {
+        // Where the ball started, hollow, when it moved: a ball-chasing test's ball at the end is the filled one.
+        if balls.len() > 1 {
+            chart.draw_series(std::iter::once(Circle::new(
+                first,
+                6,
+                ball_colour.stroke_width(2),
+            )))?;
+        }
         chart
             .draw_series(LineSeries::new(balls, ball_colour.stroke_width(2)))?
             .label("ball")
             .legend(move |(x, y)| Circle::new((x + 12, y), 5, ball_colour.filled()));
         chart.draw_series(std::iter::once(Circle::new(last, 6, ball_colour.filled())))?;
     }
-    let goal = metres(figure.goal.x, figure.goal.y);
+    let Some(goal) = figure.goal else {
+        return Ok(());
+    };
+    let goal = metres(goal.x, goal.y);
     let goal_label = match figure.behaviour {
         LearnedBehaviour::BallChasing => "ball at the end (monitor)",
         LearnedBehaviour::PositionReaching => "target",
@@ -462,6 +580,108 @@ fn draw_ball_and_goal<DB: DrawingBackend>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The robot's colour in [`draw_robot`].
+    const ROBOT: [u8; 3] = [30, 80, 200];
+
+    fn figure(pitch: &Pitch, robot: Vec<Pose>) -> TrajectoryFigure<'_> {
+        TrajectoryFigure {
+            pitch,
+            caption: "Position-reaching: a <test> & its caption".to_owned(),
+            behaviour: LearnedBehaviour::PositionReaching,
+            end: *robot.last().unwrap(),
+            robot,
+            truth: false,
+            start: None,
+            ball: vec![Point2::new(300.0, -600.0)],
+            goal: Some(Point2::new(1000.0, 700.0)),
+        }
+    }
+
+    /// The bounding box (left, top, right, bottom) of the robot's colour in the upper half of the figure (the
+    /// legend, which also holds that colour, is in the lower right).
+    fn robot_pixels(figure: &TrajectoryFigure<'_>) -> (u32, u32, u32, u32) {
+        register_font();
+        let mut buffer = vec![0; (SIZE.0 * SIZE.1 * 3) as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut buffer, SIZE).into_drawing_area();
+            root.fill(&WHITE).unwrap();
+            figure.draw(&root).unwrap();
+            root.present().unwrap();
+        }
+        (0..SIZE.1 / 2)
+            .flat_map(|y| (0..SIZE.0).map(move |x| (x, y)))
+            .filter(|&(x, y)| {
+                let i = ((y * SIZE.0 + x) * 3) as usize;
+                buffer[i..i + 3] == ROBOT
+            })
+            .fold((u32::MAX, u32::MAX, 0, 0), |(l, t, r, b), (x, y)| {
+                (l.min(x), t.min(y), r.max(x), b.max(y))
+            })
+    }
+
+    /// A robot turning on the spot under the monitor's noise: 40 mm steps back and forth (three poses of a real
+    /// test's path, mirrored into the upper half). Drawn as one thick polyline, the reversal's mitre reached a
+    /// metre away.
+    #[test]
+    fn a_reversal_on_the_spot_draws_no_spike() {
+        let pitch = Pitch::default();
+        let out = vec![pose(-719.2, 723.2), pose(-685.5, 700.4)];
+        let mut back = out.clone();
+        back.push(pose(-721.1, 725.0));
+        let (l0, t0, r0, b0) = robot_pixels(&figure(&pitch, out));
+        let (l1, t1, r1, b1) = robot_pixels(&figure(&pitch, back));
+        assert!(
+            l1 + 4 >= l0 && t1 + 4 >= t0 && r1 <= r0 + 4 && b1 <= b0 + 4,
+            "the turn covers {:?}, the step alone {:?}",
+            (l1, t1, r1, b1),
+            (l0, t0, r0, b0)
+        );
+    }
+
+    #[test]
+    fn a_figure_is_written_as_png_and_as_svg() {
+        let dir = std::env::temp_dir().join(format!("robot-log-figures-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let pitch = Pitch::default();
+        let path: Vec<Pose> = (0..20)
+            .map(|i| pose(-1500.0 + 100.0 * f64::from(i), -500.0 + 30.0 * f64::from(i)))
+            .collect();
+        let figure = figure(&pitch, path);
+        let png = dir.join("trajectory.png");
+        draw_trajectory(&png, &figure, FigureFormat::Png).unwrap();
+        let image = image::open(&png).unwrap().to_rgb8();
+        assert_eq!(image.dimensions(), SIZE);
+        let robot = image.pixels().filter(|p| p.0 == ROBOT).count();
+        assert!(robot > 500, "the path is drawn: {robot} pixels");
+        let svg_file = dir.join("trajectory.svg");
+        draw_trajectory(&svg_file, &figure, FigureFormat::Svg).unwrap();
+        let svg = std::fs::read_to_string(&svg_file).unwrap();
+        assert!(svg.starts_with("<svg "), "{}", &svg[..80]);
+        assert!(svg.trim_end().ends_with("</svg>"));
+        // The path: one line per 40 mm step or more, in the robot's colour.
+        let steps = svg
+            .lines()
+            .filter(|l| l.starts_with("<polyline") && l.contains("stroke=\"#1E50C8\""))
+            .count();
+        assert!(steps >= 19, "{steps} steps of the path");
+        // The caption is text, escaped as XML needs.
+        assert!(svg.contains("a &lt;test&gt; &amp; its caption"), "{svg}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn formats_parse_from_their_extensions_only() {
+        for format in [FigureFormat::Png, FigureFormat::Svg] {
+            assert_eq!(format.to_string().parse(), Ok(format));
+        }
+        assert_eq!(FigureFormat::default(), FigureFormat::Png);
+        let error = "pdf".parse::<FigureFormat>().unwrap_err();
+        assert!(
+            error.contains("`pdf`") && error.contains("png or svg"),
+            "{error}"
+        );
+    }
 
     fn pose(x: f64, y: f64) -> Pose {
         Pose {

@@ -26,9 +26,11 @@ mod records;
 pub struct ReviewOptions {
     /// The MCAP log of a learning.
     pub file: PathBuf,
-    /// Write PNG figures into this directory: per behaviour, the mean fitness per generation (± one standard
+    /// Write figures into this directory: per behaviour, the mean fitness per generation (± one standard
     /// deviation) and a run's trajectory on the pitch.
     pub plots: Option<PathBuf>,
+    /// The figures' file format (PNG by default).
+    pub format: crate::plots::FigureFormat,
     /// The runs whose trajectories to draw; empty: each behaviour's best individual of its last generation, its
     /// last run.
     pub runs: Vec<RunChoice>,
@@ -132,11 +134,11 @@ pub struct ReviewOutcome {
 ///
 /// # Errors
 ///
-/// As [`Review::read`] and [`write_plots`](crate::plots::write_plots).
+/// As [`Review::read`] and [`write_plots_as`](crate::plots::write_plots_as).
 pub fn review(options: &ReviewOptions) -> Result<ReviewOutcome, LogError> {
     let review = Review::read(&options.file)?;
     let figures = match &options.plots {
-        Some(dir) => crate::plots::write_plots(&review, dir, &options.runs)?,
+        Some(dir) => crate::plots::write_plots_as(&review, dir, &options.runs, options.format)?,
         None => Vec::new(),
     };
     Ok(ReviewOutcome { review, figures })
