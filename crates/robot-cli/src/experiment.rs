@@ -253,8 +253,8 @@ fn run_here(args: &ExperimentArgs) -> Result<()> {
     let results = args.out.join("results.md");
     let table = std::fs::read_to_string(&results)
         .with_context(|| format!("cannot read {}", results.display()))?;
-    println!("{table}");
-    println!(
+    outln!("{table}");
+    outln!(
         "{} files written to {} in {elapsed:.1} s (wall time, {threads} threads), beside the plan and its {} job \
          results",
         report.written.len() + 1,
@@ -289,7 +289,7 @@ fn write_plan(args: &ExperimentArgs) -> Result<()> {
     refuse_used_output(&args.out, "experiment")?;
     let path = plan.write(&args.out)?;
     let jobs = plan.jobs().len();
-    println!(
+    outln!(
         "{jobs} jobs planned in {}; run each with `robot-client experiment run-job {} --job N` (N = 0 … {}), \
          then `robot-client experiment report {}`",
         path.display(),
@@ -332,12 +332,12 @@ fn run_job(args: &RunJobArgs) -> Result<()> {
     let run = plan.run_job(&args.dir, index)?;
     if !args.quiet {
         match run {
-            JobRun::Ran(_) => println!(
+            JobRun::Ran(_) => outln!(
                 "{what} done in {:.1} s (wall time): {}",
                 started.elapsed().as_secs_f64(),
                 Plan::result_path(&args.dir, index).display()
             ),
-            JobRun::AlreadyDone(_) => println!("{what} was already done; nothing ran"),
+            JobRun::AlreadyDone(_) => outln!("{what} was already done; nothing ran"),
         }
     }
     Ok(())
@@ -348,7 +348,7 @@ fn report(dir: &Path) -> Result<()> {
     let plan = Plan::read(dir)?;
     let report = plan.report(dir)?;
     if report.missing.is_empty() {
-        println!(
+        outln!(
             "the report of all {} jobs is in {} ({} files)",
             report.jobs,
             dir.join("results.md").display(),
@@ -373,10 +373,10 @@ fn status(dir: &Path) -> Result<()> {
     let plan = Plan::read(dir)?;
     let collected = plan.collect(dir)?;
     let jobs = plan.jobs().len();
-    println!("plan {}", dir.join(PLAN_FILE).display());
-    println!("jobs {jobs}");
-    println!("done {}", jobs - collected.missing.len());
-    println!("missing {}", job_ranges(&collected.missing));
+    outln!("plan {}", dir.join(PLAN_FILE).display());
+    outln!("jobs {jobs}");
+    outln!("done {}", jobs - collected.missing.len());
+    outln!("missing {}", job_ranges(&collected.missing));
     Ok(())
 }
 

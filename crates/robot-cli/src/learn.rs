@@ -161,7 +161,7 @@ impl LearnArgs {
 pub(crate) fn run(args: &LearnArgs) -> Result<()> {
     let config = args.config()?;
     if let Some(seed) = &config.seed_population {
-        println!("seeded: {}", seed.describe());
+        outln!("seeded: {}", seed.describe());
     }
     let link = args.monitor.link(config.seed)?;
     let options = LearnOptions {
@@ -185,15 +185,15 @@ pub(crate) fn run(args: &LearnArgs) -> Result<()> {
         }
     };
     if outcome.already_finished {
-        println!(
+        outln!(
             "the learning in {} is already finished (all its generations done): nothing to resume, nothing changed",
             outcome.directory.display()
         );
     }
-    println!("{}", outcome.summary);
-    println!("results in {}", outcome.directory.display());
+    outln!("{}", outcome.summary);
+    outln!("results in {}", outcome.directory.display());
     if let Some(log) = &outcome.log {
-        println!(
+        outln!(
             "log in {} (open it in Foxglove, or `robot-client review`)",
             log.display()
         );

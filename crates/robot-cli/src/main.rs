@@ -5,6 +5,9 @@
 //! learning's log back; `experiment` runs the paper's experiments over many seeds with baselines; `transfer` runs
 //! the transfer from simulation to a world that stands for the real robot.
 
+#[macro_use]
+mod output;
+
 mod experiment;
 mod ga_args;
 mod learn;

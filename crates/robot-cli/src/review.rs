@@ -70,9 +70,9 @@ pub(crate) fn run(args: &ReviewArgs) -> Result<()> {
         format: args.format,
         runs: args.runs.clone(),
     })?;
-    print!("{}", outcome.review);
+    out!("{}", outcome.review);
     for figure in &outcome.figures {
-        println!("wrote {}", figure.display());
+        outln!("wrote {}", figure.display());
     }
     Ok(())
 }

@@ -31,9 +31,9 @@ pub(crate) fn run(args: &ShowArgs) -> Result<()> {
         .iter()
         .map(|i| format!("{} [{}, {}]", i.name, i.min, i.max))
         .collect();
-    println!("inputs: {}", inputs.join(", "));
+    outln!("inputs: {}", inputs.join(", "));
     for (m, rule) in controller.rules_in_words().iter().enumerate() {
-        println!("rule {:>2}: {rule}", m + 1);
+        outln!("rule {:>2}: {rule}", m + 1);
     }
     for at in &args.at {
         let values = parse_numbers(at, controller.inputs().len()).map_err(anyhow::Error::msg)?;
@@ -41,12 +41,12 @@ pub(crate) fn run(args: &ShowArgs) -> Result<()> {
             Some(output) => {
                 let singleton =
                     &controller.singletons()[controller.nearest_singleton(&output)].name;
-                println!(
+                outln!(
                     "at {values:?}: crisp output {:?} → walking command {singleton}",
                     output.as_slice()
                 );
             }
-            None => println!("at {values:?}: no rule fires → walking command stop"),
+            None => outln!("at {values:?}: no rule fires → walking command stop"),
         }
     }
     if let Some(path) = &args.fll {
@@ -57,11 +57,11 @@ pub(crate) fn run(args: &ShowArgs) -> Result<()> {
             .unwrap_or("controller");
         let fll = controller.to_fll(name);
         if path.as_os_str() == "-" {
-            print!("{fll}");
+            out!("{fll}");
         } else {
             std::fs::write(path, fll)
                 .with_context(|| format!("cannot write {}", path.display()))?;
-            println!("FLL written to {}", path.display());
+            outln!("FLL written to {}", path.display());
         }
     }
     Ok(())

@@ -185,7 +185,7 @@ pub(crate) fn run(args: &TestArgs) -> Result<()> {
         if matches!(report.end, RunEnd::BallReached | RunEnd::TargetReached) {
             reached += 1;
         }
-        println!(
+        outln!(
             "{} from ({:.0}, {:.0}, {:.0}°), ball at ({:.0}, {:.0}): ended {}{} after {:.1} s, fitness {}",
             report.behaviour,
             start.position.x,
@@ -210,9 +210,9 @@ pub(crate) fn run(args: &TestArgs) -> Result<()> {
             ),
         );
         if args.path {
-            println!("x_mm,y_mm,heading_deg");
+            outln!("x_mm,y_mm,heading_deg");
             for pose in &report.path {
-                println!(
+                outln!(
                     "{:.1},{:.1},{:.1}",
                     pose.position.x,
                     pose.position.y,
@@ -227,11 +227,11 @@ pub(crate) fn run(args: &TestArgs) -> Result<()> {
                 bail!("refusing to overwrite {}: it exists", file.display());
             }
             draw_trajectory(file, &test_figure(&report, target, seed), args.format)?;
-            println!("wrote {}", file.display());
+            outln!("wrote {}", file.display());
         }
     }
     if args.runs > 1 {
-        println!(
+        outln!(
             "reached {reached} of {} starts within {} s; mean fitness {:.3}",
             args.runs,
             args.max_run_time,

@@ -135,7 +135,7 @@ pub(crate) fn run(args: &TransferArgs) -> Result<()> {
     )
     .with_context(|| format!("writing {}", timing.display()))?;
     written.push(timing);
-    println!(
+    outln!(
         "{} files written to {} in {elapsed:.1} s (wall time)",
         written.len(),
         args.out.display()

@@ -276,3 +276,36 @@ fn a_monitor_never_reached_is_not_called_lost() {
     );
     assert!(!stderr.contains("lost"), "{stderr}");
 }
+
+#[test]
+fn a_reader_that_stops_early_ends_the_program_quietly() {
+    // A controller to print: the first generation of a tiny learning.
+    let dir = std::env::temp_dir().join(format!("robot-cli-pipe-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let (ok, stderr) = robot_client(&[
+        "--quiet",
+        "--in-process",
+        "--generations",
+        "1",
+        "--population",
+        "2",
+        "--no-log",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    let controller = dir.join("ball_chasing/gen-000.json");
+    // A pipe whose reader has already gone, as `| head` leaves it once head has read its lines.
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let output = Command::new(env!("CARGO_BIN_EXE_robot-client"))
+        .args(["show", controller.to_str().unwrap()])
+        .env("RUST_BACKTRACE", "1")
+        .stdout(writer)
+        .output()
+        .expect("the binary runs");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{}: {stderr}", output.status);
+    assert!(stderr.is_empty(), "nothing on stderr: {stderr}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
