@@ -575,12 +575,7 @@ fn fingerprint_of(value: &impl Serialize, what: &Path) -> Result<String, Experim
         path: what.to_owned(),
         reason: format!("cannot serialise: {error}"),
     })?;
-    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
-    for byte in bytes {
-        hash ^= u64::from(byte);
-        hash = hash.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    Ok(format!("{hash:016x}"))
+    Ok(robot_log::write::fnv1a64(&bytes))
 }
 
 /// Writes `bytes` to `path` through a temporary file in the same directory, synced and then renamed, so that

@@ -4,9 +4,11 @@
 //! from run to run); a partial report fails naming what is missing; bad job indices are refused; a one-command
 //! run that did not finish resumes over its own plan, and never over another.
 
-use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
+
+mod common;
+use common::{files_where, fresh_path, stderr};
 
 /// Two jobs: one seed of the hand-written FLC and of random search, episodic, one generation of two.
 const TINY: &[&str] = &[
@@ -46,50 +48,15 @@ fn run(args: &[&str], extra: &[&str]) -> Output {
         .expect("the binary runs")
 }
 
-fn stderr(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
-
-/// A path under the system's temporary directory that does not exist yet.
-fn fresh_path(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("robot-cli-plan-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
-
-/// Every file under `dir` with its bytes, by path relative to `dir`, but `timing.txt`.
-fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
-    let mut files = BTreeMap::new();
-    let mut pending = vec![dir.to_owned()];
-    while let Some(next) = pending.pop() {
-        for entry in std::fs::read_dir(&next).unwrap() {
-            let path = entry.unwrap().path();
-            if path.is_dir() {
-                pending.push(path);
-            } else {
-                let relative = path
-                    .strip_prefix(dir)
-                    .unwrap()
-                    .to_string_lossy()
-                    .into_owned();
-                if relative != "timing.txt" {
-                    files.insert(relative, std::fs::read(&path).unwrap());
-                }
-            }
-        }
-    }
-    files
-}
-
 #[test]
 fn plan_run_job_and_report_give_the_one_command_experiments_files() {
-    let single = fresh_path("single");
+    let single = fresh_path("plan", "single");
     let single_str = single.to_str().unwrap();
     let output = run(&["experiment", "--threads", "2", "--out", single_str], TINY);
     assert!(output.status.success(), "{}", stderr(&output));
     assert!(single.join("timing.txt").exists());
 
-    let dir = fresh_path("plan");
+    let dir = fresh_path("plan", "plan");
     let dir_str = dir.to_str().unwrap();
     let output = run(&["experiment", "plan", "--out", dir_str], TINY);
     assert!(output.status.success(), "{}", stderr(&output));
@@ -159,7 +126,7 @@ fn plan_run_job_and_report_give_the_one_command_experiments_files() {
 
     let report = run(&["experiment", "report", dir_str], &[]);
     assert!(report.status.success(), "{}", stderr(&report));
-    let planned = files(&dir);
+    let planned = files_where(&dir, |name| name != "timing.txt");
     for name in [
         "results.md",
         "generations.csv",
@@ -167,16 +134,16 @@ fn plan_run_job_and_report_give_the_one_command_experiments_files() {
         "plan.json",
         "jobs/job-00001.json",
     ] {
-        assert!(planned.contains_key(name), "{name} is written");
+        assert!(planned.contains_key(Path::new(name)), "{name} is written");
     }
     assert!(
-        !planned.contains_key("missing.txt"),
+        !planned.contains_key(Path::new("missing.txt")),
         "the partial report's list is gone"
     );
     assert!(planned.keys().any(|name| name.starts_with("figures/")));
     assert_eq!(
         planned,
-        files(&single),
+        files_where(&single, |name| name != "timing.txt"),
         "the plan, its results, results.md, the CSV files and the figures are the one-command run's"
     );
     let _ = std::fs::remove_dir_all(&single);
@@ -185,7 +152,7 @@ fn plan_run_job_and_report_give_the_one_command_experiments_files() {
 
 #[test]
 fn a_one_command_run_that_did_not_finish_resumes_and_other_settings_are_refused() {
-    let dir = fresh_path("resume");
+    let dir = fresh_path("plan", "resume");
     let dir_str = dir.to_str().unwrap();
     // What a killed `experiment` leaves: its plan and some of its jobs' results.
     let output = run(&["experiment", "plan", "--out", dir_str], TINY);
@@ -212,10 +179,13 @@ fn a_one_command_run_that_did_not_finish_resumes_and_other_settings_are_refused(
         timing.contains("(resumed: 1 of them were done before)"),
         "{timing}"
     );
-    let single = fresh_path("resume-single");
+    let single = fresh_path("plan", "resume-single");
     let output = run(&["experiment", "--out", single.to_str().unwrap()], TINY);
     assert!(output.status.success(), "{}", stderr(&output));
-    assert_eq!(files(&dir), files(&single));
+    assert_eq!(
+        files_where(&dir, |name| name != "timing.txt"),
+        files_where(&single, |name| name != "timing.txt")
+    );
     // A finished run is not run again.
     let again = run(&["experiment", "--out", dir_str], TINY);
     assert!(!again.status.success());
@@ -230,7 +200,7 @@ fn a_one_command_run_that_did_not_finish_resumes_and_other_settings_are_refused(
 
 #[test]
 fn an_edited_plan_is_refused_naming_its_file() {
-    let dir = fresh_path("edited");
+    let dir = fresh_path("plan", "edited");
     let dir_str = dir.to_str().unwrap();
     let output = run(&["experiment", "plan", "--out", dir_str], TINY);
     assert!(output.status.success(), "{}", stderr(&output));

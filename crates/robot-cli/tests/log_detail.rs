@@ -2,11 +2,13 @@
 //! itself in the log's metadata, the levels hold less and less of the control periods, and the learning, its
 //! checkpoint and its controllers are the same whatever the log holds.
 
-use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
 use robot_log::review::Review;
+
+mod common;
+use common::{files_where, fresh_path};
 
 /// A short learning: one behaviour alone, population 2, one generation of runs of at most 2 s.
 const SMALL: &[&str] = &[
@@ -36,36 +38,6 @@ fn learn(out: &Path, extra: &[&str]) -> Output {
         .expect("the binary runs")
 }
 
-/// A path under the system's temporary directory that does not exist yet.
-fn fresh_path(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!(
-        "robot-cli-log-detail-{name}-{}",
-        std::process::id()
-    ));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
-
-/// Every file of a learning's directory but its log and its lock, with its bytes.
-fn learning_files(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
-    let mut files = BTreeMap::new();
-    let mut pending = vec![dir.to_owned()];
-    while let Some(next) = pending.pop() {
-        for entry in std::fs::read_dir(&next).unwrap() {
-            let path = entry.unwrap().path();
-            if path.is_dir() {
-                pending.push(path);
-            } else if !["log.mcap", "learner.lock"]
-                .contains(&path.file_name().unwrap().to_str().unwrap())
-            {
-                let bytes = std::fs::read(&path).unwrap();
-                files.insert(path.strip_prefix(dir).unwrap().to_owned(), bytes);
-            }
-        }
-    }
-    files
-}
-
 #[test]
 fn each_level_holds_less_of_the_periods_and_the_learning_stays_the_same() {
     let levels = [
@@ -76,7 +48,7 @@ fn each_level_holds_less_of_the_periods_and_the_learning_stays_the_same() {
     let mut learned = Vec::new();
     let mut sizes = Vec::new();
     for (level, flags) in levels {
-        let out = fresh_path(level);
+        let out = fresh_path("log-detail", level);
         let output = learn(&out, &flags);
         assert!(
             output.status.success(),
@@ -95,7 +67,9 @@ fn each_level_holds_less_of_the_periods_and_the_learning_stays_the_same() {
             "{level}: the true poses"
         );
         sizes.push(std::fs::metadata(&log).unwrap().len());
-        learned.push(learning_files(&out));
+        learned.push(files_where(&out, |name| {
+            !["log.mcap", "learner.lock"].contains(&name)
+        }));
         std::fs::remove_dir_all(out).unwrap();
     }
     assert!(sizes[0] < sizes[1] && sizes[1] < sizes[2], "{sizes:?}");
@@ -106,7 +80,7 @@ fn each_level_holds_less_of_the_periods_and_the_learning_stays_the_same() {
 
 #[test]
 fn a_level_of_detail_without_a_log_is_refused() {
-    let out = fresh_path("refused");
+    let out = fresh_path("log-detail", "refused");
     let output = learn(&out, &["--no-log", "--log-detail", "full"]);
     assert!(!output.status.success());
     let message = String::from_utf8_lossy(&output.stderr);

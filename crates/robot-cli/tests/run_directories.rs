@@ -4,12 +4,14 @@
 //! locked out of a directory in use, but not by a learner killed with SIGKILL, and the experiments refuse a used
 //! `--out`.
 
-use std::collections::BTreeMap;
 use std::net::TcpListener;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, Command, Output, Stdio};
 use std::sync::mpsc;
 use std::time::Duration;
+
+mod common;
+use common::{files_where, fresh_path, stderr};
 
 /// A short learning: one behaviour alone, population 2, runs of at most 2 s.
 const SMALL: &[&str] = &[
@@ -42,40 +44,12 @@ fn learn(out: &Path, generations: &str, extra: &[&str]) -> Output {
     run(&args)
 }
 
-fn stderr(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
-
-/// A path under the system's temporary directory that does not exist yet.
-fn fresh_path(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("robot-cli-rundir-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
-
-/// Every file under `dir` with its bytes.
-fn snapshot(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
-    let mut files = BTreeMap::new();
-    let mut pending = vec![dir.to_owned()];
-    while let Some(next) = pending.pop() {
-        for entry in std::fs::read_dir(&next).unwrap() {
-            let path = entry.unwrap().path();
-            if path.is_dir() {
-                pending.push(path);
-            } else {
-                files.insert(path.clone(), std::fs::read(&path).unwrap());
-            }
-        }
-    }
-    files
-}
-
 #[test]
 fn a_fresh_learning_refuses_a_used_directory_and_changes_nothing_in_it() {
-    let out = fresh_path("used");
+    let out = fresh_path("rundir", "used");
     assert!(learn(&out, "2", &["--no-log"]).status.success());
-    let before = snapshot(&out);
-    assert!(before.contains_key(&out.join("checkpoint.json")));
+    let before = files_where(&out, |_| true);
+    assert!(before.contains_key(Path::new("checkpoint.json")));
 
     let again = learn(&out, "1", &["--no-log", "--seed", "5"]);
     assert!(!again.status.success(), "refused");
@@ -89,13 +63,13 @@ fn a_fresh_learning_refuses_a_used_directory_and_changes_nothing_in_it() {
         message.contains("--resume") && message.contains("--force"),
         "says what to do: {message}"
     );
-    assert_eq!(snapshot(&out), before, "nothing in it changed");
+    assert_eq!(files_where(&out, |_| true), before, "nothing in it changed");
     std::fs::remove_dir_all(out).unwrap();
 }
 
 #[test]
 fn force_starts_over_but_only_over_a_learnings_own_files() {
-    let out = fresh_path("force");
+    let out = fresh_path("rundir", "force");
     assert!(learn(&out, "2", &[]).status.success());
     let controller = |generation: usize| {
         out.join("ball_chasing")
@@ -105,12 +79,12 @@ fn force_starts_over_but_only_over_a_learnings_own_files() {
 
     // A file of the user's own: --force refuses, and removes nothing.
     std::fs::write(out.join("notes.txt"), "mine").unwrap();
-    let before = snapshot(&out);
+    let before = files_where(&out, |_| true);
     let refused = learn(&out, "1", &["--force", "--no-log"]);
     assert!(!refused.status.success());
     let message = stderr(&refused);
     assert!(message.contains("notes.txt"), "names the file: {message}");
-    assert_eq!(snapshot(&out), before, "nothing removed");
+    assert_eq!(files_where(&out, |_| true), before, "nothing removed");
 
     std::fs::remove_file(out.join("notes.txt")).unwrap();
     let forced = learn(&out, "1", &["--force", "--no-log", "--seed", "5"]);
@@ -131,7 +105,7 @@ fn force_starts_over_but_only_over_a_learnings_own_files() {
 
 #[test]
 fn a_refused_setting_leaves_no_directory_behind() {
-    let out = fresh_path("refused");
+    let out = fresh_path("rundir", "refused");
     let refused = learn(&out, "0", &["--no-log"]);
     assert!(!refused.status.success());
     assert!(
@@ -144,7 +118,7 @@ fn a_refused_setting_leaves_no_directory_behind() {
 
 #[test]
 fn resuming_a_missing_directory_is_an_error_and_creates_nothing() {
-    let out = fresh_path("missing");
+    let out = fresh_path("rundir", "missing");
     let refused = run(&["--quiet", "--no-log", "--resume", out.to_str().unwrap()]);
     assert!(!refused.status.success());
     let message = stderr(&refused);
@@ -155,15 +129,15 @@ fn resuming_a_missing_directory_is_an_error_and_creates_nothing() {
 
 #[test]
 fn resuming_a_finished_learning_says_so_and_changes_nothing() {
-    let out = fresh_path("finished");
+    let out = fresh_path("rundir", "finished");
     assert!(learn(&out, "1", &[]).status.success());
-    let before = snapshot(&out);
+    let before = files_where(&out, |_| true);
     let resumed = run(&["--quiet", "--resume", out.to_str().unwrap()]);
     assert!(resumed.status.success(), "{}", stderr(&resumed));
     let stdout = String::from_utf8_lossy(&resumed.stdout);
     assert!(stdout.contains("already finished"), "{stdout}");
     assert_eq!(
-        snapshot(&out),
+        files_where(&out, |_| true),
         before,
         "no new log, the summary's simulated time kept"
     );
@@ -202,7 +176,7 @@ fn held_learner(out: &Path, address: &str) -> Child {
 
 #[test]
 fn a_second_learner_is_locked_out_but_a_killed_one_holds_nothing() {
-    let out = fresh_path("locked");
+    let out = fresh_path("rundir", "locked");
     let listener = TcpListener::bind("127.0.0.1:0").unwrap();
     let address = listener.local_addr().unwrap().to_string();
 
@@ -235,7 +209,7 @@ fn absurd_settings_are_refused_by_name() {
         ("--population", "1000000000", "population_size"),
         ("--target", "99999,0", "targets"),
     ] {
-        let out = fresh_path("absurd");
+        let out = fresh_path("rundir", "absurd");
         // With the log on: a learning refused once the monitor tells the pitch creates no log either.
         let mut args = vec!["--quiet", "--generations", "1", flag, value];
         for (default_flag, default_value) in [("--population", "2"), ("--max-run-time", "2")] {
@@ -261,7 +235,7 @@ fn absurd_settings_are_refused_by_name() {
 #[test]
 fn the_experiments_refuse_a_used_output_directory_and_change_nothing() {
     for command in ["experiment", "transfer"] {
-        let out = fresh_path(command);
+        let out = fresh_path("rundir", command);
         std::fs::create_dir_all(&out).unwrap();
         std::fs::write(out.join("results.md"), "earlier results").unwrap();
         let mut args = vec![
@@ -297,7 +271,7 @@ fn the_experiments_refuse_a_used_output_directory_and_change_nothing() {
 
 #[test]
 fn a_learning_that_never_reaches_its_monitor_leaves_no_directory_behind() {
-    let out = fresh_path("unreachable");
+    let out = fresh_path("rundir", "unreachable");
     // A port nobody listens on any more.
     let address = TcpListener::bind("127.0.0.1:0")
         .unwrap()
