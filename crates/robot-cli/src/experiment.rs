@@ -285,10 +285,19 @@ fn unfinished_run(out: &Path, plan: &Plan) -> Result<Option<usize>> {
 
 /// `experiment plan`: writes the plan into `--out` and says how to run it.
 fn write_plan(args: &ExperimentArgs) -> Result<()> {
+    if args.threads.is_some() {
+        anyhow::bail!(
+            "`experiment plan` runs no job, so --threads means nothing to it: give it to `experiment` itself, or \
+             run the jobs with `run-job`"
+        );
+    }
     let plan = Plan::new(&args.config()?)?;
     refuse_used_output(&args.out, "experiment")?;
     let path = plan.write(&args.out)?;
     let jobs = plan.jobs().len();
+    if args.quiet {
+        return Ok(());
+    }
     outln!(
         "{jobs} jobs planned in {}; run each with `robot-client experiment run-job {} --job N` (N = 0 … {}), \
          then `robot-client experiment report {}`",

@@ -223,3 +223,34 @@ fn an_edited_plan_is_refused_naming_its_file() {
     assert!(!dir.join("jobs/job-00000.json").exists(), "nothing ran");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_plan_refuses_threads_it_would_not_use_and_is_quiet_when_told() {
+    let dir = fresh_path("plan", "flags");
+    let refused = robot_client()
+        .args([
+            "experiment",
+            "plan",
+            "--out",
+            dir.to_str().unwrap(),
+            "--threads",
+            "2",
+        ])
+        .output()
+        .expect("the binary runs");
+    assert!(!refused.status.success());
+    assert!(
+        stderr(&refused).contains("--threads"),
+        "{}",
+        stderr(&refused)
+    );
+    assert!(!dir.exists(), "nothing written");
+    let quiet = robot_client()
+        .args(["experiment", "plan", "--out", dir.to_str().unwrap()])
+        .args(TINY)
+        .output()
+        .expect("the binary runs");
+    assert!(quiet.status.success(), "{}", stderr(&quiet));
+    assert!(quiet.stdout.is_empty(), "--quiet prints nothing");
+    assert!(dir.join("plan.json").is_file());
+}
