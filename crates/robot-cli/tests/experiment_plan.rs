@@ -58,7 +58,8 @@ fn plan_run_job_and_report_give_the_one_command_experiments_files() {
 
     let dir = fresh_path("plan", "plan");
     let dir_str = dir.to_str().unwrap();
-    let output = run(&["experiment", "plan", "--out", dir_str], TINY);
+    // Without `--quiet` (TINY's first flag), the plan says how to run it.
+    let output = run(&["experiment", "plan", "--out", dir_str], &TINY[1..]);
     assert!(output.status.success(), "{}", stderr(&output));
     let said = String::from_utf8_lossy(&output.stdout);
     assert!(said.starts_with("2 jobs planned"), "{said}");
