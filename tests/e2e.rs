@@ -2,6 +2,7 @@
 
 mod damaged_files;
 mod link_faults;
+mod live_view;
 mod raw_client;
 mod robot_experiment;
 mod robot_fsm_and_fitness;

@@ -1,14 +1,17 @@
 //! `learn`, the default command: the whole learning of the paper, with its progress and its log.
 
+use std::net::SocketAddr;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use nalgebra::Point2;
+use robot_client::app::{Pace, Pacer};
 use robot_client::learning::SeedPopulation;
 use robot_client::{
     Behaviours, LearnOptions, LearnedBehaviour, LearningConfig, Schedule, learn, learn_logged,
 };
+use robot_log::live::{DEFAULT_ADDRESS, LiveConfig, LiveServer};
 use robot_log::write::Provenance;
 use robot_log::{LogDetail, McapLogAt};
 
@@ -109,6 +112,18 @@ pub(crate) struct LearnArgs {
     /// How much of the learning the MCAP log holds.
     #[arg(long, value_enum, value_name = "LEVEL", default_value_t = LogDetailArg::Runs, conflicts_with = "no_log")]
     log_detail: LogDetailArg,
+    /// Serve the learning live while it runs, over the Foxglove WebSocket protocol, on ADDR [default:
+    /// 127.0.0.1:8765]: in Foxglove or Lichtblick, Open connection → Foxglove WebSocket → ws://ADDR. The same
+    /// topics as the log, every control period; a slow viewer loses its oldest messages, the learning never waits.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = DEFAULT_ADDRESS)]
+    live: Option<SocketAddr>,
+    /// Let --live listen beyond loopback (the view has no access control: anyone who reaches it can watch).
+    #[arg(long, requires = "live")]
+    live_beyond_loopback: bool,
+    /// Run at X simulated seconds per wall-clock second (1 = the real dog's speed), for watching with --live; by
+    /// default as fast as possible. Pacing only waits: the learning is the same.
+    #[arg(long, value_name = "X")]
+    pace: Option<Pace>,
 }
 
 impl LearnArgs {
@@ -172,18 +187,49 @@ pub(crate) fn run(args: &LearnArgs) -> Result<()> {
         resume: args.resume.clone(),
         stop_after_runs: args.stop_after_runs,
     };
+    let live = args
+        .live
+        .map(|address| {
+            LiveServer::start(&LiveConfig {
+                address,
+                beyond_loopback: args.live_beyond_loopback,
+                ..LiveConfig::default()
+            })
+        })
+        .transpose()?;
+    if let Some(server) = &live {
+        outln!(
+            "live view on {}: in Foxglove, Open connection → Foxglove WebSocket → {} (layout: \
+             crates/robot-log/foxglove/layout.json)",
+            server.url(),
+            server.url()
+        );
+    }
     let progress = Progress::new(ProgressMode::detect(args.quiet));
-    let outcome = if args.no_log {
-        learn(options, progress)?
+    // The pacer goes first: the log and the live view hear of each period when it is due.
+    let observer = (args.pace.map(Pacer::new), progress);
+    let outcome = if args.no_log && live.is_none() {
+        learn(options, observer)?
     } else {
-        {
-            let log = McapLogAt {
-                detail: args.log_detail.into(),
-                provenance: Provenance::of_this_process(env!("ROBOT_CLIENT_COMMIT")),
-            };
-            learn_logged(options, progress, &log)?
-        }
+        let log = McapLogAt {
+            detail: args.log_detail.into(),
+            provenance: Provenance::of_this_process(env!("ROBOT_CLIENT_COMMIT")),
+            live: live.as_ref().map(LiveServer::feed),
+            live_only: args.no_log,
+            every_period: args.pace.is_some(),
+        };
+        learn_logged(options, observer, &log)?
     };
+    if let Some(server) = live {
+        let totals = server.feed().totals();
+        server.stop();
+        outln!(
+            "live view closed: {} viewers, {} messages sent, {} dropped",
+            totals.viewers,
+            totals.sent,
+            totals.dropped
+        );
+    }
     if outcome.already_finished {
         outln!(
             "the learning in {} is already finished (all its generations done): nothing to resume, nothing changed",
@@ -192,7 +238,7 @@ pub(crate) fn run(args: &LearnArgs) -> Result<()> {
     }
     outln!("{}", outcome.summary);
     outln!("results in {}", outcome.directory.display());
-    if let Some(log) = &outcome.log {
+    if let Some(log) = outcome.log.as_ref().filter(|_| !args.no_log) {
         outln!(
             "log in {} (open it in Foxglove, or `robot-client review`)",
             log.display()

@@ -54,6 +54,23 @@ pub enum LogError {
     /// The ground-truth source failed; the log goes on without the truth.
     #[error("ground truth: {0}")]
     GroundTruth(#[source] ClientError),
+    /// The live view was asked to listen beyond loopback without being allowed to.
+    #[error(
+        "the live view would listen on {address}, beyond loopback, where anyone who reaches it can watch: allow it \
+         explicitly (--live-beyond-loopback) or use a loopback address"
+    )]
+    LiveBeyondLoopback {
+        /// The address asked for.
+        address: std::net::SocketAddr,
+    },
+    /// The live view cannot listen where it was asked to.
+    #[error("the live view cannot listen on {address}: {error}")]
+    LiveListen {
+        /// The address asked for.
+        address: std::net::SocketAddr,
+        /// What the system said.
+        error: std::io::Error,
+    },
     /// A figure could not be drawn or saved.
     #[error("figure {path}: {reason}")]
     Plot {

@@ -8,9 +8,11 @@ use std::path::Path;
 
 use robot_client::ClientError;
 use robot_client::app::LearningLog;
+use robot_client::learning::LearningObserver;
 use robot_client::link::{LinkConfig, LocalLink, TruthSource, pin_current_thread};
 
 use crate::error::LogError;
+use crate::live::LiveFeed;
 use crate::truth::{GroundTruth, HandedTruth, LocalGroundTruth, NoGroundTruth, TcpGroundTruth};
 use crate::write::{LogDetail, McapLogger, Provenance, ThreadedObserver};
 
@@ -21,23 +23,62 @@ pub type ThreadedLog<G> = ThreadedObserver<McapLogger<BufWriter<File>, G>>;
 #[derive(Debug, Clone, Copy, Default)]
 pub struct McapLog;
 
-/// The learning's MCAP log with its options: the level of detail it holds and the provenance its metadata
-/// says; pass it to [`robot_client::learn_logged`].
+/// The learning's MCAP log with its options: the level of detail it holds, the provenance its metadata says,
+/// and the live view it feeds too; pass it to [`robot_client::learn_logged`].
 #[derive(Debug, Clone, Default)]
 pub struct McapLogAt {
     /// How much of every control period the log holds.
     pub detail: LogDetail,
     /// The binary's commit and command line, for the metadata.
     pub provenance: Provenance,
+    /// The live view every message also goes to, if the learning is watched ([`LiveServer::feed`](crate::live::LiveServer::feed)).
+    pub live: Option<LiveFeed>,
+    /// With a live view: write no file, only feed the view.
+    pub live_only: bool,
+    /// Hand every control period to the logger's thread as it happens, not in batches: for a learning paced for
+    /// a person watching it live (a batch is 256 periods, 25.6 s of the robot's time).
+    pub every_period: bool,
 }
 
 impl McapLogAt {
-    /// The log at `detail`, without provenance.
+    /// The log at `detail`, without provenance or live view.
     #[must_use]
     pub fn new(detail: LogDetail) -> McapLogAt {
         McapLogAt {
             detail,
-            provenance: Provenance::default(),
+            ..McapLogAt::default()
+        }
+    }
+
+    /// The logger these options describe, its truth read from `truth`.
+    fn logger(
+        &self,
+        path: &Path,
+        truth: Box<dyn GroundTruth + Send>,
+    ) -> Result<McapLogger<BufWriter<File>, Box<dyn GroundTruth + Send>>, ClientError> {
+        Ok(match &self.live {
+            Some(live) if self.live_only => McapLogger::live_only(truth, live.clone()),
+            live => {
+                let logger = create_log(path, truth)?
+                    .with_detail(self.detail)
+                    .with_provenance(self.provenance.clone());
+                match live {
+                    Some(live) => logger.with_live(live.clone()),
+                    None => logger,
+                }
+            }
+        })
+    }
+
+    /// `observer` handing every period over at once, if the options say so.
+    fn batched<O: LearningObserver + Send + 'static>(
+        &self,
+        observer: ThreadedObserver<O>,
+    ) -> ThreadedObserver<O> {
+        if self.every_period {
+            observer.every_period()
+        } else {
+            observer
         }
     }
 }
@@ -61,15 +102,13 @@ impl LearningLog for McapLogAt {
         match truth {
             TruthSource::Tcp(link, core) => {
                 // Over TCP the logger runs on its own thread, while the robot waits for the monitor.
-                let logger = create_log(path, tcp_truth(link))?
-                    .with_detail(self.detail)
-                    .with_provenance(self.provenance.clone());
-                Ok(ThreadedObserver::spawn(move || {
+                let logger = self.logger(path, tcp_truth(link))?;
+                Ok(self.batched(ThreadedObserver::spawn(move || {
                     pin_current_thread(core);
                     logger
-                }))
+                })))
             }
-            TruthSource::Local(link) => local_log(path, link, self.detail, self.provenance.clone()),
+            TruthSource::Local(link) => local_log(path, link, self),
         }
     }
 
@@ -94,28 +133,22 @@ pub fn threaded_local_log(
     path: &Path,
     link: &LocalLink,
 ) -> Result<ThreadedLog<Box<dyn GroundTruth + Send>>, ClientError> {
-    local_log(path, link, LogDetail::Full, Provenance::default())
+    local_log(path, link, &McapLogAt::new(LogDetail::Full))
 }
 
-/// [`threaded_local_log`] at `detail`, with `provenance`.
+/// [`threaded_local_log`] with `options`.
 fn local_log(
     path: &Path,
     link: &LocalLink,
-    detail: LogDetail,
-    provenance: Provenance,
+    options: &McapLogAt,
 ) -> Result<ThreadedLog<Box<dyn GroundTruth + Send>>, ClientError> {
     let handed = HandedTruth::new();
-    let logger = create_log(
-        path,
-        Box::new(handed.clone()) as Box<dyn GroundTruth + Send>,
-    )?
-    .with_detail(detail)
-    .with_provenance(provenance);
-    Ok(ThreadedObserver::spawn_with_truth(
+    let logger = options.logger(path, Box::new(handed.clone()))?;
+    Ok(options.batched(ThreadedObserver::spawn_with_truth(
         LocalGroundTruth::new(link.clone()),
         handed,
         move || logger,
-    ))
+    )))
 }
 
 /// The ground truth over an observer connection of the log's own; a monitor that refuses it (a real one) leaves

@@ -36,6 +36,50 @@ pub struct NoopObserver;
 
 impl LearningObserver for NoopObserver {}
 
+/// An observer that may be absent: told everything when present.
+impl<O: LearningObserver> LearningObserver for Option<O> {
+    fn on_session(&mut self, facts: &SessionFacts, config: &LearningConfig) {
+        if let Some(observer) = self {
+            observer.on_session(facts, config);
+        }
+    }
+    fn on_control_period(&mut self, record: &ControlPeriodRecord) {
+        if let Some(observer) = self {
+            observer.on_control_period(record);
+        }
+    }
+    fn on_transition(&mut self, record: &TransitionRecord) {
+        if let Some(observer) = self {
+            observer.on_transition(record);
+        }
+    }
+    fn on_event(&mut self, event: &TimedEvent) {
+        if let Some(observer) = self {
+            observer.on_event(event);
+        }
+    }
+    fn on_run(&mut self, record: &RunRecord) {
+        if let Some(observer) = self {
+            observer.on_run(record);
+        }
+    }
+    fn on_discarded_run(&mut self, record: &DiscardedRun) {
+        if let Some(observer) = self {
+            observer.on_discarded_run(record);
+        }
+    }
+    fn on_generation(&mut self, behaviour: LearnedBehaviour, stats: &GenerationStats) {
+        if let Some(observer) = self {
+            observer.on_generation(behaviour, stats);
+        }
+    }
+    fn on_finish(&mut self, summary: &LearningSummary) {
+        if let Some(observer) = self {
+            observer.on_finish(summary);
+        }
+    }
+}
+
 /// Two observers, told everything in order: the first, then the second.
 impl<A: LearningObserver, B: LearningObserver> LearningObserver for (A, B) {
     fn on_session(&mut self, facts: &SessionFacts, config: &LearningConfig) {

@@ -23,15 +23,16 @@ use super::attachments::{
     FLL_MEDIA_TYPE, JSON_MEDIA_TYPE, Populations, Provenance, best_fll_name, fnv1a64,
     generation_best_name, population_name,
 };
+use super::channel::Channel;
 use super::detail::LogDetail;
 use super::json::Json;
 use super::scene::{BALL_FRAME, WORLD_FRAME, body_entities, pitch_entities, robot_frame};
 use super::schema::{
-    ControlPeriodMessage, FoxglovePose, FrameTransform, FrameTransformsRef, GenerationMessage, Log,
-    LogLevel, PoseInFrame, RunMessage, RunNumbering, SceneUpdate, Time, own_schema, schema_names,
-    topics,
+    FoxglovePose, FrameTransform, FrameTransformsRef, GenerationMessage, Log, LogLevel,
+    PoseInFrame, RunMessage, RunNumbering, SceneUpdate, Time,
 };
 use crate::error::LogError;
+use crate::live::{LiveFeed, LiveNews};
 use crate::truth::{GroundTruth, TruthFrame};
 use robot_client::layers::behaviour::{Behaviours, LearnedBehaviour};
 use robot_client::learning::{
@@ -48,6 +49,11 @@ pub const LEARNING_METADATA: &str = "learning";
 /// first period with it again; empty when it never came back), `periods` (how many went without), `reason`.
 pub const TRUTH_GAP_METADATA: &str = "truth_gap";
 
+/// The name of the metadata record written at the end of a learning watched live: `viewers` (how many connected),
+/// `messages_sent` and `messages_dropped` (over every viewer; a viewer that reads slower than the learning writes
+/// loses its oldest messages).
+pub const LIVE_METADATA: &str = "live";
+
 /// A stretch of control periods without the ground truth, still open.
 #[derive(Debug, Clone)]
 struct TruthGap {
@@ -61,71 +67,50 @@ struct TruthGap {
     awaiting_session: bool,
 }
 
-/// The channel ids of every topic.
+/// Where one message goes.
 #[derive(Debug, Clone, Copy)]
-struct Channels {
-    pitch: u16,
-    bodies: u16,
-    tf: u16,
-    monitor_robot: u16,
-    monitor_ball: u16,
-    log: u16,
-    control_period: u16,
-    run: u16,
-    generation: u16,
+struct Sinks {
+    /// Into the file.
+    file: bool,
+    /// To the live view.
+    live: bool,
 }
 
-impl Channels {
-    fn register<W: Write + Seek>(writer: &mut Writer<W>) -> Result<Channels, LogError> {
-        let scene = writer.add_schema(
-            schema_names::SCENE_UPDATE,
-            "jsonschema",
-            super::schema::SCENE_UPDATE_SCHEMA.as_bytes(),
-        )?;
-        let tf = writer.add_schema(
-            schema_names::FRAME_TRANSFORMS,
-            "jsonschema",
-            super::schema::FRAME_TRANSFORMS_SCHEMA.as_bytes(),
-        )?;
-        let pose = writer.add_schema(
-            schema_names::POSE_IN_FRAME,
-            "jsonschema",
-            super::schema::POSE_IN_FRAME_SCHEMA.as_bytes(),
-        )?;
-        let log = writer.add_schema(
-            schema_names::LOG,
-            "jsonschema",
-            super::schema::LOG_SCHEMA.as_bytes(),
-        )?;
-        let control = writer.add_schema(
-            schema_names::CONTROL_PERIOD,
-            "jsonschema",
-            own_schema::<ControlPeriodMessage>().as_bytes(),
-        )?;
-        let run = writer.add_schema(
-            schema_names::RUN,
-            "jsonschema",
-            own_schema::<RunMessage>().as_bytes(),
-        )?;
-        let generation = writer.add_schema(
-            schema_names::GENERATION,
-            "jsonschema",
-            own_schema::<GenerationMessage>().as_bytes(),
-        )?;
+impl Sinks {
+    fn any(self) -> bool {
+        self.file || self.live
+    }
+}
+
+/// The MCAP channel id of every [`Channel`], by its index.
+#[derive(Debug, Clone, Copy, Default)]
+struct ChannelIds([u16; Channel::ALL.len()]);
+
+impl ChannelIds {
+    /// Registers every schema (once each, in the order of the channels that first use them), then every channel.
+    fn register<W: Write + Seek>(writer: &mut Writer<W>) -> Result<ChannelIds, LogError> {
+        let mut schemas: Vec<(&str, u16)> = Vec::new();
+        for channel in Channel::ALL {
+            let name = channel.schema_name();
+            if !schemas.iter().any(|(known, _)| *known == name) {
+                let id = writer.add_schema(name, "jsonschema", channel.schema().as_bytes())?;
+                schemas.push((name, id));
+            }
+        }
         let none = BTreeMap::new();
-        let mut channel =
-            |schema: u16, topic: &str| writer.add_channel(schema, topic, "json", &none);
-        Ok(Channels {
-            pitch: channel(scene, topics::PITCH)?,
-            bodies: channel(scene, topics::BODIES)?,
-            tf: channel(tf, topics::TF)?,
-            monitor_robot: channel(pose, topics::MONITOR_ROBOT)?,
-            monitor_ball: channel(pose, topics::MONITOR_BALL)?,
-            log: channel(log, topics::LOG)?,
-            control_period: channel(control, topics::CONTROL_PERIOD)?,
-            run: channel(run, topics::RUN)?,
-            generation: channel(generation, topics::GENERATION)?,
-        })
+        let mut ids = ChannelIds::default();
+        for channel in Channel::ALL {
+            let schema = schemas
+                .iter()
+                .find(|(name, _)| *name == channel.schema_name())
+                .map_or(0, |(_, id)| *id);
+            ids.0[channel.index()] = writer.add_channel(schema, channel.topic(), "json", &none)?;
+        }
+        Ok(ids)
+    }
+
+    fn of(self, channel: Channel) -> u16 {
+        self.0[channel.index()]
     }
 }
 
@@ -156,7 +141,9 @@ impl Channels {
 /// ```
 pub struct McapLogger<W: Write + Seek, G> {
     writer: Option<Writer<W>>,
-    channels: Channels,
+    channels: ChannelIds,
+    /// The live view, the second sink of every message, if the learning is watched.
+    live: Option<LiveFeed>,
     truth: Option<G>,
     robot: RobotId,
     sequence: u32,
@@ -234,10 +221,21 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
             // zstd's fastest level: a log is written far more often than it is read, and it still compresses ~8×.
             .compression_level(1);
         let mut writer = options.create(writer)?;
-        let channels = Channels::register(&mut writer)?;
-        Ok(McapLogger {
-            writer: Some(writer),
+        let channels = ChannelIds::register(&mut writer)?;
+        Ok(McapLogger::assemble(Some(writer), channels, truth))
+    }
+
+    /// A logger that writes no file and only feeds `live`: a learning watched live with `--no-log`.
+    #[must_use]
+    pub fn live_only(truth: G, live: LiveFeed) -> Self {
+        McapLogger::assemble(None, ChannelIds::default(), truth).with_live(live)
+    }
+
+    fn assemble(writer: Option<Writer<W>>, channels: ChannelIds, truth: G) -> Self {
+        McapLogger {
+            writer,
             channels,
+            live: None,
             truth: Some(truth),
             robot: RobotId(0),
             sequence: 0,
@@ -255,7 +253,16 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
             populations: Populations::default(),
             last_best: BTreeMap::new(),
             error: None,
-        })
+        }
+    }
+
+    /// The log with a second sink: every message also goes to `live` (at every period, whatever the file's
+    /// level of detail, when a viewer wants it), and the log says what the live view did (viewers that came
+    /// and left, messages dropped for a slow one).
+    #[must_use]
+    pub fn with_live(mut self, live: LiveFeed) -> Self {
+        self.live = Some(live);
+        self
     }
 
     /// The log at `detail` rather than [`LogDetail::Full`], its default; the metadata says which (`log_detail`).
@@ -307,39 +314,65 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
         }
     }
 
-    fn write<T: Serialize>(&mut self, channel: u16, time_ns: u64, message: &T) {
-        if self.writer.is_none() {
+    /// Where a message on `channel` goes: into the file (when `to_file` and the file is open) and to the live
+    /// view (when a viewer wants it, whatever the file's level of detail).
+    fn sinks(&self, channel: Channel, to_file: bool) -> Sinks {
+        Sinks {
+            file: to_file && self.writer.is_some(),
+            live: self.live.as_ref().is_some_and(|live| live.wants(channel)),
+        }
+    }
+
+    fn write<T: Serialize>(&mut self, channel: Channel, time_ns: u64, message: &T) {
+        let sinks = self.sinks(channel, true);
+        if !sinks.any() {
             return;
         }
         self.buffer.clear();
         if let Err(error) = serde_json::to_writer(&mut self.buffer, message) {
             return self.keep(Err(LogError::BadMessage {
-                topic: format!("channel {channel}"),
+                topic: channel.topic().to_owned(),
                 reason: error.to_string(),
             }));
         }
-        self.write_buffer(channel, time_ns);
+        self.write_buffer(channel, time_ns, sinks);
     }
 
     /// Writes a message of every control period, encoded by `encode` (the same bytes serde_json would write,
-    /// faster: see [`log_json`](crate::log_json)).
-    fn write_json(&mut self, channel: u16, time_ns: u64, encode: impl FnOnce(&mut Json<'_>)) {
-        if self.writer.is_none() {
-            return;
+    /// faster: see [`log_json`](crate::log_json)), into the file if `to_file` (its level of detail keeps it) and
+    /// to the live view if a viewer wants it.
+    fn write_json(
+        &mut self,
+        channel: Channel,
+        time_ns: u64,
+        to_file: bool,
+        encode: impl FnOnce(&mut Json<'_>),
+    ) -> Sinks {
+        let sinks = self.sinks(channel, to_file);
+        if sinks.any() {
+            self.buffer.clear();
+            encode(&mut Json(&mut self.buffer));
+            self.write_buffer(channel, time_ns, sinks);
         }
-        self.buffer.clear();
-        encode(&mut Json(&mut self.buffer));
-        self.write_buffer(channel, time_ns);
+        sinks
     }
 
-    /// Writes the message in the buffer.
-    fn write_buffer(&mut self, channel: u16, time_ns: u64) {
+    /// Hands the message in the buffer to its sinks.
+    fn write_buffer(&mut self, channel: Channel, time_ns: u64, sinks: Sinks) {
+        if sinks.live
+            && let Some(live) = &self.live
+        {
+            live.publish(channel, time_ns, &self.buffer);
+        }
+        if !sinks.file {
+            return;
+        }
         let Some(writer) = self.writer.as_mut() else {
             return;
         };
         self.sequence = self.sequence.wrapping_add(1);
         let header = MessageHeader {
-            channel_id: channel,
+            channel_id: self.channels.of(channel),
             sequence: self.sequence,
             log_time: time_ns,
             publish_time: time_ns,
@@ -348,9 +381,44 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
         self.keep(result.map_err(LogError::from));
     }
 
+    /// Writes down in `/log` what the live view did since the last time: viewers that came and left, and the
+    /// messages dropped for a slow one (a warning).
+    fn report_live(&mut self, time_ns: u64) {
+        let Some(news) = self.live.as_ref().map(LiveFeed::take_news) else {
+            return;
+        };
+        for news in news {
+            let level = match news {
+                LiveNews::Dropped { .. } | LiveNews::Refused { .. } => LogLevel::Warning,
+                LiveNews::Joined { .. } | LiveNews::Left { .. } => LogLevel::Info,
+            };
+            self.log(time_ns, level, "live", news.to_string());
+        }
+    }
+
+    /// Writes the live view's totals into the [`LIVE_METADATA`] record.
+    fn write_live_totals(&mut self) {
+        let Some(totals) = self.live.as_ref().map(LiveFeed::totals) else {
+            return;
+        };
+        let Some(writer) = self.writer.as_mut() else {
+            return;
+        };
+        let fields = BTreeMap::from([
+            ("viewers".to_owned(), totals.viewers.to_string()),
+            ("messages_sent".to_owned(), totals.sent.to_string()),
+            ("messages_dropped".to_owned(), totals.dropped.to_string()),
+        ]);
+        let result = writer.write_metadata(&Metadata {
+            name: LIVE_METADATA.to_owned(),
+            metadata: fields,
+        });
+        self.keep(result.map_err(LogError::from));
+    }
+
     fn log(&mut self, time_ns: u64, level: LogLevel, name: &str, message: String) {
         self.write(
-            self.channels.log,
+            Channel::Log,
             time_ns,
             &Log::new(time_ns, level, name, message),
         );
@@ -486,7 +554,7 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
             deletions: Vec::new(),
             entities: pitch_entities(time_ns, pitch, &config.targets),
         };
-        self.write(self.channels.pitch, time_ns, &update);
+        self.write(Channel::Pitch, time_ns, &update);
     }
 
     fn write_bodies(&mut self, time_ns: u64, robot_count: usize) {
@@ -494,7 +562,7 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
             deletions: Vec::new(),
             entities: body_entities(time_ns, robot_count, self.robot),
         };
-        self.write(self.channels.bodies, time_ns, &update);
+        self.write(Channel::Bodies, time_ns, &update);
     }
 
     /// Asks the truth source for the period's truth (at log time `time_ns`). A lost connection opens a gap,
@@ -711,11 +779,9 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
         let time_ns = record.time_ns + self.offset_ns;
         self.time_ns = time_ns;
         let written = self.detail.topics(record, time_ns, self.last_frames_ns);
-        if written.period {
-            self.write_json(self.channels.control_period, time_ns, |json| {
-                json.control_period(record, time_ns);
-            });
-        }
+        self.write_json(Channel::ControlPeriod, time_ns, written.period, |json| {
+            json.control_period(record, time_ns);
+        });
         // The truth is read at every level: its source follows the robot period by period, and a gap in it is
         // recorded whatever the log keeps.
         let robot = self.robot;
@@ -751,21 +817,20 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
                 (record.monitor_pose, None)
             }
         };
-        if written.frames && !transforms.is_empty() {
-            self.last_frames_ns = Some(time_ns);
-            self.write_json(self.channels.tf, time_ns, |json| {
+        if !transforms.is_empty() {
+            let sinks = self.write_json(Channel::Tf, time_ns, written.frames, |json| {
                 json.frame_transforms(&FrameTransformsRef {
                     transforms: &transforms,
                 });
             });
+            if sinks.file {
+                self.last_frames_ns = Some(time_ns);
+            }
         }
         self.transforms = transforms;
-        if !written.period {
-            return;
-        }
         if let Some(pose) = monitor_robot {
             let message = Self::pose_message(time_ns, pose);
-            self.write_json(self.channels.monitor_robot, time_ns, |json| {
+            self.write_json(Channel::MonitorRobot, time_ns, written.period, |json| {
                 json.pose_in_frame(&message);
             });
         }
@@ -775,7 +840,7 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
                 heading: 0.0,
             };
             let message = Self::pose_message(time_ns, ball);
-            self.write_json(self.channels.monitor_ball, time_ns, |json| {
+            self.write_json(Channel::MonitorBall, time_ns, written.period, |json| {
                 json.pose_in_frame(&message);
             });
         }
@@ -828,7 +893,7 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
         message.timestamp = Time::from_ns(message.end_time_ns);
         let time_ns = message.end_time_ns;
         self.time_ns = self.time_ns.max(time_ns);
-        self.write(self.channels.run, time_ns, &message);
+        self.write(Channel::Run, time_ns, &message);
         self.populations.run(record);
         let f = &record.fitness;
         let text = format!(
@@ -843,6 +908,7 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
             message.end
         );
         self.log(time_ns, LogLevel::Info, "learning", text);
+        self.report_live(time_ns);
         self.flush();
     }
 
@@ -881,7 +947,7 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
         self.last_best
             .insert(behaviour.name(), (stats.generation, genes.to_vec()));
         self.write(
-            self.channels.generation,
+            Channel::Generation,
             time_ns,
             &GenerationMessage::new(behaviour, stats, time_ns),
         );
@@ -890,6 +956,7 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
             stats.generation, stats.mean, stats.std_dev, stats.min, stats.max
         );
         self.log(time_ns, LogLevel::Info, "learning", text);
+        self.report_live(time_ns);
         self.flush();
     }
 
@@ -909,6 +976,8 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
         );
         self.log(time_ns, LogLevel::Info, "learning", text);
         self.close_truth_gap(None);
+        self.report_live(time_ns);
+        self.write_live_totals();
         self.time_ns = time_ns;
         self.attach_final();
         self.close();

@@ -4,6 +4,7 @@
 //! own.
 
 mod attachments;
+mod channel;
 mod detail;
 mod json;
 mod logger;
@@ -15,8 +16,9 @@ pub use self::attachments::{
     FLL_MEDIA_TYPE, IndividualEntry, JSON_MEDIA_TYPE, PopulationAttachment, Provenance,
     best_fll_name, fnv1a64, generation_best_name, population_name,
 };
+pub use self::channel::Channel;
 pub use self::detail::LogDetail;
-pub use self::logger::{LEARNING_METADATA, McapLogger, TRUTH_GAP_METADATA};
+pub use self::logger::{LEARNING_METADATA, LIVE_METADATA, McapLogger, TRUTH_GAP_METADATA};
 pub use self::schema::{
     ControlPeriodMessage, FitnessMessage, GenerationMessage, PointMm, PoseMm, ReadingsMessage,
     RunMessage, RunNumbering, Time, topics,

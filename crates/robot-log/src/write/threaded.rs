@@ -77,6 +77,8 @@ pub struct ThreadedObserver<O> {
     /// Read on this thread for every control period and handed over with it, when the observer's truth must be.
     truth: Option<Box<dyn GroundTruth>>,
     thread: Option<JoinHandle<O>>,
+    /// A batch is sent after every control period whose step is a multiple of this.
+    batch_steps: u64,
 }
 
 impl<O> std::fmt::Debug for ThreadedObserver<O> {
@@ -132,7 +134,16 @@ impl<O: LearningObserver + Send + 'static> ThreadedObserver<O> {
             batch: Vec::with_capacity(MAX_BATCH),
             truth,
             thread: Some(thread),
+            batch_steps: BATCH_STEPS,
         }
+    }
+
+    /// Hands every control period over as it happens rather than in batches of 256 periods: for a learning
+    /// paced for a person to watch live, whose viewer would otherwise see it in bursts.
+    #[must_use]
+    pub fn every_period(mut self) -> Self {
+        self.batch_steps = 1;
+        self
     }
 }
 
@@ -246,7 +257,7 @@ impl<O> LearningObserver for ThreadedObserver<O> {
     fn on_control_period(&mut self, record: &ControlPeriodRecord) {
         let truth = self.truth.as_mut().map(|truth| truth.truth_at(record.step));
         let happening = Happening::ControlPeriod(record.clone(), truth);
-        self.send(happening, record.step.is_multiple_of(BATCH_STEPS));
+        self.send(happening, record.step.is_multiple_of(self.batch_steps));
     }
     fn on_transition(&mut self, record: &TransitionRecord) {
         self.send(Happening::Transition(*record), false);

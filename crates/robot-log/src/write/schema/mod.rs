@@ -276,20 +276,11 @@ mod tests {
     }
 
     #[test]
-    fn the_foxglove_layout_names_only_topics_of_the_log() {
+    fn the_foxglove_layout_names_only_channels_the_file_and_the_live_view_carry() {
         let layout: serde_json::Value =
             serde_json::from_str(include_str!("../../../foxglove/layout.json")).unwrap();
-        let known = [
-            topics::PITCH,
-            topics::BODIES,
-            topics::TF,
-            topics::MONITOR_ROBOT,
-            topics::MONITOR_BALL,
-            topics::LOG,
-            topics::CONTROL_PERIOD,
-            topics::RUN,
-            topics::GENERATION,
-        ];
+        // Both sinks register `Channel::ALL`, so the layout works on the file and live alike.
+        let known = crate::write::Channel::ALL.map(crate::write::Channel::topic);
         let mut named = Vec::new();
         for panel in layout["configById"].as_object().unwrap().values() {
             if let Some(topics) = panel["topics"].as_object() {

@@ -1,0 +1,579 @@
+//! What the logger hands the live view ([`LiveFeed`]), and what every viewer has still to be sent.
+//!
+//! The logger's thread publishes each message once; it is copied into the queue of every viewer subscribed to its
+//! channel, and that viewer's connection is woken. A queue is bounded in bytes: when a message does not fit, the
+//! oldest ones go, and are counted. Publishing never waits for a viewer, only for the lock, which a connection
+//! holds just long enough to take its whole queue.
+//!
+//! The scene (`/pitch`, `/bodies`) and the learning's history (`/learning/run`, `/learning/generation`) are kept,
+//! so a viewer that subscribes mid-learning gets the pitch and the fitness curves so far at once.
+
+use std::collections::{BTreeMap, VecDeque};
+use std::fmt;
+use std::net::SocketAddr;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard};
+
+use tokio::sync::Notify;
+
+use super::protocol::{Subscription, channel_id, channel_of_id, message_data};
+use crate::write::Channel;
+
+/// At most this many bytes of the learning's history are kept for viewers who join late (the runs and the
+/// generations of the default learning are about 1 MB).
+const HISTORY_BYTES: usize = 32 * 1024 * 1024;
+
+/// A viewer's connection is woken as soon as this much waits in its queue; less waits for the connection's next
+/// tick (every 20 ms), so a learning at full speed wakes it a few hundred times a second rather than once per
+/// message.
+pub(crate) const WAKE_BYTES: usize = 64 * 1024;
+
+/// Something about the live view worth a line in the log.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum LiveNews {
+    /// A viewer connected.
+    Joined {
+        /// Its address.
+        peer: SocketAddr,
+    },
+    /// A viewer fell behind: this many of its oldest messages were dropped since the last news of it.
+    Dropped {
+        /// Its address.
+        peer: SocketAddr,
+        /// Messages dropped.
+        messages: u64,
+    },
+    /// A viewer left (or was closed when the learning ended).
+    Left {
+        /// Its address.
+        peer: SocketAddr,
+        /// Messages it was sent.
+        sent: u64,
+        /// Messages dropped for it, in all.
+        dropped: u64,
+    },
+    /// A connection was refused (too many viewers).
+    Refused {
+        /// Its address.
+        peer: SocketAddr,
+        /// Why.
+        reason: String,
+    },
+}
+
+impl fmt::Display for LiveNews {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            LiveNews::Joined { peer } => write!(f, "live viewer {peer} connected"),
+            LiveNews::Dropped { peer, messages } => write!(
+                f,
+                "live viewer {peer} reads slower than the learning writes: its {messages} oldest messages were \
+                 dropped"
+            ),
+            LiveNews::Left {
+                peer,
+                sent,
+                dropped,
+            } => write!(
+                f,
+                "live viewer {peer} left: {sent} messages sent, {dropped} dropped"
+            ),
+            LiveNews::Refused { peer, reason } => {
+                write!(f, "live viewer {peer} refused: {reason}")
+            }
+        }
+    }
+}
+
+/// What the live view has done so far, over every viewer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct LiveTotals {
+    /// Viewers that connected.
+    pub viewers: u64,
+    /// Messages sent to viewers (each copy counts).
+    pub sent: u64,
+    /// Messages dropped because a viewer read too slowly.
+    pub dropped: u64,
+}
+
+/// The logger's end of the live view: a cheap handle, cloned into the logger.
+#[derive(Debug, Clone)]
+pub struct LiveFeed {
+    shared: Arc<Shared>,
+}
+
+#[derive(Debug)]
+struct Shared {
+    /// Per channel, how many subscriptions viewers hold: a message nobody wants is not even encoded.
+    subscriptions: [AtomicUsize; Channel::ALL.len()],
+    state: Mutex<State>,
+    max_queued_bytes: usize,
+    max_viewers: usize,
+}
+
+#[derive(Debug, Default)]
+struct State {
+    viewers: BTreeMap<u64, Viewer>,
+    next_viewer: u64,
+    /// The last message of each scene channel.
+    scene: BTreeMap<Channel, Kept>,
+    /// The runs and generations so far, oldest first, bounded by [`HISTORY_BYTES`].
+    history: VecDeque<(Channel, Kept)>,
+    history_bytes: usize,
+    news: Vec<LiveNews>,
+    totals: LiveTotals,
+}
+
+/// A message kept for viewers to come.
+#[derive(Debug, Clone)]
+struct Kept {
+    time_ns: u64,
+    payload: Arc<[u8]>,
+}
+
+/// One connected viewer.
+#[derive(Debug)]
+struct Viewer {
+    peer: SocketAddr,
+    /// Its subscriptions: the viewer's id of each, and the channel.
+    subscriptions: BTreeMap<u32, Channel>,
+    queue: VecDeque<Vec<u8>>,
+    queued_bytes: usize,
+    sent: u64,
+    dropped: u64,
+    /// Of `dropped`, how many the log was told of.
+    dropped_told: u64,
+    wake: Arc<Notify>,
+}
+
+impl Viewer {
+    /// Queues `frame`, dropping the oldest frames while the queue would hold more than `max_bytes` (the newest
+    /// frame always stays).
+    fn push(&mut self, frame: Vec<u8>, max_bytes: usize) {
+        self.queued_bytes += frame.len();
+        self.queue.push_back(frame);
+        while self.queued_bytes > max_bytes && self.queue.len() > 1 {
+            if let Some(old) = self.queue.pop_front() {
+                self.queued_bytes -= old.len();
+                self.dropped += 1;
+            }
+        }
+    }
+
+    /// Queues the message for every subscription of `channel`; says whether the viewer's connection should be
+    /// woken now, its queue having reached [`WAKE_BYTES`] (else it takes the queue on its next tick).
+    fn queue_message(
+        &mut self,
+        channel: Channel,
+        time_ns: u64,
+        payload: &[u8],
+        max_bytes: usize,
+    ) -> bool {
+        let before = self.queued_bytes;
+        let subscriptions: Vec<u32> = self
+            .subscriptions
+            .iter()
+            .filter(|(_, c)| **c == channel)
+            .map(|(id, _)| *id)
+            .collect();
+        for subscription in subscriptions {
+            self.push(message_data(subscription, time_ns, payload), max_bytes);
+        }
+        before < WAKE_BYTES && self.queued_bytes >= WAKE_BYTES
+    }
+}
+
+/// A viewer's place in the feed, for its connection.
+#[derive(Debug)]
+pub(crate) struct Seat {
+    pub(crate) id: u64,
+    pub(crate) wake: Arc<Notify>,
+}
+
+impl LiveFeed {
+    /// A feed whose viewers each queue at most `max_queued_bytes`, with at most `max_viewers` at a time.
+    pub(crate) fn new(max_queued_bytes: usize, max_viewers: usize) -> LiveFeed {
+        LiveFeed {
+            shared: Arc::new(Shared {
+                subscriptions: std::array::from_fn(|_| AtomicUsize::new(0)),
+                state: Mutex::new(State::default()),
+                max_queued_bytes,
+                max_viewers,
+            }),
+        }
+    }
+
+    fn state(&self) -> MutexGuard<'_, State> {
+        // A connection that panicked while holding the lock left the state whole: every change is one step.
+        self.shared
+            .state
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+
+    /// Whether a message on `channel` is wanted now: a viewer is subscribed to it, or it is kept for viewers to
+    /// come (the scene, the runs, the generations).
+    #[must_use]
+    pub fn wants(&self, channel: Channel) -> bool {
+        kept(channel) || self.shared.subscriptions[channel.index()].load(Ordering::Relaxed) > 0
+    }
+
+    /// Hands every viewer subscribed to `channel` the message `payload` (JSON) logged at `time_ns`; never waits
+    /// for a viewer.
+    pub fn publish(&self, channel: Channel, time_ns: u64, payload: &[u8]) {
+        let subscribed = self.shared.subscriptions[channel.index()].load(Ordering::Relaxed) > 0;
+        if !subscribed && !kept(channel) {
+            return;
+        }
+        let max_bytes = self.shared.max_queued_bytes;
+        let mut state = self.state();
+        if kept(channel) {
+            let message = Kept {
+                time_ns,
+                payload: Arc::from(payload),
+            };
+            if let Channel::Run | Channel::Generation = channel {
+                state.history_bytes += payload.len();
+                state.history.push_back((channel, message));
+                while state.history_bytes > HISTORY_BYTES {
+                    let Some((_, old)) = state.history.pop_front() else {
+                        break;
+                    };
+                    state.history_bytes -= old.payload.len();
+                }
+            } else {
+                state.scene.insert(channel, message);
+            }
+        }
+        if !subscribed {
+            return;
+        }
+        for viewer in state.viewers.values_mut() {
+            if viewer.queue_message(channel, time_ns, payload, max_bytes) {
+                viewer.wake.notify_one();
+            }
+        }
+    }
+
+    /// What happened since the last call (viewers that came, fell behind, left), for the log.
+    #[must_use]
+    pub fn take_news(&self) -> Vec<LiveNews> {
+        let mut state = self.state();
+        let mut news = std::mem::take(&mut state.news);
+        for viewer in state.viewers.values_mut() {
+            if viewer.dropped > viewer.dropped_told {
+                news.push(LiveNews::Dropped {
+                    peer: viewer.peer,
+                    messages: viewer.dropped - viewer.dropped_told,
+                });
+                viewer.dropped_told = viewer.dropped;
+            }
+        }
+        news
+    }
+
+    /// What the live view has done so far, the viewers still connected included.
+    #[must_use]
+    pub fn totals(&self) -> LiveTotals {
+        let state = self.state();
+        let mut totals = state.totals;
+        for viewer in state.viewers.values() {
+            totals.sent += viewer.sent;
+            totals.dropped += viewer.dropped;
+        }
+        totals
+    }
+
+    /// How many viewers are connected now.
+    #[must_use]
+    pub fn viewers(&self) -> usize {
+        self.state().viewers.len()
+    }
+
+    /// Seats a new viewer from `peer`, or refuses it (`Err` says why) when the view is full.
+    pub(crate) fn join(&self, peer: SocketAddr) -> Result<Seat, String> {
+        let mut state = self.state();
+        if state.viewers.len() >= self.shared.max_viewers {
+            let reason = format!(
+                "{} viewers are connected already, the most this server serves",
+                state.viewers.len()
+            );
+            state.news.push(LiveNews::Refused {
+                peer,
+                reason: reason.clone(),
+            });
+            return Err(reason);
+        }
+        let id = state.next_viewer;
+        state.next_viewer += 1;
+        let wake = Arc::new(Notify::new());
+        state.viewers.insert(
+            id,
+            Viewer {
+                peer,
+                subscriptions: BTreeMap::new(),
+                queue: VecDeque::new(),
+                queued_bytes: 0,
+                sent: 0,
+                dropped: 0,
+                dropped_told: 0,
+                wake: Arc::clone(&wake),
+            },
+        );
+        state.totals.viewers += 1;
+        state.news.push(LiveNews::Joined { peer });
+        Ok(Seat { id, wake })
+    }
+
+    /// Adds a viewer's subscriptions and queues, for each, what is kept of its channel (the scene, the history so
+    /// far). `Err` says which subscription was refused and why (an unknown channel, an id in use); the ones
+    /// before it stand.
+    pub(crate) fn subscribe(
+        &self,
+        viewer: u64,
+        subscriptions: &[Subscription],
+    ) -> Result<(), String> {
+        let max_bytes = self.shared.max_queued_bytes;
+        let mut state = self.state();
+        let State {
+            viewers,
+            scene,
+            history,
+            ..
+        } = &mut *state;
+        let Some(seated) = viewers.get_mut(&viewer) else {
+            return Ok(());
+        };
+        for subscription in subscriptions {
+            let Some(channel) = channel_of_id(subscription.channel_id) else {
+                return Err(format!(
+                    "channel {} is not advertised (the channels are 1 to {})",
+                    subscription.channel_id,
+                    channel_id(Channel::Generation)
+                ));
+            };
+            if seated.subscriptions.contains_key(&subscription.id) {
+                return Err(format!(
+                    "subscription id {} is in use already",
+                    subscription.id
+                ));
+            }
+            seated.subscriptions.insert(subscription.id, channel);
+            self.shared.subscriptions[channel.index()].fetch_add(1, Ordering::Relaxed);
+            let frame = |kept: &Kept| message_data(subscription.id, kept.time_ns, &kept.payload);
+            if let Some(kept) = scene.get(&channel) {
+                seated.push(frame(kept), max_bytes);
+            }
+            for (_, kept) in history.iter().filter(|(c, _)| *c == channel) {
+                seated.push(frame(kept), max_bytes);
+            }
+        }
+        if !seated.queue.is_empty() {
+            seated.wake.notify_one();
+        }
+        Ok(())
+    }
+
+    /// Seats a viewer subscribed to `channels` (subscription ids 0, 1, …), for the logger's tests.
+    #[cfg(test)]
+    pub(crate) fn test_viewer(&self, channels: &[Channel]) -> u64 {
+        let viewer = self.join("127.0.0.1:1".parse().unwrap()).unwrap().id;
+        let subscriptions: Vec<Subscription> = (0..)
+            .zip(channels)
+            .map(|(id, channel)| Subscription {
+                id,
+                channel_id: channel_id(*channel),
+            })
+            .collect();
+        self.subscribe(viewer, &subscriptions).unwrap();
+        viewer
+    }
+
+    /// Ends a viewer's subscriptions; ids it does not hold are ignored, as the protocol asks.
+    pub(crate) fn unsubscribe(&self, viewer: u64, ids: &[u32]) {
+        let mut state = self.state();
+        let Some(seated) = state.viewers.get_mut(&viewer) else {
+            return;
+        };
+        for id in ids {
+            if let Some(channel) = seated.subscriptions.remove(id) {
+                self.shared.subscriptions[channel.index()].fetch_sub(1, Ordering::Relaxed);
+            }
+        }
+    }
+
+    /// Moves everything queued for `viewer` into `frames`.
+    pub(crate) fn take_frames(&self, viewer: u64, frames: &mut Vec<Vec<u8>>) {
+        let mut state = self.state();
+        if let Some(seated) = state.viewers.get_mut(&viewer) {
+            seated.sent += seated.queue.len() as u64;
+            seated.queued_bytes = 0;
+            frames.extend(seated.queue.drain(..));
+        }
+    }
+
+    /// Removes a viewer (its connection ended), its subscriptions with it.
+    pub(crate) fn leave(&self, viewer: u64) {
+        let mut state = self.state();
+        let Some(seated) = state.viewers.remove(&viewer) else {
+            return;
+        };
+        for channel in seated.subscriptions.values() {
+            self.shared.subscriptions[channel.index()].fetch_sub(1, Ordering::Relaxed);
+        }
+        state.totals.sent += seated.sent;
+        state.totals.dropped += seated.dropped;
+        state.news.push(LiveNews::Left {
+            peer: seated.peer,
+            sent: seated.sent,
+            dropped: seated.dropped,
+        });
+    }
+}
+
+/// Whether `channel`'s messages are kept for viewers who join later.
+fn kept(channel: Channel) -> bool {
+    matches!(
+        channel,
+        Channel::Pitch | Channel::Bodies | Channel::Run | Channel::Generation
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn peer() -> SocketAddr {
+        "127.0.0.1:5000".parse().unwrap()
+    }
+
+    fn subscribe(feed: &LiveFeed, viewer: u64, id: u32, channel: Channel) {
+        feed.subscribe(
+            viewer,
+            &[Subscription {
+                id,
+                channel_id: channel_id(channel),
+            }],
+        )
+        .unwrap();
+    }
+
+    fn taken(feed: &LiveFeed, viewer: u64) -> Vec<Vec<u8>> {
+        let mut frames = Vec::new();
+        feed.take_frames(viewer, &mut frames);
+        frames
+    }
+
+    #[test]
+    fn a_message_reaches_only_the_subscriptions_of_its_channel() {
+        let feed = LiveFeed::new(1 << 20, 4);
+        let a = feed.join(peer()).unwrap().id;
+        let b = feed.join(peer()).unwrap().id;
+        assert!(!feed.wants(Channel::Tf));
+        subscribe(&feed, a, 10, Channel::Tf);
+        assert!(feed.wants(Channel::Tf));
+        feed.publish(Channel::Tf, 5, b"{}");
+        feed.publish(Channel::Log, 6, b"{}");
+        assert_eq!(taken(&feed, a), vec![message_data(10, 5, b"{}")]);
+        assert!(taken(&feed, b).is_empty());
+        feed.unsubscribe(a, &[10, 99]);
+        assert!(!feed.wants(Channel::Tf));
+    }
+
+    #[test]
+    fn a_late_subscriber_gets_the_scene_and_the_history_first() {
+        let feed = LiveFeed::new(1 << 20, 4);
+        feed.publish(Channel::Pitch, 0, b"old pitch");
+        feed.publish(Channel::Pitch, 1, b"pitch");
+        feed.publish(Channel::Generation, 2, b"g0");
+        feed.publish(Channel::Run, 3, b"r0");
+        feed.publish(Channel::Generation, 4, b"g1");
+        let viewer = feed.join(peer()).unwrap().id;
+        subscribe(&feed, viewer, 1, Channel::Pitch);
+        subscribe(&feed, viewer, 2, Channel::Generation);
+        assert_eq!(
+            taken(&feed, viewer),
+            vec![
+                message_data(1, 1, b"pitch"),
+                message_data(2, 2, b"g0"),
+                message_data(2, 4, b"g1")
+            ]
+        );
+    }
+
+    #[test]
+    fn a_full_queue_drops_its_oldest_messages_and_counts_them() {
+        let frame_bytes = message_data(0, 0, b"0123456789").len();
+        let feed = LiveFeed::new(3 * frame_bytes, 4);
+        let viewer = feed.join(peer()).unwrap().id;
+        subscribe(&feed, viewer, 0, Channel::Tf);
+        for time in 0..10 {
+            feed.publish(Channel::Tf, time, b"0123456789");
+        }
+        let frames = taken(&feed, viewer);
+        assert_eq!(
+            frames,
+            (7..10)
+                .map(|time| message_data(0, time, b"0123456789"))
+                .collect::<Vec<_>>()
+        );
+        let news = feed.take_news();
+        assert!(news.contains(&LiveNews::Dropped {
+            peer: peer(),
+            messages: 7
+        }));
+        assert!(feed.take_news().is_empty(), "drops are told once");
+        feed.leave(viewer);
+        assert_eq!(
+            feed.take_news(),
+            vec![LiveNews::Left {
+                peer: peer(),
+                sent: 3,
+                dropped: 7
+            }]
+        );
+        assert_eq!(
+            feed.totals(),
+            LiveTotals {
+                viewers: 1,
+                sent: 3,
+                dropped: 7
+            }
+        );
+        assert!(
+            !feed.wants(Channel::Tf),
+            "a viewer's subscriptions leave with it"
+        );
+    }
+
+    #[test]
+    fn viewers_beyond_the_most_are_refused_and_bad_subscriptions_named() {
+        let feed = LiveFeed::new(1 << 20, 1);
+        let viewer = feed.join(peer()).unwrap().id;
+        assert!(feed.join(peer()).unwrap_err().contains("1 viewers"));
+        let unknown = feed
+            .subscribe(
+                viewer,
+                &[Subscription {
+                    id: 1,
+                    channel_id: 77,
+                }],
+            )
+            .unwrap_err();
+        assert!(
+            unknown.contains("channel 77 is not advertised"),
+            "{unknown}"
+        );
+        subscribe(&feed, viewer, 1, Channel::Log);
+        let again = feed
+            .subscribe(
+                viewer,
+                &[Subscription {
+                    id: 1,
+                    channel_id: channel_id(Channel::Tf),
+                }],
+            )
+            .unwrap_err();
+        assert!(again.contains("in use"), "{again}");
+    }
+}

@@ -1,0 +1,316 @@
+//! The live view's WebSocket server: a thread of its own with a one-thread tokio runtime, one task per viewer.
+//!
+//! A viewer's task negotiates `foxglove.websocket.v1`, says `serverInfo` and `advertise`, then answers its
+//! subscriptions and writes what its queue in the [`LiveFeed`] holds whenever it is woken. Writing to a viewer
+//! that does not read blocks only its own task (its queue meanwhile drops the oldest messages); the shutdown is
+//! watched while writing too, so stopping never waits for a viewer.
+
+use std::net::SocketAddr;
+use std::thread::JoinHandle;
+use std::time::{Duration, SystemTime, UNIX_EPOCH};
+
+use futures_util::{SinkExt, StreamExt};
+use tokio::net::{TcpListener, TcpSocket, TcpStream};
+use tokio::sync::watch;
+use tokio::task::JoinSet;
+use tokio_tungstenite::WebSocketStream;
+use tokio_tungstenite::tungstenite::handshake::server::{ErrorResponse, Request, Response};
+use tokio_tungstenite::tungstenite::http::{HeaderValue, StatusCode};
+use tokio_tungstenite::tungstenite::protocol::CloseFrame;
+use tokio_tungstenite::tungstenite::protocol::frame::coding::CloseCode;
+use tokio_tungstenite::tungstenite::{Error as WsError, Message};
+
+use super::LiveConfig;
+use super::feed::{LiveFeed, Seat};
+use super::protocol::{
+    ClientOp, SUBPROTOCOL, StatusLevel, advertise, parse_client_op, server_info, status,
+};
+use crate::error::LogError;
+
+/// How long a connection may take to complete its WebSocket handshake.
+const HANDSHAKE_TIMEOUT: Duration = Duration::from_secs(10);
+
+/// How often a viewer's connection takes what waits in its queue (sooner when the queue fills past
+/// [`WAKE_BYTES`](super::feed::WAKE_BYTES)): a paced learning's periods reach the viewer within this.
+const DRAIN_EVERY: Duration = Duration::from_millis(20);
+
+/// How long the server waits, when it stops, for the viewers' tasks to send their close frames.
+const CLOSE_GRACE: Duration = Duration::from_millis(500);
+
+/// The live view of a learning: a Foxglove WebSocket server on a thread of its own, fed by the logger through
+/// its [`LiveFeed`]. It stops when dropped (or with [`LiveServer::stop`]), closing every viewer.
+#[derive(Debug)]
+pub struct LiveServer {
+    address: SocketAddr,
+    feed: LiveFeed,
+    shutdown: watch::Sender<bool>,
+    thread: Option<JoinHandle<()>>,
+}
+
+impl LiveServer {
+    /// Listens on `config.address` and serves viewers from a thread of its own.
+    ///
+    /// # Errors
+    ///
+    /// [`LogError::LiveBeyondLoopback`] for an address beyond loopback without `config.beyond_loopback`,
+    /// [`LogError::LiveListen`] when the address cannot be listened on (in use, not this machine's).
+    pub fn start(config: &LiveConfig) -> Result<LiveServer, LogError> {
+        let address = config.address;
+        if !address.ip().is_loopback() && !config.beyond_loopback {
+            return Err(LogError::LiveBeyondLoopback { address });
+        }
+        let listen_error = |error| LogError::LiveListen { address, error };
+        let runtime = tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()
+            .map_err(listen_error)?;
+        let listener = {
+            let _entered = runtime.enter();
+            listen(address, config.send_buffer_bytes).map_err(listen_error)?
+        };
+        let address = listener.local_addr().map_err(listen_error)?;
+        let feed = LiveFeed::new(config.max_queued_bytes, config.max_viewers);
+        let (shutdown, stop) = watch::channel(false);
+        let served = feed.clone();
+        let thread = std::thread::Builder::new()
+            .name("live-view".into())
+            .spawn(move || runtime.block_on(serve(listener, served, stop)))
+            .map_err(listen_error)?;
+        tracing::info!(%address, "live view listening (Foxglove: Open connection → Foxglove WebSocket)");
+        Ok(LiveServer {
+            address,
+            feed,
+            shutdown,
+            thread: Some(thread),
+        })
+    }
+
+    /// The address the server listens on (with the port chosen, when port 0 was asked for).
+    #[must_use]
+    pub fn address(&self) -> SocketAddr {
+        self.address
+    }
+
+    /// The feed the logger publishes into.
+    #[must_use]
+    pub fn feed(&self) -> LiveFeed {
+        self.feed.clone()
+    }
+
+    /// The URL a viewer connects to.
+    #[must_use]
+    pub fn url(&self) -> String {
+        format!("ws://{}", self.address)
+    }
+
+    /// Closes every viewer and stops the server; returns when its thread is done.
+    pub fn stop(mut self) {
+        self.stop_and_join();
+    }
+
+    fn stop_and_join(&mut self) {
+        let _ = self.shutdown.send(true);
+        if let Some(thread) = self.thread.take() {
+            let _ = thread.join();
+        }
+    }
+}
+
+impl Drop for LiveServer {
+    fn drop(&mut self) {
+        self.stop_and_join();
+    }
+}
+
+/// A listener on `address` whose connections' send buffers are `send_buffer_bytes`: what the system holds for a
+/// slow viewer is stale by the time it is read, so it is kept small and the viewer's queue, which drops the
+/// oldest messages, takes the rest.
+fn listen(address: SocketAddr, send_buffer_bytes: u32) -> std::io::Result<TcpListener> {
+    let socket = if address.is_ipv4() {
+        TcpSocket::new_v4()?
+    } else {
+        TcpSocket::new_v6()?
+    };
+    socket.set_reuseaddr(true)?;
+    socket.set_send_buffer_size(send_buffer_bytes)?;
+    socket.bind(address)?;
+    socket.listen(64)
+}
+
+/// Accepts viewers until the shutdown, then gives their tasks a moment to close.
+async fn serve(listener: TcpListener, feed: LiveFeed, mut stop: watch::Receiver<bool>) {
+    let mut viewers = JoinSet::new();
+    loop {
+        tokio::select! {
+            _ = stop.changed() => break,
+            accepted = listener.accept() => match accepted {
+                Ok((stream, peer)) => {
+                    let _ = stream.set_nodelay(true);
+                    viewers.spawn(viewer(stream, peer, feed.clone(), stop.clone()));
+                }
+                // Out of descriptors, a connection reset before it was accepted: the next one may do.
+                Err(error) => tracing::warn!(%error, "the live view could not accept a viewer"),
+            },
+            Some(_) = viewers.join_next(), if !viewers.is_empty() => {}
+        }
+    }
+    let closing = async { while viewers.join_next().await.is_some() {} };
+    if tokio::time::timeout(CLOSE_GRACE, closing).await.is_err() {
+        viewers.abort_all();
+    }
+}
+
+/// Accepts the handshake only for the Foxglove subprotocol, and says it was chosen.
+#[allow(clippy::result_large_err)] // The signature is tungstenite's.
+fn negotiate(request: &Request, mut response: Response) -> Result<Response, ErrorResponse> {
+    let offered = request
+        .headers()
+        .get_all("sec-websocket-protocol")
+        .iter()
+        .filter_map(|value| value.to_str().ok())
+        .flat_map(|value| value.split(','))
+        .any(|protocol| protocol.trim() == SUBPROTOCOL);
+    if !offered {
+        let mut refusal = ErrorResponse::new(Some(format!(
+            "this is a Foxglove WebSocket server: ask for the subprotocol {SUBPROTOCOL}"
+        )));
+        *refusal.status_mut() = StatusCode::BAD_REQUEST;
+        return Err(refusal);
+    }
+    response.headers_mut().insert(
+        "sec-websocket-protocol",
+        HeaderValue::from_static(SUBPROTOCOL),
+    );
+    Ok(response)
+}
+
+/// Serves one viewer from its handshake to its close (or the server's).
+async fn viewer(
+    stream: TcpStream,
+    peer: SocketAddr,
+    feed: LiveFeed,
+    mut stop: watch::Receiver<bool>,
+) {
+    let handshake = tokio_tungstenite::accept_hdr_async(stream, negotiate);
+    let mut socket = match tokio::time::timeout(HANDSHAKE_TIMEOUT, handshake).await {
+        Ok(Ok(socket)) => socket,
+        Ok(Err(error)) => {
+            tracing::info!(%peer, %error, "a live viewer's handshake failed");
+            return;
+        }
+        Err(_) => {
+            tracing::info!(%peer, "a live viewer did not complete its handshake in time");
+            return;
+        }
+    };
+    let seat = match feed.join(peer) {
+        Ok(seat) => seat,
+        Err(reason) => {
+            let _ = socket
+                .send(Message::Close(Some(CloseFrame {
+                    code: CloseCode::Again,
+                    reason: reason.into(),
+                })))
+                .await;
+            return;
+        }
+    };
+    let ending = tokio::select! {
+        ending = converse(&mut socket, &feed, &seat) => ending,
+        _ = stop.changed() => Ending::Shutdown,
+    };
+    feed.leave(seat.id);
+    if let Ending::Shutdown = ending {
+        let close = Message::Close(Some(CloseFrame {
+            code: CloseCode::Away,
+            reason: "the learning is over".into(),
+        }));
+        let _ = tokio::time::timeout(CLOSE_GRACE, socket.send(close)).await;
+    }
+    tracing::debug!(%peer, ?ending, "a live viewer's connection ended");
+}
+
+/// Why a viewer's connection ended.
+#[derive(Debug)]
+enum Ending {
+    /// The viewer closed it, or it was lost.
+    Viewer,
+    /// The server is stopping.
+    Shutdown,
+}
+
+/// The viewer's session: the server's hello, then its requests and its queued messages, until it goes.
+async fn converse(socket: &mut WebSocketStream<TcpStream>, feed: &LiveFeed, seat: &Seat) -> Ending {
+    let session_id = SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map_or(0, |since| since.as_millis())
+        .to_string();
+    let hello = [server_info(&session_id), advertise()];
+    for text in hello {
+        if socket.send(Message::text(text)).await.is_err() {
+            return Ending::Viewer;
+        }
+    }
+    let mut frames = Vec::new();
+    let mut tick = tokio::time::interval(DRAIN_EVERY);
+    tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+    loop {
+        tokio::select! {
+            incoming = socket.next() => {
+                let reply = match incoming {
+                    Some(Ok(Message::Text(text))) => request(feed, seat.id, &text),
+                    Some(Ok(Message::Binary(_))) => Some(status(
+                        StatusLevel::Error,
+                        "this server takes no binary messages (it publishes, it does not subscribe)",
+                    )),
+                    Some(Ok(Message::Close(_)) | Err(_)) | None => return Ending::Viewer,
+                    // tungstenite answers pings itself.
+                    Some(Ok(_)) => None,
+                };
+                if let Some(reply) = reply
+                    && socket.send(Message::text(reply)).await.is_err()
+                {
+                    return Ending::Viewer;
+                }
+            }
+            () = seat.wake.notified() => {
+                feed.take_frames(seat.id, &mut frames);
+                if write_frames(socket, &mut frames).await.is_err() {
+                    return Ending::Viewer;
+                }
+            }
+            _ = tick.tick() => {
+                feed.take_frames(seat.id, &mut frames);
+                if !frames.is_empty() && write_frames(socket, &mut frames).await.is_err() {
+                    return Ending::Viewer;
+                }
+            }
+        }
+    }
+}
+
+/// Answers one text request; `Some` is a `status` to send back.
+fn request(feed: &LiveFeed, viewer: u64, text: &str) -> Option<String> {
+    match parse_client_op(text) {
+        Ok(ClientOp::Subscribe { subscriptions }) => feed
+            .subscribe(viewer, &subscriptions)
+            .err()
+            .map(|reason| status(StatusLevel::Error, &reason)),
+        Ok(ClientOp::Unsubscribe { subscription_ids }) => {
+            feed.unsubscribe(viewer, &subscription_ids);
+            None
+        }
+        Err(reason) => Some(status(StatusLevel::Warning, &reason)),
+    }
+}
+
+/// Writes `frames` (and empties it), flushing once at the end.
+async fn write_frames(
+    socket: &mut WebSocketStream<TcpStream>,
+    frames: &mut Vec<Vec<u8>>,
+) -> Result<(), WsError> {
+    for frame in frames.drain(..) {
+        socket.feed(Message::binary(frame)).await?;
+    }
+    socket.flush().await
+}

@@ -1,0 +1,118 @@
+//! The log's channels, each a topic with its schema: one list that the MCAP file registers and the live view
+//! advertises, so the two carry the same topics with the same schemas.
+
+use std::borrow::Cow;
+
+use super::schema::{
+    ControlPeriodMessage, FRAME_TRANSFORMS_SCHEMA, GenerationMessage, LOG_SCHEMA,
+    POSE_IN_FRAME_SCHEMA, RunMessage, SCENE_UPDATE_SCHEMA, own_schema, schema_names, topics,
+};
+
+/// One channel of the log: a topic, with the schema of its messages (JSON Schema; the messages are JSON).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Channel {
+    /// `/pitch`: the pitch drawn once.
+    Pitch,
+    /// `/bodies`: the robots' and the ball's bodies drawn once.
+    Bodies,
+    /// `/tf`: the true poses of every control period.
+    Tf,
+    /// `/monitor/robot`: the robot's pose as the monitor reported it.
+    MonitorRobot,
+    /// `/monitor/ball`: the ball as the monitor reported it.
+    MonitorBall,
+    /// `/log`: the learning's log lines.
+    Log,
+    /// `/learning/control_period`: what the robot sensed and decided in a control period.
+    ControlPeriod,
+    /// `/learning/run`: one scored run.
+    Run,
+    /// `/learning/generation`: one closed generation's statistics.
+    Generation,
+}
+
+impl Channel {
+    /// Every channel, in the order both sinks register them.
+    pub const ALL: [Channel; 9] = [
+        Channel::Pitch,
+        Channel::Bodies,
+        Channel::Tf,
+        Channel::MonitorRobot,
+        Channel::MonitorBall,
+        Channel::Log,
+        Channel::ControlPeriod,
+        Channel::Run,
+        Channel::Generation,
+    ];
+
+    /// The channel's place in [`Channel::ALL`].
+    #[must_use]
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The channel's topic.
+    #[must_use]
+    pub fn topic(self) -> &'static str {
+        match self {
+            Channel::Pitch => topics::PITCH,
+            Channel::Bodies => topics::BODIES,
+            Channel::Tf => topics::TF,
+            Channel::MonitorRobot => topics::MONITOR_ROBOT,
+            Channel::MonitorBall => topics::MONITOR_BALL,
+            Channel::Log => topics::LOG,
+            Channel::ControlPeriod => topics::CONTROL_PERIOD,
+            Channel::Run => topics::RUN,
+            Channel::Generation => topics::GENERATION,
+        }
+    }
+
+    /// The name of the channel's schema.
+    #[must_use]
+    pub fn schema_name(self) -> &'static str {
+        match self {
+            Channel::Pitch | Channel::Bodies => schema_names::SCENE_UPDATE,
+            Channel::Tf => schema_names::FRAME_TRANSFORMS,
+            Channel::MonitorRobot | Channel::MonitorBall => schema_names::POSE_IN_FRAME,
+            Channel::Log => schema_names::LOG,
+            Channel::ControlPeriod => schema_names::CONTROL_PERIOD,
+            Channel::Run => schema_names::RUN,
+            Channel::Generation => schema_names::GENERATION,
+        }
+    }
+
+    /// The channel's JSON Schema, as text.
+    #[must_use]
+    pub fn schema(self) -> Cow<'static, str> {
+        match self {
+            Channel::Pitch | Channel::Bodies => Cow::Borrowed(SCENE_UPDATE_SCHEMA),
+            Channel::Tf => Cow::Borrowed(FRAME_TRANSFORMS_SCHEMA),
+            Channel::MonitorRobot | Channel::MonitorBall => Cow::Borrowed(POSE_IN_FRAME_SCHEMA),
+            Channel::Log => Cow::Borrowed(LOG_SCHEMA),
+            Channel::ControlPeriod => Cow::Owned(own_schema::<ControlPeriodMessage>()),
+            Channel::Run => Cow::Owned(own_schema::<RunMessage>()),
+            Channel::Generation => Cow::Owned(own_schema::<GenerationMessage>()),
+        }
+    }
+
+    /// The channel of `topic`, if the log has one.
+    #[must_use]
+    pub fn of_topic(topic: &str) -> Option<Channel> {
+        Channel::ALL.into_iter().find(|c| c.topic() == topic)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_channel_has_its_own_topic_and_a_schema_that_parses() {
+        for (i, channel) in Channel::ALL.into_iter().enumerate() {
+            assert_eq!(channel.index(), i);
+            assert_eq!(Channel::of_topic(channel.topic()), Some(channel));
+            let schema: serde_json::Value = serde_json::from_str(&channel.schema()).unwrap();
+            assert_eq!(schema["type"], "object", "{}", channel.topic());
+        }
+    }
+}
