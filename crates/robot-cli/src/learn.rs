@@ -35,8 +35,8 @@ enum ScheduleArg {
 enum LogDetailArg {
     /// Generations, runs, the log lines and the scene: no per-period topic.
     Summary,
-    /// That, and every control period of the learned behaviours' runs (frames, monitor reports, the period's
-    /// message), with a trail of one frame per simulated second elsewhere.
+    /// That, and every control period of the learned behaviours' runs (frames, the period's message, and the
+    /// monitor's reports where the robot asked for them), with a trail of one frame per simulated second elsewhere.
     Runs,
     /// Every control period's topics.
     Full,

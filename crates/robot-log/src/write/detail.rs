@@ -11,9 +11,10 @@ use robot_client::learning::ControlPeriodRecord;
 pub enum LogDetail {
     /// No per-period topic: generations, runs, the log and the scene only.
     Summary,
-    /// The per-period topics of the periods of a learned behaviour (ball-chasing, position-reaching: the
-    /// scored runs), and elsewhere (the searches, the obstacle avoiding) a pose trail of one `/tf` message per
-    /// simulated second.
+    /// In the periods of a learned behaviour (ball-chasing, position-reaching: the scored runs) the frames and the
+    /// period's message, and the monitor's reports of the periods in which the robot asked the monitor (the
+    /// reports the learning used); elsewhere (the searches, the obstacle avoiding) a pose trail of one `/tf`
+    /// message per simulated second.
     Runs,
     /// Every per-period topic of every period.
     #[default]
@@ -23,8 +24,10 @@ pub enum LogDetail {
 /// Which of a control period's topics a level writes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct PeriodTopics {
-    /// `/learning/control_period`, `/monitor/robot` and `/monitor/ball`.
+    /// `/learning/control_period`.
     pub(crate) period: bool,
+    /// `/monitor/robot` and `/monitor/ball`.
+    pub(crate) monitor: bool,
     /// `/tf`.
     pub(crate) frames: bool,
 }
@@ -51,14 +54,19 @@ impl LogDetail {
         match self {
             LogDetail::Summary => PeriodTopics {
                 period: false,
+                monitor: false,
                 frames: false,
             },
             LogDetail::Full => PeriodTopics {
                 period: true,
+                monitor: true,
                 frames: true,
             },
+            // The camera's report of every period is mostly the truth with noise, and half the messages of a
+            // run: the level keeps those the robot was given.
             LogDetail::Runs if record.behaviour.learned().is_some() => PeriodTopics {
                 period: true,
+                monitor: record.monitor_pose.is_some(),
                 frames: true,
             },
             LogDetail::Runs => {
@@ -67,6 +75,7 @@ impl LogDetail {
                 let due = last_frames_ns.is_none_or(|last| last / SECOND_NS != time_ns / SECOND_NS);
                 PeriodTopics {
                     period: false,
+                    monitor: false,
                     frames: due,
                 }
             }
@@ -99,20 +108,30 @@ mod tests {
     }
 
     #[test]
-    fn runs_keeps_the_learned_behaviours_periods_and_a_trail_of_one_frame_a_second_elsewhere() {
+    fn runs_keeps_the_learned_behaviours_periods_the_reports_asked_for_and_a_trail_elsewhere() {
         let detail = LogDetail::Runs;
         let chasing = period(Behaviour::BallChasing, 1_300_000_000);
-        let all = PeriodTopics {
+        let run = |monitor| PeriodTopics {
             period: true,
+            monitor,
             frames: true,
         };
         assert_eq!(
             detail.topics(&chasing, 1_300_000_000, Some(1_200_000_000)),
-            all
+            run(false)
+        );
+        let asked = ControlPeriodRecord {
+            monitor_pose: Some(sim::Pose::new(0.0, 0.0, 0.0)),
+            ..period(Behaviour::PositionReaching, 1_300_000_000)
+        };
+        assert_eq!(
+            detail.topics(&asked, 1_300_000_000, Some(1_200_000_000)),
+            run(true)
         );
         let searching = period(Behaviour::BallSearching, 1_400_000_000);
         let trail = |frames| PeriodTopics {
             period: false,
+            monitor: false,
             frames,
         };
         assert_eq!(detail.topics(&searching, 1_400_000_000, None), trail(true));
@@ -137,11 +156,13 @@ mod tests {
             let record = period(behaviour, 500_000_000);
             let none = PeriodTopics {
                 period: false,
+                monitor: false,
                 frames: false,
             };
             assert_eq!(LogDetail::Summary.topics(&record, 500_000_000, None), none);
             let all = PeriodTopics {
                 period: true,
+                monitor: true,
                 frames: true,
             };
             assert_eq!(

@@ -830,7 +830,7 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
         self.transforms = transforms;
         if let Some(pose) = monitor_robot {
             let message = Self::pose_message(time_ns, pose);
-            self.write_json(Channel::MonitorRobot, time_ns, written.period, |json| {
+            self.write_json(Channel::MonitorRobot, time_ns, written.monitor, |json| {
                 json.pose_in_frame(&message);
             });
         }
@@ -840,7 +840,7 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
                 heading: 0.0,
             };
             let message = Self::pose_message(time_ns, ball);
-            self.write_json(Channel::MonitorBall, time_ns, written.period, |json| {
+            self.write_json(Channel::MonitorBall, time_ns, written.monitor, |json| {
                 json.pose_in_frame(&message);
             });
         }

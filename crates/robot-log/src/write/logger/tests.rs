@@ -441,7 +441,7 @@ fn the_levels_of_detail_keep_every_run_and_generation_and_thin_only_the_periods(
                 }
             }
             _ => {
-                // Every period of a learned behaviour, with its frames and the monitor's reports, as in full.
+                // Every period of a learned behaviour, with its frames, as in full.
                 let learned = |messages: &[(String, u64, Vec<u8>)]| -> Vec<(String, u64, Vec<u8>)> {
                     let times: std::collections::BTreeSet<u64> = messages
                         .iter()
@@ -465,7 +465,31 @@ fn the_levels_of_detail_keep_every_run_and_generation_and_thin_only_the_periods(
                 };
                 let in_runs = learned(&messages);
                 assert!(!in_runs.is_empty());
-                assert_eq!(in_runs, learned(&full_messages));
+                // The monitor's reports only of the periods in which the robot asked the monitor.
+                let asked: std::collections::BTreeSet<u64> = full_messages
+                    .iter()
+                    .filter(|(topic, _, data)| {
+                        topic == topics::CONTROL_PERIOD
+                            && serde_json::from_slice::<serde_json::Value>(data).unwrap()
+                                ["monitor_pose"]
+                                .is_object()
+                    })
+                    .map(|(_, time, _)| *time)
+                    .collect();
+                let expected: Vec<_> = learned(&full_messages)
+                    .into_iter()
+                    .filter(|(topic, time, _)| {
+                        ![topics::MONITOR_ROBOT, topics::MONITOR_BALL].contains(&topic.as_str())
+                            || asked.contains(time)
+                    })
+                    .collect();
+                assert_eq!(in_runs, expected);
+                assert!(
+                    count(&in_runs, topics::MONITOR_ROBOT) > 0
+                        && count(&in_runs, topics::MONITOR_ROBOT)
+                            < count(&in_runs, topics::CONTROL_PERIOD),
+                    "some reports, not every period's"
+                );
                 assert_eq!(
                     count(&messages, topics::CONTROL_PERIOD),
                     count(&in_runs, topics::CONTROL_PERIOD),

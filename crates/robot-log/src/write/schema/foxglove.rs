@@ -8,10 +8,10 @@ use sim::Pose;
 
 use super::{Time, rounded};
 
-/// Positions in metres are logged to the micrometre.
-const METRE_SCALE: f64 = 1e6;
-/// Quaternion components are logged to 1e-7.
-const QUATERNION_SCALE: f64 = 1e7;
+/// Positions in metres are logged to 0.1 mm (the monitor's own noise is millimetres).
+const METRE_SCALE: f64 = 1e4;
+/// Quaternion components are logged to 1e-6 (a heading to about 2e-6 rad).
+const QUATERNION_SCALE: f64 = 1e6;
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub(crate) struct Vector3 {
@@ -53,7 +53,7 @@ pub(crate) struct FoxglovePose {
 }
 
 impl FoxglovePose {
-    /// A pose on the pitch, from mm and a heading in radians, at height `z` metres (rounded to the micrometre).
+    /// A pose on the pitch, from mm and a heading in radians, at height `z` metres (rounded to 0.1 mm).
     pub(crate) fn on_pitch(x_mm: f64, y_mm: f64, heading: f64, z: f64) -> FoxglovePose {
         FoxglovePose {
             position: Vector3 {

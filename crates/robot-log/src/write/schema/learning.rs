@@ -31,8 +31,8 @@ pub struct PoseMm {
     pub heading_deg: f64,
 }
 
-/// The learning's own numbers (mm, degrees, the behaviours' inputs) are logged to 1e-4 of their unit.
-pub(crate) const OWN_SCALE: f64 = 1e4;
+/// The learning's own numbers (mm, degrees, the behaviours' inputs) are logged to 1e-3 of their unit.
+pub(crate) const OWN_SCALE: f64 = 1e3;
 
 impl From<Pose> for PoseMm {
     fn from(pose: Pose) -> PoseMm {

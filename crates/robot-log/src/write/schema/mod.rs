@@ -103,8 +103,9 @@ impl Time {
     }
 }
 
-/// `value` rounded to a multiple of `1 / scale`: the log keeps what is meaningful (a micrometre on the pitch, a
-/// ten-millionth of a quaternion component) and its JSON numbers stay short, which is most of the log's cost.
+/// `value` rounded to a multiple of `1 / scale`: the log keeps what is meaningful (a tenth of a millimetre on the
+/// pitch, a millionth of a quaternion component) and its JSON numbers stay short: their digits are what zstd cannot
+/// compress, and most of the log's size.
 pub(crate) fn rounded(value: f64, scale: f64) -> f64 {
     (value * scale).round() / scale
 }
@@ -263,16 +264,16 @@ mod tests {
                 nsec: 500_000_001
             }
         );
-        // Logged to the micrometre and to 1e-7 per quaternion component (≤ 3e-7 rad).
+        // Logged to 0.1 mm and to 1e-6 per quaternion component (≤ 3e-6 rad).
         for heading in [-3.0, -1.0, 0.0, 0.5, 3.1] {
             let pose = FoxglovePose::from_pose(Pose::new(1_500.000_4, -700.0, heading)).to_pose();
-            assert!((pose.heading - heading).abs() < 1e-6, "{heading}");
+            assert!((pose.heading - heading).abs() < 3e-6, "{heading}");
             assert!((pose.position.x - 1500.0).abs() < 1e-9);
             assert!((pose.position.y + 700.0).abs() < 1e-9);
         }
         let pose = FoxglovePose::from_pose(Pose::new(1_234.567_891_234, 0.0, 1.234_567_891));
-        assert_eq!(pose.position.x, 1.234_568);
-        assert_eq!(pose.orientation.w, 0.815_453_6);
+        assert_eq!(pose.position.x, 1.2346);
+        assert_eq!(pose.orientation.w, 0.815_454);
     }
 
     #[test]
