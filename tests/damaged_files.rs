@@ -264,7 +264,7 @@ fn check_copy(sound: &Review, name: &Path, copy: &[u8]) -> Result<&'static str, 
                 if review.metadata != sound.metadata
                     || review.generations != sound.generations
                     || review.runs != sound.runs
-                    || review.truth_robot != sound.truth_robot
+                    || review.paths != sound.paths
                     || review.messages != sound.messages =>
             {
                 Err("read as whole, but not what the sound log holds".to_owned())

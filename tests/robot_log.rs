@@ -27,11 +27,15 @@ fn a_short_learning_over_tcp_writes_a_log_that_reviews_as_its_history() {
     assert_eq!(review.readable, Readable::Whole);
     assert_eq!(review.metadata["seed"], "7");
     assert_eq!(review.runs.len(), 16, "2 behaviours × 2 generations × 4");
+    let path = review
+        .default_run(LearnedBehaviour::BallChasing)
+        .and_then(|run| review.path(run))
+        .expect("the default run's path is kept");
     assert!(
-        !review.truth_robot.is_empty() && !review.truth_ball.is_empty(),
+        review.truth && !path.truth_robot.is_empty() && !path.truth_ball.is_empty(),
         "a simulated monitor serves the ground truth"
     );
-    assert!(!review.monitor_robot.is_empty());
+    assert!(!path.monitor_robot.is_empty());
     for behaviour in LearnedBehaviour::ALL {
         let text = std::fs::read_to_string(out.join(behaviour.name()).join("history.json"))
             .expect("the history is written");

@@ -1,5 +1,6 @@
 //! `review`: a learning's MCAP log read back, its configuration, provenance, table of generations and attachments
-//! printed, its figures drawn, or one attachment extracted.
+//! printed, its figures drawn, one attachment extracted, or what is readable of it recovered into a new, whole and
+//! indexed file.
 
 use std::path::PathBuf;
 
@@ -8,7 +9,7 @@ use std::io::Write;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use robot_log::plots::FigureFormat;
-use robot_log::review::{ReviewOptions, RunChoice, review};
+use robot_log::review::{Readable, Recovery, ReviewOptions, RunChoice, recover, review};
 
 use crate::test::parse_format;
 
@@ -36,10 +37,33 @@ pub(crate) struct ReviewArgs {
     /// Where --extract writes the attachment: a new file (an existing one is refused).
     #[arg(long, value_name = "PATH", requires = "extract")]
     out: Option<PathBuf>,
+    /// Write everything readable in FILE (a log cut by a killed learning, or damaged) into OUT, a new, complete
+    /// and indexed MCAP file that viewers reading only indexed files (Foxglove) open: the `mcap recover` of our
+    /// logs. An existing OUT, and FILE itself, are refused.
+    #[arg(long, value_name = "OUT", conflicts_with_all = ["plots", "runs", "extract"])]
+    recover: Option<PathBuf>,
 }
 
-/// Prints the review of a log and the figures written, or extracts one attachment.
+/// Prints the review of a log and the figures written, extracts one attachment, or recovers the log.
 pub(crate) fn run(args: &ReviewArgs) -> Result<()> {
+    if let Some(out) = &args.recover {
+        let same = |a: &PathBuf, b: &PathBuf| matches!((a.canonicalize(), b.canonicalize()), (Ok(a), Ok(b)) if a == b);
+        if same(out, &args.file) {
+            bail!(
+                "{} is the log being recovered: --recover writes a new file beside it",
+                out.display()
+            );
+        }
+        if out.exists() {
+            bail!(
+                "{} exists already: --recover writes a new file and never overwrites one",
+                out.display()
+            );
+        }
+        let recovery = recover(&args.file, out)?;
+        out!("{}", recovered(&recovery));
+        return Ok(());
+    }
     if let Some(name) = &args.extract {
         let review = robot_log::review::Review::read(&args.file)?;
         match &args.out {
@@ -75,4 +99,26 @@ pub(crate) fn run(args: &ReviewArgs) -> Result<()> {
         outln!("wrote {}", figure.display());
     }
     Ok(())
+}
+
+/// What a recovery copied and where its reading stopped, for the user.
+fn recovered(recovery: &Recovery) -> String {
+    let review = &recovery.review;
+    let read = match &review.readable {
+        Readable::Whole => "the whole file was read: nothing was lost".to_owned(),
+        Readable::Sequential { stopped } => format!("reading stopped: {stopped}"),
+    };
+    format!(
+        "recovered {} into {}\n  messages      {}\n  channels      {} ({} schemas)\n  attachments   {}\n  \
+         metadata      {}\n  runs          {} scored, {} generations closed\n  {read}\n",
+        review.path.display(),
+        recovery.out.display(),
+        recovery.messages,
+        recovery.channels,
+        recovery.schemas,
+        recovery.attachments,
+        recovery.metadata,
+        review.runs.len(),
+        review.generations.len(),
+    )
 }

@@ -61,11 +61,7 @@ fn each_level_holds_less_of_the_periods_and_the_learning_stays_the_same() {
         assert_eq!(review.metadata["log_detail"], level);
         assert_eq!(review.runs.len(), 2, "{level}: every run is there");
         assert_eq!(review.generations.len(), 1, "{level}");
-        assert_eq!(
-            review.truth_robot.is_empty(),
-            level == "summary",
-            "{level}: the true poses"
-        );
+        assert_eq!(!review.truth, level == "summary", "{level}: the true poses");
         sizes.push(std::fs::metadata(&log).unwrap().len());
         learned.push(files_where(&out, |name| {
             !["log.mcap", "learner.lock"].contains(&name)

@@ -1,7 +1,9 @@
 """Checks an MCAP log with the official `mcap` Python library (PyPI `mcap`): the summary, statistics and indexes,
 every chunk's CRC, every message's time order and channel, and the same reading sequentially (as a reader of a cut
-file would). The structural checks of the `mcap doctor` CLI, which no package registry ships, are in the sibling
-`mcap_doctor.py`, with its own record parser.
+file would). The file must be indexed: without a summary, chunk indexes and statistics it fails, since the
+messages, metadata and attachments are read through the summary's indexes as a viewer that seeks reads them (so a
+killed learning's log fails, and its `review --recover` copy passes). The structural checks of the `mcap doctor`
+CLI, which no package registry ships, are in the sibling `mcap_doctor.py`, with its own record parser.
 
 Usage: python3 check_mcap.py FILE.mcap
 """
@@ -33,10 +35,14 @@ def main(path: str) -> int:
         assert count == stats.message_count, (count, stats.message_count)
         metadata = list(reader.iter_metadata())
         assert [m.name for m in metadata] == ["learning"], metadata
+        attachments = list(reader.iter_attachments())
+        assert len(attachments) == stats.attachment_count == len(summary.attachment_indexes), (
+            len(attachments), stats.attachment_count)
     with open(path, "rb") as stream:
         kinds = [type(record) for record in StreamReader(stream, skip_magic=False, emit_chunks=True, validate_crcs=True).records]
         assert DataEnd in kinds and Footer in kinds and Chunk in kinds and Statistics in kinds
-    print(f"{path}: ok ({count} messages, {len(summary.chunk_indexes)} chunks, {len(summary.channels)} channels)")
+    print(f"{path}: ok, indexed ({count} messages, {len(summary.chunk_indexes)} chunks, {len(summary.channels)} "
+          f"channels, {len(attachments)} attachments)")
     return 0
 
 

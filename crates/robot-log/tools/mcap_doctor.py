@@ -21,12 +21,17 @@ What it checks:
   every attachment where the writer set them;
 - messages in log-time order (a warning, or an error with `--strict-message-order`, as in `mcap doctor`).
 
+The file is streamed, record by record, through a bounded buffer: a chunk is held (and decompressed) alone,
+and of the chunks examined only what their indexes are checked against is kept, so memory does not grow with the
+file's bytes (`BENCHMARKS.md`, "review and the doctor stream").
+
 Usage: python3 mcap_doctor.py [--strict-message-order] FILE.mcap
 Exits 0 when the file is sound (warnings are printed), 1 with every error printed when it is not.
 """
 
 from __future__ import annotations
 
+import io
 import struct
 import sys
 import zlib
@@ -151,6 +156,56 @@ def lex(data: bytes, start: int, end: int, where: str):
         at = content_start + length
 
 
+class Stream:
+    """A seekable file read front to back: its records one at a time, and the CRC of every byte read so far."""
+
+    def __init__(self, stream, length: int):
+        self.stream = stream
+        self.length = length
+        self.crc = 0
+
+    def read_at(self, start: int, size: int) -> bytes:
+        """`size` bytes from `start` (fewer at the end of the file), outside the front-to-back reading."""
+        self.stream.seek(start)
+        return self.stream.read(max(0, size))
+
+    def crc_of(self, start: int, stop: int) -> int:
+        """The CRC of the bytes from `start` to `stop`, clamped to the file as a slice would be."""
+        start, stop = max(0, start), min(stop, self.length)
+        crc = 0
+        self.stream.seek(start)
+        while start < stop:
+            block = self.stream.read(min(1 << 20, stop - start))
+            if not block:
+                break
+            crc = zlib.crc32(block, crc)
+            start += len(block)
+        return crc
+
+    def lex(self, start: int, end: int, where: str):
+        """Yields (offset, opcode, content) for every record from `start` to `end`, as `lex` does for bytes, the
+        CRC of the bytes before each record in `self.crc` as it is yielded; raises Malformed on a cut record."""
+        self.stream.seek(0)
+        self.crc = zlib.crc32(self.stream.read(start))
+        at = start
+        while at < end:
+            if at + RECORD_PREFIX > end:
+                raise Malformed(f"{where}: {end - at} bytes at offset {at} are too few for a record")
+            head = self.stream.read(RECORD_PREFIX)
+            opcode = head[0]
+            (length,) = struct.unpack_from("<Q", head, 1)
+            content_start = at + RECORD_PREFIX
+            if content_start + length > end:
+                raise Malformed(
+                    f"{where}: the {name(opcode)} record at offset {at} says {length} bytes, "
+                    f"but only {end - content_start} are left"
+                )
+            content = self.stream.read(length)
+            yield at, opcode, content
+            self.crc = zlib.crc32(content, zlib.crc32(head, self.crc))
+            at = content_start + length
+
+
 def parse(opcode: int, content: bytes, offset: int) -> dict:
     """The fields of a record by their names in the specification (a Message's data is left out)."""
     f = Fields(content, f"{name(opcode)} at offset {offset}")
@@ -205,7 +260,8 @@ def parse(opcode: int, content: bytes, offset: int) -> dict:
 
 @dataclass
 class Chunk:
-    """What the data section says of one chunk, to compare with its chunk index."""
+    """What the data section says of one chunk, to compare with its chunk index (its records and message index
+    entries only until it has been examined)."""
 
     offset: int
     length: int
@@ -218,9 +274,9 @@ class Chunk:
 
 @dataclass
 class Doctor:
-    """Examines one file; `errors` and `warnings` say what it found."""
+    """Examines one file, streamed; `errors` and `warnings` say what it found."""
 
-    data: bytes
+    data: Stream
     strict_message_order: bool = False
     errors: list[str] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
@@ -230,7 +286,12 @@ class Doctor:
     summary_channels: set[int] = field(default_factory=set)
     chunks: dict[int, Chunk] = field(default_factory=dict)
     chunk_indexes: dict[int, dict] = field(default_factory=dict)
+    # Every record but the data section's chunks (in `chunks`) and message indexes (counted), by offset.
     records_at: dict[int, tuple[int, int]] = field(default_factory=dict)
+    message_index_records: int = 0
+    # The contents of the metadata and attachment indexes, by offset.
+    index_contents: dict[int, bytes] = field(default_factory=dict)
+    data_section_crc: int = 0
     metadata_at: dict[int, dict] = field(default_factory=dict)
     attachments_at: dict[int, dict] = field(default_factory=dict)
     message_count: int = 0
@@ -258,19 +319,26 @@ class Doctor:
 
     def examine_file(self) -> None:
         data = self.data
-        if len(data) < 2 * len(MAGIC) or data[:len(MAGIC)] != MAGIC:
+        length = data.length
+        if length < 2 * len(MAGIC) or data.read_at(0, len(MAGIC)) != MAGIC:
             raise Malformed("the file does not start with the MCAP magic")
-        if data[-len(MAGIC):] != MAGIC:
+        end_magic = data.read_at(length - len(MAGIC), len(MAGIC)) == MAGIC
+        if not end_magic:
             self.error("the file does not end with the MCAP magic (it was cut short, or damaged at its end)")
-        end = len(data) - len(MAGIC) if data[-len(MAGIC):] == MAGIC else len(data)
+        end = length - len(MAGIC) if end_magic else length
         header = data_end = footer = None
         data_end_at = footer_at = None
         summary_offsets = []
         chunk = None
         messages_outside_chunks = False
         first_summary_record = None
-        for offset, opcode, content in lex(data, len(MAGIC), end, "file"):
-            self.records_at[offset] = (opcode, RECORD_PREFIX + len(content))
+        for offset, opcode, content in data.lex(len(MAGIC), end, "file"):
+            if self.in_summary or opcode not in (CHUNK, MESSAGE_INDEX):
+                self.records_at[offset] = (opcode, RECORD_PREFIX + len(content))
+            else:
+                self.message_index_records += opcode == MESSAGE_INDEX
+            if opcode in (METADATA_INDEX, ATTACHMENT_INDEX):
+                self.index_contents[offset] = content
             if footer is not None:
                 self.error(f"a {name(opcode)} record at offset {offset} follows the Footer")
                 continue
@@ -321,16 +389,18 @@ class Doctor:
                 chunk.message_index_offsets[channel] = offset
                 chunk.message_index_length += RECORD_PREFIX + len(content)
             elif opcode == ATTACHMENT:
-                self.attachments_at[offset] = record
                 crc = zlib.crc32(content[:record["crc_covers"]])
                 if record["crc"] != 0 and record["crc"] != crc:
                     self.error(f"the attachment at offset {offset} has CRC {record['crc']:#x}, its data {crc:#x}")
+                record["data_size"] = len(record.pop("data"))
+                self.attachments_at[offset] = record
             elif opcode == METADATA:
                 self.metadata_at[offset] = record
             elif opcode == DATA_END:
                 if data_end is not None:
                     self.error(f"a second Data End at offset {offset}")
                 data_end, data_end_at = record, offset
+                self.data_section_crc = data.crc
                 self.in_summary = True
             elif opcode == CHUNK_INDEX:
                 start = record["chunk_start_offset"]
@@ -416,6 +486,14 @@ class Doctor:
         self.channel_counts[channel] = self.channel_counts.get(channel, 0) + 1
 
     def examine_chunk(self, chunk: Chunk) -> None:
+        try:
+            self.examine_chunk_records(chunk)
+        finally:
+            # What the chunk index is checked against stays; the records and the message index entries go.
+            chunk.fields["compressed_size"] = len(chunk.fields.pop("records"))
+            chunk.message_indexes = {}
+
+    def examine_chunk_records(self, chunk: Chunk) -> None:
         fields = chunk.fields
         where = f"the chunk at offset {chunk.offset}"
         compression = fields["compression"]
@@ -493,13 +571,13 @@ class Doctor:
 
     def check_crcs(self, data_end, data_end_at, footer, footer_at, first_summary_record) -> None:
         if data_end is not None and data_end["data_section_crc"] != 0:
-            crc = zlib.crc32(self.data[:data_end_at])
+            crc = self.data_section_crc
             if crc != data_end["data_section_crc"]:
                 self.error(f"the data section's CRC is {data_end['data_section_crc']:#x} in the Data End, "
                            f"{crc:#x} in the file")
         if footer["summary_crc"] != 0 and footer["summary_start"] != 0:
             # From the summary's start through the Footer's summary offset start.
-            crc = zlib.crc32(self.data[footer["summary_start"]:footer_at + RECORD_PREFIX + 16])
+            crc = self.data.crc_of(footer["summary_start"], footer_at + RECORD_PREFIX + 16)
             if crc != footer["summary_crc"]:
                 self.error(f"the summary section's CRC is {footer['summary_crc']:#x} in the Footer, "
                            f"{crc:#x} in the file")
@@ -557,7 +635,7 @@ class Doctor:
                 ("message_start_time", fields["message_start_time"]),
                 ("message_end_time", fields["message_end_time"]),
                 ("compression", fields["compression"]),
-                ("compressed_size", len(fields["records"])),
+                ("compressed_size", fields["compressed_size"]),
                 ("uncompressed_size", fields["uncompressed_size"]),
                 ("message_index_offsets", chunk.message_index_offsets),
                 ("message_index_length", chunk.message_index_length),
@@ -582,7 +660,9 @@ class Doctor:
         for at, (opcode, length) in sorted(self.records_at.items()):
             if opcode not in (METADATA_INDEX, ATTACHMENT_INDEX):
                 continue
-            content = self.data[at + RECORD_PREFIX:at + length]
+            content = self.index_contents.get(at)
+            if content is None:
+                continue
             index = parse(opcode, content, at)
             target = self.records_at.get(index["offset"])
             kind = METADATA if opcode == METADATA_INDEX else ATTACHMENT
@@ -597,8 +677,8 @@ class Doctor:
             for key in keys:
                 if index[key] != record[key]:
                     self.error(f"{where} says {key} {index[key]!r}, the record {record[key]!r}")
-            if kind == ATTACHMENT and index["data_size"] != len(record["data"]):
-                self.error(f"{where} says data size {index['data_size']}, the attachment {len(record['data'])}")
+            if kind == ATTACHMENT and index["data_size"] != record["data_size"]:
+                self.error(f"{where} says data size {index['data_size']}, the attachment {record['data_size']}")
 
     def check_statistics(self) -> None:
         stats = self.statistics
@@ -627,8 +707,13 @@ class Doctor:
 
 
 def examine(data: bytes, strict_message_order: bool = False) -> Doctor:
-    """Examines the bytes of an MCAP file."""
-    return Doctor(data, strict_message_order).examine()
+    """Examines the bytes of an MCAP file held in memory."""
+    return examine_stream(io.BytesIO(data), len(data), strict_message_order)
+
+
+def examine_stream(stream, length: int, strict_message_order: bool = False) -> Doctor:
+    """Examines an MCAP file of `length` bytes, streamed out of the seekable binary `stream`."""
+    return Doctor(Stream(stream, length), strict_message_order).examine()
 
 
 def main(arguments: list[str]) -> int:
@@ -637,8 +722,9 @@ def main(arguments: list[str]) -> int:
     if len(paths) != 1 or paths[0].startswith("-"):
         print(__doc__.strip().splitlines()[-2], file=sys.stderr)
         return 2
-    with open(paths[0], "rb") as stream:
-        doctor = examine(stream.read(), strict)
+    with open(paths[0], "rb", buffering=1 << 20) as stream:
+        stream.seek(0, io.SEEK_END)
+        doctor = examine_stream(stream, stream.tell(), strict)
     for warning in doctor.warnings:
         print(f"{paths[0]}: warning: {warning}")
     for error in doctor.errors:

@@ -183,7 +183,7 @@ pub fn write_plots(
 /// # Errors
 ///
 /// [`LogError::Io`] when the directory cannot be created, [`LogError::Plot`] when a figure cannot be drawn or
-/// saved, or a chosen run is not in the log.
+/// saved, or a chosen run is not in the log or its path was not kept (see [`Review::paths`]).
 pub fn write_plots_as(
     review: &Review,
     dir: &Path,
@@ -220,6 +220,16 @@ pub fn write_plots_as(
                     choice.behaviour, choice.generation, choice.individual
                 ),
             })?;
+            if review.path(run).is_none() {
+                return Err(LogError::Plot {
+                    path,
+                    reason: format!(
+                        "the review kept no path of {} generation {} individual {}: read the log with \
+                         `Review::read_for` and this run",
+                        choice.behaviour, choice.generation, choice.individual
+                    ),
+                });
+            }
             runs.push((path, run));
         }
     }

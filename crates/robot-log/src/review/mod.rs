@@ -1,10 +1,12 @@
-//! The offline review of a learning's MCAP log: it reads the file back record by record (`records.rs`, which
-//! trusts no length a damaged file states), up to its end or its first damage, and prints the configuration and,
-//! per behaviour, the table of generations, the provenance and the attachments; `--plots` adds the figures, and
-//! [`Review::extract`] writes one attachment out.
+//! The offline review of a learning's MCAP log: it streams the file back record by record (`records.rs`, which
+//! trusts no length a damaged file states and holds one chunk at a time), up to its end or its first damage, and
+//! prints the configuration and, per behaviour, the table of generations, the provenance and the attachments;
+//! `--plots` adds the figures (from the runs' paths that `paths.rs` keeps), [`Review::extract`] writes one
+//! attachment out, and [`recover`] (`recover.rs`) writes what could be read into a new, whole and indexed file.
 
 use std::collections::{BTreeMap, HashMap};
 use std::fmt;
+use std::io::{Read, Seek};
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
@@ -18,9 +20,17 @@ use crate::write::{GenerationMessage, LEARNING_METADATA, RunMessage, topics};
 use robot_client::layers::behaviour::LearnedBehaviour;
 use robot_client::learning::{EpisodeStarts, LearningConfig, Schedule};
 
+use self::paths::{Keep, PathKeeper};
 use self::records::{Ending, Item};
 
+pub use self::paths::RunPath;
+pub use self::recover::{Recovery, recover};
+
+mod paths;
 mod records;
+mod recover;
+#[cfg(test)]
+mod tests;
 
 /// What to review: a learning's MCAP log, and what to draw from it.
 #[derive(Debug, Clone, PartialEq)]
@@ -123,14 +133,13 @@ pub struct Review {
     pub generations: Vec<GenerationMessage>,
     /// Every scored run, in the order they ended.
     pub runs: Vec<RunMessage>,
-    /// The robot's true poses with their times (ns).
-    pub truth_robot: Vec<(u64, Pose)>,
-    /// The ball's true positions with their times (ns).
-    pub truth_ball: Vec<(u64, Point2<f64>)>,
-    /// The robot's poses as the monitor reported them, with their times (ns).
-    pub monitor_robot: Vec<(u64, Pose)>,
-    /// The ball's positions as the monitor reported them, with their times (ns).
-    pub monitor_ball: Vec<(u64, Point2<f64>)>,
+    /// Whether the log holds the robot's ground truth (`/tf` frames of the session's robot beside a `ball` frame).
+    pub truth: bool,
+    /// The poses during the runs the review can draw, in log order: each behaviour's
+    /// [`default_run`](Review::default_run) and the runs [`Review::read_for`] was asked for (every run's, for
+    /// [`Review::from_bytes`]). A streamed review keeps no other run's poses, so that its memory does not grow
+    /// with the file.
+    pub paths: Vec<RunPath>,
     /// Messages read, all topics.
     pub messages: u64,
     /// Every attachment read, in file order.
@@ -154,7 +163,7 @@ pub struct ReviewOutcome {
 ///
 /// As [`Review::read`] and [`write_plots_as`](crate::plots::write_plots_as).
 pub fn review(options: &ReviewOptions) -> Result<ReviewOutcome, LogError> {
-    let review = Review::read(&options.file)?;
+    let review = Review::read_for(&options.file, &options.runs)?;
     let figures = match &options.plots {
         Some(dir) => crate::plots::write_plots_as(&review, dir, &options.runs, options.format)?,
         None => Vec::new(),
@@ -163,16 +172,15 @@ pub fn review(options: &ReviewOptions) -> Result<ReviewOutcome, LogError> {
 }
 
 /// What the readers gather before the review is put together.
-#[derive(Default)]
 struct Gathered {
     metadata: Option<BTreeMap<String, String>>,
+    /// The session's facts, from the metadata.
+    session: Option<SessionFacts>,
     generations: Vec<GenerationMessage>,
     runs: Vec<RunMessage>,
-    /// The true poses of every robot frame on `/tf`, by frame name.
-    truth_robots: BTreeMap<String, Vec<(u64, Pose)>>,
-    truth_ball: Vec<(u64, Point2<f64>)>,
-    monitor_robot: Vec<(u64, Pose)>,
-    monitor_ball: Vec<(u64, Point2<f64>)>,
+    /// Whether a true pose of the session's robot was read.
+    truth: bool,
+    paths: PathKeeper,
     messages: u64,
     attachments: Vec<LogAttachment>,
 }
@@ -184,12 +192,36 @@ fn decode<T: serde::de::DeserializeOwned>(topic: &str, data: &[u8]) -> Result<T,
 }
 
 impl Gathered {
+    fn new(keep: Keep<'_>) -> Self {
+        Gathered {
+            metadata: None,
+            session: None,
+            generations: Vec::new(),
+            runs: Vec::new(),
+            truth: false,
+            paths: PathKeeper::new(keep),
+            messages: 0,
+            attachments: Vec::new(),
+        }
+    }
+
+    /// The `/tf` frame of the session's robot.
+    fn robot_frame(&self) -> String {
+        let robot = self
+            .session
+            .as_ref()
+            .and_then(|facts| facts.robot)
+            .map_or(0, |robot| robot.0);
+        format!("robot_{robot}")
+    }
+
     /// Takes the true poses of one `/tf` message: frames that hold a `ball` frame are the ground truth (without
     /// it, the robot's frame is only the monitor's report, which `/monitor/robot` already holds).
     fn frames(&mut self, log_time: u64, frames: FrameTransforms) {
         if !frames.transforms.iter().any(|t| t.child_frame_id == "ball") {
             return;
         }
+        let robot_frame = self.robot_frame();
         for transform in frames.transforms {
             let pose = FoxglovePose {
                 position: transform.translation,
@@ -197,18 +229,19 @@ impl Gathered {
             }
             .to_pose();
             if transform.child_frame_id == "ball" {
-                self.truth_ball.push((log_time, pose.position));
-            } else {
-                self.truth_robots
-                    .entry(transform.child_frame_id.into_owned())
-                    .or_default()
-                    .push((log_time, pose));
+                self.paths.truth_ball(log_time, pose.position);
+            } else if transform.child_frame_id == robot_frame {
+                self.truth = true;
+                self.paths.truth_robot(log_time, pose);
             }
         }
     }
 
     fn metadata(&mut self, name: &str, fields: &BTreeMap<String, String>) {
         if name == LEARNING_METADATA && self.metadata.is_none() {
+            self.session = fields
+                .get("session")
+                .and_then(|text| serde_json::from_str::<SessionFacts>(text).ok());
             self.metadata = Some(fields.clone());
         }
     }
@@ -218,11 +251,19 @@ impl Gathered {
         let pose =
             |data: &[u8]| decode::<PoseInFrame>(topic, data).map(|message| message.pose.to_pose());
         match topic {
-            topics::GENERATION => self.generations.push(decode(topic, data)?),
-            topics::RUN => self.runs.push(decode(topic, data)?),
+            topics::GENERATION => {
+                let generation = decode(topic, data)?;
+                self.paths.generation(&generation);
+                self.generations.push(generation);
+            }
+            topics::RUN => {
+                let run = decode(topic, data)?;
+                self.paths.run(&run);
+                self.runs.push(run);
+            }
             topics::TF => self.frames(log_time, decode(topic, data)?),
-            topics::MONITOR_ROBOT => self.monitor_robot.push((log_time, pose(data)?)),
-            topics::MONITOR_BALL => self.monitor_ball.push((log_time, pose(data)?.position)),
+            topics::MONITOR_ROBOT => self.paths.monitor_robot(log_time, pose(data)?),
+            topics::MONITOR_BALL => self.paths.monitor_ball(log_time, pose(data)?.position),
             _ => {}
         }
         Ok(())
@@ -231,53 +272,75 @@ impl Gathered {
 
 /// Takes one item of the file; `channels` maps the channel ids read so far to their topics.
 fn take_item(
-    item: Item,
+    item: &Item,
     channels: &mut HashMap<u16, String>,
     gathered: &mut Gathered,
 ) -> Result<(), String> {
     match item {
-        Item::Channel { id, topic } => {
-            channels.insert(id, topic);
+        Item::Schema { .. } => {}
+        Item::Channel { id, topic, .. } => {
+            channels.insert(*id, topic.clone());
         }
         Item::Message {
             channel,
             log_time,
             data,
+            ..
         } => {
-            let topic = channels.get(&channel).map_or("", String::as_str);
-            gathered.message(topic, log_time, &data)?;
+            let topic = channels.get(channel).map_or("", String::as_str);
+            gathered.message(topic, *log_time, data)?;
         }
-        Item::Metadata { name, fields } => gathered.metadata(&name, &fields),
+        Item::Metadata { name, fields } => gathered.metadata(name, fields),
         Item::Attachment(attachment) => gathered.attachments.push(LogAttachment {
-            name: attachment.name,
-            media_type: attachment.media_type,
+            name: attachment.name.clone(),
+            media_type: attachment.media_type.clone(),
             log_time: attachment.log_time,
             create_time: attachment.create_time,
-            data: attachment.data,
+            data: attachment.data.clone(),
         }),
     }
     Ok(())
 }
 
-/// The bytes of a regular file, reserved up front: a device or a pipe (`/dev/zero`) would be read forever, and a
-/// file too large for the memory must be an error, not an abort.
-fn read_file(path: &Path) -> std::io::Result<Vec<u8>> {
-    use std::io::{Error, ErrorKind, Read};
-    let mut file = std::fs::File::open(path)?;
-    let metadata = file.metadata()?;
+/// Opens the regular file at `path` for reading: a device or a pipe (`/dev/zero`) would be read forever.
+fn open_log(path: &Path) -> Result<std::fs::File, LogError> {
+    let file = std::fs::File::open(path).map_err(|error| LogError::io(path, error))?;
+    let metadata = file.metadata().map_err(|error| LogError::io(path, error))?;
     if !metadata.is_file() {
-        return Err(Error::new(ErrorKind::InvalidInput, "not a regular file"));
+        return Err(LogError::io(
+            path,
+            std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a regular file"),
+        ));
     }
-    let len = usize::try_from(metadata.len()).unwrap_or(usize::MAX);
-    let mut bytes = Vec::new();
-    bytes.try_reserve_exact(len).map_err(|_| {
-        Error::new(
-            ErrorKind::OutOfMemory,
-            format!("{len} bytes are too many to hold in memory"),
-        )
-    })?;
-    file.read_to_end(&mut bytes)?;
-    Ok(bytes)
+    Ok(file)
+}
+
+/// Streams the log in `reader` (named `path` in messages) into a review, keeping the paths `keep` says, and
+/// hands every item the review took to `also` as well (which may stop the reading there with why, as damage
+/// does).
+fn read_log<R: Read + Seek>(
+    path: &Path,
+    reader: R,
+    keep: Keep<'_>,
+    mut also: impl FnMut(&Item) -> Result<(), String>,
+) -> Result<Review, LogError> {
+    let mut gathered = Gathered::new(keep);
+    let mut channels = HashMap::new();
+    let ending = records::read(reader, |item| {
+        take_item(&item, &mut channels, &mut gathered)?;
+        also(&item)
+    })
+    .map_err(|error| LogError::io(path, error))?;
+    let readable = match ending {
+        Ending::NotMcap => {
+            return Err(LogError::NotMcap {
+                path: path.to_owned(),
+            });
+        }
+        Ending::Whole => Readable::Whole,
+        Ending::Stopped(stopped) => Readable::Sequential { stopped },
+    };
+    Review::assemble(path, gathered, readable)
 }
 
 impl Review {
@@ -288,33 +351,51 @@ impl Review {
     /// [`LogError::Io`] when the file cannot be read, [`LogError::NotMcap`] for a file that is not MCAP,
     /// [`LogError::NotALearningLog`] for an MCAP file without the learning's metadata before its first damage.
     pub fn read(path: &Path) -> Result<Review, LogError> {
-        let bytes = read_file(path).map_err(|error| LogError::io(path, error))?;
-        Review::from_bytes(path, &bytes)
+        Review::read_for(path, &[])
     }
 
-    /// Reads a log held in memory; `path` names it in messages.
+    /// Reads the log at `path`, keeping the paths of the runs `runs` choose (their last run each) beside the
+    /// default runs', for [`Review::trajectory`].
     ///
-    /// The records are read in file order up to the data end record, or up to the first that is cut or damaged
-    /// (a chunk is taken whole or not at all; a message that does not match its schema ends the reading too);
-    /// [`Review::readable`] says which, and where reading stopped. No damage makes it panic or reserve more memory
-    /// than the file's size or a chunk's ceiling.
+    /// # Errors
+    ///
+    /// As [`Review::read`].
+    pub fn read_for(path: &Path, runs: &[RunChoice]) -> Result<Review, LogError> {
+        Review::from_reader(path, open_log(path)?, runs)
+    }
+
+    /// Reads a log held in memory; `path` names it in messages. As the log is in memory already, the paths of
+    /// all its runs are kept.
     ///
     /// # Errors
     ///
     /// As [`Review::read`].
     pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<Review, LogError> {
-        if !bytes.starts_with(mcap::MAGIC) {
-            return Err(LogError::NotMcap {
-                path: path.to_owned(),
-            });
-        }
-        let mut gathered = Gathered::default();
-        let mut channels = HashMap::new();
-        let ending = records::read(bytes, |item| take_item(item, &mut channels, &mut gathered));
-        let readable = match ending {
-            Ending::Whole => Readable::Whole,
-            Ending::Stopped(stopped) => Readable::Sequential { stopped },
-        };
+        read_log(path, std::io::Cursor::new(bytes), Keep::All, |_| Ok(()))
+    }
+
+    /// Streams a log out of `reader` (`path` names it in messages), keeping the paths of the default runs and of
+    /// `runs`.
+    ///
+    /// The records are read in file order up to the data end record, or up to the first that is cut or damaged
+    /// (a chunk is taken whole or not at all; a message that does not match its schema ends the reading too);
+    /// [`Review::readable`] says which, and where reading stopped. The file goes through a bounded buffer, and
+    /// only one record (a chunk: its records decompressed, under a 64 MiB ceiling) is held at a time, so memory
+    /// does not grow with the file; no damage makes it panic or reserve more.
+    ///
+    /// # Errors
+    ///
+    /// As [`Review::read`]; [`LogError::Io`] also when `reader` fails.
+    pub fn from_reader<R: Read + Seek>(
+        path: &Path,
+        reader: R,
+        runs: &[RunChoice],
+    ) -> Result<Review, LogError> {
+        read_log(path, reader, Keep::Drawn(runs), |_| Ok(()))
+    }
+
+    /// Puts the review together from what was gathered.
+    fn assemble(path: &Path, gathered: Gathered, readable: Readable) -> Result<Review, LogError> {
         let Some(metadata) = gathered.metadata else {
             let detail = match &readable {
                 Readable::Whole => String::new(),
@@ -328,28 +409,18 @@ impl Review {
         let config = metadata
             .get("config")
             .and_then(|text| serde_json::from_str::<LearningConfig>(text).ok());
-        let session = metadata
-            .get("session")
-            .and_then(|text| serde_json::from_str::<SessionFacts>(text).ok());
-        let robot = session
-            .as_ref()
-            .and_then(|facts| facts.robot)
-            .map_or(0, |robot| robot.0);
-        let mut truth_robots = gathered.truth_robots;
-        let truth_robot = truth_robots
-            .remove(&format!("robot_{robot}"))
-            .unwrap_or_default();
         Ok(Review {
             path: path.to_owned(),
             config,
-            pitch: session.map(|facts| facts.pitch).unwrap_or_default(),
+            pitch: gathered
+                .session
+                .map(|facts| facts.pitch)
+                .unwrap_or_default(),
             metadata,
             generations: gathered.generations,
             runs: gathered.runs,
-            truth_robot,
-            truth_ball: gathered.truth_ball,
-            monitor_robot: gathered.monitor_robot,
-            monitor_ball: gathered.monitor_ball,
+            truth: gathered.truth,
+            paths: gathered.paths.into_paths(),
             messages: gathered.messages,
             attachments: gathered.attachments,
             readable,
@@ -448,28 +519,31 @@ impl Review {
         }
     }
 
-    /// The path of `run`: the true poses during it when the log has the truth, else the monitor's.
+    /// The poses kept of `run`, if the review kept its path (see [`Review::paths`]).
+    #[must_use]
+    pub fn path(&self, run: &RunMessage) -> Option<&RunPath> {
+        self.paths.iter().find(|path| path.is_of(run))
+    }
+
+    /// The path of `run`: the true poses during it when the log has the truth, else the monitor's; empty for a
+    /// run whose path the review did not keep (see [`Review::paths`]).
     #[must_use]
     pub fn trajectory(&self, run: &RunMessage) -> Trajectory {
-        let during = |time: u64| (run.start_time_ns..=run.end_time_ns).contains(&time);
-        let truth = !self.truth_robot.is_empty();
-        let (robots, balls) = if truth {
-            (&self.truth_robot, &self.truth_ball)
+        let Some(path) = self.path(run) else {
+            return Trajectory {
+                truth: self.truth,
+                ..Trajectory::default()
+            };
+        };
+        let (robots, balls) = if self.truth {
+            (&path.truth_robot, &path.truth_ball)
         } else {
-            (&self.monitor_robot, &self.monitor_ball)
+            (&path.monitor_robot, &path.monitor_ball)
         };
         Trajectory {
-            robot: robots
-                .iter()
-                .filter(|(t, _)| during(*t))
-                .map(|(_, pose)| *pose)
-                .collect(),
-            ball: balls
-                .iter()
-                .filter(|(t, _)| during(*t))
-                .map(|(_, point)| *point)
-                .collect(),
-            truth,
+            robot: robots.iter().map(|(_, pose)| *pose).collect(),
+            ball: balls.iter().map(|(_, point)| *point).collect(),
+            truth: self.truth,
         }
     }
 }
