@@ -2,7 +2,7 @@
 //! printed, its figures drawn, one attachment extracted, or what is readable of it recovered into a new, whole and
 //! indexed file.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use std::io::Write;
 
@@ -47,8 +47,7 @@ pub(crate) struct ReviewArgs {
 /// Prints the review of a log and the figures written, extracts one attachment, or recovers the log.
 pub(crate) fn run(args: &ReviewArgs) -> Result<()> {
     if let Some(out) = &args.recover {
-        let same = |a: &PathBuf, b: &PathBuf| matches!((a.canonicalize(), b.canonicalize()), (Ok(a), Ok(b)) if a == b);
-        if same(out, &args.file) {
+        if same_file(out, &args.file) {
             bail!(
                 "{} is the log being recovered: --recover writes a new file beside it",
                 out.display()
@@ -99,6 +98,11 @@ pub(crate) fn run(args: &ReviewArgs) -> Result<()> {
         outln!("wrote {}", figure.display());
     }
     Ok(())
+}
+
+/// Whether `a` and `b` name the same existing file (through links and relative paths alike).
+fn same_file(a: &Path, b: &Path) -> bool {
+    matches!((a.canonicalize(), b.canonicalize()), (Ok(a), Ok(b)) if a == b)
 }
 
 /// What a recovery copied and where its reading stopped, for the user.

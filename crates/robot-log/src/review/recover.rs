@@ -15,7 +15,7 @@ use mcap::{Attachment, McapError, WriteOptions, Writer};
 
 use super::paths::Keep;
 use super::records::Item;
-use super::{Readable, Review, open_log, read_log};
+use super::{Review, open_log, read_log};
 use crate::error::LogError;
 
 /// What [`recover`] copied.
@@ -195,12 +195,4 @@ fn copy(file: &Path, input: File, created: File, out: &Path) -> Result<Recovery,
         attachments: copy.attachments,
         review,
     })
-}
-
-impl Recovery {
-    /// Whether the whole file was read (nothing was lost: the copy holds all of it).
-    #[must_use]
-    pub fn whole(&self) -> bool {
-        self.review.readable == Readable::Whole
-    }
 }
