@@ -213,3 +213,23 @@ fn review_plots_as_svg_writes_svg_figures() {
         assert_svg(&svg, title);
     }
 }
+
+/// `review --run` draws a run that need not be a default one: the streamed review keeps the path of each run
+/// chosen (a run whose path it did not keep is refused, not drawn empty).
+#[test]
+fn review_plots_a_chosen_run() {
+    let dir = figures_dir("review-run");
+    let output = Command::new(env!("CARGO_BIN_EXE_robot-client"))
+        .arg("review")
+        .arg(learned().join("log.mcap"))
+        .args([
+            "--plots",
+            dir.to_str().unwrap(),
+            "--run",
+            "ball-chasing:0:1",
+        ])
+        .output()
+        .expect("the binary runs");
+    assert!(output.status.success(), "{}", text(&output.stderr));
+    assert!(dir.join("trajectory_ball_chasing_g0_i1.png").exists());
+}
