@@ -55,6 +55,8 @@ RECORD_PREFIX = 9
 # Records a summary section may hold (besides its Summary Offsets, and the Footer after it).
 SUMMARY_RECORDS = {SCHEMA, CHANNEL, CHUNK_INDEX, ATTACHMENT_INDEX, STATISTICS, METADATA_INDEX}
 DATA_RECORDS = {SCHEMA, CHANNEL, MESSAGE, CHUNK, MESSAGE_INDEX, ATTACHMENT, METADATA}
+# The fields of a chunk that its chunk index is checked against, kept once the chunk has been examined.
+CHUNK_INDEXED = ("message_start_time", "message_end_time", "compression", "uncompressed_size")
 
 
 def name(opcode: int) -> str:
@@ -258,7 +260,7 @@ def parse(opcode: int, content: bytes, offset: int) -> dict:
     return record
 
 
-@dataclass
+@dataclass(slots=True)
 class Chunk:
     """What the data section says of one chunk, to compare with its chunk index (its records and message index
     entries only until it has been examined)."""
@@ -266,7 +268,7 @@ class Chunk:
     offset: int
     length: int
     fields: dict
-    channels: set[int] = field(default_factory=set)
+    channels: set[int] | tuple[int, ...] = field(default_factory=set)
     message_index_offsets: dict[int, int] = field(default_factory=dict)
     message_index_length: int = 0
     message_indexes: dict[int, list[tuple[int, int]]] = field(default_factory=dict)
@@ -490,7 +492,10 @@ class Doctor:
             self.examine_chunk_records(chunk)
         finally:
             # What the chunk index is checked against stays; the records and the message index entries go.
-            chunk.fields["compressed_size"] = len(chunk.fields.pop("records"))
+            fields = chunk.fields
+            chunk.fields = {key: fields[key] for key in CHUNK_INDEXED}
+            chunk.fields["compressed_size"] = len(fields["records"])
+            chunk.channels = tuple(sorted(chunk.channels))
             chunk.message_indexes = {}
 
     def examine_chunk_records(self, chunk: Chunk) -> None:
