@@ -1,7 +1,9 @@
 #!/bin/bash
-# Runs a small experiment plan on a real (single-node, local) Slurm cluster through submit.sh, runs the same
-# experiment as one command, and checks that the two give the same files byte for byte (all but timing.txt, the
-# one-command run's wall time). Starts the cluster itself and stops it whatever happens. Used by CI:
+# Runs a small experiment plan on a real (single-node, local) Slurm cluster through submit.sh, in array tasks of
+# two jobs; then loses two of its results and resubmits it with submit.sh's default (one job per task for so small
+# a plan). Runs the same experiment as one command, and checks that the plan gives the same files byte for byte
+# after each submission (all but timing.txt, the one-command run's wall time). Starts the cluster itself and stops
+# it whatever happens. Used by CI:
 #
 #   scripts/slurm/check-on-local-cluster.sh [ROBOT_CLIENT]   # default target/debug/robot-client
 set -euo pipefail
@@ -21,27 +23,37 @@ flags=(--quiet --seeds 2 --generations 1 --population 2 --max-run-time 2 --test-
 
 "$robot_client" experiment plan --out "$work/plan" "${flags[@]}"
 mkdir "$work/slurm-output"
-(cd "$work/slurm-output" && ROBOT_CLIENT="$robot_client" "$here/submit.sh" "$work/plan")
+"$robot_client" experiment --out "$work/single" "${flags[@]}" >/dev/null
 
-# Bounded wait for the array and its dependent report to leave the queue.
-for _ in $(seq 1 3000); do
-    if [ -z "$(squeue --noheader)" ]; then
-        break
-    fi
-    sleep 0.2
-done
-if [ -n "$(squeue --noheader)" ]; then
+# Submits the plan (with the environment given as arguments) and waits, bounded, for the array and its
+# dependent report to leave the queue.
+submit_and_wait() {
+    (cd "$work/slurm-output" && env "$@" ROBOT_CLIENT="$robot_client" "$here/submit.sh" "$work/plan")
+    for _ in $(seq 1 3000); do
+        if [ -z "$(squeue --noheader)" ]; then
+            return 0
+        fi
+        sleep 0.2
+    done
     echo "the jobs are still queued after 10 minutes:" >&2
     squeue >&2
     exit 1
-fi
+}
+
+# Checks the plan's files against the one-command run's (the argument says which submission made them).
+compare() {
+    if ! diff -r --exclude=timing.txt "$work/single" "$work/plan"; then
+        echo "the plan run on Slurm ($1) differs from the one-command run" >&2
+        cat "$work"/slurm-output/* >&2 || true
+        exit 1
+    fi
+    echo "the plan run on Slurm ($1) gives the one-command run's files byte for byte"
+}
+
+submit_and_wait JOBS_PER_TASK=2
+compare "4 jobs in 2 tasks of 2"
+rm "$work/plan/jobs/job-00001.json" "$work/plan/jobs/job-00002.json"
+submit_and_wait -u JOBS_PER_TASK
+compare "jobs 1 and 2 resubmitted, submit.sh's default: one per task"
 echo "the Slurm tasks wrote:"
 ls "$work/slurm-output"
-
-"$robot_client" experiment --out "$work/single" "${flags[@]}"
-if ! diff -r --exclude=timing.txt "$work/single" "$work/plan"; then
-    echo "the plan run on Slurm differs from the one-command run" >&2
-    cat "$work"/slurm-output/* >&2 || true
-    exit 1
-fi
-echo "the plan run on Slurm ($(find "$work/plan/jobs" -name 'job-*.json' | wc -l) jobs) gives the one-command run's files byte for byte"

@@ -1,13 +1,16 @@
 #!/bin/bash
-# One task of a Slurm job array per job of an experiment plan: task N runs job N
-# (`robot-client experiment run-job` takes N from SLURM_ARRAY_TASK_ID). A job already done is skipped, so a
-# resubmitted array only does what is missing. Submit it with submit.sh, which sizes --array from the plan:
+# One task of a Slurm job array over an experiment plan: with K jobs per task (the second argument, default 1)
+# the plan's N jobs make M = ceil(N / K) tasks and task T runs jobs T, T + M, T + 2M, … one after the other
+# (`robot-client experiment run-job --jobs-per-task K` takes T from SLURM_ARRAY_TASK_ID); with K = 1 task N runs
+# job N. A job already done is skipped, so a resubmitted array only does what is missing. Submit it with
+# submit.sh, which chooses K and sizes --array from the plan:
 #
-#   scripts/slurm/submit.sh PLAN_DIR [sbatch flags: --partition, --account, …]
+#   scripts/slurm/submit.sh PLAN_DIR [sbatch flags: --partition, --account, --time, …]
 #
 # PLAN_DIR must be on a filesystem every node sees (each task reads plan.json and writes PLAN_DIR/jobs/).
-# One job is one learning and its tests on one core: the default experiment's jobs take a few seconds each, the
-# larger-budget ones a few minutes; the limit below is generous, lower it on a busy cluster.
+# A job is one learning and its tests on one core: the default experiment's jobs take a few seconds each, the
+# larger-budget ones a few minutes. The limit below is a task's, so it covers K jobs: generous for the default
+# experiment's tasks; pass --time to submit.sh for tasks of many long jobs, or lower it on a busy cluster.
 #SBATCH --job-name=robot-experiment
 #SBATCH --cpus-per-task=1
 #SBATCH --mem=1G
@@ -15,6 +18,7 @@
 #SBATCH --output=robot-experiment-%A_%a.out
 set -euo pipefail
 
-plan_dir=${1:?usage: sbatch --array=0-<jobs - 1> experiment.sbatch PLAN_DIR}
+plan_dir=${1:?usage: sbatch --array=0-<tasks - 1> experiment.sbatch PLAN_DIR [JOBS_PER_TASK]}
+jobs_per_task=${2:-1}
 : "${SLURM_ARRAY_TASK_ID:?not an array task: submit with --array (submit.sh does)}"
-exec "${ROBOT_CLIENT:-robot-client}" experiment run-job "$plan_dir"
+exec "${ROBOT_CLIENT:-robot-client}" experiment run-job "$plan_dir" --jobs-per-task "$jobs_per_task"

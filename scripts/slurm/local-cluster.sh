@@ -7,6 +7,12 @@
 #
 # Needs Debian's slurm-wlm and munge packages (apt-get install slurm-wlm munge) and root, as CI has: the daemons
 # run as the user who starts them. One partition, `local`, with every core of the machine.
+#
+# One setting is for this test cluster rather than a shared one: SchedulerParameters=batch_sched_delay=0.
+# Slurm's default (3 s) lets slurmctld put off starting batch jobs, which a busy cluster wants; on one idle node it
+# is 3 s lost per round of array tasks (measured: trivial tasks started every 3.0 s with the default, every 1.0 s
+# with 0, the controller's one-second background cycle). sched/builtin measured no faster than sched/backfill,
+# so the backfill scheduler real clusters run is kept.
 set -euo pipefail
 
 usage() {
@@ -75,6 +81,7 @@ TaskPlugin=task/none
 MpiDefault=none
 SwitchType=switch/none
 SchedulerType=sched/backfill
+SchedulerParameters=batch_sched_delay=0
 SelectType=select/cons_tres
 SelectTypeParameters=CR_CPU
 JobAcctGatherType=jobacct_gather/none

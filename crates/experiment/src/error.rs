@@ -66,6 +66,19 @@ pub enum ExperimentError {
         /// How many jobs the plan has.
         jobs: usize,
     },
+    /// A task index beyond the plan's tasks (`run-job --jobs-per-task K`).
+    #[error(
+        "task {task} is out of range: the plan's {jobs} jobs make tasks 0 to {last}",
+        last = tasks.saturating_sub(1)
+    )]
+    TaskOutOfRange {
+        /// The index asked for.
+        task: usize,
+        /// How many tasks the plan's jobs make.
+        tasks: usize,
+        /// How many jobs the plan has.
+        jobs: usize,
+    },
     /// A file could not be written.
     #[error("{path}")]
     Io {

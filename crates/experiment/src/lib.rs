@@ -30,6 +30,7 @@ mod outcome;
 mod plan;
 mod report;
 mod run;
+mod tasks;
 #[cfg(test)]
 mod tests;
 pub mod transfer;
@@ -43,3 +44,4 @@ pub use self::plan::{
     Collected, JOBS_DIR, Job, JobRun, MISSING_FILE, PLAN_FILE, Plan, Report, job_ranges,
 };
 pub use self::run::run_experiment;
+pub use self::tasks::Tasks;

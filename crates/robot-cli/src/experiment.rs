@@ -9,7 +9,7 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand, ValueEnum};
 use experiment::{
     Disturbance, ExperimentConfig, JobRun, MISSING_FILE, Method, PLAN_FILE, Plan, SeedOutcome,
-    job_ranges,
+    Tasks, job_ranges,
 };
 use robot_client::{LearningConfig, Schedule};
 
@@ -33,14 +33,15 @@ enum ExperimentAction {
     /// settings and seed), and run nothing.
     #[command(allow_negative_numbers = true)]
     Plan(Box<ExperimentArgs>),
-    /// Run one job of a plan (one learning and its tests) and write its result into DIR/jobs/; a job already done
-    /// is skipped.
+    /// Run one job of a plan (one learning and its tests), or with --jobs-per-task the jobs of one array task one
+    /// after the other, and write each result into DIR/jobs/; a job already done is skipped.
     RunJob(RunJobArgs),
     /// Merge the plan's job results into results.md, the CSV files and the figures in DIR; with jobs missing, write
     /// what there is, marked partial, list the missing jobs and fail.
     Report(PlanDirArgs),
-    /// Print the plan's number of jobs, how many are done and which are missing.
-    Status(PlanDirArgs),
+    /// Print the plan's number of jobs, how many are done and which are missing (with --jobs-per-task, also the
+    /// number of array tasks and those that hold a missing job).
+    Status(StatusArgs),
 }
 
 /// The flags of `experiment run-job`.
@@ -50,8 +51,15 @@ struct RunJobArgs {
     #[arg(value_name = "DIR")]
     dir: PathBuf,
     /// The job's index, 0 to the number of jobs − 1 [default: the SLURM_ARRAY_TASK_ID environment variable].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", conflicts_with_all = ["jobs_per_task", "task"])]
     job: Option<usize>,
+    /// Run an array task of at most K jobs instead of one job: the plan's N jobs make M = ⌈N / K⌉ tasks, and
+    /// task T runs jobs T, T + M, T + 2M, … one after the other (1: task T is job T).
+    #[arg(long, value_name = "K")]
+    jobs_per_task: Option<usize>,
+    /// The task's index, 0 to M − 1 [default: the SLURM_ARRAY_TASK_ID environment variable].
+    #[arg(long, value_name = "T", requires = "jobs_per_task")]
+    task: Option<usize>,
     /// No progress line.
     #[arg(long, short)]
     quiet: bool,
@@ -63,6 +71,18 @@ struct PlanDirArgs {
     /// The plan directory (written by `experiment plan`).
     #[arg(value_name = "DIR")]
     dir: PathBuf,
+}
+
+/// The flags of `experiment status`.
+#[derive(Debug, Args)]
+struct StatusArgs {
+    /// The plan directory (written by `experiment plan`).
+    #[arg(value_name = "DIR")]
+    dir: PathBuf,
+    /// Also print the array tasks of at most K jobs (as `run-job --jobs-per-task K` runs them): how many, and
+    /// which hold a job without a result.
+    #[arg(long, value_name = "K")]
+    jobs_per_task: Option<usize>,
 }
 
 /// The environment variable a Slurm array task's index comes in.
@@ -190,7 +210,7 @@ pub(crate) fn run(command: &ExperimentCommand) -> Result<()> {
         Some(ExperimentAction::Plan(args)) => write_plan(args),
         Some(ExperimentAction::RunJob(args)) => run_job(args),
         Some(ExperimentAction::Report(args)) => report(&args.dir),
-        Some(ExperimentAction::Status(args)) => status(&args.dir),
+        Some(ExperimentAction::Status(args)) => status(args),
     }
 }
 
@@ -309,26 +329,42 @@ fn write_plan(args: &ExperimentArgs) -> Result<()> {
     Ok(())
 }
 
-/// The job index: `--job`, or the Slurm array task's.
-fn job_index(job: Option<usize>) -> Result<usize> {
-    if let Some(job) = job {
-        return Ok(job);
+/// A job's or a task's index (`what`, with its flag `flag`): the flag's value, or the Slurm array task's.
+fn array_index(given: Option<usize>, what: &str, flag: &str) -> Result<usize> {
+    if let Some(index) = given {
+        return Ok(index);
     }
     match std::env::var(ARRAY_TASK_ID) {
         Ok(text) => text.trim().parse().with_context(|| {
-            format!("{ARRAY_TASK_ID} is `{text}`, not a job index (a whole number from 0)")
+            format!("{ARRAY_TASK_ID} is `{text}`, not a {what} index (a whole number from 0)")
         }),
         Err(std::env::VarError::NotPresent) => bail!(
-            "which job? give --job N, or run it as a Slurm array task (which sets {ARRAY_TASK_ID})"
+            "which {what}? give {flag}, or run it as a Slurm array task (which sets {ARRAY_TASK_ID})"
         ),
-        Err(std::env::VarError::NotUnicode(_)) => bail!("{ARRAY_TASK_ID} is not a job index"),
+        Err(std::env::VarError::NotUnicode(_)) => bail!("{ARRAY_TASK_ID} is not a {what} index"),
     }
 }
 
-/// `experiment run-job`: runs one job of a plan, unless it is done.
+/// `experiment run-job`: runs one job of a plan, or one array task's jobs in turn, skipping those done. A task
+/// stops at its first failing job (the results written stay; the rest run when the task is run again).
 fn run_job(args: &RunJobArgs) -> Result<()> {
-    let index = job_index(args.job)?;
+    let Some(jobs_per_task) = args.jobs_per_task else {
+        let index = array_index(args.job, "job", "--job N")?;
+        let plan = Plan::read(&args.dir)?;
+        return run_one_job(&plan, &args.dir, index, args.quiet);
+    };
+    let task = array_index(args.task, "task", "--task T")?;
     let plan = Plan::read(&args.dir)?;
+    let tasks = Tasks::new(plan.jobs().len(), jobs_per_task)?;
+    for index in tasks.jobs_of(task)? {
+        run_one_job(&plan, &args.dir, index, args.quiet)
+            .with_context(|| format!("task {task} of {} stopped at job {index}", tasks.count()))?;
+    }
+    Ok(())
+}
+
+/// Runs job `index` of `plan` (in `dir`), unless it is done, and says so unless `quiet`.
+fn run_one_job(plan: &Plan, dir: &Path, index: usize, quiet: bool) -> Result<()> {
     let job = plan.job(index)?;
     let what = format!(
         "job {index} of {} ({} {} seed {})",
@@ -338,13 +374,13 @@ fn run_job(args: &RunJobArgs) -> Result<()> {
         job.seed
     );
     let started = Instant::now();
-    let run = plan.run_job(&args.dir, index)?;
-    if !args.quiet {
+    let run = plan.run_job(dir, index)?;
+    if !quiet {
         match run {
             JobRun::Ran(_) => outln!(
                 "{what} done in {:.1} s (wall time): {}",
                 started.elapsed().as_secs_f64(),
-                Plan::result_path(&args.dir, index).display()
+                Plan::result_path(dir, index).display()
             ),
             JobRun::AlreadyDone(_) => outln!("{what} was already done; nothing ran"),
         }
@@ -377,15 +413,29 @@ fn report(dir: &Path) -> Result<()> {
     }
 }
 
-/// `experiment status`: the plan's jobs, those done, those missing, one `name value` line each.
-fn status(dir: &Path) -> Result<()> {
+/// `experiment status`: the plan's jobs, those done, those missing, one `name value` line each; with
+/// `--jobs-per-task`, then its tasks and those holding a missing job (`missing_tasks`, in the same ranges, which
+/// are Slurm's `--array` syntax once the spaces are gone).
+fn status(args: &StatusArgs) -> Result<()> {
+    let dir = &args.dir;
     let plan = Plan::read(dir)?;
-    let collected = plan.collect(dir)?;
     let jobs = plan.jobs().len();
+    let tasks = args
+        .jobs_per_task
+        .map(|per_task| Tasks::new(jobs, per_task))
+        .transpose()?;
+    let collected = plan.collect(dir)?;
     outln!("plan {}", dir.join(PLAN_FILE).display());
     outln!("jobs {jobs}");
     outln!("done {}", jobs - collected.missing.len());
     outln!("missing {}", job_ranges(&collected.missing));
+    if let Some(tasks) = tasks {
+        outln!("tasks {}", tasks.count());
+        outln!(
+            "missing_tasks {}",
+            job_ranges(&tasks.tasks_of(&collected.missing))
+        );
+    }
     Ok(())
 }
 

@@ -255,3 +255,122 @@ fn a_plan_refuses_threads_it_would_not_use_and_is_quiet_when_told() {
     assert!(quiet.stdout.is_empty(), "--quiet prints nothing");
     assert!(dir.join("plan.json").is_file());
 }
+
+/// `run-job --jobs-per-task 2` over a plan of three jobs: two array tasks, task 0 of jobs 0 and 2 and task 1 of
+/// job 1; `status` names the tasks holding a missing job; a task runs its jobs in turn and skips those done, and
+/// the report is the one-command run's. No jobs per task, a task beyond the last and a task index beside `--job`
+/// are refused.
+#[test]
+fn array_tasks_of_several_jobs_cover_the_plan_and_give_the_one_command_experiments_files() {
+    let three: Vec<&str> = TINY.iter().copied().chain(["--method", "ga"]).collect();
+    let dir = fresh_path("plan", "tasks");
+    let dir_str = dir.to_str().unwrap();
+    let output = run(&["experiment", "plan", "--out", dir_str], &three);
+    assert!(output.status.success(), "{}", stderr(&output));
+
+    // Each refused with what is wrong: (the subcommand and its flags after DIR, a part of the message).
+    let out_of_range = "task 2 is out of range: the plan's 3 jobs make tasks 0 to 1";
+    for (flags, expected) in [
+        (
+            &["run-job", "--jobs-per-task", "0", "--task", "0"][..],
+            "at least one job",
+        ),
+        (&["status", "--jobs-per-task", "0"], "`jobs-per-task`"),
+        (
+            &["run-job", "--jobs-per-task", "2", "--task", "2"],
+            out_of_range,
+        ),
+        (
+            &["run-job", "--job", "0", "--jobs-per-task", "2"],
+            "cannot be used with",
+        ),
+        (&["run-job", "--task", "0"], "--jobs-per-task <K>"),
+    ] {
+        let (command, flags) = flags.split_first().unwrap();
+        let output = run(&["experiment", command, dir_str], flags);
+        assert!(!output.status.success(), "{command} {flags:?}");
+        assert!(stderr(&output).contains(expected), "{}", stderr(&output));
+    }
+    assert_eq!(
+        std::fs::read_dir(dir.join("jobs")).unwrap().count(),
+        0,
+        "nothing ran"
+    );
+
+    let status = |expected: &str| {
+        let output = run(
+            &["experiment", "status", dir_str, "--jobs-per-task", "2"],
+            &[],
+        );
+        assert!(output.status.success(), "{}", stderr(&output));
+        let said = String::from_utf8_lossy(&output.stdout).into_owned();
+        assert!(said.ends_with(expected), "{said}");
+    };
+    status("\njobs 3\ndone 0\nmissing 0-2\ntasks 2\nmissing_tasks 0-1\n");
+
+    let output = run(
+        &[
+            "experiment",
+            "run-job",
+            dir_str,
+            "--jobs-per-task",
+            "2",
+            "--task",
+            "1",
+        ],
+        &[],
+    );
+    assert!(output.status.success(), "{}", stderr(&output));
+    let said = String::from_utf8_lossy(&output.stdout).into_owned();
+    assert_eq!(said.lines().count(), 1, "{said}");
+    assert!(
+        said.starts_with("job 1 of 3 (episodic random_search seed 1) done in"),
+        "{said}"
+    );
+    status("\ndone 1\nmissing 0, 2\ntasks 2\nmissing_tasks 0\n");
+
+    // Task 0 as a Slurm array task: jobs 0 and 2; then once more, which skips both.
+    for expected in ["done in", "was already done"] {
+        let output = robot_client()
+            .args(["experiment", "run-job", dir_str, "--jobs-per-task", "2"])
+            .env("SLURM_ARRAY_TASK_ID", "0")
+            .output()
+            .unwrap();
+        assert!(output.status.success(), "{}", stderr(&output));
+        let said = String::from_utf8_lossy(&output.stdout).into_owned();
+        let lines: Vec<&str> = said.lines().collect();
+        assert_eq!(lines.len(), 2, "{said}");
+        assert!(
+            lines[0].starts_with("job 0 of 3 (episodic hand_written seed 1)"),
+            "{said}"
+        );
+        assert!(
+            lines[1].starts_with("job 2 of 3 (episodic ga seed 1)"),
+            "{said}"
+        );
+        assert!(lines.iter().all(|line| line.contains(expected)), "{said}");
+    }
+    status("\ndone 3\nmissing \ntasks 2\nmissing_tasks \n");
+
+    let report = run(&["experiment", "report", dir_str], &[]);
+    assert!(report.status.success(), "{}", stderr(&report));
+    let single = fresh_path("plan", "tasks-single");
+    let output = run(
+        &[
+            "experiment",
+            "--threads",
+            "2",
+            "--out",
+            single.to_str().unwrap(),
+        ],
+        &three,
+    );
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert_eq!(
+        files_where(&dir, |name| name != "timing.txt"),
+        files_where(&single, |name| name != "timing.txt"),
+        "the tasks' results and the report are the one-command run's"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(&single);
+}
