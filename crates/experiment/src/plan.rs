@@ -73,6 +73,9 @@ pub struct Job {
 pub struct Plan {
     config: ExperimentConfig,
     jobs: Vec<Job>,
+    /// Of `config` and `jobs`, computed once: every result read or written names it, and serialising the whole
+    /// plan per result made a report or a `status` of the default plan's 160 jobs take a second of CPU.
+    fingerprint: String,
 }
 
 /// What running one job did.
@@ -147,7 +150,8 @@ impl Plan {
     ///
     /// # Errors
     ///
-    /// Any error of [`ExperimentConfig::validate`].
+    /// Any error of [`ExperimentConfig::validate`]; [`ExperimentError::Plan`] should the plan not serialise (it
+    /// always does).
     pub fn new(config: &ExperimentConfig) -> Result<Plan, ExperimentError> {
         config.validate()?;
         let config = ExperimentConfig {
@@ -181,7 +185,12 @@ impl Plan {
                 }
             }
         }
-        Ok(Plan { config, jobs })
+        let fingerprint = plan_fingerprint(&config, &jobs)?;
+        Ok(Plan {
+            config,
+            jobs,
+            fingerprint,
+        })
     }
 
     /// The experiment's settings.
@@ -209,29 +218,9 @@ impl Plan {
     }
 
     /// The plan's fingerprint (16 hexadecimal digits): what a result file names to belong to it.
-    ///
-    /// # Errors
-    ///
-    /// [`ExperimentError::Plan`] should the settings not serialise (they always do).
-    pub fn fingerprint(&self) -> Result<String, ExperimentError> {
-        #[derive(Serialize)]
-        struct Covered<'a> {
-            format: &'a str,
-            format_version: u32,
-            software_version: &'a str,
-            experiment: &'a ExperimentConfig,
-            jobs: &'a [Job],
-        }
-        fingerprint_of(
-            &Covered {
-                format: PLAN_FORMAT,
-                format_version: FORMAT_VERSION,
-                software_version: SOFTWARE_VERSION,
-                experiment: &self.config,
-                jobs: &self.jobs,
-            },
-            Path::new(PLAN_FILE),
-        )
+    #[must_use]
+    pub fn fingerprint(&self) -> &str {
+        &self.fingerprint
     }
 
     /// Writes `plan.json` into `dir` (created if missing) and creates `dir/jobs/`; returns the plan file.
@@ -255,7 +244,7 @@ impl Plan {
             format: PLAN_FORMAT.into(),
             format_version: FORMAT_VERSION,
             software_version: SOFTWARE_VERSION.into(),
-            fingerprint: self.fingerprint()?,
+            fingerprint: self.fingerprint.clone(),
             job_count: self.jobs.len(),
             experiment: self.config.clone(),
             jobs: self.jobs.clone(),
@@ -290,11 +279,13 @@ impl Plan {
         check_header(&value, PLAN_FORMAT).map_err(refuse)?;
         let file: PlanFile = serde_json::from_value(value)
             .map_err(|error| refuse(format!("not a plan of this version: {error}")))?;
+        let fingerprint = plan_fingerprint(&file.experiment, &file.jobs)?;
         let plan = Plan {
             config: file.experiment,
             jobs: file.jobs,
+            fingerprint,
         };
-        if plan.fingerprint()? != file.fingerprint {
+        if plan.fingerprint != file.fingerprint {
             return Err(refuse(
                 "it was changed after `experiment plan` wrote it (its fingerprint does not match its contents); \
                  write a new plan instead of editing one"
@@ -339,7 +330,7 @@ impl Plan {
             format: RESULT_FORMAT.into(),
             format_version: FORMAT_VERSION,
             software_version: SOFTWARE_VERSION.into(),
-            plan_fingerprint: self.fingerprint()?,
+            plan_fingerprint: self.fingerprint.clone(),
             job: index,
             fingerprint: result_fingerprint(index, &outcome)?,
             outcome,
@@ -383,11 +374,10 @@ impl Plan {
         check_header(&value, RESULT_FORMAT).map_err(refuse)?;
         let file: ResultFile = serde_json::from_value(value)
             .map_err(|error| refuse(format!("not a job result of this version: {error}")))?;
-        if file.plan_fingerprint != self.fingerprint()? {
+        if file.plan_fingerprint != self.fingerprint {
             return Err(refuse(format!(
                 "it belongs to another plan (fingerprint {}, this plan's is {})",
-                file.plan_fingerprint,
-                self.fingerprint()?
+                file.plan_fingerprint, self.fingerprint
             )));
         }
         if file.job != index {
@@ -561,6 +551,28 @@ fn check_header(value: &serde_json::Value, format: &str) -> Result<(), String> {
         ));
     }
     Ok(())
+}
+
+/// The fingerprint of a plan of `config` and `jobs`.
+fn plan_fingerprint(config: &ExperimentConfig, jobs: &[Job]) -> Result<String, ExperimentError> {
+    #[derive(Serialize)]
+    struct Covered<'a> {
+        format: &'a str,
+        format_version: u32,
+        software_version: &'a str,
+        experiment: &'a ExperimentConfig,
+        jobs: &'a [Job],
+    }
+    fingerprint_of(
+        &Covered {
+            format: PLAN_FORMAT,
+            format_version: FORMAT_VERSION,
+            software_version: SOFTWARE_VERSION,
+            experiment: config,
+            jobs,
+        },
+        Path::new(PLAN_FILE),
+    )
 }
 
 /// The fingerprint of job `index`'s outcome.
