@@ -219,14 +219,22 @@ async fn viewer(
         ending = converse(&mut socket, &feed, &seat) => ending,
         _ = stop.changed() => Ending::Shutdown,
     };
-    feed.leave(seat.id);
     if let Ending::Shutdown = ending {
+        // What the learning published last may still wait for the next tick: it goes out before the close, in
+        // the grace a viewer that does not read cannot stretch.
+        let mut frames = Vec::new();
+        feed.take_frames(seat.id, &mut frames);
         let close = Message::Close(Some(CloseFrame {
             code: CloseCode::Away,
             reason: "the learning is over".into(),
         }));
-        let _ = tokio::time::timeout(CLOSE_GRACE, socket.send(close)).await;
+        let last = async {
+            write_frames(&mut socket, &mut frames).await?;
+            socket.send(close).await
+        };
+        let _ = tokio::time::timeout(CLOSE_GRACE, last).await;
     }
+    feed.leave(seat.id);
     tracing::debug!(%peer, ?ending, "a live viewer's connection ended");
 }
 
