@@ -137,29 +137,38 @@ struct Viewer {
     peer: SocketAddr,
     /// Its subscriptions: the viewer's id of each, and the channel.
     subscriptions: BTreeMap<u32, Channel>,
-    queue: VecDeque<Vec<u8>>,
-    queued_bytes: usize,
+    queue: Queue,
     sent: u64,
-    dropped: u64,
-    /// Of `dropped`, how many the log was told of.
+    /// Of `queue.dropped`, how many the log was told of.
     dropped_told: u64,
     wake: Arc<Notify>,
 }
 
-impl Viewer {
+/// A viewer's frames still to be sent, bounded in bytes.
+#[derive(Debug, Default)]
+struct Queue {
+    frames: VecDeque<Vec<u8>>,
+    bytes: usize,
+    /// Frames dropped to make room, in all.
+    dropped: u64,
+}
+
+impl Queue {
     /// Queues `frame`, dropping the oldest frames while the queue would hold more than `max_bytes` (the newest
     /// frame always stays).
     fn push(&mut self, frame: Vec<u8>, max_bytes: usize) {
-        self.queued_bytes += frame.len();
-        self.queue.push_back(frame);
-        while self.queued_bytes > max_bytes && self.queue.len() > 1 {
-            if let Some(old) = self.queue.pop_front() {
-                self.queued_bytes -= old.len();
+        self.bytes += frame.len();
+        self.frames.push_back(frame);
+        while self.bytes > max_bytes && self.frames.len() > 1 {
+            if let Some(old) = self.frames.pop_front() {
+                self.bytes -= old.len();
                 self.dropped += 1;
             }
         }
     }
+}
 
+impl Viewer {
     /// Queues the message for every subscription of `channel`; says whether the viewer's connection should be
     /// woken now, its queue having reached [`WAKE_BYTES`] (else it takes the queue on its next tick).
     fn queue_message(
@@ -169,17 +178,12 @@ impl Viewer {
         payload: &[u8],
         max_bytes: usize,
     ) -> bool {
-        let before = self.queued_bytes;
-        let subscriptions: Vec<u32> = self
-            .subscriptions
-            .iter()
-            .filter(|(_, c)| **c == channel)
-            .map(|(id, _)| *id)
-            .collect();
-        for subscription in subscriptions {
-            self.push(message_data(subscription, time_ns, payload), max_bytes);
+        let before = self.queue.bytes;
+        for (subscription, _) in self.subscriptions.iter().filter(|(_, c)| **c == channel) {
+            self.queue
+                .push(message_data(*subscription, time_ns, payload), max_bytes);
         }
-        before < WAKE_BYTES && self.queued_bytes >= WAKE_BYTES
+        before < WAKE_BYTES && self.queue.bytes >= WAKE_BYTES
     }
 }
 
@@ -261,12 +265,12 @@ impl LiveFeed {
         let mut state = self.state();
         let mut news = std::mem::take(&mut state.news);
         for viewer in state.viewers.values_mut() {
-            if viewer.dropped > viewer.dropped_told {
+            if viewer.queue.dropped > viewer.dropped_told {
                 news.push(LiveNews::Dropped {
                     peer: viewer.peer,
-                    messages: viewer.dropped - viewer.dropped_told,
+                    messages: viewer.queue.dropped - viewer.dropped_told,
                 });
-                viewer.dropped_told = viewer.dropped;
+                viewer.dropped_told = viewer.queue.dropped;
             }
         }
         news
@@ -279,15 +283,9 @@ impl LiveFeed {
         let mut totals = state.totals;
         for viewer in state.viewers.values() {
             totals.sent += viewer.sent;
-            totals.dropped += viewer.dropped;
+            totals.dropped += viewer.queue.dropped;
         }
         totals
-    }
-
-    /// How many viewers are connected now.
-    #[must_use]
-    pub fn viewers(&self) -> usize {
-        self.state().viewers.len()
     }
 
     /// Seats a new viewer from `peer`, or refuses it (`Err` says why) when the view is full.
@@ -312,10 +310,8 @@ impl LiveFeed {
             Viewer {
                 peer,
                 subscriptions: BTreeMap::new(),
-                queue: VecDeque::new(),
-                queued_bytes: 0,
+                queue: Queue::default(),
                 sent: 0,
-                dropped: 0,
                 dropped_told: 0,
                 wake: Arc::clone(&wake),
             },
@@ -362,13 +358,13 @@ impl LiveFeed {
             self.shared.subscriptions[channel.index()].fetch_add(1, Ordering::Relaxed);
             let frame = |kept: &Kept| message_data(subscription.id, kept.time_ns, &kept.payload);
             if let Some(kept) = scene.get(&channel) {
-                seated.push(frame(kept), max_bytes);
+                seated.queue.push(frame(kept), max_bytes);
             }
             for (_, kept) in history.iter().filter(|(c, _)| *c == channel) {
-                seated.push(frame(kept), max_bytes);
+                seated.queue.push(frame(kept), max_bytes);
             }
         }
-        if !seated.queue.is_empty() {
+        if !seated.queue.frames.is_empty() {
             seated.wake.notify_one();
         }
         Ok(())
@@ -406,9 +402,9 @@ impl LiveFeed {
     pub(crate) fn take_frames(&self, viewer: u64, frames: &mut Vec<Vec<u8>>) {
         let mut state = self.state();
         if let Some(seated) = state.viewers.get_mut(&viewer) {
-            seated.sent += seated.queue.len() as u64;
-            seated.queued_bytes = 0;
-            frames.extend(seated.queue.drain(..));
+            seated.sent += seated.queue.frames.len() as u64;
+            seated.queue.bytes = 0;
+            frames.extend(seated.queue.frames.drain(..));
         }
     }
 
@@ -422,11 +418,11 @@ impl LiveFeed {
             self.shared.subscriptions[channel.index()].fetch_sub(1, Ordering::Relaxed);
         }
         state.totals.sent += seated.sent;
-        state.totals.dropped += seated.dropped;
+        state.totals.dropped += seated.queue.dropped;
         state.news.push(LiveNews::Left {
             peer: seated.peer,
             sent: seated.sent,
-            dropped: seated.dropped,
+            dropped: seated.queue.dropped,
         });
     }
 }

@@ -11,7 +11,7 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use mcap::records::{MessageHeader, Metadata};
-use mcap::{Attachment, McapError, WriteOptions, Writer};
+use mcap::{Attachment, McapError, Writer};
 
 use super::paths::Keep;
 use super::records::Item;
@@ -153,16 +153,11 @@ pub fn recover(file: &Path, out: &Path) -> Result<Recovery, LogError> {
 
 /// The recovery into `created` (the new file `out`) of the log `input` (at `file`).
 fn copy(file: &Path, input: File, created: File, out: &Path) -> Result<Recovery, LogError> {
-    let options = WriteOptions::new()
-        .compression(Some(mcap::Compression::Zstd))
-        .profile("")
-        .library(concat!(
-            "robot-client ",
-            env!("CARGO_PKG_VERSION"),
-            " review --recover (mcap 0.26)"
-        ))
-        .compression_threads(0)
-        .compression_level(1);
+    let options = crate::write::write_options(concat!(
+        "robot-client ",
+        env!("CARGO_PKG_VERSION"),
+        " review --recover (mcap 0.26)"
+    ));
     let mut copy = Copy {
         writer: options.create(BufWriter::new(created))?,
         schemas: BTreeSet::new(),

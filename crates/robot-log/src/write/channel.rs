@@ -94,12 +94,6 @@ impl Channel {
             Channel::Generation => Cow::Owned(own_schema::<GenerationMessage>()),
         }
     }
-
-    /// The channel of `topic`, if the log has one.
-    #[must_use]
-    pub fn of_topic(topic: &str) -> Option<Channel> {
-        Channel::ALL.into_iter().find(|c| c.topic() == topic)
-    }
 }
 
 #[cfg(test)]
@@ -110,7 +104,8 @@ mod tests {
     fn every_channel_has_its_own_topic_and_a_schema_that_parses() {
         for (i, channel) in Channel::ALL.into_iter().enumerate() {
             assert_eq!(channel.index(), i);
-            assert_eq!(Channel::of_topic(channel.topic()), Some(channel));
+            let same_topic = Channel::ALL.iter().filter(|c| c.topic() == channel.topic());
+            assert_eq!(same_topic.count(), 1, "{}", channel.topic());
             let schema: serde_json::Value = serde_json::from_str(&channel.schema()).unwrap();
             assert_eq!(schema["type"], "object", "{}", channel.topic());
         }

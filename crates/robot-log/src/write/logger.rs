@@ -208,19 +208,12 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
     ///
     /// [`LogError::Write`] when the writer fails.
     pub fn new(writer: W, truth: G) -> Result<Self, LogError> {
-        let options = WriteOptions::new()
-            .compression(Some(mcap::Compression::Zstd))
-            .profile("")
-            .library(concat!(
-                "robot-client ",
-                env!("CARGO_PKG_VERSION"),
-                " (mcap 0.26)"
-            ))
-            // One thread: the machine's cores belong to the simulation, and the bytes stay the same run to run.
-            .compression_threads(0)
-            // zstd's fastest level: a log is written far more often than it is read, and it still compresses ~8×.
-            .compression_level(1);
-        let mut writer = options.create(writer)?;
+        let mut writer = write_options(concat!(
+            "robot-client ",
+            env!("CARGO_PKG_VERSION"),
+            " (mcap 0.26)"
+        ))
+        .create(writer)?;
         let channels = ChannelIds::register(&mut writer)?;
         Ok(McapLogger::assemble(Some(writer), channels, truth))
     }
@@ -709,6 +702,18 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
             rotation: p.orientation,
         }
     }
+}
+
+/// How our logs are written, by the learning and by `review --recover` alike, with `library` naming the writer.
+pub(crate) fn write_options(library: &'static str) -> WriteOptions {
+    WriteOptions::new()
+        .compression(Some(mcap::Compression::Zstd))
+        .profile("")
+        .library(library)
+        // One thread: the machine's cores belong to the simulation, and the bytes stay the same run to run.
+        .compression_threads(0)
+        // zstd's fastest level: a log is written far more often than it is read, and it still compresses ~8×.
+        .compression_level(1)
 }
 
 /// Serialises a configuration value to JSON text for the metadata record.

@@ -25,4 +25,5 @@ pub use self::schema::{
 };
 pub use self::threaded::ThreadedObserver;
 
+pub(crate) use self::logger::write_options;
 pub(crate) use self::scene::named_colour;
