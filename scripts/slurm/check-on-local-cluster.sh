@@ -1,9 +1,10 @@
 #!/bin/bash
-# Runs a small experiment plan on a real (single-node, local) Slurm cluster through submit.sh, in array tasks of
-# two jobs; then loses two of its results and resubmits it with submit.sh's default (one job per task for so small
-# a plan). Runs the same experiment as one command, and checks that the plan gives the same files byte for byte
-# after each submission (all but timing.txt, the one-command run's wall time). Starts the cluster itself and stops
-# it whatever happens. Used by CI:
+# Runs a small experiment plan on a real (single-node, local) Slurm cluster through submit.sh: first with its
+# default, an array of workers (one per CPU) that divide the jobs between them, each job run by exactly one; then
+# loses two results and resubmits in fixed tasks of two jobs (JOBS_PER_TASK=2), then loses one more and resubmits
+# it one job per task. Runs the same experiment as one command, and checks that the plan gives the same files
+# byte for byte after each submission (all but timing.txt, the one-command run's wall time). Starts the cluster itself and stops
+# it, and removes its temporary directory, whatever happens. Used by CI:
 #
 #   scripts/slurm/check-on-local-cluster.sh [ROBOT_CLIENT]   # default target/debug/robot-client
 set -euo pipefail
@@ -12,7 +13,7 @@ here=$(dirname "$(realpath "$0")")
 robot_client=$(realpath "${1:-target/debug/robot-client}")
 work=$(mktemp -d)
 cluster="$work/cluster"
-trap '"$here/local-cluster.sh" stop "$cluster"' EXIT
+trap '"$here/local-cluster.sh" stop "$cluster"; rm -rf "$work"' EXIT
 
 eval "$("$here/local-cluster.sh" start "$cluster")"
 export SLURM_CONF
@@ -50,10 +51,19 @@ compare() {
     echo "the plan run on Slurm ($1) gives the one-command run's files byte for byte"
 }
 
-submit_and_wait JOBS_PER_TASK=2
-compare "4 jobs in 2 tasks of 2"
+submit_and_wait -u JOBS_PER_TASK -u WORKERS
+compare "4 jobs by submit.sh's default, workers"
+ran=$(cat "$work"/slurm-output/robot-experiment-*.out | grep -c ' done in ' || true)
+if [ "$ran" -ne 4 ] || ls "$work"/plan/jobs/*.claim >/dev/null 2>&1; then
+    echo "the workers ran $ran jobs, not each of the 4 once, or left a claim file:" >&2
+    cat "$work"/slurm-output/* >&2
+    exit 1
+fi
 rm "$work/plan/jobs/job-00001.json" "$work/plan/jobs/job-00002.json"
-submit_and_wait -u JOBS_PER_TASK
-compare "jobs 1 and 2 resubmitted, submit.sh's default: one per task"
+submit_and_wait -u WORKERS JOBS_PER_TASK=2
+compare "jobs 1 and 2 resubmitted in fixed tasks of 2"
+rm "$work/plan/jobs/job-00003.json"
+submit_and_wait -u WORKERS JOBS_PER_TASK=1
+compare "job 3 resubmitted one job per task"
 echo "the Slurm tasks wrote:"
 ls "$work/slurm-output"

@@ -79,6 +79,19 @@ pub enum ExperimentError {
         /// How many jobs the plan has.
         jobs: usize,
     },
+    /// A worker could not lock a job's claim file (`run-job --worker`): the plan's filesystem may not support
+    /// file locks.
+    #[error(
+        "cannot lock {path} to claim its job (does the plan's filesystem support file locks? without them, run \
+         fixed tasks with `run-job --jobs-per-task K` instead)"
+    )]
+    Claim {
+        /// The claim file.
+        path: PathBuf,
+        /// What the system said.
+        #[source]
+        source: std::io::Error,
+    },
     /// A file could not be written.
     #[error("{path}")]
     Io {

@@ -19,7 +19,8 @@
 //!
 //! The same experiment also runs as a [`Plan`] of independent jobs (one learning and its tests each), written to
 //! a directory, run one job at a time by any machine that shares it (a Slurm job array), and merged by
-//! [`Plan::report`] into the very same files.
+//! [`Plan::report`] into the very same files; workers sharing the directory can also divide its jobs as they
+//! go ([`Plan::run_as_worker`]).
 
 mod config;
 mod error;
@@ -34,6 +35,7 @@ mod tasks;
 #[cfg(test)]
 mod tests;
 pub mod transfer;
+mod worker;
 
 pub use self::config::{Condition, Disturbance, ExperimentConfig, Method};
 pub use self::error::ExperimentError;
@@ -45,3 +47,4 @@ pub use self::plan::{
 };
 pub use self::run::run_experiment;
 pub use self::tasks::Tasks;
+pub use self::worker::WorkerSummary;

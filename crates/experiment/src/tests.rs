@@ -428,7 +428,7 @@ fn saved_simulation_learnings_give_the_same_transfer_and_other_settings_are_refu
 }
 
 /// A fresh, empty directory under the system's temporary directory.
-fn fresh_dir(name: &str) -> std::path::PathBuf {
+pub(crate) fn fresh_dir(name: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("experiment-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
@@ -461,7 +461,7 @@ fn report_files(dir: &std::path::Path) -> std::collections::BTreeMap<String, Vec
 }
 
 /// Both schedules' plain and disturbed worlds are in the jobs; the GA and the hand-written FLC, two seeds.
-fn tiny_plan_config() -> ExperimentConfig {
+pub(crate) fn tiny_plan_config() -> ExperimentConfig {
     let mut config = tiny(
         vec![Method::Ga, Method::HandWritten],
         Some(Disturbance::default()),

@@ -33,8 +33,9 @@ enum ExperimentAction {
     /// settings and seed), and run nothing.
     #[command(allow_negative_numbers = true)]
     Plan(Box<ExperimentArgs>),
-    /// Run one job of a plan (one learning and its tests), or with --jobs-per-task the jobs of one array task one
-    /// after the other, and write each result into DIR/jobs/; a job already done is skipped.
+    /// Run one job of a plan (one learning and its tests), with --jobs-per-task the jobs of one array task one
+    /// after the other, or with --worker every job no other worker holds, and write each result into DIR/jobs/;
+    /// a job already done is skipped.
     RunJob(RunJobArgs),
     /// Merge the plan's job results into results.md, the CSV files and the figures in DIR; with jobs missing, write
     /// what there is, marked partial, list the missing jobs and fail.
@@ -51,15 +52,20 @@ struct RunJobArgs {
     #[arg(value_name = "DIR")]
     dir: PathBuf,
     /// The job's index, 0 to the number of jobs − 1 [default: the SLURM_ARRAY_TASK_ID environment variable].
-    #[arg(long, value_name = "N", conflicts_with_all = ["jobs_per_task", "task"])]
+    #[arg(long, value_name = "N", conflicts_with_all = ["jobs_per_task", "task", "worker"])]
     job: Option<usize>,
     /// Run an array task of at most K jobs instead of one job: the plan's N jobs make M = ⌈N / K⌉ tasks, and
     /// task T runs jobs T, T + M, T + 2M, … one after the other (1: task T is job T).
-    #[arg(long, value_name = "K")]
+    #[arg(long, value_name = "K", conflicts_with = "worker")]
     jobs_per_task: Option<usize>,
     /// The task's index, 0 to M − 1 [default: the SLURM_ARRAY_TASK_ID environment variable].
     #[arg(long, value_name = "T", requires = "jobs_per_task")]
     task: Option<usize>,
+    /// Run as one of any number of workers sharing the plan (on this machine or on any that shares DIR): take
+    /// the next job that has no result and that no other worker holds (a lock on DIR/jobs/job-N.claim, released
+    /// when the worker ends, however it ends), run it, and go on until none is left.
+    #[arg(long)]
+    worker: bool,
     /// No progress line.
     #[arg(long, short)]
     quiet: bool,
@@ -348,6 +354,9 @@ fn array_index(given: Option<usize>, what: &str, flag: &str) -> Result<usize> {
 /// `experiment run-job`: runs one job of a plan, or one array task's jobs in turn, skipping those done. A task
 /// stops at its first failing job (the results written stay; the rest run when the task is run again).
 fn run_job(args: &RunJobArgs) -> Result<()> {
+    if args.worker {
+        return run_worker(&args.dir, args.quiet);
+    }
     let Some(jobs_per_task) = args.jobs_per_task else {
         let index = array_index(args.job, "job", "--job N")?;
         let plan = Plan::read(&args.dir)?;
@@ -359,6 +368,42 @@ fn run_job(args: &RunJobArgs) -> Result<()> {
     for index in tasks.jobs_of(task)? {
         run_one_job(&plan, &args.dir, index, args.quiet)
             .with_context(|| format!("task {task} of {} stopped at job {index}", tasks.count()))?;
+    }
+    Ok(())
+}
+
+/// `experiment run-job --worker`: runs the jobs of the plan in `dir` that no other worker holds until none is
+/// left, saying what each took and, at the end, what was left to other workers.
+fn run_worker(dir: &Path, quiet: bool) -> Result<()> {
+    let plan = Plan::read(dir)?;
+    let jobs = plan.jobs().len();
+    let summary = plan.run_as_worker(dir, &mut |job, took| {
+        if !quiet {
+            outln!(
+                "job {} of {jobs} ({} {} seed {}) done in {:.1} s (wall time): {}",
+                job.index,
+                job.condition_name,
+                job.method.name(),
+                job.seed,
+                took.as_secs_f64(),
+                Plan::result_path(dir, job.index).display()
+            );
+        }
+    })?;
+    if !quiet {
+        let held = if summary.held_elsewhere.is_empty() {
+            String::new()
+        } else {
+            format!(
+                "; jobs {} were being run by other workers",
+                job_ranges(&summary.held_elsewhere)
+            )
+        };
+        outln!(
+            "worker done: ran {} of the plan's {jobs} jobs, {} were done by others or before{held}",
+            summary.ran.len(),
+            summary.done
+        );
     }
     Ok(())
 }

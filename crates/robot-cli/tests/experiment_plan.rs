@@ -48,6 +48,33 @@ fn run(args: &[&str], extra: &[&str]) -> Output {
         .expect("the binary runs")
 }
 
+/// Reports the plan in `dir`, runs the one-command experiment of `flags` into a fresh directory named `single`,
+/// and checks that every file of both but `timing.txt` is the same (`what` names the plan's files in the
+/// failure); removes both.
+fn report_is_the_one_command_runs(dir: &Path, flags: &[&str], single: &str, what: &str) {
+    let report = run(&["experiment", "report", dir.to_str().unwrap()], &[]);
+    assert!(report.status.success(), "{}", stderr(&report));
+    let single = fresh_path("plan", single);
+    let output = run(
+        &[
+            "experiment",
+            "--threads",
+            "2",
+            "--out",
+            single.to_str().unwrap(),
+        ],
+        flags,
+    );
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert_eq!(
+        files_where(dir, |name| name != "timing.txt"),
+        files_where(&single, |name| name != "timing.txt"),
+        "{what} are the one-command run's"
+    );
+    let _ = std::fs::remove_dir_all(dir);
+    let _ = std::fs::remove_dir_all(&single);
+}
+
 #[test]
 fn plan_run_job_and_report_give_the_one_command_experiments_files() {
     let single = fresh_path("plan", "single");
@@ -352,25 +379,79 @@ fn array_tasks_of_several_jobs_cover_the_plan_and_give_the_one_command_experimen
     }
     status("\ndone 3\nmissing \ntasks 2\nmissing_tasks \n");
 
-    let report = run(&["experiment", "report", dir_str], &[]);
-    assert!(report.status.success(), "{}", stderr(&report));
-    let single = fresh_path("plan", "tasks-single");
-    let output = run(
-        &[
-            "experiment",
-            "--threads",
-            "2",
-            "--out",
-            single.to_str().unwrap(),
-        ],
+    report_is_the_one_command_runs(
+        &dir,
         &three,
+        "tasks-single",
+        "the tasks' results and the report",
     );
+}
+
+/// Three `run-job --worker` processes started at once over a plan of six jobs: each job is run by exactly one of
+/// them, none is left with a claim file, and the report is the one-command run's; a worker over the finished plan
+/// runs nothing. `--worker` beside `--job` or `--jobs-per-task` is refused.
+#[test]
+fn workers_started_at_once_divide_the_plan_and_give_the_one_command_experiments_files() {
+    let mut six: Vec<&str> = TINY.iter().copied().chain(["--method", "ga"]).collect();
+    assert_eq!(six[1..3], ["--seeds", "1"]);
+    six[2] = "2";
+    let dir = fresh_path("plan", "workers");
+    let dir_str = dir.to_str().unwrap();
+    let output = run(&["experiment", "plan", "--out", dir_str], &six);
     assert!(output.status.success(), "{}", stderr(&output));
+    for other in [&["--job", "0"][..], &["--jobs-per-task", "2"]] {
+        let output = run(&["experiment", "run-job", dir_str, "--worker"], other);
+        assert!(!output.status.success(), "{other:?}");
+        assert!(
+            stderr(&output).contains("cannot be used with"),
+            "{}",
+            stderr(&output)
+        );
+    }
+
+    let workers: Vec<_> = (0..3)
+        .map(|_| {
+            robot_client()
+                .args(["experiment", "run-job", dir_str, "--worker"])
+                .stdout(std::process::Stdio::piped())
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .expect("the binary runs")
+        })
+        .collect();
+    let mut ran = Vec::new();
+    for worker in workers {
+        let output = worker.wait_with_output().unwrap();
+        assert!(output.status.success(), "{}", stderr(&output));
+        let said = String::from_utf8_lossy(&output.stdout).into_owned();
+        let last = said.lines().last().unwrap_or_default();
+        assert!(last.starts_with("worker done: ran "), "{said}");
+        for line in said.lines().filter(|line| line.contains(" done in ")) {
+            let job: usize = line
+                .strip_prefix("job ")
+                .and_then(|rest| rest.split(' ').next())
+                .and_then(|index| index.parse().ok())
+                .unwrap_or_else(|| panic!("a job's line: {line}"));
+            ran.push(job);
+        }
+    }
+    ran.sort_unstable();
     assert_eq!(
-        files_where(&dir, |name| name != "timing.txt"),
-        files_where(&single, |name| name != "timing.txt"),
-        "the tasks' results and the report are the one-command run's"
+        ran,
+        [0, 1, 2, 3, 4, 5],
+        "every job run by exactly one worker"
     );
-    let _ = std::fs::remove_dir_all(&dir);
-    let _ = std::fs::remove_dir_all(&single);
+
+    let again = run(&["experiment", "run-job", dir_str, "--worker"], &[]);
+    assert!(again.status.success(), "{}", stderr(&again));
+    assert_eq!(
+        String::from_utf8_lossy(&again.stdout),
+        "worker done: ran 0 of the plan's 6 jobs, 6 were done by others or before\n"
+    );
+    report_is_the_one_command_runs(
+        &dir,
+        &six,
+        "workers-single",
+        "the workers' results (and no claim file) and the report",
+    );
 }

@@ -1,8 +1,9 @@
 //! The Slurm scripts in `scripts/slurm/`: they parse (`bash -n`), and `submit.sh` run against a stand-in
 //! `sbatch` (which runs each array task in turn with its `SLURM_ARRAY_TASK_ID`, then the dependent report) and a
-//! stand-in `sinfo` (one CPU) takes a plan to its complete report with the binary's real commands and flags, in
-//! array tasks of the default number of jobs, and later submissions run only the tasks holding a missing job, with
-//! that default or one job per task. A real Slurm is not needed for that and is not used.
+//! stand-in `sinfo` (one CPU) takes a plan to its complete report with the binary's real commands and flags: by
+//! default with one worker per CPU, with `WORKERS` as many as asked (never more than the jobs to do), and with
+//! `JOBS_PER_TASK` in fixed array tasks, a later submission running only the tasks holding a missing job. A real
+//! Slurm is not needed for that and is not used.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -115,14 +116,15 @@ fn submit_runs_every_job_then_the_report_and_resubmits_only_the_missing() {
         bin.display(),
         std::env::var("PATH").unwrap_or_default()
     );
-    let submit = |jobs_per_task: Option<&str>| {
+    let submit = |env: &[(&str, &str)]| {
         let mut command = Command::new("bash");
         command
             .arg(scripts().join("submit.sh"))
             .args([plan_str, "--partition=test"])
-            .env_remove("JOBS_PER_TASK");
-        if let Some(jobs_per_task) = jobs_per_task {
-            command.env("JOBS_PER_TASK", jobs_per_task);
+            .env_remove("JOBS_PER_TASK")
+            .env_remove("WORKERS");
+        for (name, value) in env {
+            command.env(name, value);
         }
         let output = command
             .env("PATH", &path)
@@ -138,14 +140,29 @@ fn submit_runs_every_job_then_the_report_and_resubmits_only_the_missing() {
         );
         String::from_utf8_lossy(&output.stdout).into_owned()
     };
-    // Six jobs on one CPU: ceil(6 / 4) = 2 jobs per task, three tasks.
-    let said = submit(None);
+    let calls = || -> Vec<String> {
+        std::fs::read_to_string(root.join("calls"))
+            .unwrap()
+            .lines()
+            .map(str::to_owned)
+            .collect()
+    };
+    let output_of =
+        |call: usize| std::fs::read_to_string(root.join(format!("job-{call}.out"))).unwrap();
+    // The jobs a task's output says it ran.
+    let ran = |output: &str| -> Vec<String> {
+        output
+            .lines()
+            .filter(|line| line.contains(" done in "))
+            .map(|line| line.split(" (").next().unwrap().to_owned())
+            .collect()
+    };
+
+    // The default: one worker per CPU of the partition (one here), which runs every job.
+    let said = submit(&[]);
+    assert!(said.contains("6 jobs, missing jobs: 0-5\n"), "{said}");
     assert!(
-        said.contains("6 jobs in 3 tasks of up to 2, missing jobs: 0-5"),
-        "{said}"
-    );
-    assert!(
-        said.contains("job array 1001: run-job --jobs-per-task 2 for tasks 0-2"),
+        said.contains("job array 1001: 1 worker (run-job --worker) for 6 jobs\n"),
         "{said}"
     );
     let sinfo = std::fs::read_to_string(root.join("sinfo-calls")).unwrap();
@@ -153,28 +170,104 @@ fn submit_runs_every_job_then_the_report_and_resubmits_only_the_missing() {
         sinfo, "--noheader --format=%C --partition=test\n",
         "the CPUs of the partition given"
     );
-    let calls = std::fs::read_to_string(root.join("calls")).unwrap();
-    let calls: Vec<&str> = calls.lines().collect();
-    assert_eq!(calls.len(), 2, "{calls:?}");
+    let calls_now = calls();
+    assert_eq!(calls_now.len(), 2, "{calls_now:?}");
     assert!(
-        calls[0].starts_with("--parsable --array=0-2 --export=ALL,ROBOT_CLIENT="),
-        "{calls:?}"
+        calls_now[0].starts_with("--parsable --array=0-0 --export=ALL,ROBOT_CLIENT="),
+        "{calls_now:?}"
     );
     assert!(
-        calls[0].contains("--partition=test"),
-        "the extra flags: {calls:?}"
+        calls_now[0].contains("--partition=test"),
+        "the extra flags: {calls_now:?}"
     );
     assert!(
-        calls[0].ends_with(&format!("experiment.sbatch {plan_str} 2")),
-        "{calls:?}"
+        calls_now[0].ends_with(&format!("experiment.sbatch {plan_str} worker")),
+        "{calls_now:?}"
     );
-    let tasks = std::fs::read_to_string(root.join("job-1.out")).unwrap();
-    let ran: Vec<&str> = tasks
-        .lines()
-        .map(|line| line.split(" (").next().unwrap())
-        .collect();
+    let worker = output_of(1);
     assert_eq!(
-        ran,
+        ran(&worker),
+        [
+            "job 0 of 6",
+            "job 1 of 6",
+            "job 2 of 6",
+            "job 3 of 6",
+            "job 4 of 6",
+            "job 5 of 6"
+        ],
+        "{worker}"
+    );
+    assert!(
+        worker
+            .contains("worker done: ran 6 of the plan's 6 jobs, 0 were done by others or before\n"),
+        "{worker}"
+    );
+    assert!(
+        calls_now[1].starts_with("--parsable --dependency=afterany:1001 "),
+        "the report waits for the whole array: {calls_now:?}"
+    );
+    assert!(calls_now[1].contains("report.sbatch"), "{calls_now:?}");
+    let report_output = output_of(2);
+    assert!(
+        report_output.contains("the report of all 6 jobs"),
+        "{report_output}"
+    );
+    assert!(plan.join("results.md").exists());
+
+    // Three results lost, three workers asked: the first (run first by the stand-in) takes all three jobs, the
+    // others find nothing left.
+    for job in [1, 3, 4] {
+        std::fs::remove_file(plan.join(format!("jobs/job-0000{job}.json"))).unwrap();
+    }
+    let said = submit(&[("WORKERS", "3")]);
+    assert!(
+        said.contains("job array 1003: 3 workers (run-job --worker) for 3 jobs\n"),
+        "{said}"
+    );
+    assert!(calls()[2].contains("--array=0-2 "), "{:?}", calls());
+    let workers = output_of(3);
+    assert_eq!(
+        ran(&workers),
+        ["job 1 of 6", "job 3 of 6", "job 4 of 6"],
+        "{workers}"
+    );
+    assert_eq!(
+        workers
+            .matches("worker done: ran 0 of the plan's 6 jobs, 6 were done")
+            .count(),
+        2,
+        "{workers}"
+    );
+    // No more workers than jobs to do.
+    std::fs::remove_file(plan.join("jobs/job-00002.json")).unwrap();
+    let said = submit(&[("WORKERS", "3")]);
+    assert!(
+        said.contains("1 worker (run-job --worker) for 1 jobs"),
+        "{said}"
+    );
+    assert!(calls()[4].contains("--array=0-0 "), "{:?}", calls());
+
+    // Fixed tasks of two jobs: six jobs make three tasks, task T runs jobs T and T + 3.
+    for job in 0..6 {
+        std::fs::remove_file(plan.join(format!("jobs/job-0000{job}.json"))).unwrap();
+    }
+    let said = submit(&[("JOBS_PER_TASK", "2")]);
+    assert!(
+        said.contains("6 jobs in 3 tasks of up to 2, missing jobs: 0-5"),
+        "{said}"
+    );
+    assert!(
+        said.contains("job array 1007: run-job --jobs-per-task 2 for tasks 0-2"),
+        "{said}"
+    );
+    assert!(
+        calls()[6].ends_with(&format!("experiment.sbatch {plan_str} 2")),
+        "{:?}",
+        calls()
+    );
+    let tasks = output_of(7);
+    assert_eq!(
+        ran(&tasks),
         [
             "job 0 of 6",
             "job 3 of 6",
@@ -185,26 +278,15 @@ fn submit_runs_every_job_then_the_report_and_resubmits_only_the_missing() {
         ],
         "task T runs jobs T and T + 3: {tasks}"
     );
-    assert!(
-        calls[1].starts_with("--parsable --dependency=afterany:1001 "),
-        "the report waits for the whole array: {calls:?}"
-    );
-    assert!(calls[1].contains("report.sbatch"), "{calls:?}");
-    let report_output = std::fs::read_to_string(root.join("job-2.out")).unwrap();
-    assert!(
-        report_output.contains("the report of all 6 jobs"),
-        "{report_output}"
-    );
-    assert!(plan.join("results.md").exists());
 
-    // A lost result: the second submission runs task 1 only, which skips job 1 and runs job 4.
+    // A lost result: the next submission in tasks of two runs task 1 only, which skips job 1 and runs job 4.
     std::fs::remove_file(plan.join("jobs/job-00004.json")).unwrap();
-    let said = submit(None);
+    let said = submit(&[("JOBS_PER_TASK", "2")]);
     assert!(
-        said.contains("job array 1003: run-job --jobs-per-task 2 for tasks 1\n"),
+        said.contains("job array 1009: run-job --jobs-per-task 2 for tasks 1\n"),
         "{said}"
     );
-    let tasks = std::fs::read_to_string(root.join("job-3.out")).unwrap();
+    let tasks = output_of(9);
     let lines: Vec<&str> = tasks.lines().collect();
     assert_eq!(lines.len(), 2, "{tasks}");
     assert!(
@@ -217,44 +299,45 @@ fn submit_runs_every_job_then_the_report_and_resubmits_only_the_missing() {
     );
     // One job per task, as asked: task 5 is job 5.
     std::fs::remove_file(plan.join("jobs/job-00005.json")).unwrap();
-    let said = submit(Some("1"));
+    let said = submit(&[("JOBS_PER_TASK", "1")]);
     assert!(
         said.contains("6 jobs in 6 tasks of up to 1, missing jobs: 5\n"),
         "{said}"
     );
     assert!(
-        said.contains("job array 1005: run-job --jobs-per-task 1 for tasks 5\n"),
+        said.contains("job array 1011: run-job --jobs-per-task 1 for tasks 5\n"),
         "{said}"
     );
-    let tasks = std::fs::read_to_string(root.join("job-5.out")).unwrap();
+    let tasks = output_of(11);
     assert_eq!(tasks.lines().count(), 1, "{tasks}");
     assert!(tasks.starts_with("job 5 of 6"), "{tasks}");
-    // No jobs per task is refused before anything is submitted.
-    let refused = Command::new("bash")
-        .arg(scripts().join("submit.sh"))
-        .arg(plan_str)
-        .env("PATH", &path)
-        .env("ROBOT_CLIENT", robot_client)
-        .env("FAKE_SBATCH_DIR", &root)
-        .env("JOBS_PER_TASK", "0")
-        .output()
-        .unwrap();
-    assert!(!refused.status.success());
-    assert!(
-        String::from_utf8_lossy(&refused.stderr).contains("at least one job"),
-        "{}",
-        String::from_utf8_lossy(&refused.stderr)
-    );
-    assert_eq!(
-        std::fs::read_to_string(root.join("calls"))
-            .unwrap()
-            .lines()
-            .count(),
-        6,
-        "nothing more submitted"
-    );
+    // No jobs per task, and no workers, are refused before anything is submitted.
+    for (name, value, says) in [
+        ("JOBS_PER_TASK", "0", "at least one job"),
+        ("WORKERS", "0", "at least 1"),
+        ("WORKERS", "two", "a whole number of workers"),
+    ] {
+        let refused = Command::new("bash")
+            .arg(scripts().join("submit.sh"))
+            .arg(plan_str)
+            .env("PATH", &path)
+            .env("ROBOT_CLIENT", robot_client)
+            .env("FAKE_SBATCH_DIR", &root)
+            .env_remove("JOBS_PER_TASK")
+            .env_remove("WORKERS")
+            .env(name, value)
+            .output()
+            .unwrap();
+        assert!(!refused.status.success(), "{name}={value}");
+        assert!(
+            String::from_utf8_lossy(&refused.stderr).contains(says),
+            "{name}={value}: {}",
+            String::from_utf8_lossy(&refused.stderr)
+        );
+    }
+    assert_eq!(calls().len(), 12, "nothing more submitted");
     // Nothing missing: only the report is submitted.
-    let said = submit(None);
+    let said = submit(&[]);
     assert!(said.contains("missing jobs: none"), "{said}");
     assert!(!said.contains("job array"), "{said}");
     let _ = std::fs::remove_dir_all(&root);
