@@ -7,9 +7,9 @@
 #
 # By default the array's tasks are workers (`run-job --worker`): each takes the next job that has no result and
 # that no other worker holds, so the tasks divide the jobs as they go and none waits on a slow one's fixed share.
-# WORKERS=W sets their number; by default W = min(J, C), J being the jobs without a result and C the partition's
-# CPUs as sinfo reports them (the partition of --partition/-p if given, else every partition; 1 when sinfo says
-# nothing): one worker per CPU, since a worker started when the others have taken every job only finds nothing
+# WORKERS=W sets their number; by default W = min(J, C), J being the jobs without a result and C the CPUs of the
+# nodes sinfo lists (those of the partition of --partition/-p if given, else of every partition, each node once;
+# 1 when sinfo says nothing): one worker per CPU, since a worker started when the others have taken every job only finds nothing
 # to do. Workers hold a job by a lock on a file in PLAN_DIR/jobs/, so the shared filesystem must support file
 # locks (NFS, GPFS and BeeGFS do; Lustre mounted with `flock`); without them they say so and stop.
 #
@@ -52,7 +52,8 @@ field() { awk -v name="$1" '$1 == name { $1 = ""; gsub(/ /, ""); print }' <<<"$2
 status=$("$robot_client" experiment status "$plan_dir")
 jobs=$(field jobs "$status")
 
-# The partition's CPUs: %C is allocated/idle/other/total CPUs, one line per partition.
+# The CPUs of the partition given (of every partition without one): one line per node and partition, `name
+# allocated/idle/other/total`, each node counted once (a node in several partitions has a line in each).
 partition_cpus() {
     local partition=() previous="" arg cpus
     for arg in "$@"; do
@@ -65,7 +66,8 @@ partition_cpus() {
         esac
         previous=$arg
     done
-    cpus=$(sinfo --noheader --format=%C "${partition[@]}" 2>/dev/null | awk -F/ '{ total += $4 } END { print total + 0 }') || cpus=0
+    cpus=$(sinfo --noheader --Node --format="%N %C" "${partition[@]}" 2>/dev/null |
+        awk '!seen[$1]++ { split($2, count, "/"); total += count[4] } END { print total + 0 }') || cpus=0
     [ "$cpus" -gt 0 ] || cpus=1
     echo "$cpus"
 }

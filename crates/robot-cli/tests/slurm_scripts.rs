@@ -40,11 +40,12 @@ fi
 echo "$((1000 + count));cluster"
 "#;
 
-/// Stands in for `sinfo --noheader --format=%C`: records its flags and says the partition has one CPU (0
-/// allocated, 1 idle, 0 other, 1 in all).
+/// Stands in for `sinfo --noheader --Node --format="%N %C"`: records its flags and lists one node of one CPU (0
+/// allocated, 1 idle, 0 other, 1 in all) in two partitions, so twice: one CPU, counted once.
 const FAKE_SINFO: &str = r#"#!/bin/bash
 echo "$*" >> "$FAKE_SBATCH_DIR/sinfo-calls"
-echo "0/1/0/1"
+echo "node1 0/1/0/1"
+echo "node1 0/1/0/1"
 "#;
 
 fn scripts() -> PathBuf {
@@ -158,7 +159,7 @@ fn submit_runs_every_job_then_the_report_and_resubmits_only_the_missing() {
             .collect()
     };
 
-    // The default: one worker per CPU of the partition (one here), which runs every job.
+    // The default: one worker per CPU of the partition (one here, on a node listed twice), which runs every job.
     let said = submit(&[]);
     assert!(said.contains("6 jobs, missing jobs: 0-5\n"), "{said}");
     assert!(
@@ -167,7 +168,7 @@ fn submit_runs_every_job_then_the_report_and_resubmits_only_the_missing() {
     );
     let sinfo = std::fs::read_to_string(root.join("sinfo-calls")).unwrap();
     assert_eq!(
-        sinfo, "--noheader --format=%C --partition=test\n",
+        sinfo, "--noheader --Node --format=%N %C --partition=test\n",
         "the CPUs of the partition given"
     );
     let calls_now = calls();
