@@ -148,6 +148,9 @@ pub struct McapLogger<W: Write + Seek, G> {
     robot: RobotId,
     sequence: u32,
     time_ns: u64,
+    /// The latest log time of any message so far: a run scored after the monitor was asked again is logged then,
+    /// not at its end, which the messages of the retry's period (a referee event) already passed.
+    latest_ns: u64,
     /// Added to the world's times to make the log's: after the monitor restarted (its clock back at 0), the
     /// log's time goes on from where it was rather than starting again within one file.
     offset_ns: u64,
@@ -233,6 +236,7 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
             robot: RobotId(0),
             sequence: 0,
             time_ns: 0,
+            latest_ns: 0,
             offset_ns: 0,
             sessions: 0,
             truth_gap: None,
@@ -352,6 +356,7 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
 
     /// Hands the message in the buffer to its sinks.
     fn write_buffer(&mut self, channel: Channel, time_ns: u64, sinks: Sinks) {
+        self.latest_ns = self.latest_ns.max(time_ns);
         if sinks.live
             && let Some(live) = &self.live
         {
@@ -895,8 +900,10 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
         // The run's times on the log's clock, as its frames are (the review finds a trajectory by them).
         message.start_time_ns += self.offset_ns;
         message.end_time_ns += self.offset_ns;
-        message.timestamp = Time::from_ns(message.end_time_ns);
-        let time_ns = message.end_time_ns;
+        // Scored at its end, or after it when the monitor missed something then and the robot stood a period
+        // longer to ask again.
+        let time_ns = message.end_time_ns.max(self.latest_ns);
+        message.timestamp = Time::from_ns(time_ns);
         self.time_ns = self.time_ns.max(time_ns);
         self.write(Channel::Run, time_ns, &message);
         self.populations.run(record);

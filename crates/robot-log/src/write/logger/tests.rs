@@ -1206,3 +1206,68 @@ fn a_damaged_attachment_stops_the_reading_there_and_says_why() {
         );
     }
 }
+
+/// A run scored after the monitor was asked again (its end at step 7, the retry's walk at step 8, in which the
+/// referee saw a bump): the run is logged when it was scored, after the bump, so the file's log times never go
+/// back, while its message still says when the run ended.
+#[test]
+fn a_run_scored_after_a_retry_is_logged_when_it_was_scored_and_says_when_it_ended() {
+    let truth = ScriptedTruth {
+        lost_at: u64::MAX,
+        connected: true,
+        asked: std::sync::Arc::default(),
+    };
+    let mut bytes = Vec::new();
+    let mut logger = McapLogger::new(Cursor::new(&mut bytes), truth).unwrap();
+    logger.on_session(&facts(0), &short_config());
+    for step in 1..=7 {
+        logger.on_control_period(&period(step));
+    }
+    logger.on_event(&robot_client::link::TimedEvent {
+        step: 8,
+        time_ns: 8 * PERIOD_NS,
+        event: sim::WorldEvent::RobotBumped {
+            robot: sim::RobotId(0),
+        },
+    });
+    let end_pose = sim::Pose::new(0.5, 0.0, 0.0);
+    let goal = nalgebra::Point2::new(1.0, 0.0);
+    logger.on_run(&robot_client::RunRecord {
+        behaviour: LearnedBehaviour::PositionReaching,
+        generation: 0,
+        individual: 0,
+        trial: 0,
+        chromosome: ga::Chromosome::new(vec![0; 27]),
+        fitness: robot_client::Fitness::at_end(end_pose, goal, 0.6, 8.0),
+        individual_fitness: None,
+        end: robot_client::RunEnd::Obstacle,
+        start_pose: None,
+        end_pose,
+        goal,
+        start_time_ns: PERIOD_NS,
+        end_time_ns: 7 * PERIOD_NS,
+    });
+    logger.finish().unwrap();
+
+    let mut last = 0;
+    let mut run = None;
+    for message in mcap::MessageStream::new(&bytes).unwrap() {
+        let message = message.unwrap();
+        assert!(
+            message.log_time >= last,
+            "{} at {} after {last}",
+            message.channel.topic,
+            message.log_time
+        );
+        last = message.log_time;
+        if message.channel.topic == topics::RUN {
+            let value: serde_json::Value = serde_json::from_slice(&message.data).unwrap();
+            run = Some((message.log_time, value));
+        }
+    }
+    let (log_time, value) = run.expect("the run is in the log");
+    assert_eq!(log_time, 8 * PERIOD_NS, "logged when it was scored");
+    assert_eq!(value["timestamp"]["sec"], 0);
+    assert_eq!(value["timestamp"]["nsec"], 8 * PERIOD_NS);
+    assert_eq!(value["end_time_ns"], 7 * PERIOD_NS, "it ended at step 7");
+}

@@ -185,7 +185,8 @@ pub struct FitnessMessage {
 /// One scored run of a learned behaviour: one evaluation of one individual (topic `/learning/run`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct RunMessage {
-    /// The simulation time at the end of the run.
+    /// The simulation time the run was scored at: its end (`end_time_ns`), or a period or two later when the
+    /// monitor missed the robot or its goal then and was asked again.
     pub timestamp: Time,
     /// `ball_chasing` or `position_reaching`.
     pub behaviour: String,
