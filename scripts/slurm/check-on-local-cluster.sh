@@ -3,8 +3,8 @@
 # default, an array of workers (one per CPU) that divide the jobs between them, each job run by exactly one; then
 # loses two results and resubmits in fixed tasks of two jobs (JOBS_PER_TASK=2), then loses one more and resubmits
 # it one job per task. Runs the same experiment as one command, and checks that the plan gives the same files
-# byte for byte after each submission (all but timing.txt, the one-command run's wall time). Starts the cluster itself and stops
-# it, and removes its temporary directory, whatever happens. Used by CI:
+# byte for byte after each submission (all but timing.txt, the one-command run's wall time). Starts the cluster
+# itself, and stops it and removes its temporary directory whatever happens. Used by CI:
 #
 #   scripts/slurm/check-on-local-cluster.sh [ROBOT_CLIENT]   # default target/debug/robot-client
 set -euo pipefail

@@ -9,9 +9,10 @@
 # that no other worker holds, so the tasks divide the jobs as they go and none waits on a slow one's fixed share.
 # WORKERS=W sets their number; by default W = min(J, C), J being the jobs without a result and C the CPUs of the
 # nodes sinfo lists (those of the partition of --partition/-p if given, else of every partition, each node once;
-# 1 when sinfo says nothing): one worker per CPU, since a worker started when the others have taken every job only finds nothing
-# to do. Workers hold a job by a lock on a file in PLAN_DIR/jobs/, so the shared filesystem must support file
-# locks (NFS, GPFS and BeeGFS do; Lustre mounted with `flock`); without them they say so and stop.
+# 1 when sinfo says nothing): one worker per CPU, since a worker started when the others have taken every job
+# only finds nothing to do. Workers hold a job by a lock on a file in PLAN_DIR/jobs/, so the shared filesystem
+# must support file locks (NFS, GPFS and BeeGFS do; Lustre mounted with `flock`); without them they say so and
+# stop.
 #
 # JOBS_PER_TASK=K instead runs fixed array tasks of up to K jobs each, for a filesystem without locks: the plan's
 # N jobs make ceil(N / K) tasks, task T running jobs T, T + M, T + 2M, … (M tasks), and only the tasks holding a
@@ -46,11 +47,12 @@ if [ -n "${WORKERS:-}" ]; then
     fi
 fi
 
-# `status` checks the plan (version, fingerprint) and prints `jobs N`, `done D` and `missing 0-2, 5` lines, and with --jobs-per-task also `tasks M` and `missing_tasks 0-1, 3` (the tasks holding a
-# missing job).
+# `status` checks the plan (version, fingerprint) and prints `jobs N`, `done D` and `missing 0-2, 5` lines, and
+# with --jobs-per-task also `tasks M` and `missing_tasks 0-1, 3` (the tasks holding a missing job).
 field() { awk -v name="$1" '$1 == name { $1 = ""; gsub(/ /, ""); print }' <<<"$2"; }
-status=$("$robot_client" experiment status "$plan_dir")
+status=$("$robot_client" experiment status "$plan_dir" ${JOBS_PER_TASK:+--jobs-per-task "$JOBS_PER_TASK"})
 jobs=$(field jobs "$status")
+missing=$(field missing "$status")
 
 # The CPUs of the partition given (of every partition without one): one line per node and partition, `name
 # allocated/idle/other/total`, each node counted once (a node in several partitions has a line in each).
@@ -75,9 +77,7 @@ partition_cpus() {
 dependency=()
 if [ -n "${JOBS_PER_TASK:-}" ]; then
     jobs_per_task=$JOBS_PER_TASK
-    status=$("$robot_client" experiment status "$plan_dir" --jobs-per-task "$jobs_per_task")
     tasks=$(field tasks "$status")
-    missing=$(field missing "$status")
     missing_tasks=$(field missing_tasks "$status")
     echo "$plan_dir: $jobs jobs in $tasks tasks of up to $jobs_per_task, missing jobs: ${missing:-none}"
     if [ -n "$missing_tasks" ]; then
@@ -90,7 +90,6 @@ if [ -n "${JOBS_PER_TASK:-}" ]; then
         dependency=(--dependency="afterany:$array_id")
     fi
 else
-    missing=$(field missing "$status")
     missing_count=$((jobs - $(field done "$status")))
     echo "$plan_dir: $jobs jobs, missing jobs: ${missing:-none}"
     if [ "$missing_count" -gt 0 ]; then
