@@ -8,7 +8,7 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand, ValueEnum};
 use experiment::{
-    Disturbance, ExperimentConfig, JobRun, MISSING_FILE, Method, PLAN_FILE, Plan, SeedOutcome,
+    Disturbance, ExperimentConfig, Job, JobRun, MISSING_FILE, Method, PLAN_FILE, Plan, SeedOutcome,
     Tasks, job_ranges,
 };
 use robot_client::{LearningConfig, Schedule};
@@ -379,15 +379,7 @@ fn run_worker(dir: &Path, quiet: bool) -> Result<()> {
     let jobs = plan.jobs().len();
     let summary = plan.run_as_worker(dir, &mut |job, took| {
         if !quiet {
-            outln!(
-                "job {} of {jobs} ({} {} seed {}) done in {:.1} s (wall time): {}",
-                job.index,
-                job.condition_name,
-                job.method.name(),
-                job.seed,
-                took.as_secs_f64(),
-                Plan::result_path(dir, job.index).display()
-            );
+            outln!("{}", job_done(job, jobs, dir, took));
         }
     })?;
     if !quiet {
@@ -411,26 +403,39 @@ fn run_worker(dir: &Path, quiet: bool) -> Result<()> {
 /// Runs job `index` of `plan` (in `dir`), unless it is done, and says so unless `quiet`.
 fn run_one_job(plan: &Plan, dir: &Path, index: usize, quiet: bool) -> Result<()> {
     let job = plan.job(index)?;
-    let what = format!(
-        "job {index} of {} ({} {} seed {})",
-        plan.jobs().len(),
-        job.condition_name,
-        job.method.name(),
-        job.seed
-    );
+    let jobs = plan.jobs().len();
     let started = Instant::now();
     let run = plan.run_job(dir, index)?;
     if !quiet {
         match run {
-            JobRun::Ran(_) => outln!(
-                "{what} done in {:.1} s (wall time): {}",
-                started.elapsed().as_secs_f64(),
-                Plan::result_path(dir, index).display()
-            ),
-            JobRun::AlreadyDone(_) => outln!("{what} was already done; nothing ran"),
+            JobRun::Ran(_) => outln!("{}", job_done(job, jobs, dir, started.elapsed())),
+            JobRun::AlreadyDone(_) => {
+                outln!("{} was already done; nothing ran", job_name(job, jobs));
+            }
         }
     }
     Ok(())
+}
+
+/// A job of a plan of `jobs` jobs as the progress lines name it: `job 3 of 160 (episodic ga seed 4)`.
+fn job_name(job: &Job, jobs: usize) -> String {
+    format!(
+        "job {} of {jobs} ({} {} seed {})",
+        job.index,
+        job.condition_name,
+        job.method.name(),
+        job.seed
+    )
+}
+
+/// The progress line of a job of the plan in `dir` that ran and took `took`: its name, its time, its result file.
+fn job_done(job: &Job, jobs: usize, dir: &Path, took: std::time::Duration) -> String {
+    format!(
+        "{} done in {:.1} s (wall time): {}",
+        job_name(job, jobs),
+        took.as_secs_f64(),
+        Plan::result_path(dir, job.index).display()
+    )
 }
 
 /// `experiment report`: merges the results there are; fails, after writing them, when jobs are missing.
