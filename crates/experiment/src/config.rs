@@ -22,7 +22,7 @@ pub enum Method {
     /// Random search: every individual a uniformly random chromosome (the GA with p_c 0, p_m 1 and no elite, so
     /// no offspring inherits anything); the best ever is kept.
     RandomSearch,
-    /// The hand-written FLC ([`hand_written_consequents`](crate::hand_written_consequents)), run as many times as the others are evaluated.
+    /// The hand-written FLC ([`hand_written_consequents`](robot_client::layers::behaviour::hand_written_consequents)), run as many times as the others are evaluated.
     HandWritten,
 }
 

@@ -25,7 +25,6 @@
 mod config;
 mod error;
 mod figures;
-mod hand_written;
 mod mann_whitney;
 mod outcome;
 mod plan;
@@ -39,7 +38,6 @@ mod worker;
 
 pub use self::config::{Condition, Disturbance, ExperimentConfig, Method};
 pub use self::error::ExperimentError;
-pub use self::hand_written::hand_written_consequents;
 pub use self::mann_whitney::MannWhitney;
 pub use self::outcome::{BehaviourOutcome, ExperimentResults, RunEnds, SeedOutcome};
 pub use self::plan::{

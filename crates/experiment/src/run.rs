@@ -9,10 +9,10 @@ use sim::{World, WorldConfig};
 
 use crate::config::{ExperimentConfig, Method};
 use crate::error::ExperimentError;
-use crate::hand_written::hand_written_consequents;
 use crate::outcome::{BehaviourOutcome, ExperimentResults, RunEndTally, RunEnds, SeedOutcome};
 use crate::plan::{Job, Plan};
 use robot_client::app::{TestOptions, TestReport, test_controller};
+use robot_client::layers::behaviour::hand_written_consequents;
 use robot_client::layers::behaviour::{Behaviours, LearnedBehaviour, RunEnd};
 use robot_client::learning::{Evaluation, FitnessMemory, Learner, LearningConfig, LearningState};
 use robot_client::link::{LocalLink, WorldLink};

@@ -5,6 +5,7 @@ use sim::WorldConfig;
 
 use super::*;
 use crate::run::run_from_starts;
+use robot_client::layers::behaviour::hand_written_consequents;
 use robot_client::{Behaviours, EpisodeStarts, LearnedBehaviour, LearningConfig, Schedule};
 
 /// Two seeds, two generations of four, a 4 s maximum run time, four test starts, both schedules.

@@ -281,6 +281,46 @@ impl Engine {
         Ok(&self.history[start..])
     }
 
+    /// Replaces the current generation, before any of it was evaluated, by `chromosomes`: a
+    /// learner that chooses its candidates by other means (a search in a fitted model) keeps the
+    /// engine's bookkeeping of generations, statistics and history.
+    ///
+    /// # Errors
+    ///
+    /// [`GaError::AlreadyEvaluated`] when an individual of the current generation already has a
+    /// fitness (for the first such one); otherwise as [`Engine::with_population`]. A refused
+    /// replacement changes nothing.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use ga::{Chromosome, Engine, GaConfig};
+    ///
+    /// let config = GaConfig { population_size: 2, ..GaConfig::default() };
+    /// let mut engine = Engine::new(config, 3, 2, 1).unwrap();
+    /// let chosen = vec![Chromosome::new(vec![1, 1, 1]); 2];
+    /// engine.replace_population(chosen.clone()).unwrap();
+    /// assert_eq!(engine.population(), &chosen[..]);
+    /// engine.tell(0, 0.5).unwrap();
+    /// assert!(engine.replace_population(chosen).is_err());
+    /// ```
+    pub fn replace_population(&mut self, chromosomes: Vec<Chromosome>) -> Result<(), GaError> {
+        if let Some(index) = self.fitness.iter().position(Option::is_some) {
+            return Err(GaError::AlreadyEvaluated {
+                index,
+                generation: self.generation,
+            });
+        }
+        check_population(
+            &self.config,
+            self.gene_count,
+            self.allele_count,
+            &chromosomes,
+        )?;
+        self.population = chromosomes;
+        Ok(())
+    }
+
     /// Returns the current generation's number, counting from 0 (= the number of closed
     /// generations).
     #[must_use]

@@ -7,7 +7,7 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use nalgebra::Point2;
 use robot_client::app::{Pace, Pacer};
-use robot_client::learning::SeedPopulation;
+use robot_client::learning::{CalibratedConfig, Method, SeedPopulation};
 use robot_client::{
     Behaviours, LearnOptions, LearnedBehaviour, LearningConfig, Schedule, learn, learn_logged,
 };
@@ -52,6 +52,15 @@ impl From<LogDetailArg> for LogDetail {
     }
 }
 
+/// The `--method` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum MethodArg {
+    /// The paper's GA.
+    Ga,
+    /// The calibrated learning: fit the motion model, learn in it, deploy when not worse.
+    Calibrated,
+}
+
 #[derive(Debug, Clone, Args)]
 pub(crate) struct LearnArgs {
     #[command(flatten)]
@@ -61,6 +70,11 @@ pub(crate) struct LearnArgs {
     seed: u64,
     #[command(flatten)]
     ga: GaArgs,
+    /// How the controllers are chosen: `ga`, the paper's GA (every run evaluates an individual), or `calibrated`:
+    /// the robot fits its own motion model from the monitor's frames, learns in that model, and deploys what it
+    /// learned when its on-line runs do not score worse (docs/calibration.md).
+    #[arg(long, value_enum, default_value_t = MethodArg::Ga)]
+    method: MethodArg,
     /// How runs follow one another.
     #[arg(long, value_enum, default_value_t = ScheduleArg::Alternating)]
     schedule: ScheduleArg,
@@ -157,6 +171,10 @@ impl LearnArgs {
             },
             detection_retries: self.detection_retries,
             behaviours,
+            method: match self.method {
+                MethodArg::Ga => Method::Ga,
+                MethodArg::Calibrated => Method::Calibrated(CalibratedConfig::default()),
+            },
             ..defaults
         };
         let mut config = self.ga.apply(config);

@@ -17,6 +17,7 @@
 //! `experiment` crate, the command line the `robot-cli` package: none of them is reachable from here.
 
 pub mod app;
+pub mod calibration;
 pub mod layers;
 pub mod learning;
 pub mod link;

@@ -10,8 +10,8 @@ use sim::{World, WorldConfig};
 
 use super::config::{TransferCondition, TransferConfig};
 use crate::error::ExperimentError;
-use crate::hand_written::hand_written_consequents;
 use crate::run::{run_from_starts, run_jobs, tested_chromosome};
+use robot_client::layers::behaviour::hand_written_consequents;
 use robot_client::layers::behaviour::{Behaviours, LearnedBehaviour, PerBehaviour};
 use robot_client::learning::{
     Evaluation, Learner, LearningConfig, LearningState, LearningSummary, NoopObserver, SeedKind,

@@ -3,6 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
+use super::InModel;
 use crate::error::ClientError;
 use crate::learning::{
     Checkpoint, Learner, LearningConfig, LearningObserver, LearningState, LearningSummary,
@@ -198,8 +199,12 @@ fn run_learner<O: LearningObserver>(
     directory: RunDirectory,
     stop_after_runs: Option<u64>,
 ) -> Result<(Result<LearningSummary, ClientError>, O), ClientError> {
+    let in_model = (!config.method.is_ga()).then(|| InModel::for_learning(&config));
     let mut learner = Learner::new(config, state, body, monitor, observer, Some(directory))?
         .stop_after_runs(stop_after_runs);
+    if let Some(in_model) = in_model {
+        learner = learner.with_model_learning(Box::new(in_model?));
+    }
     let summary = learner.run();
     Ok((summary, learner.into_observer()))
 }

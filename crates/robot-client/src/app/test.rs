@@ -76,7 +76,7 @@ pub fn test_controller(options: &TestOptions) -> Result<TestReport, ClientError>
     })
 }
 
-fn run_test(
+pub(crate) fn run_test(
     options: &TestOptions,
     body: &mut dyn Body,
     monitor: &mut dyn Monitor,

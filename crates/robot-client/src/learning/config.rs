@@ -6,6 +6,7 @@ use nalgebra::Point2;
 use serde::{Deserialize, Serialize};
 
 use super::{Evaluation, SeedPopulation, check_fits};
+use crate::calibration::ModelSearch;
 use crate::error::ClientError;
 use crate::layers::behaviour::{Behaviours, BehavioursFile, LearnedBehaviour, Nearness};
 use crate::layers::{AvoidConfig, SearchConfig};
@@ -115,6 +116,68 @@ pub struct LearningConfig {
     /// came from.
     #[serde(default)]
     pub seed_population: Option<SeedPopulation>,
+    /// How the learned behaviours' controllers are chosen: the paper's GA (the default, left out of a saved
+    /// configuration so that it reads as before) or the calibrated learning.
+    #[serde(default, skip_serializing_if = "Method::is_ga")]
+    pub method: Method,
+}
+
+/// How the learned behaviours' controllers are chosen.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// The paper's GA: every run evaluates an individual, the generation is bred from their fitness.
+    #[default]
+    Ga,
+    /// The calibrated learning (off the paper's path): the robot fits its own motion model from the monitor's
+    /// frames, learns the consequents in that model, and deploys what it learned when its on-line runs do not
+    /// score worse than the controller in use.
+    Calibrated(CalibratedConfig),
+}
+
+impl Method {
+    /// Whether this is the paper's GA.
+    #[must_use]
+    pub fn is_ga(&self) -> bool {
+        matches!(self, Method::Ga)
+    }
+}
+
+/// The settings of the calibrated learning.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CalibratedConfig {
+    /// Control periods the calibration walk spends on each walking command before the first run (30: 3 s each, 18
+    /// s in all), so that the first model knows every command, also those the first controllers rarely send.
+    pub walk_periods: u32,
+    /// After which of a behaviour's generations (counted from 1) the model is fitted again from everything seen so
+    /// far and the behaviour learned in it again (from the controller in use).
+    pub refits: Vec<usize>,
+    /// The first search, before any on-line run, from the GA's first random individual.
+    pub first_search: ModelSearch,
+    /// Every later search, from the controller in use.
+    pub search: ModelSearch,
+}
+
+impl Default for CalibratedConfig {
+    fn default() -> Self {
+        CalibratedConfig {
+            walk_periods: 30,
+            refits: vec![1, 2, 4, 8, 16],
+            first_search: ModelSearch {
+                starts: 30,
+                first_seed: 5_000_000,
+                max_sweeps: 4,
+                threads: 2,
+            },
+            search: ModelSearch {
+                starts: 100,
+                first_seed: 6_000_000,
+                max_sweeps: 2,
+                threads: 2,
+            },
+        }
+    }
 }
 
 impl Default for LearningConfig {
@@ -138,6 +201,7 @@ impl Default for LearningConfig {
             behaviours: Behaviours::paper_default().file().clone(),
             evaluation: Evaluation::Paper,
             seed_population: None,
+            method: Method::Ga,
         }
     }
 }

@@ -12,10 +12,11 @@ use sim::{OnboardReadings, Pose, WalkingCommand};
 use super::episode::{random_start, shared_start_rng};
 use super::run_end::{detect_end, robot_pose};
 use super::{
-    Checkpoint, ControlPeriodRecord, DiscardedRun, EpisodeStarts, Evaluation, Fitness,
-    LearningConfig, LearningObserver, LearningState, LearningSummary, RunDirectory, RunRecord,
-    Schedule, TransitionRecord,
+    CalibratedConfig, Checkpoint, ControlPeriodRecord, DiscardedRun, EpisodeStarts, Evaluation,
+    Fitness, LearningConfig, LearningObserver, LearningState, LearningSummary, Method, RefitRecord,
+    RunDirectory, RunRecord, Schedule, TransitionRecord, model_world,
 };
+use crate::calibration::{ModelLearning, ModelSearch};
 use crate::error::ClientError;
 use crate::layers::behaviour::{Behaviours, LearnedBehaviour, PerBehaviour, RunEnd, Situation};
 use crate::layers::{CognitionState, Predicates, homing_command, obstacle_found, transition};
@@ -80,6 +81,8 @@ pub struct Learner<B, M, O> {
     stop_after_runs: Option<u64>,
     runs_this_process: u64,
     time_ns: u64,
+    /// The calibrated learning's search in its model.
+    model_learning: Option<Box<dyn ModelLearning>>,
 }
 
 impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
@@ -117,6 +120,7 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
             stop_after_runs: None,
             runs_this_process: 0,
             time_ns: 0,
+            model_learning: None,
         })
     }
 
@@ -125,6 +129,14 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
     #[must_use]
     pub fn stop_after_runs(mut self, runs: Option<u64>) -> Self {
         self.stop_after_runs = runs;
+        self
+    }
+
+    /// Gives the calibrated learning its search in the fitted model (see `app::InModel`); the paper's GA does not
+    /// use it.
+    #[must_use]
+    pub fn with_model_learning(mut self, model_learning: Box<dyn ModelLearning>) -> Self {
+        self.model_learning = Some(model_learning);
         self
     }
 
@@ -165,6 +177,12 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
         }
         // Before the first checkpoint: a learning refused here writes nothing.
         self.config.check_pitch(&self.monitor.session().pitch)?;
+        if !self.config.method.is_ga() && self.model_learning.is_none() {
+            return Err(ClientError::InvalidConfig {
+                field: "method",
+                reason: "the calibrated learning needs a search in its model (Learner::with_model_learning)".into(),
+            });
+        }
         self.state.robot = Some(self.body.robot());
         self.saved.robot = self.state.robot;
         self.observer
@@ -208,6 +226,14 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
     fn run_periods(&mut self) -> Result<bool, ClientError> {
         let mut sensed = self.body.sense()?;
         self.time_ns = sensed.time_ns;
+        if let Method::Calibrated(calibrated) = &self.config.method
+            && self.state.calibration.as_ref().is_some_and(|c| !c.walked)
+        {
+            let calibrated = calibrated.clone();
+            sensed = self.calibration_walk(&calibrated)?;
+            self.learn_in_model(&calibrated.first_search)?;
+            self.checkpoint()?;
+        }
         loop {
             if self.state.is_finished(self.config.generations) {
                 return Ok(true);
@@ -258,6 +284,9 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
             }
         };
         let robot = self.body.robot();
+        if let Some(calibration) = &mut self.state.calibration {
+            calibration.recorder.interrupt();
+        }
         self.monitor.place_robot(robot, start)?;
         self.monitor.place_ball(ball)?;
         // The robot put the ball there itself, so that is where it looks first.
@@ -319,12 +348,16 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
             && readings.ball.is_none()
             && self.state.search.needs_pose();
         let mut monitor_pose = None;
-        if before == CognitionState::PositionReaching || searching_on {
+        let calibrating = self.state.calibration.is_some();
+        if before == CognitionState::PositionReaching || searching_on || calibrating {
             let observation = self.monitor.positions()?;
             monitor_pose = robot_pose(&observation, self.body.robot());
             if monitor_pose.is_some() {
                 self.state.pose_estimate = monitor_pose;
             }
+        }
+        if let Some(calibration) = &mut self.state.calibration {
+            calibration.period(command, readings.bumped, monitor_pose);
         }
         self.state.search.observe(&readings, monitor_pose);
         let predicates = self.predicates(before, &readings, sensed.time_ns);
@@ -487,6 +520,10 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
         sensed: &mut Sensed,
     ) -> Result<RunOutcome, ClientError> {
         let end_time_ns = sensed.time_ns;
+        if let Some(calibration) = &mut self.state.calibration {
+            // The end's detection walks periods it does not record.
+            calibration.recorder.interrupt();
+        }
         let Some(candidate) = run.candidate.take() else {
             // A stand-in run of a behaviour that is not learning: nothing to score.
             self.advance_target(run.behaviour);
@@ -555,6 +592,9 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
                 self.state.fitness_memory[run.behaviour].add(&candidate.chromosome, fitness.value);
             individual_fitness = individual_fitness.map(|_| mean);
         }
+        if let Some(calibration) = &mut self.state.calibration {
+            calibration.tally(run.behaviour, candidate.chromosome.genes(), fitness.value);
+        }
         let engine = self.state.engine_mut(run.behaviour).ok_or_else(|| {
             ClientError::Protocol("a learning run of a behaviour without a GA".into())
         })?;
@@ -597,16 +637,159 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
             end_time_ns,
         });
         if let Some(stats) = closed {
+            let mut kept = stats.best_chromosome.clone();
+            if let Method::Calibrated(calibrated) = &self.config.method {
+                let calibrated = calibrated.clone();
+                kept =
+                    self.close_calibrated_generation(run.behaviour, stats.generation, &calibrated)?;
+            }
             if let (Some(directory), Some(history)) = (&self.directory, history) {
-                let controller = self
-                    .behaviours
-                    .controller(run.behaviour, stats.best_chromosome.genes())?;
+                let controller = self.behaviours.controller(run.behaviour, kept.genes())?;
                 directory.write_controller(run.behaviour, stats.generation, &controller)?;
                 directory.write_history(run.behaviour, &history)?;
             }
             self.observer.on_generation(run.behaviour, &stats);
         }
         Ok(())
+    }
+
+    /// The calibrated learning's walk before its first run: every walking command in turn for the configured
+    /// periods, the monitor asked after each; then the first fit.
+    fn calibration_walk(&mut self, calibrated: &CalibratedConfig) -> Result<Sensed, ClientError> {
+        let period_ns = self.monitor.session().control_period_ns;
+        let robot = self.body.robot();
+        let mut sensed = self.body.sense()?;
+        for command in WalkingCommand::ALL {
+            for _ in 0..calibrated.walk_periods {
+                sensed = self.walk(command)?;
+                self.state.time.calibration_walk_ns += period_ns;
+                let pose = robot_pose(&self.monitor.positions()?, robot);
+                if let Some(calibration) = &mut self.state.calibration {
+                    calibration.period(command, sensed.readings.bumped, pose);
+                }
+                self.observer.on_control_period(&ControlPeriodRecord {
+                    step: sensed.step,
+                    time_ns: sensed.time_ns,
+                    behaviour: self.state.cognition.behaviour(),
+                    inputs: Vec::new(),
+                    command,
+                    readings: sensed.readings,
+                    monitor_pose: pose,
+                });
+            }
+        }
+        if let Some(calibration) = &mut self.state.calibration {
+            calibration.walked = true;
+            calibration.recorder.interrupt();
+        }
+        // The heuristics start from where the walk left the robot.
+        self.state.pose_estimate = robot_pose(&self.monitor.positions()?, robot);
+        Ok(sensed)
+    }
+
+    /// Fits the model again and learns every behaviour still learning in it, with `search`: from the GA's first
+    /// random individual the first time, from the deployed controller after.
+    fn learn_in_model(&mut self, search: &ModelSearch) -> Result<(), ClientError> {
+        for behaviour in LearnedBehaviour::ALL {
+            if self.state.is_learning(behaviour, self.config.generations) {
+                self.refit_and_search(behaviour, 0, search)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Fits the model from every window so far, searches `behaviour` in it from the deployed controller (or the
+    /// GA's first individual), takes in what it found, and sets the behaviour's next generation.
+    fn refit_and_search(
+        &mut self,
+        behaviour: LearnedBehaviour,
+        generation: usize,
+        search: &ModelSearch,
+    ) -> Result<(), ClientError> {
+        let period_ns = self.monitor.session().control_period_ns;
+        let population_size = self.config.ga.population_size;
+        let Some(calibration) = &mut self.state.calibration else {
+            return Ok(());
+        };
+        let fitted = calibration.refit(period_ns).clone();
+        let world = model_world(self.monitor.session(), &fitted);
+        let from = match &calibration.behaviours[behaviour].deployed {
+            Some(deployed) => deployed.clone(),
+            None => self
+                .state
+                .engine(behaviour)
+                .map(|engine| engine.population()[0].genes().to_vec())
+                .ok_or_else(|| {
+                    ClientError::Protocol("a calibrated behaviour without a GA".into())
+                })?,
+        };
+        let model_learning =
+            self.model_learning
+                .as_mut()
+                .ok_or_else(|| ClientError::InvalidConfig {
+                    field: "method",
+                    reason: "the calibrated learning needs a search in its model".into(),
+                })?;
+        let outcome = model_learning.learn(&world, behaviour, &from, search)?;
+        let Some(calibration) = &mut self.state.calibration else {
+            return Ok(());
+        };
+        let challenger = calibration.searched(behaviour, &outcome);
+        tracing::info!(
+            %behaviour,
+            generation,
+            model_success = outcome.score.success_rate(),
+            model_runs = outcome.runs,
+            challenger,
+            "learned in the fitted model"
+        );
+        let population = calibration.population(behaviour, population_size);
+        if let (Some(population), Some(engine)) = (population, self.state.engine_mut(behaviour)) {
+            engine.replace_population(population)?;
+        }
+        self.observer.on_refit(&RefitRecord {
+            behaviour,
+            generation,
+            time_ns: self.time_ns,
+            fitted,
+            outcome,
+            challenger,
+        });
+        Ok(())
+    }
+
+    /// Closes a generation of the calibrated learning: the challenger is deployed if its runs did not score worse,
+    /// the model fitted again and the behaviour learned again if this generation is one of the refits, and the next
+    /// generation set. Gives the deployed controller, which is the generation's controller file.
+    fn close_calibrated_generation(
+        &mut self,
+        behaviour: LearnedBehaviour,
+        generation: usize,
+        calibrated: &CalibratedConfig,
+    ) -> Result<ga::Chromosome, ClientError> {
+        let population_size = self.config.ga.population_size;
+        let done = generation + 1;
+        if let Some(calibration) = &mut self.state.calibration {
+            let replaced = calibration.decide(behaviour);
+            tracing::debug!(%behaviour, generation, replaced, "calibrated generation closed");
+        }
+        if calibrated.refits.contains(&done) && done < self.config.generations {
+            self.refit_and_search(behaviour, done, &calibrated.search)?;
+        } else if let Some(calibration) = &self.state.calibration {
+            let population = calibration.population(behaviour, population_size);
+            if let (Some(population), Some(engine)) = (population, self.state.engine_mut(behaviour))
+            {
+                engine.replace_population(population)?;
+            }
+        }
+        self.state
+            .calibration
+            .as_ref()
+            .and_then(|c| c.behaviours[behaviour].deployed.clone())
+            .map(ga::Chromosome::new)
+            .ok_or_else(|| {
+                ClientError::Protocol("a calibrated generation without a controller".into())
+            })
     }
 
     fn advance_target(&mut self, behaviour: LearnedBehaviour) {

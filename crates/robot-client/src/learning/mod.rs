@@ -2,6 +2,7 @@
 //! fitness from the monitor's positions, everything that resumes checkpointed after every run, and what happens
 //! told to a [`LearningObserver`].
 
+mod calibrated;
 mod checkpoint;
 mod config;
 mod episode;
@@ -17,10 +18,13 @@ mod state;
 mod summary;
 mod time_budget;
 
+pub use self::calibrated::{
+    CalibratedBehaviour, CalibrationState, RefitRecord, Tally, model_world,
+};
 pub use self::checkpoint::Checkpoint;
 pub use self::config::{
-    EpisodeStarts, LearningConfig, MAX_DETECTION_RETRIES, MAX_GENERATIONS, MAX_POPULATION,
-    MAX_RUN_TIME_S, MAX_RUNS_PER_INDIVIDUAL, Schedule, default_targets,
+    CalibratedConfig, EpisodeStarts, LearningConfig, MAX_DETECTION_RETRIES, MAX_GENERATIONS,
+    MAX_POPULATION, MAX_RUN_TIME_S, MAX_RUNS_PER_INDIVIDUAL, Method, Schedule, default_targets,
 };
 pub use self::evaluation::{Evaluation, FitnessMemory, Remembered};
 pub use self::fitness::{FITNESS_DISTANCE_MM, Fitness};

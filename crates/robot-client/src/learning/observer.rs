@@ -5,7 +5,8 @@ use ga::GenerationStats;
 use monitor_server::protocol::SessionFacts;
 
 use super::{
-    ControlPeriodRecord, DiscardedRun, LearningConfig, LearningSummary, RunRecord, TransitionRecord,
+    ControlPeriodRecord, DiscardedRun, LearningConfig, LearningSummary, RefitRecord, RunRecord,
+    TransitionRecord,
 };
 use crate::layers::behaviour::LearnedBehaviour;
 use crate::link::TimedEvent;
@@ -26,6 +27,8 @@ pub trait LearningObserver {
     fn on_discarded_run(&mut self, _record: &DiscardedRun) {}
     /// A generation of a learned behaviour closed.
     fn on_generation(&mut self, _behaviour: LearnedBehaviour, _stats: &GenerationStats) {}
+    /// The calibrated learning fitted its model again and learned a behaviour in it.
+    fn on_refit(&mut self, _record: &RefitRecord) {}
     /// The learning finished or stopped; the summary says which.
     fn on_finish(&mut self, _summary: &LearningSummary) {}
 }
@@ -73,6 +76,11 @@ impl<O: LearningObserver> LearningObserver for Option<O> {
             observer.on_generation(behaviour, stats);
         }
     }
+    fn on_refit(&mut self, record: &RefitRecord) {
+        if let Some(observer) = self {
+            observer.on_refit(record);
+        }
+    }
     fn on_finish(&mut self, summary: &LearningSummary) {
         if let Some(observer) = self {
             observer.on_finish(summary);
@@ -109,6 +117,10 @@ impl<A: LearningObserver, B: LearningObserver> LearningObserver for (A, B) {
     fn on_generation(&mut self, behaviour: LearnedBehaviour, stats: &GenerationStats) {
         self.0.on_generation(behaviour, stats);
         self.1.on_generation(behaviour, stats);
+    }
+    fn on_refit(&mut self, record: &RefitRecord) {
+        self.0.on_refit(record);
+        self.1.on_refit(record);
     }
     fn on_finish(&mut self, summary: &LearningSummary) {
         self.0.on_finish(summary);

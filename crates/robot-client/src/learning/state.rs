@@ -8,7 +8,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use sim::{BallSighting, Pose, RobotId};
 
-use super::{FitnessMemory, LearningConfig, TimeBudget};
+use super::{CalibrationState, FitnessMemory, LearningConfig, TimeBudget};
 use crate::error::ClientError;
 use crate::layers::behaviour::{Behaviours, LearnedBehaviour, PerBehaviour};
 use crate::layers::{BallSearching, CognitionState, ObstacleAvoiding};
@@ -54,6 +54,10 @@ pub struct LearningState {
     /// With the noise-robust evaluation: every run's fitness per chromosome, per behaviour.
     #[serde(default)]
     pub fitness_memory: PerBehaviour<FitnessMemory>,
+    /// With the calibrated learning: its windows, fitted model and controllers (left out of the paper's GA's
+    /// checkpoints, which read as before).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calibration: Option<CalibrationState>,
 }
 
 /// The runs that evaluated the current individual so far; the GA is told their mean when they are complete.
@@ -147,6 +151,7 @@ impl LearningState {
             trials: PerBehaviour::default(),
             time: TimeBudget::default(),
             fitness_memory: PerBehaviour::default(),
+            calibration: (!config.method.is_ga()).then(CalibrationState::default),
         })
     }
 

@@ -42,6 +42,13 @@ pub struct TimeBudget {
     pub longest_search_ns: u64,
     /// The search in progress so far.
     pub current_search_ns: u64,
+    /// Time of the calibrated learning's calibration walk (each walking command in turn, before the first run).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub calibration_walk_ns: u64,
+}
+
+fn is_zero(value: &u64) -> bool {
+    *value == 0
 }
 
 impl TimeBudget {
@@ -80,6 +87,7 @@ impl TimeBudget {
             + self.ball_chasing_ns
             + self.position_reaching_ns
             + self.obstacle_avoiding_ns
+            + self.calibration_walk_ns
     }
 
     /// The share of the time inside scored runs, in [0, 1] (0 before the first period).

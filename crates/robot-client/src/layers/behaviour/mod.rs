@@ -7,6 +7,7 @@
 
 mod ball_chasing;
 mod behaviours_file;
+mod hand_written;
 mod kinds;
 mod per_behaviour;
 mod position_reaching;
@@ -16,6 +17,7 @@ pub use self::ball_chasing::BALL_CHASING_INPUTS;
 pub use self::behaviours_file::{
     BehaviourInputs, Behaviours, BehavioursFile, DEFAULT_BEHAVIOURS_JSON,
 };
+pub use self::hand_written::hand_written_consequents;
 pub use self::kinds::{Behaviour, LearnedBehaviour, RunEnd};
 pub use self::per_behaviour::PerBehaviour;
 pub use self::position_reaching::POSITION_REACHING_INPUTS;

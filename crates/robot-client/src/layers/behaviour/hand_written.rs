@@ -1,8 +1,8 @@
 //! The hand-written baseline FLC: the consequents a person would write for the learned behaviours' rule bases,
 //! without any learning.
 
-use robot_client::ClientError;
-use robot_client::layers::behaviour::{Behaviours, LearnedBehaviour};
+use super::{Behaviours, LearnedBehaviour};
+use crate::error::ClientError;
 
 /// The consequents of the hand-written FLC of `behaviour`, one singleton index per rule of its rule base.
 ///
@@ -11,7 +11,7 @@ use robot_client::layers::behaviour::{Behaviours, LearnedBehaviour};
 /// the spot, `centre` walks forward, `right` turns right; the distance and the goal angle do not matter. Between
 /// the sets the centre of area blends the turn and the forward walk into `left_forward` / `right_forward`.
 ///
-/// The angle input is found by name and its sets by their names (`left`, `centre`, `right`), the singletons by
+/// The angle input is the behaviour's bearing input ([`LearnedSpec::bearing_input`](super::LearnedSpec)) and its sets are found by their names (`left`, `centre`, `right`), the singletons by
 /// theirs (`left_turn`, `move_forward`, `right_turn`), so the rules follow any behaviours file that keeps them.
 ///
 /// # Errors
@@ -21,8 +21,7 @@ use robot_client::layers::behaviour::{Behaviours, LearnedBehaviour};
 /// # Examples
 ///
 /// ```
-/// use experiment::hand_written_consequents;
-/// use robot_client::{Behaviours, LearnedBehaviour};
+/// use robot_client::layers::behaviour::{Behaviours, LearnedBehaviour, hand_written_consequents};
 /// use sim::WalkingCommand;
 ///
 /// let behaviours = Behaviours::paper_default();
@@ -38,10 +37,8 @@ pub fn hand_written_consequents(
     behaviour: LearnedBehaviour,
 ) -> Result<Vec<usize>, ClientError> {
     let template = behaviours.template(behaviour);
-    let angle_name = match behaviour {
-        LearnedBehaviour::BallChasing => "ball_angle",
-        LearnedBehaviour::PositionReaching => "target_angle",
-    };
+    let spec = behaviour.spec();
+    let angle_name = spec.inputs[spec.bearing_input];
     let missing = |what: String| {
         ClientError::Behaviours(format!(
             "the hand-written {behaviour} FLC needs {what} in the behaviours file"

@@ -1,0 +1,206 @@
+//! A probe of the calibration's parts: the fit's error on a walk in a target world, and the coordinate search in a
+//! world against the hand-written FLC.
+//!
+//! cargo run --release -p experiment --example calibration_probe -- fit worlds/real-robot.json 3000
+//! cargo run --release -p experiment --example calibration_probe -- search WORLD BEHAVIOUR INIT STARTS SEED
+
+use std::time::Instant;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use robot_client::app::ModelRuns;
+use robot_client::calibration::ModelSearch;
+use robot_client::calibration::{WindowRecorder, fit_motion};
+use robot_client::{Behaviours, LearnedBehaviour, LearningConfig};
+use sim::{RobotId, WalkingCommand, World, WorldConfig};
+
+fn main() -> anyhow::Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match args[0].as_str() {
+        "fit" => fit(&args[1], args[2].parse()?),
+        "search" => search(&args[1..]),
+        "eval" => eval(&args[1], &args[2], args[3].parse()?),
+        other => anyhow::bail!("unknown probe {other}"),
+    }
+}
+
+fn load(path: &str) -> anyhow::Result<WorldConfig> {
+    if path == "nominal" {
+        return Ok(WorldConfig::default());
+    }
+    Ok(serde_json::from_str(&std::fs::read_to_string(path)?)?)
+}
+
+/// A random walk in the middle of the pitch, the camera asked every period; the fit against the world's model.
+fn fit(path: &str, periods: usize) -> anyhow::Result<()> {
+    let config = load(path)?;
+    let truth = config.motion.clone();
+    let mut world = World::new(config, 7)?;
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let mut recorder = WindowRecorder::default();
+    let mut windows = Vec::new();
+    let mut command = WalkingCommand::Stop;
+    let mut hold = 0;
+    for _ in 0..periods {
+        let pose = world.robot_pose(RobotId(0))?;
+        if hold == 0 {
+            command = WalkingCommand::ALL[rng.random_range(0..6)];
+            hold = rng.random_range(3..15);
+            // Keep away from the walls: turn when near one.
+            // Near a wall and facing it: turn (either way) until facing the centre.
+            let to_centre = pose.bearing_to(nalgebra::Point2::origin());
+            if (pose.position.x.abs() > 1500.0 || pose.position.y.abs() > 1000.0)
+                && to_centre.abs() > 1.0
+            {
+                command = if to_centre > 0.0 {
+                    WalkingCommand::LeftTurn
+                } else {
+                    WalkingCommand::RightTurn
+                };
+                hold = 3;
+            }
+        }
+        hold -= 1;
+        world.set_command(RobotId(0), command)?;
+        world.step();
+        let bumped = world.onboard_readings(RobotId(0))?.bumped;
+        let seen = world.overhead_observation().robots[0].pose;
+        windows.extend(recorder.period(command, bumped, seen));
+    }
+    let fitted = fit_motion(&windows, &sim::MotionModel::default());
+    println!(
+        "windows {} dropped {} camera {:.1} mm {:.2} deg",
+        fitted.windows,
+        fitted.dropped,
+        fitted.camera_position_std_mm,
+        fitted.camera_heading_std.to_degrees()
+    );
+    let effective = 1.0
+        - truth.slip.probability * (1.0 - 0.5 * (truth.slip.min_factor + truth.slip.max_factor));
+    for c in WalkingCommand::ALL {
+        let t = truth.command(c);
+        let f = fitted.model.command(c);
+        let s = fitted.command(c);
+        println!(
+            "{:14} n={:5} fwd {:7.2} (true {:7.2}, eff {:7.2}, se {:.2}) side {:6.2} (true {:6.2}) turn {:7.2} deg/s (true {:7.2}, eff {:7.2}) std f {:.2}/{:.2} t {:.2}/{:.2}",
+            c.name(),
+            s.periods,
+            f.forward.mean,
+            t.forward.mean,
+            t.forward.mean * effective,
+            s.forward_se,
+            f.sideways.mean,
+            t.sideways.mean,
+            f.turning.mean.to_degrees() * 10.0,
+            t.turning.mean.to_degrees() * 10.0,
+            t.turning.mean.to_degrees() * 10.0 * effective,
+            f.forward.std,
+            t.forward.std,
+            f.turning.std.to_degrees() * 10.0,
+            t.turning.std.to_degrees() * 10.0,
+        );
+    }
+    Ok(())
+}
+
+fn search(args: &[String]) -> anyhow::Result<()> {
+    let world = load(&args[0])?;
+    let behaviour = match args[1].as_str() {
+        "chase" => LearnedBehaviour::BallChasing,
+        _ => LearnedBehaviour::PositionReaching,
+    };
+    let starts: usize = args[3].parse()?;
+    let seed: u64 = args[4].parse()?;
+    let config = LearningConfig::default();
+    let behaviours = Behaviours::paper_default();
+    let hand = robot_client::layers::behaviour::hand_written_consequents(&behaviours, behaviour)?;
+    let genes = behaviours.template(behaviour).rule_count();
+    let initial: Vec<usize> = match args[2].as_str() {
+        "hand" => hand.clone(),
+        _ => {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            (0..genes).map(|_| rng.random_range(0..6)).collect()
+        }
+    };
+    let test_search = ModelSearch {
+        starts: 500,
+        first_seed: 1_000_000,
+        max_sweeps: 0,
+        threads: 2,
+    };
+    let test_runs = ModelRuns {
+        world: &world,
+        config: &config,
+        behaviours: &behaviours,
+        behaviour,
+        search: &test_search,
+    };
+    let test = |genes: &[usize]| test_runs.score(genes);
+    let t = Instant::now();
+    let hand_score = test(&hand)?;
+    println!(
+        "hand-written: {:.1} % fitness {:.3} ({:.1} s for 500 runs)",
+        100.0 * hand_score.success_rate(),
+        hand_score.mean_fitness(),
+        t.elapsed().as_secs_f64()
+    );
+    let t = Instant::now();
+    let search = ModelSearch {
+        starts,
+        first_seed: 5_000_000 + seed * 10_000,
+        max_sweeps: 4,
+        threads: 2,
+    };
+    let outcome = ModelRuns {
+        search: &search,
+        ..test_runs
+    }
+    .search(&initial)?;
+    println!(
+        "search: {} sweeps {} runs {:.1} s; search score {:.1} % (initial {:.1} %)",
+        outcome.sweeps,
+        outcome.runs,
+        t.elapsed().as_secs_f64(),
+        100.0 * outcome.score.success_rate(),
+        100.0 * outcome.initial_score.success_rate()
+    );
+    let tested = test(&outcome.genes)?;
+    println!(
+        "found: {:.1} % fitness {:.3}; genes {:?}",
+        100.0 * tested.success_rate(),
+        tested.mean_fitness(),
+        outcome.genes
+    );
+    Ok(())
+}
+
+/// Tests a saved controller from N starts (seeds 1 000 000..) in a world, position-reaching's targets in turn.
+fn eval(world: &str, controller: &str, starts: usize) -> anyhow::Result<()> {
+    let world = load(world)?;
+    let controller = fuzzy::Controller::from_json(&std::fs::read_to_string(controller)?)?;
+    let behaviours = Behaviours::paper_default();
+    let behaviour =
+        Behaviours::behaviour_of(&controller).ok_or_else(|| anyhow::anyhow!("which behaviour?"))?;
+    let genes = controller.consequents().to_vec();
+    let config = LearningConfig::default();
+    let search = ModelSearch {
+        starts,
+        first_seed: 1_000_000,
+        max_sweeps: 0,
+        threads: 2,
+    };
+    let score = ModelRuns {
+        world: &world,
+        config: &config,
+        behaviours: &behaviours,
+        behaviour,
+        search: &search,
+    }
+    .score(&genes)?;
+    println!(
+        "{behaviour}: {:.1} % of {starts} (fitness {:.3})",
+        100.0 * score.success_rate(),
+        score.mean_fitness()
+    );
+    Ok(())
+}

@@ -1,0 +1,187 @@
+//! The calibrated learning's state and decisions: the robot's windows of walking and its fitted model, and per
+//! behaviour the controller in use (deployed), the one learned in the model that is being tried against it (the
+//! challenger), and how their on-line runs scored.
+//!
+//! The GA engine still keeps the generations: each generation is the deployed controller's and the challenger's
+//! runs, alternating, so that both meet the same mix of starts; at its close the challenger replaces the deployed
+//! controller only when its runs did not score worse, so the robot does not get worse while it learns.
+
+use ga::Chromosome;
+use monitor_server::protocol::SessionFacts;
+use serde::{Deserialize, Serialize};
+use sim::{MotionModel, WorldConfig};
+
+use crate::calibration::{FittedMotion, SearchOutcome, Window, WindowRecorder, fit_motion};
+use crate::layers::behaviour::{LearnedBehaviour, PerBehaviour};
+
+/// The runs of one controller in a generation: how many, and their fitness summed.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Tally {
+    /// Runs scored.
+    pub runs: usize,
+    /// Their fitness, summed.
+    pub fitness_sum: f64,
+}
+
+impl Tally {
+    /// The mean fitness (0 with no runs).
+    #[must_use]
+    pub fn mean(&self) -> f64 {
+        if self.runs == 0 {
+            0.0
+        } else {
+            self.fitness_sum / self.runs as f64
+        }
+    }
+}
+
+/// One behaviour's controllers in the calibrated learning.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct CalibratedBehaviour {
+    /// The controller in use (`None` before the first search).
+    pub deployed: Option<Vec<usize>>,
+    /// The controller learned in the model that this generation tries against it.
+    pub challenger: Option<Vec<usize>>,
+    /// This generation's runs of the deployed controller.
+    pub deployed_runs: Tally,
+    /// This generation's runs of the challenger.
+    pub challenger_runs: Tally,
+    /// Searches in the model so far.
+    pub searches: usize,
+    /// Runs in the model so far.
+    pub model_runs: u64,
+    /// Challengers that replaced the deployed controller.
+    pub deployments: usize,
+}
+
+/// What the calibrated learning remembers between runs; checkpointed with the rest of the state.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct CalibrationState {
+    /// Whether the calibration walk is done.
+    pub walked: bool,
+    /// Cuts the walking into windows.
+    pub recorder: WindowRecorder,
+    /// Every window so far.
+    pub windows: Vec<Window>,
+    /// The latest fit.
+    pub fitted: Option<FittedMotion>,
+    /// Per behaviour.
+    pub behaviours: PerBehaviour<CalibratedBehaviour>,
+}
+
+/// A refit and search for one behaviour, as the learner reports it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RefitRecord {
+    /// The behaviour learned in the model.
+    pub behaviour: LearnedBehaviour,
+    /// The behaviour's generations done when it was learned again (0 before the first on-line run).
+    pub generation: usize,
+    /// The simulated time, in nanoseconds.
+    pub time_ns: u64,
+    /// The fitted model and its uncertainty.
+    pub fitted: FittedMotion,
+    /// What the search found.
+    pub outcome: SearchOutcome,
+    /// Whether it found a challenger to try on-line (other consequents than the deployed ones).
+    pub challenger: bool,
+}
+
+impl CalibrationState {
+    /// Records a period walked with `command`: `bumped` as the body sensed it, `pose` as the monitor reported it.
+    pub fn period(&mut self, command: sim::WalkingCommand, bumped: bool, pose: Option<sim::Pose>) {
+        if let Some(window) = self.recorder.period(command, bumped, pose) {
+            self.windows.push(window);
+        }
+    }
+
+    /// Fits the model from every window, starting from the nominal model for `control_period_ns`.
+    pub fn refit(&mut self, control_period_ns: u64) -> &FittedMotion {
+        let prior = MotionModel::for_period(std::time::Duration::from_nanos(control_period_ns));
+        self.fitted.insert(fit_motion(&self.windows, &prior))
+    }
+
+    /// The population of `behaviour`'s next generation of `size`: the challenger and the deployed controller in
+    /// turn (challenger first), or the deployed controller alone.
+    #[must_use]
+    pub fn population(&self, behaviour: LearnedBehaviour, size: usize) -> Option<Vec<Chromosome>> {
+        let b = &self.behaviours[behaviour];
+        let deployed = b.deployed.as_ref()?;
+        Some(
+            (0..size)
+                .map(|i| match &b.challenger {
+                    Some(challenger) if i % 2 == 0 => Chromosome::new(challenger.clone()),
+                    _ => Chromosome::new(deployed.clone()),
+                })
+                .collect(),
+        )
+    }
+
+    /// Counts a scored run of `behaviour` with `genes`.
+    pub fn tally(&mut self, behaviour: LearnedBehaviour, genes: &[usize], fitness: f64) {
+        let b = &mut self.behaviours[behaviour];
+        let tally = if b.challenger.as_deref() == Some(genes) {
+            &mut b.challenger_runs
+        } else {
+            &mut b.deployed_runs
+        };
+        tally.runs += 1;
+        tally.fitness_sum += fitness;
+    }
+
+    /// Closes a generation of `behaviour`: the challenger replaces the deployed controller when its runs did not
+    /// score worse (returns whether it did); both tallies start over.
+    pub fn decide(&mut self, behaviour: LearnedBehaviour) -> bool {
+        let b = &mut self.behaviours[behaviour];
+        let replaced = match b.challenger.take() {
+            Some(challenger) if b.challenger_runs.mean() >= b.deployed_runs.mean() => {
+                b.deployed = Some(challenger);
+                b.deployments += 1;
+                true
+            }
+            _ => false,
+        };
+        b.deployed_runs = Tally::default();
+        b.challenger_runs = Tally::default();
+        replaced
+    }
+
+    /// Takes in what a search in the model found for `behaviour`: the first becomes the deployed controller, a
+    /// later one that differs from it the challenger. Returns whether there is a challenger.
+    pub fn searched(&mut self, behaviour: LearnedBehaviour, outcome: &SearchOutcome) -> bool {
+        let b = &mut self.behaviours[behaviour];
+        b.searches += 1;
+        b.model_runs += outcome.runs;
+        match &b.deployed {
+            None => {
+                b.deployed = Some(outcome.genes.clone());
+                false
+            }
+            Some(deployed)
+                if *deployed != outcome.genes && outcome.score.beats(&outcome.initial_score) =>
+            {
+                b.challenger = Some(outcome.genes.clone());
+                true
+            }
+            Some(_) => false,
+        }
+    }
+}
+
+/// The robot's own simulator as the calibrated learning sees it: the nominal world, on the monitor's pitch and
+/// control period, with the fitted motion model and the monitor noise the fit found. Nothing in it comes from the
+/// world the robot walks in but what the monitor's session says and what the robot saw.
+#[must_use]
+pub fn model_world(session: &SessionFacts, fitted: &FittedMotion) -> WorldConfig {
+    let mut world = WorldConfig {
+        pitch: session.pitch.clone(),
+        ..WorldConfig::default()
+    };
+    world.timing.control_period_ns = session.control_period_ns;
+    world.motion = fitted.model.clone();
+    world.motion.control_period_ns = session.control_period_ns;
+    if fitted.windows > 0 {
+        world.camera.position_std_mm = fitted.camera_position_std_mm;
+        world.camera.heading_std = fitted.camera_heading_std;
+    }
+    world
+}
