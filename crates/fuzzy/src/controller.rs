@@ -347,6 +347,70 @@ impl Controller {
         ))
     }
 
+    /// Writes the firing strength of every rule at `inputs` into `strengths`, in rule order (0 for a rule that
+    /// does not fire): the same t-norm products, of the same memberships, that [`Controller::infer`] weighs the
+    /// rules' singletons with. A learner uses them to tell, without running anything, whether another consequent
+    /// of one rule could change the crisp output at `inputs`.
+    ///
+    /// # Panics
+    ///
+    /// Panics if `inputs` does not hold exactly one value per input variable.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use fuzzy::{Controller, ControllerDefinition, FuzzySet, InputVariable, Membership, Singleton, TNorm};
+    ///
+    /// let angle = InputVariable::new("angle", -90.0, 90.0, vec![
+    ///     FuzzySet::new("left", Membership::Trapezoid { a: -90.0, b: -90.0, c: -45.0, d: 0.0 }),
+    ///     FuzzySet::new("right", Membership::Trapezoid { a: -45.0, b: 0.0, c: 90.0, d: 90.0 }),
+    /// ]);
+    /// let controller = Controller::new(ControllerDefinition {
+    ///     inputs: vec![angle],
+    ///     output_dimensions: vec!["turn".into()],
+    ///     singletons: vec![Singleton::new("a", [-1.0]), Singleton::new("b", [1.0])],
+    ///     consequents: vec![0, 1],
+    ///     t_norm: TNorm::Minimum,
+    /// })
+    /// .unwrap();
+    /// let mut strengths = Vec::new();
+    /// controller.firing_strengths(&[-22.5], &mut strengths);
+    /// assert_eq!(strengths, vec![0.5, 0.5]);
+    /// ```
+    pub fn firing_strengths(&self, inputs: &[f64], strengths: &mut Vec<f64>) {
+        assert_eq!(
+            inputs.len(),
+            self.compiled_inputs.len(),
+            "the controller takes {} inputs",
+            self.compiled_inputs.len()
+        );
+        let mut degrees = [[0.0f64; MAX_SETS_PER_INPUT]; MAX_INPUTS];
+        for (i, input) in self.compiled_inputs.iter().enumerate() {
+            let x = inputs[i].clamp(input.min, input.max);
+            for (j, set) in input.sets[..input.set_count].iter().enumerate() {
+                degrees[i][j] = set.degree(x);
+            }
+        }
+        let t_norm = match self.definition.t_norm {
+            TNorm::Minimum => min,
+            TNorm::Product => product,
+        };
+        strengths.clear();
+        strengths.extend((0..self.rule_points.len()).map(|rule| {
+            let set = |i: usize| (rule / self.strides[i]) % self.compiled_inputs[i].set_count;
+            let mut strength = degrees[0][set(0)];
+            for (i, input_degrees) in degrees
+                .iter()
+                .enumerate()
+                .take(self.compiled_inputs.len())
+                .skip(1)
+            {
+                strength = t_norm(strength, input_degrees[set(i)]);
+            }
+            strength
+        }));
+    }
+
     /// Returns the index of the singleton nearest to `output` (Euclidean; ties go to the lower index).
     ///
     /// This is how a walking layer turns the crisp output into one walking command.

@@ -22,6 +22,38 @@ use crate::link::{LocalLink, WorldLink};
 /// a search takes do not depend on the threads.
 const CHUNK: usize = 8;
 
+/// A crisp output this close (in squared distance) to being as near to a second singleton as to its own counts as
+/// possibly changed: the rearranged sums of a changed rule's weight need not round as inference does.
+const MARGIN: f64 = 1e-9;
+
+/// One control period of a recorded run: what each rule weighed and the crisp output's sums.
+#[derive(Debug, Clone)]
+struct TracedPeriod {
+    strengths: Vec<f64>,
+    /// The weighted sum of the rules' singleton points.
+    sum: Vec<f64>,
+    /// The sum of the weights.
+    total: f64,
+    /// The singleton chosen.
+    chosen: usize,
+}
+
+/// One start's run: how it went and, period by period, what decided its commands.
+#[derive(Debug, Clone)]
+struct TracedRun {
+    reached: bool,
+    fitness: f64,
+    periods: Vec<TracedPeriod>,
+}
+
+/// A controller's runs from every start.
+#[derive(Debug, Clone)]
+struct Evaluated {
+    genes: Vec<usize>,
+    runs: Vec<TracedRun>,
+    score: ModelScore,
+}
+
 /// Where a model's runs happen: the world, the thresholds, the behaviour and its rule base, and the starts.
 #[derive(Debug, Clone, Copy)]
 pub struct ModelRuns<'a> {
@@ -44,64 +76,79 @@ impl ModelRuns<'_> {
     ///
     /// An invalid chromosome for the behaviour, or an error of a run in the world.
     pub fn score(&self, genes: &[usize]) -> Result<ModelScore, ClientError> {
-        Ok(self.score_within(genes, usize::MAX)?.0)
+        Ok(self.evaluate(genes)?.score)
     }
 
-    /// Scores `genes`, stopping after the chunk in which it failed more than `max_failures` starts; gives the score
-    /// (of every start, or of those run) and whether it was cut.
-    fn score_within(
-        &self,
-        genes: &[usize],
-        max_failures: usize,
-    ) -> Result<(ModelScore, bool), ClientError> {
+    /// Runs `genes` from every start, recording each run.
+    fn evaluate(&self, genes: &[usize]) -> Result<Evaluated, ClientError> {
+        let all: Vec<usize> = (0..self.search.starts).collect();
         let controller = self.behaviours.controller(self.behaviour, genes)?;
-        let starts = self.search.starts;
-        let threads = self.search.threads.clamp(1, CHUNK);
+        let (runs, _) = self.run_starts(&controller, &all, 0, usize::MAX)?;
         let mut score = ModelScore::default();
-        for chunk in (0..starts).step_by(CHUNK) {
-            let end = (chunk + CHUNK).min(starts);
-            let mut results: Vec<Option<(bool, f64)>> = vec![None; end - chunk];
+        let mut traced = Vec::with_capacity(runs.len());
+        for (_, run) in runs {
+            score.add(run.reached, run.fitness);
+            traced.push(run);
+        }
+        Ok(Evaluated {
+            genes: genes.to_vec(),
+            runs: traced,
+            score,
+        })
+    }
+
+    /// Runs `controller` from `starts`, in chunks, until done or, after a chunk, `failures` earlier failures plus
+    /// its own exceed `max_failures`; gives the runs done, in start order, and whether it was cut.
+    fn run_starts(
+        &self,
+        controller: &Controller,
+        starts: &[usize],
+        failures: usize,
+        max_failures: usize,
+    ) -> Result<(Vec<(usize, TracedRun)>, bool), ClientError> {
+        let threads = self.search.threads.clamp(1, CHUNK);
+        let mut done: Vec<(usize, TracedRun)> = Vec::with_capacity(starts.len());
+        let mut failed = failures;
+        for (c, chunk) in starts.chunks(CHUNK).enumerate() {
+            let mut results: Vec<Option<TracedRun>> = vec![None; chunk.len()];
             std::thread::scope(|scope| {
                 let handles: Vec<_> = (0..threads)
                     .map(|t| {
-                        let controller = &controller;
-                        scope.spawn(move || -> Result<Vec<(usize, bool, f64)>, ClientError> {
-                            (chunk + t..end)
+                        scope.spawn(move || -> Result<Vec<(usize, TracedRun)>, ClientError> {
+                            (t..chunk.len())
                                 .step_by(threads)
-                                .map(|k| {
-                                    let (reached, fitness) = self.run_once(controller, k)?;
-                                    Ok((k, reached, fitness))
-                                })
+                                .map(|i| Ok((i, self.run_once(controller, chunk[i])?)))
                                 .collect()
                         })
                     })
                     .collect();
                 for handle in handles {
-                    let done = handle.join().map_err(|_| {
+                    let runs = handle.join().map_err(|_| {
                         ClientError::Protocol("a model run's thread panicked".into())
                     })??;
-                    for (k, reached, fitness) in done {
-                        results[k - chunk] = Some((reached, fitness));
+                    for (i, run) in runs {
+                        results[i] = Some(run);
                     }
                 }
                 Ok::<(), ClientError>(())
             })?;
-            // Summed in start order, so the score is the same whatever the threads.
-            for (reached, fitness) in results.into_iter().flatten() {
-                score.successes += usize::from(reached);
-                score.fitness_sum += fitness;
-                score.runs += 1;
+            for (i, run) in results.into_iter().enumerate() {
+                if let Some(run) = run {
+                    failed += usize::from(!run.reached);
+                    done.push((chunk[i], run));
+                }
             }
-            if score.runs - score.successes > max_failures && end < starts {
-                return Ok((score, true));
+            let last = (c + 1) * CHUNK >= starts.len();
+            if failed > max_failures && !last {
+                return Ok((done, true));
             }
         }
-        Ok((score, false))
+        Ok((done, false))
     }
 
     /// One run of `controller` from start `k` (position-reaching's target the `k`-th of the configuration's, in
-    /// turn).
-    fn run_once(&self, controller: &Controller, k: usize) -> Result<(bool, f64), ClientError> {
+    /// turn), recorded.
+    fn run_once(&self, controller: &Controller, k: usize) -> Result<TracedRun, ClientError> {
         let seed = self.search.first_seed + k as u64;
         let options = TestOptions {
             controller: controller.clone(),
@@ -117,50 +164,180 @@ impl ModelRuns<'_> {
         };
         let link = LocalLink::new(World::new(self.world.clone(), seed)?, true);
         let (mut body, mut monitor) = (link.clone(), link);
-        let report = run_test(&options, &mut body, &mut monitor)?;
-        let reached = matches!(report.end, RunEnd::BallReached | RunEnd::TargetReached);
-        Ok((reached, report.fitness.map_or(0.0, |f| f.value)))
+        let mut inputs = Vec::new();
+        let report = run_test(&options, &mut body, &mut monitor, Some(&mut inputs))?;
+        let points: Vec<&[f64]> = controller
+            .singletons()
+            .iter()
+            .map(|s| s.point.as_slice())
+            .collect();
+        let consequents = controller.consequents();
+        let periods = inputs
+            .iter()
+            .map(|inputs| {
+                let mut strengths = Vec::new();
+                controller.firing_strengths(inputs, &mut strengths);
+                let mut sum = vec![0.0; points[0].len()];
+                let mut total = 0.0;
+                for (rule, &w) in strengths.iter().enumerate() {
+                    for (s, p) in sum.iter_mut().zip(points[consequents[rule]]) {
+                        *s += w * p;
+                    }
+                    total += w;
+                }
+                let chosen = controller
+                    .infer(inputs)
+                    .map_or(usize::MAX, |output| controller.nearest_singleton(&output));
+                TracedPeriod {
+                    strengths,
+                    sum,
+                    total,
+                    chosen,
+                }
+            })
+            .collect();
+        Ok(TracedRun {
+            reached: matches!(report.end, RunEnd::BallReached | RunEnd::TargetReached),
+            fitness: report.fitness.map_or(0.0, |f| f.value),
+            periods,
+        })
+    }
+
+    /// The starts whose run could change if rule `rule` of `incumbent` had consequent `allele`: those with a
+    /// period in which the rule fired and the crisp output would then be nearer another singleton (or close to).
+    fn affected(
+        &self,
+        incumbent: &Evaluated,
+        rule: usize,
+        allele: usize,
+        points: &[&[f64]],
+    ) -> Vec<usize> {
+        let old = points[incumbent.genes[rule]];
+        let new = points[allele];
+        incumbent
+            .runs
+            .iter()
+            .enumerate()
+            .filter(|(_, run)| {
+                run.periods.iter().any(|period| {
+                    let w = period.strengths[rule];
+                    if w == 0.0 || period.total <= 0.0 {
+                        return false;
+                    }
+                    let output: Vec<f64> = period
+                        .sum
+                        .iter()
+                        .zip(old.iter().zip(new))
+                        .map(|(s, (o, n))| (s + w * (n - o)) / period.total)
+                        .collect();
+                    let mut distances: Vec<(f64, usize)> = points
+                        .iter()
+                        .enumerate()
+                        .map(|(k, p)| {
+                            (
+                                p.iter().zip(&output).map(|(a, b)| (a - b) * (a - b)).sum(),
+                                k,
+                            )
+                        })
+                        .collect();
+                    distances.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                    distances[0].1 != period.chosen || distances[1].0 - distances[0].0 < MARGIN
+                })
+            })
+            .map(|(k, _)| k)
+            .collect()
     }
 
     /// Searches the consequents from `initial`, one rule at a time: every other consequent of the rule is scored
     /// from the same starts and the best kept if it beats the current one; sweeps over the rules until one changes
-    /// nothing or `max_sweeps` are done.
+    /// nothing or `max_sweeps` are done. Only the starts a change could affect are run again: the others would run
+    /// exactly as before.
     ///
     /// # Errors
     ///
     /// As [`ModelRuns::score`].
     pub fn search(&self, initial: &[usize]) -> Result<SearchOutcome, ClientError> {
-        let alleles = self.behaviours.template(self.behaviour).singletons().len();
-        let mut genes = initial.to_vec();
-        let initial_score = self.score(&genes)?;
-        let mut best = initial_score;
+        let template = self.behaviours.template(self.behaviour);
+        let alleles = template.singletons().len();
+        let points: Vec<&[f64]> = template
+            .singletons()
+            .iter()
+            .map(|s| s.point.as_slice())
+            .collect();
+        let mut best = self.evaluate(initial)?;
+        let initial_score = best.score;
         let mut runs = initial_score.runs as u64;
         let mut sweeps = 0;
         while sweeps < self.search.max_sweeps {
             sweeps += 1;
             let mut changed = false;
-            for rule in 0..genes.len() {
-                let current = genes[rule];
-                let mut best_allele = current;
-                for allele in (0..alleles).filter(|&a| a != current) {
+            for rule in 0..best.genes.len() {
+                let mut winner: Option<Evaluated> = None;
+                for allele in (0..alleles).filter(|&a| a != best.genes[rule]) {
+                    let affected = self.affected(&best, rule, allele, &points);
+                    if affected.is_empty() {
+                        continue;
+                    }
+                    let mut genes = best.genes.clone();
                     genes[rule] = allele;
-                    let (candidate, cut) = self.score_within(&genes, best.runs - best.successes)?;
-                    runs += candidate.runs as u64;
-                    if !cut && candidate.beats(&best) {
-                        best = candidate;
-                        best_allele = allele;
+                    let controller = self.behaviours.controller(self.behaviour, &genes)?;
+                    let bar = winner.as_ref().map_or(best.score, |w| w.score);
+                    // The starts not affected fail as the incumbent's did.
+                    let kept_failures = best
+                        .runs
+                        .iter()
+                        .enumerate()
+                        .filter(|(k, run)| !run.reached && !affected.contains(k))
+                        .count();
+                    let (done, cut) = self.run_starts(
+                        &controller,
+                        &affected,
+                        kept_failures,
+                        bar.runs - bar.successes,
+                    )?;
+                    runs += done.len() as u64;
+                    if cut {
+                        continue;
+                    }
+                    let mut candidate = Evaluated {
+                        genes,
+                        runs: best.runs.clone(),
+                        score: ModelScore::default(),
+                    };
+                    // The runs kept ran the same commands, but their sums now weigh the rule's new singleton.
+                    let (old, new) = (points[best.genes[rule]], points[allele]);
+                    for period in candidate
+                        .runs
+                        .iter_mut()
+                        .flat_map(|run| run.periods.iter_mut())
+                    {
+                        let w = period.strengths[rule];
+                        for (s, (o, n)) in period.sum.iter_mut().zip(old.iter().zip(new)) {
+                            *s += w * (n - o);
+                        }
+                    }
+                    for (k, run) in done {
+                        candidate.runs[k] = run;
+                    }
+                    for run in &candidate.runs {
+                        candidate.score.add(run.reached, run.fitness);
+                    }
+                    if candidate.score.beats(&bar) {
+                        winner = Some(candidate);
                     }
                 }
-                genes[rule] = best_allele;
-                changed |= best_allele != current;
+                if let Some(winner) = winner {
+                    best = winner;
+                    changed = true;
+                }
             }
             if !changed {
                 break;
             }
         }
         Ok(SearchOutcome {
-            genes,
-            score: best,
+            genes: best.genes,
+            score: best.score,
             initial_score,
             sweeps,
             runs,

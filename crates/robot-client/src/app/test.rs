@@ -72,14 +72,17 @@ pub struct TestReport {
 pub fn test_controller(options: &TestOptions) -> Result<TestReport, ClientError> {
     options.config.validate()?;
     with_links(&options.link, true, None, |body, monitor| {
-        run_test(options, body, monitor)
+        run_test(options, body, monitor, None)
     })
 }
 
+/// Runs the test of `options` over `body` and `monitor`; with `trace`, pushes the controller's inputs of every
+/// control period of the run onto it.
 pub(crate) fn run_test(
     options: &TestOptions,
     body: &mut dyn Body,
     monitor: &mut dyn Monitor,
+    trace: Option<&mut Vec<Vec<f64>>>,
 ) -> Result<TestReport, ClientError> {
     let config = &options.config;
     let controller = &options.controller;
@@ -104,7 +107,7 @@ pub(crate) fn run_test(
         config,
     };
     let start_time_ns = sensed.time_ns;
-    let (end, path, sensed) = run.drive(body, monitor, sensed, start_pose)?;
+    let (end, path, sensed) = run.drive(body, monitor, sensed, start_pose, trace)?;
     let elapsed_s = (sensed.time_ns - start_time_ns) as f64 * 1e-9;
     let scored = detect_end(
         monitor,
@@ -170,6 +173,7 @@ impl TestRun<'_> {
         monitor: &mut dyn Monitor,
         mut sensed: Sensed,
         start_pose: Pose,
+        mut trace: Option<&mut Vec<Vec<f64>>>,
     ) -> Result<(RunEnd, Vec<Pose>, Sensed), ClientError> {
         let robot = body.robot();
         let start_time_ns = sensed.time_ns;
@@ -183,7 +187,12 @@ impl TestRun<'_> {
                 pose_estimate: estimate,
                 target: self.target,
             };
-            sensed = body.walk(self.command(&before))?;
+            let inputs = (self.behaviour.spec().feature_states)(&before);
+            let command = self.walking.command(self.controller, &inputs);
+            if let Some(trace) = trace.as_deref_mut() {
+                trace.push(inputs);
+            }
+            sensed = body.walk(command)?;
             let readings = sensed.readings;
             if readings.ball.is_some() {
                 last_ball = readings.ball;
@@ -203,12 +212,6 @@ impl TestRun<'_> {
                 return Ok((end, path, sensed));
             }
         }
-    }
-
-    /// The controller's walking command in `situation`.
-    fn command(&self, situation: &Situation<'_>) -> WalkingCommand {
-        let inputs = (self.behaviour.spec().feature_states)(situation);
-        self.walking.command(self.controller, &inputs)
     }
 
     /// Why the run ends after a period in `situation`, if it does: its goal reached, an obstacle, or its time up

@@ -40,6 +40,13 @@ impl ModelScore {
         }
     }
 
+    /// Counts one more run: whether it reached its goal, and its fitness.
+    pub fn add(&mut self, reached: bool, fitness: f64) {
+        self.successes += usize::from(reached);
+        self.fitness_sum += fitness;
+        self.runs += 1;
+    }
+
     /// Whether this score is better than `other`'s: more successes, or as many and a higher fitness.
     #[must_use]
     pub fn beats(&self, other: &ModelScore) -> bool {
