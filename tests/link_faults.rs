@@ -10,7 +10,7 @@ use std::sync::mpsc;
 use std::time::Duration;
 
 use monitor_server::BackgroundServer;
-use monitor_server::protocol::{
+use protocol::{
     ClockMode, PROTOCOL_VERSION, Request, Response, ResponseFrame, SessionFacts, decode_request,
     encode,
 };

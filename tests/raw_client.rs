@@ -5,7 +5,7 @@ use std::net::{SocketAddr, TcpStream};
 use std::time::Duration;
 
 use monitor_server::Config;
-use monitor_server::protocol::{ErrorCode, Response, ResponseFrame};
+use protocol::{ErrorCode, Response, ResponseFrame};
 use serde_json::{Value, json};
 use sim::WorldConfig;
 

@@ -2,7 +2,7 @@
 //! carries fields the protocol does not define.
 
 use monitor_server::BackgroundServer;
-use monitor_server::protocol::{ErrorCode, Response};
+use protocol::{ErrorCode, Response};
 use serde_json::json;
 
 use crate::raw_client::{RawClient, expect_error, noiseless};

@@ -3,8 +3,8 @@
 use std::net::SocketAddr;
 use std::time::Duration;
 
-use monitor_server::protocol::{ClockMode, ErrorCode, Response, ResponseFrame};
 use monitor_server::{BackgroundServer, Config, ServerError};
+use protocol::{ClockMode, ErrorCode, Response, ResponseFrame};
 use serde_json::json;
 
 use crate::raw_client::{RawClient, expect_error, noiseless};

@@ -10,8 +10,8 @@ use std::sync::mpsc;
 use std::thread;
 use std::time::Duration;
 
-use monitor_server::protocol::{ErrorCode, Response};
 use monitor_server::{BackgroundServer, Config};
+use protocol::{ErrorCode, Response};
 use serde_json::json;
 
 use crate::raw_client::{RawClient, expect_error, noiseless};

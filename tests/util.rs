@@ -3,8 +3,8 @@
 use std::path::PathBuf;
 use std::time::Duration;
 
-use monitor_server::protocol::ClockMode;
 use monitor_server::{BackgroundServer, Config};
+use protocol::ClockMode;
 use robot_client::{
     LearnOptions, LearnedBehaviour, LearningConfig, LinkConfig, ReconnectPolicy, Schedule,
     WorldLink,

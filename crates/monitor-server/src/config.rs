@@ -2,9 +2,8 @@
 
 use std::time::Duration;
 
+use protocol::{ClockMode, DEFAULT_MAX_FRAME_BYTES};
 use sim::WorldConfig;
-
-use crate::protocol::{ClockMode, DEFAULT_MAX_FRAME_BYTES};
 
 /// The default of [`Config::max_queued_bytes`]: 4 MiB, some thousands of camera frames.
 pub const DEFAULT_MAX_QUEUED_BYTES: usize = 4 * 1024 * 1024;

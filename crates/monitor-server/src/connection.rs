@@ -20,14 +20,15 @@ use tokio::sync::broadcast;
 use tokio::time::{Instant, sleep_until};
 use tokio_util::codec::FramedRead;
 
+use protocol::{
+    ClockMode, ErrorCode, MAX_BATCH, PROTOCOL_VERSION, Request, Response, ResponseFrame, Role,
+    SessionFacts, decode_request, encode, positions_frame,
+};
+
 use crate::config::Config;
-use crate::hub::{ClientId, Hub, Subscription, positions_frame};
+use crate::hub::{ClientId, Hub, Subscription};
 use crate::line_codec::{Line, LineCodec, LineError};
 use crate::outbox::{Inbox, Outbox, Queued, outbox};
-use crate::protocol::{
-    ClockMode, ErrorCode, MAX_BATCH, PROTOCOL_VERSION, Request, Response, ResponseFrame, Role,
-    SessionFacts, decode_request, encode,
-};
 
 /// What the server shares with every connection.
 pub(crate) struct Shared {

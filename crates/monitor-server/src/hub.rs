@@ -7,14 +7,16 @@
 //! here and sent as one item, so its connection wakes and writes once per batch.
 
 use std::collections::BTreeMap;
-use std::sync::Arc;
 
 use nalgebra::Point2;
 
+use protocol::{
+    ClockMode, EncodedObservation, EncodedTruth, ErrorCode, GroundTruth, Response, ResponseFrame,
+    Role, encode, positions_frame, write_positions_frame,
+};
 use sim::{Pose, RobotId, WalkingCommand, World};
 
 use crate::outbox::Outbox;
-use crate::protocol::{ClockMode, ErrorCode, GroundTruth, Response, ResponseFrame, Role, encode};
 
 /// Identifies one connection for the lifetime of the server.
 pub(crate) type ClientId = u64;
@@ -86,7 +88,7 @@ pub(crate) struct Hub {
     clients: BTreeMap<ClientId, Client>,
     observers: usize,
     /// The camera's current frame, encoded once however many clients ask for it; cleared when the world changes.
-    encoded_observation: Option<Arc<str>>,
+    encoded_observation: Option<EncodedObservation>,
 }
 
 /// Why a session could not be opened.
@@ -126,12 +128,11 @@ impl Hub {
     }
 
     /// The camera's current frame as JSON.
-    pub(crate) fn encoded_observation(&mut self) -> Arc<str> {
+    pub(crate) fn encoded_observation(&mut self) -> EncodedObservation {
         let world = &self.world;
-        Arc::clone(
-            self.encoded_observation
-                .get_or_insert_with(|| encode(world.overhead_observation()).into()),
-        )
+        self.encoded_observation
+            .get_or_insert_with(|| EncodedObservation::new(world.overhead_observation()))
+            .clone()
     }
 
     /// Registers a session; a robot gets the body it asked for, or the lowest free one.
@@ -365,9 +366,9 @@ impl Hub {
         for (id, subscription) in subscribers {
             let observation = self.encoded_observation();
             if subscription.truth && with_truth.is_none() {
-                with_truth = Some(encode(&self.ground_truth()));
+                with_truth = Some(EncodedTruth::new(&self.ground_truth()));
             }
-            let truth = with_truth.as_deref().filter(|_| subscription.truth);
+            let truth = with_truth.as_ref().filter(|_| subscription.truth);
             let Some(client) = self.clients.get_mut(&id) else {
                 continue;
             };
@@ -402,36 +403,4 @@ impl Hub {
     pub(crate) fn owns(&self, client: ClientId, body: RobotId) -> bool {
         self.owners.get(body.0 as usize) == Some(&Some(client))
     }
-}
-
-/// A `positions` frame around an already encoded observation (and ground truth), as [`encode`] would write it.
-pub(crate) fn positions_frame(id: Option<u64>, observation: &str, truth: Option<&str>) -> String {
-    let mut line = String::new();
-    write_positions_frame(&mut line, id, observation, truth);
-    line
-}
-
-/// [`positions_frame`], appended to `out`.
-fn write_positions_frame(
-    out: &mut String,
-    id: Option<u64>,
-    observation: &str,
-    truth: Option<&str>,
-) {
-    use std::fmt::Write;
-    out.push_str(r#"{"id":"#);
-    match id {
-        // Writing into a `String` cannot fail.
-        Some(id) => {
-            let _ = write!(out, "{id}");
-        }
-        None => out.push_str("null"),
-    }
-    out.push_str(r#","type":"positions","observation":"#);
-    out.push_str(observation);
-    if let Some(truth) = truth {
-        out.push_str(r#","truth":"#);
-        out.push_str(truth);
-    }
-    out.push('}');
 }

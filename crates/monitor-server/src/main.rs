@@ -7,8 +7,8 @@ use std::time::Duration;
 
 use anyhow::Context as _;
 use clap::Parser;
-use monitor_server::protocol::{ClockMode, DEFAULT_MAX_FRAME_BYTES};
 use monitor_server::{Config, DEFAULT_MAX_QUEUED_BYTES};
+use protocol::{ClockMode, DEFAULT_MAX_FRAME_BYTES};
 
 use crate::world_args::WorldArgs;
 

@@ -6,6 +6,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
+use protocol::{ClockMode, ErrorCode, Response, ResponseFrame, encode};
 use sim::World;
 use tokio::io::AsyncWriteExt;
 use tokio::net::{TcpListener, TcpStream};
@@ -15,7 +16,6 @@ use crate::config::Config;
 use crate::connection::{self, Shared};
 use crate::error::ServerError;
 use crate::hub::Hub;
-use crate::protocol::{ClockMode, ErrorCode, Response, ResponseFrame, encode};
 
 /// Serves the monitor on `listener` until `shutdown` completes, then closes every connection and returns.
 ///

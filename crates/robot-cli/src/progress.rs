@@ -6,7 +6,7 @@ use std::io::IsTerminal;
 
 use ga::GenerationStats;
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
-use monitor_server::protocol::SessionFacts;
+use protocol::SessionFacts;
 
 use robot_client::{
     LearnedBehaviour, LearningConfig, LearningObserver, LearningSummary, RunRecord,

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use monitor_server::protocol::ErrorCode;
+use protocol::ErrorCode;
 
 /// Everything the robot client can fail at: the link, the files it reads and writes, its settings.
 #[derive(Debug, thiserror::Error)]

@@ -8,7 +8,7 @@ use std::fmt;
 use std::str::FromStr;
 use std::time::{Duration, Instant};
 
-use monitor_server::protocol::SessionFacts;
+use protocol::SessionFacts;
 
 use crate::learning::{ControlPeriodRecord, LearningConfig, LearningObserver};
 

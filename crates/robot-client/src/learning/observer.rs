@@ -2,7 +2,7 @@
 //! MCAP), so that the control code never mentions either.
 
 use ga::GenerationStats;
-use monitor_server::protocol::SessionFacts;
+use protocol::SessionFacts;
 
 use super::{
     ControlPeriodRecord, DiscardedRun, LearningConfig, LearningSummary, RunRecord, TransitionRecord,

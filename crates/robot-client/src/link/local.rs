@@ -4,8 +4,8 @@
 use std::cell::RefCell;
 use std::rc::Rc;
 
-use monitor_server::protocol::{ClockMode, SessionFacts};
 use nalgebra::Point2;
+use protocol::{ClockMode, SessionFacts};
 use sim::{OverheadObservation, Pose, RobotId, WalkingCommand, World};
 
 use super::{Body, Monitor, Sensed, TimedEvent};

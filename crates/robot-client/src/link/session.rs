@@ -1,4 +1,4 @@
-//! One blocking JSON-lines session with the monitor server (`monitor_server::protocol`): whole frames out, whole
+//! One blocking JSON-lines session with the monitor server (the `protocol` crate): whole frames out, whole
 //! frames in, replies matched to requests by id, pushes handed to the caller. The body, the monitor and the log's
 //! ground-truth reader all speak through it.
 
@@ -6,7 +6,7 @@ use std::io::{BufRead, BufReader, ErrorKind, Write};
 use std::net::{SocketAddr, TcpStream};
 use std::time::Instant;
 
-use monitor_server::protocol::{
+use protocol::{
     ErrorCode, PROTOCOL_VERSION, Request, RequestFrame, Response, ResponseFrame, Role,
     SessionFacts, encode,
 };
@@ -349,7 +349,7 @@ fn placeholder_facts() -> SessionFacts {
         robot_count: 0,
         pitch: sim::Pitch::default(),
         control_period_ns: 0,
-        clock: monitor_server::protocol::ClockMode::Lockstep,
+        clock: protocol::ClockMode::Lockstep,
         step: 0,
         placement_allowed: false,
     }

@@ -1,11 +1,11 @@
 //! The body and the monitor over TCP: one `role: robot` connection for the body, a separate `role: observer`
-//! connection for the monitor, speaking `monitor_server::protocol` (newline-delimited JSON) on blocking sockets.
+//! connection for the monitor, speaking the `protocol` crate's frames (newline-delimited JSON) on blocking sockets.
 
 use std::net::SocketAddr;
 use std::time::Duration;
 
-use monitor_server::protocol::{Request, Response, Role, SessionFacts};
 use nalgebra::Point2;
+use protocol::{Request, Response, Role, SessionFacts};
 use sim::{OverheadObservation, Pose, RobotId, WalkingCommand};
 
 use super::session::{IgnorePushes, JsonLinesSession, Pushes, SessionOptions};

@@ -4,8 +4,8 @@
 //! Both are synchronous: the robot's control loop is sequential. Cross-cutting concerns (logging, recording)
 //! wrap a link and implement the same trait; the implementation for `&mut T` lets a job borrow a link.
 
-use monitor_server::protocol::SessionFacts;
 use nalgebra::Point2;
+use protocol::SessionFacts;
 use serde::{Deserialize, Serialize};
 use sim::{OnboardReadings, OverheadObservation, Pose, RobotId, WalkingCommand, WorldEvent};
 

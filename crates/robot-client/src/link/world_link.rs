@@ -2,7 +2,7 @@
 //! in-process world; and where the log's ground truth can be read for each.
 
 use monitor_server::BackgroundServer;
-use monitor_server::protocol::ClockMode;
+use protocol::ClockMode;
 use sim::{World, WorldConfig};
 
 use super::core_sharing::{CorePlan, pin_current_thread};

@@ -10,8 +10,8 @@ use std::io::{Read, Seek};
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
-use monitor_server::protocol::SessionFacts;
 use nalgebra::Point2;
+use protocol::SessionFacts;
 use sim::{Pitch, Pose};
 
 use crate::error::LogError;

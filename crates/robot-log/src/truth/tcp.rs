@@ -1,7 +1,7 @@
 //! The ground truth over an observer connection of the log's own to the monitor server, through the same
 //! [`JsonLinesSession`] as the body and the monitor.
 
-use monitor_server::protocol::{self, ErrorCode, Request, Response, ResponseFrame, Role};
+use protocol::{self, ErrorCode, Request, Response, ResponseFrame, Role};
 use serde::Deserialize;
 use sim::OverheadObservation;
 

@@ -15,7 +15,7 @@ use std::path::Path;
 use ga::GenerationStats;
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Attachment, WriteOptions, Writer};
-use monitor_server::protocol::SessionFacts;
+use protocol::SessionFacts;
 use serde::Serialize;
 use sim::{Pitch, Pose, RobotId, WorldEvent};
 

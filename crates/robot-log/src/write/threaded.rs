@@ -13,7 +13,7 @@ use std::sync::mpsc::{Receiver, SyncSender, TryRecvError, sync_channel};
 use std::thread::JoinHandle;
 
 use ga::GenerationStats;
-use monitor_server::protocol::SessionFacts;
+use protocol::SessionFacts;
 
 use crate::truth::{BATCH_STEPS, GroundTruth, HandedTruth, TruthRead};
 use robot_client::layers::behaviour::LearnedBehaviour;

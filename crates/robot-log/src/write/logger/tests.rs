@@ -942,13 +942,13 @@ impl crate::truth::GroundTruth for ScriptedTruth {
 
 const PERIOD_NS: u64 = 100_000_000;
 
-fn facts(step: u64) -> monitor_server::protocol::SessionFacts {
-    monitor_server::protocol::SessionFacts {
+fn facts(step: u64) -> protocol::SessionFacts {
+    protocol::SessionFacts {
         robot: Some(sim::RobotId(0)),
         robot_count: 1,
         pitch: sim::Pitch::default(),
         control_period_ns: PERIOD_NS,
-        clock: monitor_server::protocol::ClockMode::Lockstep,
+        clock: protocol::ClockMode::Lockstep,
         step,
         placement_allowed: false,
     }
