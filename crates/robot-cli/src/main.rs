@@ -8,6 +8,7 @@
 #[macro_use]
 mod output;
 
+mod embedded;
 mod experiment;
 mod ga_args;
 mod learn;

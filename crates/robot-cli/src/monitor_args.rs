@@ -2,12 +2,15 @@
 
 use std::net::{SocketAddr, ToSocketAddrs};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Duration;
 
 use anyhow::{Context, Result};
 use clap::Args;
 use robot_client::{Heartbeat, LinkConfig, ReconnectPolicy, WorldLink};
 use sim::WorldConfig;
+
+use crate::embedded::EmbeddedMonitor;
 
 /// Where the monitor is.
 #[derive(Debug, Clone, Args)]
@@ -93,6 +96,7 @@ impl MonitorArgs {
             }
             None if self.in_process => WorldLink::InProcess { world, seed },
             None => WorldLink::Embedded {
+                server: Arc::new(EmbeddedMonitor),
                 world,
                 seed,
                 reconnect,

@@ -70,9 +70,10 @@ pub enum ClientError {
     /// The simulated world refused something (in-process link only).
     #[error("simulation: {0}")]
     Sim(sim::SimError),
-    /// The embedded monitor server could not start.
+    /// The embedded monitor server could not start (the application's [`EmbeddedServer`](crate::link::EmbeddedServer)
+    /// says why).
     #[error("embedded monitor server: {0}")]
-    Server(monitor_server::ServerError),
+    Server(Box<dyn std::error::Error + Send + Sync>),
     /// A learning setting is out of range.
     #[error("invalid setting `{field}`: {reason}")]
     InvalidConfig {
@@ -161,11 +162,5 @@ impl From<ga::GaError> for ClientError {
 impl From<sim::SimError> for ClientError {
     fn from(error: sim::SimError) -> Self {
         ClientError::Sim(error)
-    }
-}
-
-impl From<monitor_server::ServerError> for ClientError {
-    fn from(error: monitor_server::ServerError) -> Self {
-        ClientError::Server(error)
     }
 }

@@ -15,7 +15,7 @@ pub use self::session::{
 };
 pub use self::tcp::{Heartbeat, LinkConfig, ReconnectPolicy, TcpBody, TcpMonitor};
 pub use self::traits::{Body, Monitor, Sensed, TimedEvent};
-pub use self::world_link::{TruthSource, WorldLink};
+pub use self::world_link::{EmbeddedServer, StartedServer, TruthSource, WorldLink};
 
 pub use self::core_sharing::pin_current_thread;
 

@@ -1,8 +1,14 @@
 //! Which link a job uses to reach the world: an embedded monitor server reached over TCP, a remote one, or the
 //! in-process world; and where the log's ground truth can be read for each.
+//!
+//! The robot's code cannot name the server: an embedded one is started by the application, through the
+//! [`EmbeddedServer`] it hands in with the link, when a job needs it, and the job is handed its address.
 
-use monitor_server::BackgroundServer;
-use protocol::ClockMode;
+use std::error::Error;
+use std::fmt;
+use std::net::SocketAddr;
+use std::sync::Arc;
+
 use sim::{World, WorldConfig};
 
 use super::core_sharing::{CorePlan, pin_current_thread};
@@ -11,12 +17,72 @@ use super::{
 };
 use crate::error::ClientError;
 
+/// Starts the monitor server of a [`WorldLink::Embedded`] link: the application's part (the robot's code has no
+/// server), called once per job, after the job's own checks and before its first connection.
+pub trait EmbeddedServer: fmt::Debug + Send + Sync {
+    /// Starts a monitor server in lockstep on a free loopback port, hosting `world` with `seed` and allowing
+    /// placement when `placement`, and returns once it accepts connections.
+    ///
+    /// # Errors
+    ///
+    /// The server could not start (binding failed, the world or the settings were refused); the job fails with
+    /// [`ClientError::Server`] carrying it.
+    fn start(
+        &self,
+        world: &WorldConfig,
+        seed: u64,
+        placement: bool,
+    ) -> Result<StartedServer, Box<dyn Error + Send + Sync>>;
+}
+
+/// A monitor server the application started for one job: the address the job connects to, and how it stops.
+///
+/// Stopped by [`StartedServer::stop`] when the job is over; dropping it drops what stops it, which must then stop
+/// the server too (a `BackgroundServer` does).
+pub struct StartedServer {
+    address: SocketAddr,
+    stop: Box<dyn FnOnce() + Send>,
+}
+
+impl StartedServer {
+    /// A server listening on `address`, which `stop` stops (gracefully, returning once it has).
+    #[must_use]
+    pub fn new(address: SocketAddr, stop: impl FnOnce() + Send + 'static) -> StartedServer {
+        StartedServer {
+            address,
+            stop: Box::new(stop),
+        }
+    }
+
+    /// The address clients connect to.
+    #[must_use]
+    pub fn address(&self) -> SocketAddr {
+        self.address
+    }
+
+    /// Stops the server.
+    pub fn stop(self) {
+        (self.stop)();
+    }
+}
+
+impl fmt::Debug for StartedServer {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("StartedServer")
+            .field("address", &self.address)
+            .finish_non_exhaustive()
+    }
+}
+
 /// Where the monitor is, and so how the robot reaches the world.
 #[derive(Debug, Clone)]
 pub enum WorldLink {
-    /// A monitor server started in-process on a free loopback port, reached over TCP like a remote one (the
-    /// default for a new user); it allows placement when the job needs it.
+    /// A monitor server started for the job on a free loopback port by the application's [`EmbeddedServer`],
+    /// reached over TCP like a remote one (the default for a new user); it allows placement when the job needs
+    /// it.
     Embedded {
+        /// Starts the server.
+        server: Arc<dyn EmbeddedServer>,
         /// The simulated world it hosts.
         world: WorldConfig,
         /// The world's seed.
@@ -71,6 +137,7 @@ pub(crate) fn with_links_and_truth<R>(
 ) -> Result<R, ClientError> {
     match link {
         WorldLink::Embedded {
+            server,
             world,
             seed,
             reconnect,
@@ -83,13 +150,9 @@ pub(crate) fn with_links_and_truth<R>(
             };
             // Before the server starts, so that its thread inherits the core.
             pin_current_thread(cores.pair);
-            let server = BackgroundServer::start(monitor_server::Config {
-                world: world.clone(),
-                seed: *seed,
-                clock: ClockMode::Lockstep,
-                allow_placement: placement,
-                ..monitor_server::Config::default()
-            })?;
+            let server = server
+                .start(world, *seed, placement)
+                .map_err(ClientError::Server)?;
             tracing::info!(address = %server.address(), "embedded monitor server started");
             let link = LinkConfig {
                 address: server.address(),
