@@ -41,11 +41,12 @@ submit_and_wait() {
     exit 1
 }
 
-# Checks the plan's files against the one-command run's (the argument says which submission made them).
+# Checks the plan's files against the one-command run's (the argument says which submission made them), all but
+# the Slurm tasks' output, which submit.sh puts into the plan directory.
 compare() {
-    if ! diff -r --exclude=timing.txt "$work/single" "$work/plan"; then
+    if ! diff -r --exclude=timing.txt --exclude='robot-experiment-*.out' "$work/single" "$work/plan"; then
         echo "the plan run on Slurm ($1) differs from the one-command run" >&2
-        cat "$work"/slurm-output/* >&2 || true
+        cat "$work"/plan/*.out >&2 || true
         exit 1
     fi
     echo "the plan run on Slurm ($1) gives the one-command run's files byte for byte"
@@ -53,10 +54,10 @@ compare() {
 
 submit_and_wait -u JOBS_PER_TASK -u WORKERS
 compare "4 jobs by submit.sh's default, workers"
-ran=$(cat "$work"/slurm-output/robot-experiment-*.out | grep -c ' done in ' || true)
+ran=$(cat "$work"/plan/robot-experiment-*_*.out | grep -c ' done in ' || true)
 if [ "$ran" -ne 4 ] || ls "$work"/plan/jobs/*.claim >/dev/null 2>&1; then
     echo "the workers ran $ran jobs, not each of the 4 once, or left a claim file:" >&2
-    cat "$work"/slurm-output/* >&2
+    cat "$work"/plan/*.out >&2
     exit 1
 fi
 rm "$work/plan/jobs/job-00001.json" "$work/plan/jobs/job-00002.json"
@@ -66,4 +67,9 @@ rm "$work/plan/jobs/job-00003.json"
 submit_and_wait -u WORKERS JOBS_PER_TASK=1
 compare "job 3 resubmitted one job per task"
 echo "the Slurm tasks wrote:"
-ls "$work/slurm-output"
+ls "$work"/plan/*.out
+if [ -n "$(ls -A "$work/slurm-output")" ]; then
+    echo "the Slurm tasks wrote into the directory submit.sh ran in, not the plan's:" >&2
+    ls -A "$work/slurm-output" >&2
+    exit 1
+fi

@@ -19,6 +19,8 @@
 #SBATCH --cpus-per-task=1
 #SBATCH --mem=1G
 #SBATCH --time=01:00:00
+# submit.sh puts the output into PLAN_DIR (--output=PLAN_DIR/robot-experiment-%A_%a.out); submitted by hand, it goes
+# where sbatch runs.
 #SBATCH --output=robot-experiment-%A_%a.out
 set -euo pipefail
 

@@ -5,6 +5,8 @@
 #SBATCH --cpus-per-task=1
 #SBATCH --mem=2G
 #SBATCH --time=00:30:00
+# submit.sh puts the output into PLAN_DIR (--output=PLAN_DIR/robot-experiment-report-%j.out); submitted by hand,
+# it goes where sbatch runs.
 #SBATCH --output=robot-experiment-report-%j.out
 set -euo pipefail
 

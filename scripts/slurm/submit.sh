@@ -18,6 +18,9 @@
 # N jobs make ceil(N / K) tasks, task T running jobs T, T + M, T + 2M, … (M tasks), and only the tasks holding a
 # missing job are submitted. K = 1 is one job per task.
 #
+# Every task's output, and the report's, goes into PLAN_DIR (robot-experiment-<array>_<task>.out,
+# robot-experiment-report-<job>.out), wherever submit.sh is run from.
+#
 # PLAN_DIR must be on a filesystem shared by every node. ROBOT_CLIENT names the binary (default: robot-client
 # on PATH; the path is resolved here, so the nodes must see the same path). MAX_RUNNING=R caps the tasks that
 # run at once (--array=…%R). The sbatch script's --time is a task's, which covers every job it runs: give --time
@@ -74,6 +77,8 @@ partition_cpus() {
     echo "$cpus"
 }
 
+# Into the plan directory, not the directory submit.sh runs in (sbatch's own default for a relative path).
+task_output="$plan_dir/robot-experiment-%A_%a.out"
 dependency=()
 if [ -n "${JOBS_PER_TASK:-}" ]; then
     jobs_per_task=$JOBS_PER_TASK
@@ -83,7 +88,8 @@ if [ -n "${JOBS_PER_TASK:-}" ]; then
     if [ -n "$missing_tasks" ]; then
         # The ranges are already Slurm's --array syntax once the spaces are gone: 0-2,5,7-9.
         array_id=$(sbatch --parsable --array="$missing_tasks${MAX_RUNNING:+%$MAX_RUNNING}" \
-            --export="ALL,ROBOT_CLIENT=$robot_client" "$@" "$here/experiment.sbatch" "$plan_dir" "$jobs_per_task")
+            --export="ALL,ROBOT_CLIENT=$robot_client" --output="$task_output" "$@" \
+            "$here/experiment.sbatch" "$plan_dir" "$jobs_per_task")
         # --parsable prints `id` or `id;cluster`.
         array_id=${array_id%%;*}
         echo "job array $array_id: run-job --jobs-per-task $jobs_per_task for tasks $missing_tasks"
@@ -100,7 +106,8 @@ else
         fi
         [ "$workers" -le "$missing_count" ] || workers=$missing_count
         array_id=$(sbatch --parsable --array="0-$((workers - 1))${MAX_RUNNING:+%$MAX_RUNNING}" \
-            --export="ALL,ROBOT_CLIENT=$robot_client" "$@" "$here/experiment.sbatch" "$plan_dir" worker)
+            --export="ALL,ROBOT_CLIENT=$robot_client" --output="$task_output" "$@" \
+            "$here/experiment.sbatch" "$plan_dir" worker)
         array_id=${array_id%%;*}
         noun=workers
         [ "$workers" -ne 1 ] || noun=worker
@@ -108,6 +115,6 @@ else
         dependency=(--dependency="afterany:$array_id")
     fi
 fi
-report_id=$(sbatch --parsable "${dependency[@]}" --export="ALL,ROBOT_CLIENT=$robot_client" "$@" \
-    "$here/report.sbatch" "$plan_dir")
+report_id=$(sbatch --parsable "${dependency[@]}" --export="ALL,ROBOT_CLIENT=$robot_client" \
+    --output="$plan_dir/robot-experiment-report-%j.out" "$@" "$here/report.sbatch" "$plan_dir")
 echo "report job ${report_id%%;*}: writes $plan_dir/results.md when the array is done"

@@ -2,8 +2,8 @@
 //! `sbatch` (which runs each array task in turn with its `SLURM_ARRAY_TASK_ID`, then the dependent report) and a
 //! stand-in `sinfo` (one CPU) takes a plan to its complete report with the binary's real commands and flags: by
 //! default with one worker per CPU, with `WORKERS` as many as asked (never more than the jobs to do), and with
-//! `JOBS_PER_TASK` in fixed array tasks, a later submission running only the tasks holding a missing job. A real
-//! Slurm is not needed for that and is not used.
+//! `JOBS_PER_TASK` in fixed array tasks, a later submission running only the tasks holding a missing job; every
+//! submission sends its output into the plan directory. A real Slurm is not needed for that and is not used.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -185,6 +185,16 @@ fn submit_runs_every_job_then_the_report_and_resubmits_only_the_missing() {
         calls_now[0].ends_with(&format!("experiment.sbatch {plan_str} worker")),
         "{calls_now:?}"
     );
+    assert!(
+        calls_now[0].contains(&format!("--output={plan_str}/robot-experiment-%A_%a.out ")),
+        "the tasks' output goes into the plan directory: {calls_now:?}"
+    );
+    assert!(
+        calls_now[1].contains(&format!(
+            "--output={plan_str}/robot-experiment-report-%j.out "
+        )),
+        "the report's output goes into the plan directory: {calls_now:?}"
+    );
     let worker = output_of(1);
     assert_eq!(
         ran(&worker),
@@ -263,6 +273,11 @@ fn submit_runs_every_job_then_the_report_and_resubmits_only_the_missing() {
     );
     assert!(
         calls()[6].ends_with(&format!("experiment.sbatch {plan_str} 2")),
+        "{:?}",
+        calls()
+    );
+    assert!(
+        calls()[6].contains(&format!("--output={plan_str}/robot-experiment-%A_%a.out ")),
         "{:?}",
         calls()
     );
