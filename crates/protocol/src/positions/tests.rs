@@ -61,7 +61,7 @@ fn observations() -> Vec<OverheadObservation> {
             step: 12_345,
             time_ns: 1_234_500_000_000,
             robots: vec![
-                sighting(0, Some((-1_999.25, -1_499.875, -3.141_592_653_589_793))),
+                sighting(0, Some((-1_999.25, -1_499.875, -std::f64::consts::PI))),
                 sighting(1, None),
                 sighting(2, Some((1_234.567_890_123_4, -0.001, 2.5e-7))),
                 sighting(3, Some((-0.0, 17.0, -1.0e-12))),
