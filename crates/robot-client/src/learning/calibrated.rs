@@ -7,7 +7,7 @@
 //! controller only when its runs did not score worse, so the robot does not get worse while it learns.
 
 use ga::Chromosome;
-use monitor_server::protocol::SessionFacts;
+use protocol::SessionFacts;
 use serde::{Deserialize, Serialize};
 use sim::{MotionModel, WorldConfig};
 
