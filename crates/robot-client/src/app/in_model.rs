@@ -26,6 +26,16 @@ const CHUNK: usize = 8;
 /// possibly changed: the rearranged sums of a changed rule's weight need not round as inference does.
 const MARGIN: f64 = 1e-9;
 
+/// Puts worker `t` on a core of its own: a learning over the embedded server pins its thread (and so every thread
+/// it spawns) to one core, which would leave the model's runs one core of two.
+fn spread_over_cores(t: usize) {
+    static CORES: std::sync::OnceLock<Vec<core_affinity::CoreId>> = std::sync::OnceLock::new();
+    let cores = CORES.get_or_init(|| core_affinity::get_core_ids().unwrap_or_default());
+    if !cores.is_empty() {
+        core_affinity::set_for_current(cores[t % cores.len()]);
+    }
+}
+
 /// One control period of a recorded run: what each rule weighed and the crisp output's sums.
 #[derive(Debug, Clone)]
 struct TracedPeriod {
@@ -115,6 +125,7 @@ impl ModelRuns<'_> {
                 let handles: Vec<_> = (0..threads)
                     .map(|t| {
                         scope.spawn(move || -> Result<Vec<(usize, TracedRun)>, ClientError> {
+                            spread_over_cores(t);
                             (t..chunk.len())
                                 .step_by(threads)
                                 .map(|i| Ok((i, self.run_once(controller, chunk[i])?)))

@@ -111,6 +111,15 @@ impl WindowRecorder {
         closed
     }
 
+    /// Whether a pose after the next period would be used: it would open a window or close one. The robot need not
+    /// ask the monitor after the other periods.
+    #[must_use]
+    pub fn wants_pose(&self) -> bool {
+        self.open
+            .as_ref()
+            .is_none_or(|open| open.periods + 1 >= WINDOW_PERIODS)
+    }
+
     /// Drops the open window: the body was moved by something other than its walk (a placement).
     pub fn interrupt(&mut self) {
         self.open = None;

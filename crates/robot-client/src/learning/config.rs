@@ -163,7 +163,7 @@ impl Default for CalibratedConfig {
     fn default() -> Self {
         CalibratedConfig {
             walk_periods: 30,
-            refits: vec![1, 2, 4, 8, 16],
+            refits: vec![1, 2, 4, 8],
             first_search: ModelSearch {
                 starts: 30,
                 first_seed: 5_000_000,

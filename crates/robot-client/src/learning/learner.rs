@@ -348,7 +348,12 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
             && readings.ball.is_none()
             && self.state.search.needs_pose();
         let mut monitor_pose = None;
-        let calibrating = self.state.calibration.is_some();
+        // The calibrated learning asks when its recorder would use the pose (to open or close a window).
+        let calibrating = self
+            .state
+            .calibration
+            .as_ref()
+            .is_some_and(|c| c.recorder.wants_pose());
         if before == CognitionState::PositionReaching || searching_on || calibrating {
             let observation = self.monitor.positions()?;
             monitor_pose = robot_pose(&observation, self.body.robot());
