@@ -22,6 +22,7 @@
 //! [`Plan::report`] into the very same files; workers sharing the directory can also divide its jobs as they
 //! go ([`Plan::run_as_worker`]).
 
+pub mod calibration;
 mod config;
 mod error;
 mod figures;

@@ -8,6 +8,7 @@
 #[macro_use]
 mod output;
 
+mod calibration;
 mod embedded;
 mod experiment;
 mod ga_args;
@@ -67,6 +68,9 @@ enum Command {
     /// in a world that stands for the real robot, from scratch and seeded from the simulation.
     #[command(allow_negative_numbers = true)]
     Transfer(transfer::TransferArgs),
+    /// Run the calibration experiment: the calibrated learning on-line in target worlds (the robot fits its own
+    /// motion model and learns in it), against the paper's GA, the hand-written FLC and the transfer's controllers.
+    Calibration(calibration::CalibrationArgs),
 }
 
 fn main() -> ExitCode {
@@ -98,5 +102,6 @@ fn run(cli: Cli) -> Result<()> {
         Some(Command::Review(args)) => review::run(&args),
         Some(Command::Experiment(args)) => experiment::run(&args),
         Some(Command::Transfer(args)) => transfer::run(&args),
+        Some(Command::Calibration(args)) => calibration::run(&args),
     }
 }

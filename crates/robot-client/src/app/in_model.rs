@@ -268,6 +268,11 @@ impl ModelRuns<'_> {
     ///
     /// As [`ModelRuns::score`].
     pub fn search(&self, initial: &[usize]) -> Result<SearchOutcome, ClientError> {
+        Ok(self.search_recorded(initial)?.0)
+    }
+
+    /// [`ModelRuns::search`], giving also the recorded runs of what it found.
+    fn search_recorded(&self, initial: &[usize]) -> Result<(SearchOutcome, Evaluated), ClientError> {
         let template = self.behaviours.template(self.behaviour);
         let alleles = template.singletons().len();
         let points: Vec<&[f64]> = template
@@ -346,13 +351,16 @@ impl ModelRuns<'_> {
                 break;
             }
         }
-        Ok(SearchOutcome {
-            genes: best.genes,
-            score: best.score,
-            initial_score,
-            sweeps,
-            runs,
-        })
+        Ok((
+            SearchOutcome {
+                genes: best.genes.clone(),
+                score: best.score,
+                initial_score,
+                sweeps,
+                runs,
+            },
+            best,
+        ))
     }
 }
 
@@ -396,5 +404,83 @@ impl crate::calibration::ModelLearning for InModel {
             search,
         }
         .search(deployed)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The search without its two shortcuts: every candidate run from every start.
+    fn plain_search(runs: &ModelRuns<'_>, initial: &[usize]) -> (Vec<usize>, ModelScore) {
+        let alleles = runs.behaviours.template(runs.behaviour).singletons().len();
+        let mut genes = initial.to_vec();
+        let mut best = runs.score(&genes).unwrap();
+        for _ in 0..runs.search.max_sweeps {
+            let mut changed = false;
+            for rule in 0..genes.len() {
+                let current = genes[rule];
+                let mut best_allele = current;
+                for allele in (0..alleles).filter(|&a| a != current) {
+                    genes[rule] = allele;
+                    let candidate = runs.score(&genes).unwrap();
+                    if candidate.beats(&best) {
+                        best = candidate;
+                        best_allele = allele;
+                    }
+                }
+                genes[rule] = best_allele;
+                changed |= best_allele != current;
+            }
+            if !changed {
+                break;
+            }
+        }
+        (genes, best)
+    }
+
+    #[test]
+    fn the_search_that_reruns_only_affected_starts_finds_what_running_every_start_finds() {
+        let mut world = WorldConfig::default();
+        // A dog that veers, so the hand-written rules are not already the best.
+        world.motion.move_forward.turning.mean = -0.02;
+        let config = LearningConfig {
+            max_run_time_s: 12.0,
+            ..LearningConfig::default()
+        };
+        let behaviours = Behaviours::paper_default();
+        let search = ModelSearch {
+            starts: 6,
+            first_seed: 11,
+            max_sweeps: 2,
+            threads: 2,
+        };
+        let runs = ModelRuns {
+            world: &world,
+            config: &config,
+            behaviours: &behaviours,
+            behaviour: LearnedBehaviour::PositionReaching,
+            search: &search,
+        };
+        let initial = [0, 5, 1, 3, 0, 4, 2, 2, 0];
+        let (outcome, recorded) = runs.search_recorded(&initial).unwrap();
+        // What the search kept of its runs is what running the found genes again records.
+        let fresh = runs.evaluate(&outcome.genes).unwrap();
+        for (kept, again) in recorded.runs.iter().zip(&fresh.runs) {
+            assert_eq!(kept.periods.len(), again.periods.len());
+            for (a, b) in kept.periods.iter().zip(&again.periods) {
+                assert_eq!(a.chosen, b.chosen);
+                for (x, y) in a.sum.iter().zip(&b.sum) {
+                    assert!((x - y).abs() < 1e-9, "a kept run's sums are stale: {x} against {y}");
+                }
+            }
+        }
+        let (genes, score) = plain_search(&runs, &initial);
+        assert_eq!(outcome.genes, genes);
+        assert_eq!(outcome.score, score);
+        assert_eq!(runs.score(&outcome.genes).unwrap(), outcome.score);
+        assert!(outcome.score.beats(&outcome.initial_score));
+        // The shortcuts saved runs: the plain search ran 6 starts for each of 45 candidates a sweep.
+        assert!(outcome.runs < 6 * 45, "{} runs", outcome.runs);
     }
 }

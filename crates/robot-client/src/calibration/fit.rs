@@ -333,3 +333,98 @@ fn spreads(
     }
     (variances, x[N].max(0.0))
 }
+
+#[cfg(test)]
+mod tests {
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+    use sim::{RobotId, World, WorldConfig};
+
+    use super::*;
+    use crate::calibration::WindowRecorder;
+
+    /// A dog unlike the prior: slower, drifting right, turning unevenly; the monitor as noisy as the target world's.
+    fn drifting_world() -> WorldConfig {
+        let mut world = WorldConfig::default();
+        let deg = std::f64::consts::PI / 180.0;
+        let set = |m: &mut CommandMotion, forward: f64, sideways: f64, turn_deg_s: f64| {
+            m.forward.mean = forward;
+            m.sideways.mean = sideways;
+            m.turning.mean = turn_deg_s * deg * 0.1;
+        };
+        set(world.motion.command_mut(WalkingCommand::MoveForward), 13.0, -1.0, -10.0);
+        set(world.motion.command_mut(WalkingCommand::LeftForward), 11.0, -0.5, 2.0);
+        set(world.motion.command_mut(WalkingCommand::RightForward), 11.0, -1.0, -50.0);
+        set(world.motion.command_mut(WalkingCommand::LeftTurn), 0.5, 0.0, 45.0);
+        set(world.motion.command_mut(WalkingCommand::RightTurn), 0.5, 0.0, -55.0);
+        world.motion.slip.probability = 0.0;
+        world.camera.position_std_mm = 25.0;
+        world.camera.heading_std = 5.0 * deg;
+        world
+    }
+
+    /// A random walk of `periods` in the middle of the pitch, the monitor asked after every period.
+    fn walk(world: WorldConfig, periods: usize) -> Vec<Window> {
+        let mut world = World::new(world, 3).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let mut recorder = WindowRecorder::default();
+        let mut windows = Vec::new();
+        let (mut command, mut hold) = (WalkingCommand::Stop, 0);
+        for _ in 0..periods {
+            let pose = world.robot_pose(RobotId(0)).unwrap();
+            if hold == 0 {
+                command = WalkingCommand::ALL[rng.random_range(0..6)];
+                hold = rng.random_range(3..15);
+                let to_centre = pose.bearing_to(nalgebra::Point2::origin());
+                if (pose.position.x.abs() > 1500.0 || pose.position.y.abs() > 1000.0) && to_centre.abs() > 1.0 {
+                    command = if to_centre > 0.0 { WalkingCommand::LeftTurn } else { WalkingCommand::RightTurn };
+                    hold = 3;
+                }
+            }
+            hold -= 1;
+            world.set_command(RobotId(0), command).unwrap();
+            world.step();
+            let bumped = world.onboard_readings(RobotId(0)).unwrap().bumped;
+            let seen = world.overhead_observation().robots[0].pose;
+            windows.extend(recorder.period(command, bumped, seen));
+        }
+        windows
+    }
+
+    #[test]
+    fn the_fit_finds_a_drifting_dogs_steps_and_turns_through_a_noisy_monitor() {
+        let truth = drifting_world();
+        let windows = walk(truth.clone(), 12_000);
+        let fitted = fit_motion(&windows, &MotionModel::default());
+        assert!(fitted.windows > 1000, "{} windows", fitted.windows);
+        for command in WalkingCommand::ALL {
+            let (t, f) = (truth.motion.command(command), fitted.model.command(command));
+            let turn_error = (f.turning.mean - t.turning.mean).to_degrees() * 10.0;
+            assert!(turn_error.abs() < 3.0, "{command}: turn off by {turn_error:.2} deg/s");
+            assert!(
+                (f.forward.mean - t.forward.mean).abs() < 0.05 * t.forward.mean.abs().max(10.0),
+                "{command}: forward {:.2} against {:.2}",
+                f.forward.mean,
+                t.forward.mean
+            );
+            assert!(fitted.command(command).periods > 500, "{command}");
+        }
+        // The monitor's noise is found too (25 mm, 5°).
+        assert!((fitted.camera_position_std_mm - 25.0).abs() < 5.0, "{}", fitted.camera_position_std_mm);
+        assert!((fitted.camera_heading_std.to_degrees() - 5.0).abs() < 1.5);
+    }
+
+    #[test]
+    fn a_command_never_walked_keeps_the_prior() {
+        let windows: Vec<Window> = walk(drifting_world(), 3000)
+            .into_iter()
+            .filter(|w| w.periods_of(WalkingCommand::LeftTurn) == 0)
+            .collect();
+        let prior = MotionModel::default();
+        let fitted = fit_motion(&windows, &prior);
+        let left = fitted.model.command(WalkingCommand::LeftTurn);
+        assert_eq!(fitted.command(WalkingCommand::LeftTurn).periods, 0);
+        assert!((left.turning.mean - prior.left_turn.turning.mean).abs() < 1e-9);
+        assert!((left.forward.mean - prior.left_turn.forward.mean).abs() < 1e-9);
+    }
+}

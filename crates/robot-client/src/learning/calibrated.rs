@@ -185,3 +185,59 @@ pub fn model_world(session: &SessionFacts, fitted: &FittedMotion) -> WorldConfig
     }
     world
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::calibration::ModelScore;
+
+    fn found(genes: Vec<usize>, successes: usize, initial_successes: usize) -> SearchOutcome {
+        let score = |successes| ModelScore {
+            successes,
+            fitness_sum: 0.0,
+            runs: 10,
+        };
+        SearchOutcome {
+            genes,
+            score: score(successes),
+            initial_score: score(initial_successes),
+            sweeps: 1,
+            runs: 10,
+        }
+    }
+
+    const B: LearnedBehaviour = LearnedBehaviour::PositionReaching;
+
+    #[test]
+    fn the_challenger_alternates_with_the_deployed_controller_and_replaces_it_only_when_not_worse() {
+        let mut state = CalibrationState::default();
+        assert_eq!(state.population(B, 4), None);
+        assert!(!state.searched(B, &found(vec![0, 0], 9, 2)));
+        assert_eq!(state.behaviours[B].deployed, Some(vec![0, 0]));
+        assert_eq!(state.population(B, 3).unwrap(), vec![Chromosome::new(vec![0, 0]); 3]);
+        // A search that finds other genes that beat the deployed ones in the model: a challenger.
+        assert!(state.searched(B, &found(vec![1, 0], 10, 9)));
+        let population = state.population(B, 4).unwrap();
+        assert_eq!(population[0].genes(), &[1, 0]);
+        assert_eq!(population[1].genes(), &[0, 0]);
+        assert_eq!(population[2].genes(), &[1, 0]);
+        // Its on-line runs scored worse: it is dropped.
+        for (genes, fitness) in [(vec![1, 0], 0.2), (vec![0, 0], 0.5), (vec![1, 0], 0.3), (vec![0, 0], 0.4)] {
+            state.tally(B, &genes, fitness);
+        }
+        assert!(!state.decide(B));
+        assert_eq!(state.behaviours[B].deployed, Some(vec![0, 0]));
+        assert_eq!(state.behaviours[B].challenger, None);
+        assert_eq!(state.behaviours[B].deployed_runs, Tally::default());
+        // Another that does not score worse replaces it.
+        assert!(state.searched(B, &found(vec![2, 2], 10, 9)));
+        state.tally(B, &[2, 2], 0.5);
+        state.tally(B, &[0, 0], 0.5);
+        assert!(state.decide(B));
+        assert_eq!(state.behaviours[B].deployed, Some(vec![2, 2]));
+        assert_eq!(state.behaviours[B].deployments, 1);
+        // Genes that did not beat the deployed ones in the model are no challenger.
+        assert!(!state.searched(B, &found(vec![3, 3], 9, 9)));
+        assert_eq!(state.behaviours[B].challenger, None);
+    }
+}
