@@ -5,6 +5,7 @@ mod link_faults;
 mod live_view;
 mod raw_client;
 mod robot_experiment;
+mod robot_calibrated;
 mod robot_fsm_and_fitness;
 mod robot_learning;
 mod robot_log;

@@ -16,7 +16,7 @@ use sim::{Pitch, Pose};
 
 use crate::error::LogError;
 use crate::write::schema::{FoxglovePose, FrameTransforms, PoseInFrame};
-use crate::write::{GenerationMessage, LEARNING_METADATA, RunMessage, topics};
+use crate::write::{GenerationMessage, LEARNING_METADATA, RefitMessage, RunMessage, topics};
 use robot_client::layers::behaviour::LearnedBehaviour;
 use robot_client::learning::{EpisodeStarts, LearningConfig, Schedule};
 
@@ -133,6 +133,8 @@ pub struct Review {
     pub generations: Vec<GenerationMessage>,
     /// Every scored run, in the order they ended.
     pub runs: Vec<RunMessage>,
+    /// The calibrated learning's refits (its fitted motion models), in order; none for the paper's GA.
+    pub refits: Vec<RefitMessage>,
     /// Whether the log holds the robot's ground truth (`/tf` frames of the session's robot beside a `ball` frame).
     pub truth: bool,
     /// The poses during the runs the review can draw, in log order: each behaviour's
@@ -178,6 +180,7 @@ struct Gathered {
     session: Option<SessionFacts>,
     generations: Vec<GenerationMessage>,
     runs: Vec<RunMessage>,
+    refits: Vec<RefitMessage>,
     /// Whether a true pose of the session's robot was read.
     truth: bool,
     paths: PathKeeper,
@@ -198,6 +201,7 @@ impl Gathered {
             session: None,
             generations: Vec::new(),
             runs: Vec::new(),
+            refits: Vec::new(),
             truth: false,
             paths: PathKeeper::new(keep),
             messages: 0,
@@ -261,6 +265,7 @@ impl Gathered {
                 self.paths.run(&run);
                 self.runs.push(run);
             }
+            topics::REFIT => self.refits.push(decode(topic, data)?),
             topics::TF => self.frames(log_time, decode(topic, data)?),
             topics::MONITOR_ROBOT => self.paths.monitor_robot(log_time, pose(data)?),
             topics::MONITOR_BALL => self.paths.monitor_ball(log_time, pose(data)?.position),
@@ -419,6 +424,7 @@ impl Review {
             metadata,
             generations: gathered.generations,
             runs: gathered.runs,
+            refits: gathered.refits,
             truth: gathered.truth,
             paths: gathered.paths.into_paths(),
             messages: gathered.messages,
@@ -662,6 +668,52 @@ impl fmt::Display for Review {
                     f,
                     "{:>10} {:>7.3} {:>7.3} {:>7.3} {:>7.3}  #{} {genes}",
                     g.generation, g.mean, g.std_dev, g.min, g.max, g.best_index
+                )?;
+            }
+        }
+        if let Some(last) = self.refits.last() {
+            writeln!(f)?;
+            writeln!(
+                f,
+                "motion model fitted by the robot ({} refits; the last, for {} after {} generations, from {} windows; \
+                 the monitor's noise {:.1} mm, {:.1}°)",
+                self.refits.len(),
+                last.behaviour,
+                last.generation,
+                last.windows,
+                last.camera_position_std_mm,
+                last.camera_heading_std_deg
+            )?;
+            writeln!(
+                f,
+                "{:<14} {:>8} {:>16} {:>16} {:>16}",
+                "command", "periods", "forward mm/s", "sideways mm/s", "turn °/s"
+            )?;
+            for c in &last.commands {
+                writeln!(
+                    f,
+                    "{:<14} {:>8} {:>9.1} ± {:<4.1} {:>9.1} ± {:<4.1} {:>9.1} ± {:<4.1}",
+                    c.command,
+                    c.periods,
+                    c.forward_mm_s,
+                    c.forward_se_mm_s,
+                    c.sideways_mm_s,
+                    c.sideways_se_mm_s,
+                    c.turn_deg_s,
+                    c.turn_se_deg_s
+                )?;
+            }
+            writeln!(f, "{:>10} {:<18} {:>8} {:>12} {:>11}  found", "generation", "behaviour", "windows", "model runs", "in model")?;
+            for r in &self.refits {
+                writeln!(
+                    f,
+                    "{:>10} {:<18} {:>8} {:>12} {:>10.1}%  {}",
+                    r.generation,
+                    r.behaviour,
+                    r.windows,
+                    r.model_runs,
+                    100.0 * r.model_success,
+                    if r.challenger { "a challenger" } else { "no change" }
                 )?;
             }
         }

@@ -5,7 +5,7 @@ use std::borrow::Cow;
 
 use super::schema::{
     ControlPeriodMessage, FRAME_TRANSFORMS_SCHEMA, GenerationMessage, LOG_SCHEMA,
-    POSE_IN_FRAME_SCHEMA, RunMessage, SCENE_UPDATE_SCHEMA, own_schema, schema_names, topics,
+    POSE_IN_FRAME_SCHEMA, RefitMessage, RunMessage, SCENE_UPDATE_SCHEMA, own_schema, schema_names, topics,
 };
 
 /// One channel of the log: a topic, with the schema of its messages (JSON Schema; the messages are JSON).
@@ -29,11 +29,13 @@ pub enum Channel {
     Run,
     /// `/learning/generation`: one closed generation's statistics.
     Generation,
+    /// `/learning/refit`: one refit of the calibrated learning's motion model.
+    Refit,
 }
 
 impl Channel {
     /// Every channel, in the order both sinks register them.
-    pub const ALL: [Channel; 9] = [
+    pub const ALL: [Channel; 10] = [
         Channel::Pitch,
         Channel::Bodies,
         Channel::Tf,
@@ -43,6 +45,7 @@ impl Channel {
         Channel::ControlPeriod,
         Channel::Run,
         Channel::Generation,
+        Channel::Refit,
     ];
 
     /// The channel's place in [`Channel::ALL`].
@@ -64,6 +67,7 @@ impl Channel {
             Channel::ControlPeriod => topics::CONTROL_PERIOD,
             Channel::Run => topics::RUN,
             Channel::Generation => topics::GENERATION,
+            Channel::Refit => topics::REFIT,
         }
     }
 
@@ -78,6 +82,7 @@ impl Channel {
             Channel::ControlPeriod => schema_names::CONTROL_PERIOD,
             Channel::Run => schema_names::RUN,
             Channel::Generation => schema_names::GENERATION,
+            Channel::Refit => schema_names::REFIT,
         }
     }
 
@@ -92,6 +97,7 @@ impl Channel {
             Channel::ControlPeriod => Cow::Owned(own_schema::<ControlPeriodMessage>()),
             Channel::Run => Cow::Owned(own_schema::<RunMessage>()),
             Channel::Generation => Cow::Owned(own_schema::<GenerationMessage>()),
+            Channel::Refit => Cow::Owned(own_schema::<RefitMessage>()),
         }
     }
 }

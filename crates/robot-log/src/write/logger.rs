@@ -28,7 +28,7 @@ use super::detail::LogDetail;
 use super::json::Json;
 use super::scene::{BALL_FRAME, WORLD_FRAME, body_entities, pitch_entities, robot_frame};
 use super::schema::{
-    FoxglovePose, FrameTransform, FrameTransformsRef, GenerationMessage, Log, LogLevel,
+    FoxglovePose, FrameTransform, FrameTransformsRef, GenerationMessage, Log, LogLevel, RefitMessage,
     PoseInFrame, RunMessage, RunNumbering, SceneUpdate, Time,
 };
 use crate::error::LogError;
@@ -37,7 +37,7 @@ use crate::truth::{GroundTruth, TruthFrame};
 use robot_client::layers::behaviour::{Behaviours, LearnedBehaviour};
 use robot_client::learning::{
     ControlPeriodRecord, DiscardedRun, LearningConfig, LearningObserver, LearningSummary,
-    RunRecord, TransitionRecord,
+    RefitRecord, RunRecord, TransitionRecord,
 };
 use robot_client::link::TimedEvent;
 
@@ -969,6 +969,26 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
         );
         self.log(time_ns, LogLevel::Info, "learning", text);
         self.report_live(time_ns);
+        self.flush();
+    }
+
+    fn on_refit(&mut self, record: &RefitRecord) {
+        // At the time of the run that closed the generation, as the generation's own message: the refit comes
+        // between the two.
+        let time_ns = self.time_ns;
+        let mut message = RefitMessage::new(record, record.fitted.model.control_period_ns);
+        message.timestamp = Time::from_ns(time_ns);
+        self.write(Channel::Refit, time_ns, &message);
+        let text = format!(
+            "{} learned in the motion model fitted from {} windows: {:.1} % of the model's starts reached, {} model \
+             runs{}",
+            record.behaviour,
+            record.fitted.windows,
+            100.0 * record.outcome.score.success_rate(),
+            record.outcome.runs,
+            if record.challenger { "; a challenger to try on-line" } else { "" }
+        );
+        self.log(time_ns, LogLevel::Info, "learning", text);
         self.flush();
     }
 

@@ -20,7 +20,8 @@ pub use self::channel::Channel;
 pub use self::detail::LogDetail;
 pub use self::logger::{LEARNING_METADATA, LIVE_METADATA, McapLogger, TRUTH_GAP_METADATA};
 pub use self::schema::{
-    ControlPeriodMessage, FitnessMessage, GenerationMessage, PointMm, PoseMm, ReadingsMessage,
+    CommandFitMessage, ControlPeriodMessage, FitnessMessage, GenerationMessage, PointMm, PoseMm,
+    ReadingsMessage, RefitMessage,
     RunMessage, RunNumbering, Time, topics,
 };
 pub use self::threaded::ThreadedObserver;

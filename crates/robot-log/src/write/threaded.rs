@@ -19,7 +19,7 @@ use crate::truth::{BATCH_STEPS, GroundTruth, HandedTruth, TruthRead};
 use robot_client::layers::behaviour::LearnedBehaviour;
 use robot_client::learning::{
     ControlPeriodRecord, DiscardedRun, LearningConfig, LearningObserver, LearningSummary,
-    RunRecord, TransitionRecord,
+    RefitRecord, RunRecord, TransitionRecord,
 };
 use robot_client::link::TimedEvent;
 
@@ -42,6 +42,7 @@ enum Happening {
     Run(Box<RunRecord>),
     DiscardedRun(DiscardedRun),
     Generation(LearnedBehaviour, Box<GenerationStats>),
+    Refit(Box<RefitRecord>),
     Finish(Box<LearningSummary>),
 }
 
@@ -235,6 +236,7 @@ fn serve<O: LearningObserver>(
                 Happening::Generation(behaviour, stats) => {
                     observer.on_generation(*behaviour, stats);
                 }
+                Happening::Refit(record) => observer.on_refit(record),
                 Happening::Finish(summary) => observer.on_finish(summary),
             }
         }
@@ -274,6 +276,9 @@ impl<O> LearningObserver for ThreadedObserver<O> {
     fn on_generation(&mut self, behaviour: LearnedBehaviour, stats: &GenerationStats) {
         let stats = Box::new(stats.clone());
         self.send(Happening::Generation(behaviour, stats), true);
+    }
+    fn on_refit(&mut self, record: &RefitRecord) {
+        self.send(Happening::Refit(Box::new(record.clone())), true);
     }
     fn on_finish(&mut self, summary: &LearningSummary) {
         self.send(Happening::Finish(Box::new(summary.clone())), true);

@@ -18,7 +18,7 @@ use super::{Time, rounded};
 use robot_client::layers::behaviour::{
     BALL_CHASING_INPUTS, Behaviour, LearnedBehaviour, POSITION_REACHING_INPUTS,
 };
-use robot_client::learning::{ControlPeriodRecord, RunRecord};
+use robot_client::learning::{ControlPeriodRecord, RefitRecord, RunRecord};
 
 /// A pose on the pitch in the paper's units.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
@@ -337,6 +337,102 @@ impl GenerationMessage {
             max: stats.max,
             best_index: stats.best_index,
             best_chromosome: stats.best_chromosome.genes().to_vec(),
+        }
+    }
+}
+
+/// How well one walking command's motion was known at a refit, per second (topic `/learning/refit`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct CommandFitMessage {
+    /// The walking command.
+    pub command: String,
+    /// The control periods of it the fit had.
+    pub periods: u64,
+    /// The fitted forward speed, in mm/s.
+    pub forward_mm_s: f64,
+    /// Its standard error, in mm/s.
+    pub forward_se_mm_s: f64,
+    /// The fitted sideways speed (positive left), in mm/s.
+    pub sideways_mm_s: f64,
+    /// Its standard error, in mm/s.
+    pub sideways_se_mm_s: f64,
+    /// The fitted turn rate (positive left), in degrees per second.
+    pub turn_deg_s: f64,
+    /// Its standard error, in degrees per second.
+    pub turn_se_deg_s: f64,
+    /// The fitted spread of the forward step per period, in mm.
+    pub forward_std_mm: f64,
+    /// The fitted spread of the turn per period, in degrees.
+    pub turn_std_deg: f64,
+}
+
+/// One refit of the calibrated learning: the motion model the robot fitted from its own walking, with its
+/// uncertainty, and what learning a behaviour in it found (topic `/learning/refit`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct RefitMessage {
+    /// The simulation time of the refit.
+    pub timestamp: Time,
+    /// The behaviour learned in the model.
+    pub behaviour: String,
+    /// Its generations done (0: before the first on-line run).
+    pub generation: usize,
+    /// The windows of walking the fit used.
+    pub windows: usize,
+    /// The windows dropped as outliers.
+    pub dropped: usize,
+    /// The monitor's position noise the fit found, in mm.
+    pub camera_position_std_mm: f64,
+    /// The monitor's heading noise the fit found, in degrees.
+    pub camera_heading_std_deg: f64,
+    /// Per walking command.
+    pub commands: Vec<CommandFitMessage>,
+    /// The found controller's share of successes in the model, from the search's starts.
+    pub model_success: f64,
+    /// The runs in the model the search took.
+    pub model_runs: u64,
+    /// Whether it found a challenger to try on-line.
+    pub challenger: bool,
+    /// The consequents it found.
+    pub genes: Vec<usize>,
+}
+
+impl RefitMessage {
+    /// The message of `record`, for a control period of `period_ns`.
+    #[must_use]
+    pub fn new(record: &RefitRecord, period_ns: u64) -> RefitMessage {
+        let per_s = 1e9 / period_ns.max(1) as f64;
+        let fitted = &record.fitted;
+        RefitMessage {
+            timestamp: Time::from_ns(record.time_ns),
+            behaviour: record.behaviour.name().to_owned(),
+            generation: record.generation,
+            windows: fitted.windows,
+            dropped: fitted.dropped,
+            camera_position_std_mm: fitted.camera_position_std_mm,
+            camera_heading_std_deg: fitted.camera_heading_std.to_degrees(),
+            commands: fitted
+                .commands
+                .iter()
+                .map(|fit| {
+                    let motion = fitted.model.command(fit.command);
+                    CommandFitMessage {
+                        command: fit.command.name().to_owned(),
+                        periods: fit.periods,
+                        forward_mm_s: motion.forward.mean * per_s,
+                        forward_se_mm_s: fit.forward_se * per_s,
+                        sideways_mm_s: motion.sideways.mean * per_s,
+                        sideways_se_mm_s: fit.sideways_se * per_s,
+                        turn_deg_s: motion.turning.mean.to_degrees() * per_s,
+                        turn_se_deg_s: fit.turning_se.to_degrees() * per_s,
+                        forward_std_mm: motion.forward.std,
+                        turn_std_deg: motion.turning.std.to_degrees(),
+                    }
+                })
+                .collect(),
+            model_success: record.outcome.score.success_rate(),
+            model_runs: record.outcome.runs,
+            challenger: record.challenger,
+            genes: record.outcome.genes.clone(),
         }
     }
 }

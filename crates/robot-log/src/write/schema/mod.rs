@@ -21,7 +21,8 @@ pub(crate) use self::foxglove::{
 };
 pub(crate) use self::learning::OWN_SCALE;
 pub use self::learning::{
-    ControlPeriodMessage, FitnessMessage, GenerationMessage, PointMm, PoseMm, ReadingsMessage,
+    CommandFitMessage, ControlPeriodMessage, FitnessMessage, GenerationMessage, PointMm, PoseMm,
+    ReadingsMessage, RefitMessage,
     RunMessage, RunNumbering,
 };
 
@@ -47,6 +48,8 @@ pub mod topics {
     pub const RUN: &str = "/learning/run";
     /// Every closed generation of a learned behaviour.
     pub const GENERATION: &str = "/learning/generation";
+    /// Every refit of the calibrated learning: the fitted motion model and what learning in it found.
+    pub const REFIT: &str = "/learning/refit";
 }
 
 /// The schema names of the learning's own messages.
@@ -54,6 +57,7 @@ pub(crate) mod schema_names {
     pub(crate) const CONTROL_PERIOD: &str = "ga_robotics.ControlPeriod";
     pub(crate) const RUN: &str = "ga_robotics.Run";
     pub(crate) const GENERATION: &str = "ga_robotics.Generation";
+    pub(crate) const REFIT: &str = "ga_robotics.Refit";
     pub(crate) const SCENE_UPDATE: &str = "foxglove.SceneUpdate";
     pub(crate) const FRAME_TRANSFORMS: &str = "foxglove.FrameTransforms";
     pub(crate) const POSE_IN_FRAME: &str = "foxglove.PoseInFrame";
