@@ -405,6 +405,23 @@ impl crate::calibration::ModelLearning for InModel {
         }
         .search(deployed)
     }
+
+    fn score(
+        &mut self,
+        world: &WorldConfig,
+        behaviour: LearnedBehaviour,
+        genes: &[usize],
+        search: &ModelSearch,
+    ) -> Result<ModelScore, ClientError> {
+        ModelRuns {
+            world,
+            config: &self.config,
+            behaviours: &self.behaviours,
+            behaviour,
+            search,
+        }
+        .score(genes)
+    }
 }
 
 #[cfg(test)]

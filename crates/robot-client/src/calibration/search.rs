@@ -108,4 +108,17 @@ pub trait ModelLearning: std::fmt::Debug + Send {
         deployed: &[usize],
         search: &ModelSearch,
     ) -> Result<SearchOutcome, ClientError>;
+
+    /// Scores `genes` of `behaviour` in `world` from `search`'s starts (its sweeps unused).
+    ///
+    /// # Errors
+    ///
+    /// An error of a run in the model.
+    fn score(
+        &mut self,
+        world: &WorldConfig,
+        behaviour: LearnedBehaviour,
+        genes: &[usize],
+        search: &ModelSearch,
+    ) -> Result<ModelScore, ClientError>;
 }

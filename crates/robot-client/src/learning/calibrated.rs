@@ -11,7 +11,9 @@ use protocol::SessionFacts;
 use serde::{Deserialize, Serialize};
 use sim::{MotionModel, WorldConfig};
 
-use crate::calibration::{FittedMotion, SearchOutcome, Window, WindowRecorder, fit_motion};
+use crate::calibration::{
+    FittedMotion, ModelScore, SearchOutcome, Window, WindowRecorder, fit_motion,
+};
 use crate::layers::behaviour::{LearnedBehaviour, PerBehaviour};
 
 /// The runs of one controller in a generation: how many, and their fitness summed.
@@ -84,6 +86,9 @@ pub struct RefitRecord {
     pub outcome: SearchOutcome,
     /// Whether it found a challenger to try on-line (other consequents than the deployed ones).
     pub challenger: bool,
+    /// The find's and the deployed controller's scores from the held-out starts, when the find differed.
+    #[serde(default)]
+    pub validation: Option<(ModelScore, ModelScore)>,
 }
 
 impl CalibrationState {
@@ -146,8 +151,14 @@ impl CalibrationState {
     }
 
     /// Takes in what a search in the model found for `behaviour`: the first becomes the deployed controller, a
-    /// later one that differs from it the challenger. Returns whether there is a challenger.
-    pub fn searched(&mut self, behaviour: LearnedBehaviour, outcome: &SearchOutcome) -> bool {
+    /// later one that differs from it and beat it (from the search's starts and, when `validated` says so, from
+    /// held-out ones) the challenger. Returns whether there is a challenger.
+    pub fn searched(
+        &mut self,
+        behaviour: LearnedBehaviour,
+        outcome: &SearchOutcome,
+        validated: bool,
+    ) -> bool {
         let b = &mut self.behaviours[behaviour];
         b.searches += 1;
         b.model_runs += outcome.runs;
@@ -157,7 +168,9 @@ impl CalibrationState {
                 false
             }
             Some(deployed)
-                if *deployed != outcome.genes && outcome.score.beats(&outcome.initial_score) =>
+                if *deployed != outcome.genes
+                    && validated
+                    && outcome.score.beats(&outcome.initial_score) =>
             {
                 b.challenger = Some(outcome.genes.clone());
                 true
@@ -189,7 +202,6 @@ pub fn model_world(session: &SessionFacts, fitted: &FittedMotion) -> WorldConfig
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::calibration::ModelScore;
 
     fn found(genes: Vec<usize>, successes: usize, initial_successes: usize) -> SearchOutcome {
         let score = |successes| ModelScore {
@@ -212,11 +224,11 @@ mod tests {
     fn the_challenger_alternates_with_the_deployed_controller_and_replaces_it_only_when_not_worse() {
         let mut state = CalibrationState::default();
         assert_eq!(state.population(B, 4), None);
-        assert!(!state.searched(B, &found(vec![0, 0], 9, 2)));
+        assert!(!state.searched(B, &found(vec![0, 0], 9, 2), true));
         assert_eq!(state.behaviours[B].deployed, Some(vec![0, 0]));
         assert_eq!(state.population(B, 3).unwrap(), vec![Chromosome::new(vec![0, 0]); 3]);
         // A search that finds other genes that beat the deployed ones in the model: a challenger.
-        assert!(state.searched(B, &found(vec![1, 0], 10, 9)));
+        assert!(state.searched(B, &found(vec![1, 0], 10, 9), true));
         let population = state.population(B, 4).unwrap();
         assert_eq!(population[0].genes(), &[1, 0]);
         assert_eq!(population[1].genes(), &[0, 0]);
@@ -230,14 +242,17 @@ mod tests {
         assert_eq!(state.behaviours[B].challenger, None);
         assert_eq!(state.behaviours[B].deployed_runs, Tally::default());
         // Another that does not score worse replaces it.
-        assert!(state.searched(B, &found(vec![2, 2], 10, 9)));
+        assert!(state.searched(B, &found(vec![2, 2], 10, 9), true));
         state.tally(B, &[2, 2], 0.5);
         state.tally(B, &[0, 0], 0.5);
         assert!(state.decide(B));
         assert_eq!(state.behaviours[B].deployed, Some(vec![2, 2]));
         assert_eq!(state.behaviours[B].deployments, 1);
         // Genes that did not beat the deployed ones in the model are no challenger.
-        assert!(!state.searched(B, &found(vec![3, 3], 9, 9)));
+        assert!(!state.searched(B, &found(vec![3, 3], 9, 9), true));
+        assert_eq!(state.behaviours[B].challenger, None);
+        // Nor are genes that lost on the held-out starts.
+        assert!(!state.searched(B, &found(vec![3, 3], 10, 9), false));
         assert_eq!(state.behaviours[B].challenger, None);
     }
 }

@@ -155,8 +155,18 @@ pub struct CalibratedConfig {
     pub refits: Vec<usize>,
     /// The first search, before any on-line run, from the GA's first random individual.
     pub first_search: ModelSearch,
-    /// Every later search, from the controller in use.
+    /// Every later search, from the controller in use; each from starts of its own (its first seed moved on by
+    /// 100 000 per search), so that no search inherits a fit to an earlier one's starts.
     pub search: ModelSearch,
+    /// A later search's find becomes a challenger only if it also beats the controller in use from this many
+    /// other starts in the model (held out from every search); 0 skips the check.
+    #[serde(default = "default_validation_starts")]
+    pub validation_starts: usize,
+}
+
+/// The held-out starts a challenger must win in the model.
+fn default_validation_starts() -> usize {
+    200
 }
 
 impl Default for CalibratedConfig {
@@ -176,6 +186,7 @@ impl Default for CalibratedConfig {
                 max_sweeps: 2,
                 threads: 2,
             },
+            validation_starts: default_validation_starts(),
         }
     }
 }

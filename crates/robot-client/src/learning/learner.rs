@@ -718,7 +718,9 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
         };
         let fitted = calibration.refit(period_ns).clone();
         let world = model_world(self.monitor.session(), &fitted);
-        let from = match &calibration.behaviours[behaviour].deployed {
+        let searches = calibration.behaviours[behaviour].searches as u64;
+        let deployed = calibration.behaviours[behaviour].deployed.clone();
+        let from = match &deployed {
             Some(deployed) => deployed.clone(),
             None => self
                 .state
@@ -735,11 +737,32 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
                     field: "method",
                     reason: "the calibrated learning needs a search in its model".into(),
                 })?;
-        let outcome = model_learning.learn(&world, behaviour, &from, search)?;
+        let own_starts = ModelSearch {
+            first_seed: search.first_seed + 100_000 * searches,
+            ..*search
+        };
+        let outcome = model_learning.learn(&world, behaviour, &from, &own_starts)?;
+        let validation_starts = match &self.config.method {
+            Method::Calibrated(calibrated) => calibrated.validation_starts,
+            Method::Ga => 0,
+        };
+        let mut validation = None;
+        if let Some(deployed) = deployed.filter(|d| *d != outcome.genes && validation_starts > 0) {
+            let held_out = ModelSearch {
+                starts: validation_starts,
+                first_seed: search.first_seed + 50_000_000 + 100_000 * searches,
+                max_sweeps: 0,
+                ..*search
+            };
+            let found = model_learning.score(&world, behaviour, &outcome.genes, &held_out)?;
+            let kept = model_learning.score(&world, behaviour, &deployed, &held_out)?;
+            validation = Some((found, kept));
+        }
         let Some(calibration) = &mut self.state.calibration else {
             return Ok(());
         };
-        let challenger = calibration.searched(behaviour, &outcome);
+        let validated = validation.is_none_or(|(found, kept)| found.beats(&kept));
+        let challenger = calibration.searched(behaviour, &outcome, validated);
         tracing::info!(
             %behaviour,
             generation,
@@ -759,6 +782,7 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
             fitted,
             outcome,
             challenger,
+            validation,
         });
         Ok(())
     }
