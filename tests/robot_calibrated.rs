@@ -5,7 +5,9 @@ use std::path::Path;
 
 use robot_client::calibration::ModelSearch;
 use robot_client::learning::{CalibratedConfig, Method};
-use robot_client::{LearnOptions, LearnedBehaviour, LearningConfig, NoopObserver, Schedule, WorldLink, learn};
+use robot_client::{
+    LearnOptions, LearnedBehaviour, LearningConfig, NoopObserver, Schedule, WorldLink, learn,
+};
 use sim::WorldConfig;
 
 use crate::util::{link, start_server, temporary_dir};
@@ -35,12 +37,18 @@ fn calibrated(seed: u64) -> LearningConfig {
             refits: vec![1, 2],
             first_search: search(5_000_000),
             search: search(6_000_000),
+            validation_starts: 4,
         }),
         ..LearningConfig::default()
     }
 }
 
-fn options(link: WorldLink, out: &Path, resume: bool, stop_after_runs: Option<u64>) -> LearnOptions {
+fn options(
+    link: WorldLink,
+    out: &Path,
+    resume: bool,
+    stop_after_runs: Option<u64>,
+) -> LearnOptions {
     LearnOptions {
         config: calibrated(31),
         link,
@@ -90,7 +98,11 @@ fn a_calibrated_learning_over_tcp_is_the_in_process_one_and_resumes_where_it_sto
 
     let server = start_server(8, false);
     let remote = WorldLink::Remote(link(server.address()));
-    let tcp = learn(options(remote.clone(), &over_tcp, false, None), NoopObserver).unwrap();
+    let tcp = learn(
+        options(remote.clone(), &over_tcp, false, None),
+        NoopObserver,
+    )
+    .unwrap();
     assert_eq!(tcp.summary, local.summary);
     assert_eq!(files(&over_tcp), files(&in_process));
     drop(server);
@@ -98,9 +110,17 @@ fn a_calibrated_learning_over_tcp_is_the_in_process_one_and_resumes_where_it_sto
     // Stopped after the first run (the walk and the first search done), then mid-generation, then to the end.
     let server = start_server(8, false);
     let remote = WorldLink::Remote(link(server.address()));
-    let first = learn(options(remote.clone(), &resumed, false, Some(1)), NoopObserver).unwrap();
+    let first = learn(
+        options(remote.clone(), &resumed, false, Some(1)),
+        NoopObserver,
+    )
+    .unwrap();
     assert!(!first.summary.finished);
-    learn(options(remote.clone(), &resumed, true, Some(2)), NoopObserver).unwrap();
+    learn(
+        options(remote.clone(), &resumed, true, Some(2)),
+        NoopObserver,
+    )
+    .unwrap();
     let last = learn(options(remote, &resumed, true, None), NoopObserver).unwrap();
     assert!(last.summary.finished);
     let checkpoint = |dir: &Path| std::fs::read(dir.join("checkpoint.json")).unwrap();

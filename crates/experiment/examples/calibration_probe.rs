@@ -3,6 +3,11 @@
 //!
 //! cargo run --release -p experiment --example calibration_probe -- fit worlds/real-robot.json 3000
 //! cargo run --release -p experiment --example calibration_probe -- search WORLD BEHAVIOUR INIT STARTS SEED
+//! cargo run --release -p experiment --example calibration_probe -- nominal-study SEEDS
+//!
+//! `nominal-study` is the in-model learner alone in the nominal world (its model exact): for each seed and
+//! behaviour, the coordinate search of the calibrated learning's first search (30 starts, up to 4 sweeps) from a
+//! random chromosome, then the found controller and the hand-written FLC tested from 1 000 starts.
 
 use std::time::Instant;
 
@@ -20,6 +25,7 @@ fn main() -> anyhow::Result<()> {
         "fit" => fit(&args[1], args[2].parse()?),
         "search" => search(&args[1..]),
         "eval" => eval(&args[1], &args[2], args[3].parse()?),
+        "nominal-study" => nominal_study(args[1].parse()?),
         other => anyhow::bail!("unknown probe {other}"),
     }
 }
@@ -202,5 +208,61 @@ fn eval(world: &str, controller: &str, starts: usize) -> anyhow::Result<()> {
         100.0 * score.success_rate(),
         score.mean_fitness()
     );
+    Ok(())
+}
+
+/// The in-model learner in the nominal world over `seeds` seeds: runs it took, test success of what it found and of
+/// the hand-written FLC, as a markdown table.
+fn nominal_study(seeds: u64) -> anyhow::Result<()> {
+    let world = WorldConfig::default();
+    let config = LearningConfig::default();
+    let behaviours = Behaviours::paper_default();
+    println!(
+        "| behaviour | seed | model runs | search wall s | found: test success | hand-written: test success |"
+    );
+    println!("|---|---|---|---|---|---|");
+    for behaviour in LearnedBehaviour::ALL {
+        let hand =
+            robot_client::layers::behaviour::hand_written_consequents(&behaviours, behaviour)?;
+        let genes = behaviours.template(behaviour).rule_count();
+        for seed in 1..=seeds {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let initial: Vec<usize> = (0..genes).map(|_| rng.random_range(0..6)).collect();
+            let search = ModelSearch {
+                starts: 30,
+                first_seed: 5_000_000 + 10_000 * seed,
+                max_sweeps: 4,
+                threads: 2,
+            };
+            let runs = ModelRuns {
+                world: &world,
+                config: &config,
+                behaviours: &behaviours,
+                behaviour,
+                search: &search,
+            };
+            let started = Instant::now();
+            let outcome = runs.search(&initial)?;
+            let wall = started.elapsed().as_secs_f64();
+            let test = ModelSearch {
+                starts: 1000,
+                first_seed: 1_000_000 + 10_000 * seed,
+                max_sweeps: 0,
+                threads: 2,
+            };
+            let tests = ModelRuns {
+                search: &test,
+                ..runs
+            };
+            let found = tests.score(&outcome.genes)?;
+            let written = tests.score(&hand)?;
+            println!(
+                "| {behaviour} | {seed} | {} | {wall:.1} | {:.1} % | {:.1} % |",
+                outcome.runs,
+                100.0 * found.success_rate(),
+                100.0 * written.success_rate()
+            );
+        }
+    }
     Ok(())
 }

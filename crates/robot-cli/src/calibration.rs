@@ -7,13 +7,18 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use experiment::calibration::{Baseline, CalibrationConfig, CalibrationResults, NamedWorld, run_calibration};
+use experiment::calibration::{
+    Baseline, CalibrationConfig, CalibrationResults, NamedWorld, run_calibration,
+};
 
 use crate::monitor_args::read_world;
 
 /// The shipped target worlds.
 const WORLDS: [(&str, &str); 3] = [
-    ("real-robot", include_str!("../../../worlds/real-robot.json")),
+    (
+        "real-robot",
+        include_str!("../../../worlds/real-robot.json"),
+    ),
     ("left-dog", include_str!("../../../worlds/left-dog.json")),
     ("slow-dog", include_str!("../../../worlds/slow-dog.json")),
 ];
@@ -51,7 +56,8 @@ pub(crate) struct CalibrationArgs {
 
 /// The transfer experiment's controllers in the target world: its `simulation_learning` and `transfer` rows.
 fn read_baselines(path: &Path) -> Result<Vec<Baseline>> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
     let column = |name: &str| {
@@ -83,8 +89,12 @@ fn read_baselines(path: &Path) -> Result<Vec<Baseline>> {
         };
         baselines.push(Baseline {
             condition: name.into(),
-            seed: at(seed)?.parse().with_context(|| format!("{} line {}: seed", path.display(), n + 2))?,
-            behaviour: at(behaviour)?.parse().map_err(|e| anyhow::anyhow!("{} line {}: {e}", path.display(), n + 2))?,
+            seed: at(seed)?
+                .parse()
+                .with_context(|| format!("{} line {}: seed", path.display(), n + 2))?,
+            behaviour: at(behaviour)?
+                .parse()
+                .map_err(|e| anyhow::anyhow!("{} line {}: {e}", path.display(), n + 2))?,
             genes: at(genes)?
                 .split_whitespace()
                 .map(str::parse)
@@ -104,7 +114,8 @@ pub(crate) fn run(args: &CalibrationArgs) -> Result<()> {
             .map(|(name, text)| {
                 Ok(NamedWorld {
                     name: (*name).into(),
-                    world: serde_json::from_str(text).with_context(|| format!("the embedded worlds/{name}.json"))?,
+                    world: serde_json::from_str(text)
+                        .with_context(|| format!("the embedded worlds/{name}.json"))?,
                 })
             })
             .collect::<Result<Vec<_>>>()?
@@ -113,7 +124,9 @@ pub(crate) fn run(args: &CalibrationArgs) -> Result<()> {
             .iter()
             .map(|path| {
                 Ok(NamedWorld {
-                    name: path.file_stem().map_or("world".into(), |s| s.to_string_lossy().into_owned()),
+                    name: path
+                        .file_stem()
+                        .map_or("world".into(), |s| s.to_string_lossy().into_owned()),
                     world: read_world(path)?,
                 })
             })

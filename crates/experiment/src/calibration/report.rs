@@ -57,7 +57,11 @@ fn spearman(x: &[f64], y: &[f64]) -> f64 {
     let (rx, ry) = (ranks(x), ranks(y));
     let n = rx.len() as f64;
     let mean = (n + 1.0) / 2.0;
-    let cov: f64 = rx.iter().zip(&ry).map(|(a, b)| (a - mean) * (b - mean)).sum();
+    let cov: f64 = rx
+        .iter()
+        .zip(&ry)
+        .map(|(a, b)| (a - mean) * (b - mean))
+        .sum();
     let var_x: f64 = rx.iter().map(|a| (a - mean).powi(2)).sum();
     let var_y: f64 = ry.iter().map(|b| (b - mean).powi(2)).sum();
     cov / (var_x * var_y).sqrt()
@@ -108,7 +112,11 @@ impl CalibrationResults {
     pub fn results_markdown(&self) -> String {
         let mut md = String::new();
         let seeds = self.of_world(&self.worlds[0]).count();
-        let starts = self.outcomes.first().and_then(|o| o.tests.first()).map_or(0, |t| t.starts);
+        let starts = self
+            .outcomes
+            .first()
+            .and_then(|o| o.tests.first())
+            .map_or(0, |t| t.starts);
         let _ = writeln!(md, "# The calibrated learning in target worlds\n");
         let _ = writeln!(md, "```sh\n{}\n```\n", self.command);
         let _ = writeln!(
@@ -119,18 +127,39 @@ impl CalibrationResults {
         );
         for world in &self.worlds {
             let _ = writeln!(md, "## `{world}`\n");
-            let _ = writeln!(md, "| on-line runs per behaviour | ball-chasing | position-reaching |");
+            let _ = writeln!(
+                md,
+                "| on-line runs per behaviour | ball-chasing | position-reaching |"
+            );
             let _ = writeln!(md, "|---|---|---|");
             let cell = |values: &[f64]| {
                 let (low, high) = range(values);
                 format!("{:.1} % ({low:.1}–{high:.1})", median(values))
             };
             for &runs in &self.checkpoints {
-                let chase = self.successes(world, "calibrated", LearnedBehaviour::BallChasing, Some(runs));
-                let reach =
-                    self.successes(world, "calibrated", LearnedBehaviour::PositionReaching, Some(runs));
-                let label = if runs == 0 { "0 (after the calibration walk)".to_owned() } else { runs.to_string() };
-                let _ = writeln!(md, "| calibrated, {label} | {} | {} |", cell(&chase), cell(&reach));
+                let chase = self.successes(
+                    world,
+                    "calibrated",
+                    LearnedBehaviour::BallChasing,
+                    Some(runs),
+                );
+                let reach = self.successes(
+                    world,
+                    "calibrated",
+                    LearnedBehaviour::PositionReaching,
+                    Some(runs),
+                );
+                let label = if runs == 0 {
+                    "0 (after the calibration walk)".to_owned()
+                } else {
+                    runs.to_string()
+                };
+                let _ = writeln!(
+                    md,
+                    "| calibrated, {label} | {} | {} |",
+                    cell(&chase),
+                    cell(&reach)
+                );
             }
             for other in self.others() {
                 let chase = self.successes(world, &other, LearnedBehaviour::BallChasing, None);
@@ -141,7 +170,10 @@ impl CalibrationResults {
                 let _ = writeln!(md, "| {other} | {} | {} |", cell(&chase), cell(&reach));
             }
             let last = *self.checkpoints.last().unwrap_or(&0);
-            let _ = writeln!(md, "\nMann–Whitney U, calibrated after {last} runs against each condition (two-sided p, A12):\n");
+            let _ = writeln!(
+                md,
+                "\nMann–Whitney U, calibrated after {last} runs against each condition (two-sided p, A12):\n"
+            );
             let _ = writeln!(md, "| against | ball-chasing | position-reaching |");
             let _ = writeln!(md, "|---|---|---|");
             for other in self.others() {
@@ -150,7 +182,9 @@ impl CalibrationResults {
                     let ours = self.successes(world, "calibrated", behaviour, Some(last));
                     let theirs = self.successes(world, &other, behaviour, None);
                     cells.push(match MannWhitney::test(&ours, &theirs) {
-                        Some(test) => format!("p = {:.2e}, A12 = {:.2}", test.p_two_sided, test.a12),
+                        Some(test) => {
+                            format!("p = {:.2e}, A12 = {:.2}", test.p_two_sided, test.a12)
+                        }
                         None => "—".into(),
                     });
                 }
@@ -163,7 +197,9 @@ impl CalibrationResults {
                         let values = self.successes(world, "calibrated", behaviour, Some(runs));
                         !values.is_empty() && median(&values) >= goal
                     })
-                    .map_or("not within the budget".to_owned(), |runs| format!("{runs} runs"))
+                    .map_or("not within the budget".to_owned(), |runs| {
+                        format!("{runs} runs")
+                    })
             };
             let _ = writeln!(
                 md,
@@ -172,7 +208,9 @@ impl CalibrationResults {
                 first_at(LearnedBehaviour::PositionReaching, 97.0)
             );
             let outcomes: Vec<&CalibrationOutcome> = self.of_world(world).collect();
-            let values = |f: fn(&CalibrationOutcome) -> f64| -> Vec<f64> { outcomes.iter().map(|o| f(o)).collect() };
+            let values = |f: fn(&CalibrationOutcome) -> f64| -> Vec<f64> {
+                outcomes.iter().map(|o| f(o)).collect()
+            };
             let _ = writeln!(
                 md,
                 "Robot time (walking, median over seeds): calibrated {:.0} s (calibration walk {:.0} s), the paper's GA \
@@ -184,8 +222,14 @@ impl CalibrationResults {
                 median(&values(|o| o.model_runs as f64)),
                 median(&values(|o| o.wall_time_s)),
             );
-            let _ = writeln!(md, "The fitted model after the last refit against the world's true one (slips' mean loss included), median over seeds:\n");
-            let _ = writeln!(md, "| command | periods seen | forward: true mm/period | forward error | turn error |");
+            let _ = writeln!(
+                md,
+                "The fitted model after the last refit against the world's true one (slips' mean loss included), median over seeds:\n"
+            );
+            let _ = writeln!(
+                md,
+                "| command | periods seen | forward: true mm/period | forward error | turn error |"
+            );
             let _ = writeln!(md, "|---|---|---|---|---|");
             for command in WalkingCommand::ALL {
                 let last_errors: Vec<_> = outcomes
@@ -202,8 +246,14 @@ impl CalibrationResults {
                 }
                 let periods: Vec<f64> = last_errors.iter().map(|e| e.periods as f64).collect();
                 let truth = last_errors[0].forward_true_mm;
-                let forward: Vec<f64> = last_errors.iter().map(|e| e.forward_error_mm.abs()).collect();
-                let turn: Vec<f64> = last_errors.iter().map(|e| e.turn_error_deg_s.abs()).collect();
+                let forward: Vec<f64> = last_errors
+                    .iter()
+                    .map(|e| e.forward_error_mm.abs())
+                    .collect();
+                let turn: Vec<f64> = last_errors
+                    .iter()
+                    .map(|e| e.turn_error_deg_s.abs())
+                    .collect();
                 let share = if truth.abs() > 1.0 {
                     format!("{:.1} %", 100.0 * median(&forward) / truth.abs())
                 } else {
@@ -241,14 +291,23 @@ impl CalibrationResults {
     /// `seeds.csv`: every controller tested.
     #[must_use]
     pub fn seeds_csv(&self) -> String {
-        let mut csv = String::from("world,seed,condition,behaviour,online_runs,successes,starts,mean_fitness,genes\n");
+        let mut csv = String::from(
+            "world,seed,condition,behaviour,online_runs,successes,starts,mean_fitness,genes\n",
+        );
         for o in &self.outcomes {
             for t in &o.tests {
                 let genes: Vec<String> = t.genes.iter().map(ToString::to_string).collect();
                 let _ = writeln!(
                     csv,
                     "{},{},{},{},{},{},{},{:.6},{}",
-                    o.world, o.seed, t.condition, t.behaviour, t.online_runs, t.successes, t.starts, t.mean_fitness,
+                    o.world,
+                    o.seed,
+                    t.condition,
+                    t.behaviour,
+                    t.online_runs,
+                    t.successes,
+                    t.starts,
+                    t.mean_fitness,
                     genes.join(" ")
                 );
             }
@@ -267,8 +326,15 @@ impl CalibrationResults {
                 let _ = writeln!(
                     csv,
                     "{},{},{},{},{},{},{:.3},{:.3},{:.3}",
-                    o.world, o.seed, e.behaviour, e.online_runs, e.command.name(), e.periods, e.forward_true_mm,
-                    e.forward_error_mm, e.turn_error_deg_s
+                    o.world,
+                    o.seed,
+                    e.behaviour,
+                    e.online_runs,
+                    e.command.name(),
+                    e.periods,
+                    e.forward_true_mm,
+                    e.forward_error_mm,
+                    e.turn_error_deg_s
                 );
             }
         }
@@ -283,9 +349,11 @@ impl CalibrationResults {
     pub fn write(&self, dir: &Path) -> Result<Vec<PathBuf>, ExperimentError> {
         let figures = dir.join("figures");
         std::fs::create_dir_all(&figures).map_err(|error| ExperimentError::io(&figures, error))?;
-        let outcomes = serde_json::to_string_pretty(&self.outcomes).map_err(|error| ExperimentError::InvalidConfig {
-            field: "outcomes",
-            reason: error.to_string(),
+        let outcomes = serde_json::to_string_pretty(&self.outcomes).map_err(|error| {
+            ExperimentError::InvalidConfig {
+                field: "outcomes",
+                reason: error.to_string(),
+            }
         })?;
         let mut written = Vec::new();
         for (name, text) in [
@@ -320,7 +388,10 @@ impl CalibrationResults {
             .min(80.0)
             .floor();
         let mut chart = ChartBuilder::on(&root)
-            .caption(format!("calibrated learning in {world}: test success against on-line runs"), (FONT, 20))
+            .caption(
+                format!("calibrated learning in {world}: test success against on-line runs"),
+                (FONT, 20),
+            )
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(60)
@@ -350,13 +421,21 @@ impl CalibrationResults {
             let mut band: Vec<(i32, f64)> = points.iter().map(|p| (p.0, p.3)).collect();
             band.extend(points.iter().rev().map(|p| (p.0, p.2)));
             chart
-                .draw_series(std::iter::once(Polygon::new(band, colour.mix(0.15).filled())))
+                .draw_series(std::iter::once(Polygon::new(
+                    band,
+                    colour.mix(0.15).filled(),
+                )))
                 .map_err(|e| error(&e))?;
             chart
-                .draw_series(LineSeries::new(points.iter().map(|p| (p.0, p.1)), colour.stroke_width(3)))
+                .draw_series(LineSeries::new(
+                    points.iter().map(|p| (p.0, p.1)),
+                    colour.stroke_width(3),
+                ))
                 .map_err(|e| error(&e))?
                 .label(format!("{behaviour} (median, min–max band)"))
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(3)));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(3))
+                });
         }
         chart
             .configure_series_labels()

@@ -242,7 +242,14 @@ fn run_one(
         ..learning.clone()
     };
     let link = LocalLink::new(World::new(world.world.clone(), seed)?, false);
-    let mut ga = Learner::new(ga_learning, None, link.clone(), link, Refits::default(), None)?;
+    let mut ga = Learner::new(
+        ga_learning,
+        None,
+        link.clone(),
+        link,
+        Refits::default(),
+        None,
+    )?;
     ga.run()?;
     let population = learning.ga.population_size;
     let test = ModelSearch {
@@ -311,12 +318,7 @@ fn run_one(
             .last()
             .ok_or(ExperimentError::NoGeneration { behaviour })?;
         let ga_runs = engine.history().len() * population;
-        tested(
-            "paper_ga",
-            behaviour,
-            ga_runs,
-            last.best_chromosome.genes(),
-        )?;
+        tested("paper_ga", behaviour, ga_runs, last.best_chromosome.genes())?;
         tested(
             "hand_written",
             behaviour,

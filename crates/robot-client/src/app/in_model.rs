@@ -272,7 +272,10 @@ impl ModelRuns<'_> {
     }
 
     /// [`ModelRuns::search`], giving also the recorded runs of what it found.
-    fn search_recorded(&self, initial: &[usize]) -> Result<(SearchOutcome, Evaluated), ClientError> {
+    fn search_recorded(
+        &self,
+        initial: &[usize],
+    ) -> Result<(SearchOutcome, Evaluated), ClientError> {
         let template = self.behaviours.template(self.behaviour);
         let alleles = template.singletons().len();
         let points: Vec<&[f64]> = template
@@ -488,7 +491,10 @@ mod tests {
             for (a, b) in kept.periods.iter().zip(&again.periods) {
                 assert_eq!(a.chosen, b.chosen);
                 for (x, y) in a.sum.iter().zip(&b.sum) {
-                    assert!((x - y).abs() < 1e-9, "a kept run's sums are stale: {x} against {y}");
+                    assert!(
+                        (x - y).abs() < 1e-9,
+                        "a kept run's sums are stale: {x} against {y}"
+                    );
                 }
             }
         }

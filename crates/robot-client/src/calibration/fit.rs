@@ -352,11 +352,36 @@ mod tests {
             m.sideways.mean = sideways;
             m.turning.mean = turn_deg_s * deg * 0.1;
         };
-        set(world.motion.command_mut(WalkingCommand::MoveForward), 13.0, -1.0, -10.0);
-        set(world.motion.command_mut(WalkingCommand::LeftForward), 11.0, -0.5, 2.0);
-        set(world.motion.command_mut(WalkingCommand::RightForward), 11.0, -1.0, -50.0);
-        set(world.motion.command_mut(WalkingCommand::LeftTurn), 0.5, 0.0, 45.0);
-        set(world.motion.command_mut(WalkingCommand::RightTurn), 0.5, 0.0, -55.0);
+        set(
+            world.motion.command_mut(WalkingCommand::MoveForward),
+            13.0,
+            -1.0,
+            -10.0,
+        );
+        set(
+            world.motion.command_mut(WalkingCommand::LeftForward),
+            11.0,
+            -0.5,
+            2.0,
+        );
+        set(
+            world.motion.command_mut(WalkingCommand::RightForward),
+            11.0,
+            -1.0,
+            -50.0,
+        );
+        set(
+            world.motion.command_mut(WalkingCommand::LeftTurn),
+            0.5,
+            0.0,
+            45.0,
+        );
+        set(
+            world.motion.command_mut(WalkingCommand::RightTurn),
+            0.5,
+            0.0,
+            -55.0,
+        );
         world.motion.slip.probability = 0.0;
         world.camera.position_std_mm = 25.0;
         world.camera.heading_std = 5.0 * deg;
@@ -376,8 +401,14 @@ mod tests {
                 command = WalkingCommand::ALL[rng.random_range(0..6)];
                 hold = rng.random_range(3..15);
                 let to_centre = pose.bearing_to(nalgebra::Point2::origin());
-                if (pose.position.x.abs() > 1500.0 || pose.position.y.abs() > 1000.0) && to_centre.abs() > 1.0 {
-                    command = if to_centre > 0.0 { WalkingCommand::LeftTurn } else { WalkingCommand::RightTurn };
+                if (pose.position.x.abs() > 1500.0 || pose.position.y.abs() > 1000.0)
+                    && to_centre.abs() > 1.0
+                {
+                    command = if to_centre > 0.0 {
+                        WalkingCommand::LeftTurn
+                    } else {
+                        WalkingCommand::RightTurn
+                    };
                     hold = 3;
                 }
             }
@@ -400,7 +431,10 @@ mod tests {
         for command in WalkingCommand::ALL {
             let (t, f) = (truth.motion.command(command), fitted.model.command(command));
             let turn_error = (f.turning.mean - t.turning.mean).to_degrees() * 10.0;
-            assert!(turn_error.abs() < 3.0, "{command}: turn off by {turn_error:.2} deg/s");
+            assert!(
+                turn_error.abs() < 3.0,
+                "{command}: turn off by {turn_error:.2} deg/s"
+            );
             assert!(
                 (f.forward.mean - t.forward.mean).abs() < 0.05 * t.forward.mean.abs().max(10.0),
                 "{command}: forward {:.2} against {:.2}",
@@ -410,7 +444,11 @@ mod tests {
             assert!(fitted.command(command).periods > 500, "{command}");
         }
         // The monitor's noise is found too (25 mm, 5°).
-        assert!((fitted.camera_position_std_mm - 25.0).abs() < 5.0, "{}", fitted.camera_position_std_mm);
+        assert!(
+            (fitted.camera_position_std_mm - 25.0).abs() < 5.0,
+            "{}",
+            fitted.camera_position_std_mm
+        );
         assert!((fitted.camera_heading_std.to_degrees() - 5.0).abs() < 1.5);
     }
 

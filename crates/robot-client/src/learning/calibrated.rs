@@ -221,12 +221,16 @@ mod tests {
     const B: LearnedBehaviour = LearnedBehaviour::PositionReaching;
 
     #[test]
-    fn the_challenger_alternates_with_the_deployed_controller_and_replaces_it_only_when_not_worse() {
+    fn the_challenger_alternates_with_the_deployed_controller_and_replaces_it_only_when_not_worse()
+    {
         let mut state = CalibrationState::default();
         assert_eq!(state.population(B, 4), None);
         assert!(!state.searched(B, &found(vec![0, 0], 9, 2), true));
         assert_eq!(state.behaviours[B].deployed, Some(vec![0, 0]));
-        assert_eq!(state.population(B, 3).unwrap(), vec![Chromosome::new(vec![0, 0]); 3]);
+        assert_eq!(
+            state.population(B, 3).unwrap(),
+            vec![Chromosome::new(vec![0, 0]); 3]
+        );
         // A search that finds other genes that beat the deployed ones in the model: a challenger.
         assert!(state.searched(B, &found(vec![1, 0], 10, 9), true));
         let population = state.population(B, 4).unwrap();
@@ -234,7 +238,12 @@ mod tests {
         assert_eq!(population[1].genes(), &[0, 0]);
         assert_eq!(population[2].genes(), &[1, 0]);
         // Its on-line runs scored worse: it is dropped.
-        for (genes, fitness) in [(vec![1, 0], 0.2), (vec![0, 0], 0.5), (vec![1, 0], 0.3), (vec![0, 0], 0.4)] {
+        for (genes, fitness) in [
+            (vec![1, 0], 0.2),
+            (vec![0, 0], 0.5),
+            (vec![1, 0], 0.3),
+            (vec![0, 0], 0.4),
+        ] {
             state.tally(B, &genes, fitness);
         }
         assert!(!state.decide(B));
@@ -254,5 +263,38 @@ mod tests {
         // Nor are genes that lost on the held-out starts.
         assert!(!state.searched(B, &found(vec![3, 3], 10, 9), false));
         assert_eq!(state.behaviours[B].challenger, None);
+    }
+
+    #[test]
+    fn impossible_calibrated_settings_are_refused_with_their_name() {
+        use crate::learning::{CalibratedConfig, LearningConfig, Method};
+        let mut config = LearningConfig {
+            method: Method::Calibrated(CalibratedConfig::default()),
+            ..LearningConfig::default()
+        };
+        assert!(config.validate().is_ok());
+        for (breaks, name) in [
+            (
+                (|c: &mut CalibratedConfig| c.search.starts = 0) as fn(&mut CalibratedConfig),
+                "search.starts",
+            ),
+            (|c| c.first_search.threads = 0, "first_search.threads"),
+            (|c| c.refits = vec![0, 3], "refits"),
+        ] {
+            let mut broken = config.clone();
+            if let Method::Calibrated(c) = &mut broken.method {
+                breaks(c);
+            }
+            let error = broken.validate().unwrap_err().to_string();
+            assert!(error.contains(name), "{error}");
+        }
+        config.runs_per_individual = 2;
+        assert!(
+            config
+                .validate()
+                .unwrap_err()
+                .to_string()
+                .contains("runs_per_individual")
+        );
     }
 }

@@ -164,6 +164,46 @@ pub struct CalibratedConfig {
     pub validation_starts: usize,
 }
 
+/// The most starts a search in the model may take (each a whole run in the model).
+pub const MAX_MODEL_STARTS: usize = 100_000;
+
+impl CalibratedConfig {
+    /// Why these settings cannot be used, if they cannot.
+    ///
+    /// # Errors
+    ///
+    /// The reason, naming the setting.
+    pub fn check(&self) -> Result<(), String> {
+        for (name, search) in [
+            ("first_search", &self.first_search),
+            ("search", &self.search),
+        ] {
+            if search.starts == 0 || search.starts > MAX_MODEL_STARTS {
+                return Err(format!(
+                    "{name}.starts must be within 1..={MAX_MODEL_STARTS}"
+                ));
+            }
+            if search.threads == 0 || search.threads > 256 {
+                return Err(format!("{name}.threads must be within 1..=256"));
+            }
+        }
+        if self.validation_starts > MAX_MODEL_STARTS {
+            return Err(format!(
+                "validation_starts must be at most {MAX_MODEL_STARTS}"
+            ));
+        }
+        if self.refits.contains(&0) {
+            return Err("refits count generations from 1".into());
+        }
+        if self.walk_periods > 10_000 {
+            return Err(
+                "walk_periods must be at most 10 000 (1 000 s of walking per command)".into(),
+            );
+        }
+        Ok(())
+    }
+}
+
 /// The held-out starts a challenger must win in the model.
 fn default_validation_starts() -> usize {
     200
@@ -380,6 +420,17 @@ impl LearningConfig {
             return invalid("placement_margin_mm", "must be a distance of at least 0 mm");
         }
         let behaviours = Behaviours::from_file(self.behaviours.clone())?;
+        if let Method::Calibrated(calibrated) = &self.method {
+            if let Err(reason) = calibrated.check() {
+                return invalid("method", &reason);
+            }
+            if self.runs_per_individual != 1 {
+                return invalid(
+                    "runs_per_individual",
+                    "the calibrated learning tries one controller per run (its generations alternate two)",
+                );
+            }
+        }
         if let Some(seed) = &self.seed_population {
             for behaviour in LearnedBehaviour::ALL {
                 let Some(population) = &seed.populations[behaviour] else {

@@ -703,7 +703,11 @@ impl fmt::Display for Review {
                     c.turn_se_deg_s
                 )?;
             }
-            writeln!(f, "{:>10} {:<18} {:>8} {:>12} {:>11}  found", "generation", "behaviour", "windows", "model runs", "in model")?;
+            writeln!(
+                f,
+                "{:>10} {:<18} {:>8} {:>12} {:>11}  found",
+                "generation", "behaviour", "windows", "model runs", "in model"
+            )?;
             for r in &self.refits {
                 writeln!(
                     f,
@@ -713,7 +717,11 @@ impl fmt::Display for Review {
                     r.windows,
                     r.model_runs,
                     100.0 * r.model_success,
-                    if r.challenger { "a challenger" } else { "no change" }
+                    if r.challenger {
+                        "a challenger"
+                    } else {
+                        "no change"
+                    }
                 )?;
             }
         }

@@ -5,7 +5,8 @@ use std::borrow::Cow;
 
 use super::schema::{
     ControlPeriodMessage, FRAME_TRANSFORMS_SCHEMA, GenerationMessage, LOG_SCHEMA,
-    POSE_IN_FRAME_SCHEMA, RefitMessage, RunMessage, SCENE_UPDATE_SCHEMA, own_schema, schema_names, topics,
+    POSE_IN_FRAME_SCHEMA, RefitMessage, RunMessage, SCENE_UPDATE_SCHEMA, own_schema, schema_names,
+    topics,
 };
 
 /// One channel of the log: a topic, with the schema of its messages (JSON Schema; the messages are JSON).

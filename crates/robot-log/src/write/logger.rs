@@ -28,8 +28,8 @@ use super::detail::LogDetail;
 use super::json::Json;
 use super::scene::{BALL_FRAME, WORLD_FRAME, body_entities, pitch_entities, robot_frame};
 use super::schema::{
-    FoxglovePose, FrameTransform, FrameTransformsRef, GenerationMessage, Log, LogLevel, RefitMessage,
-    PoseInFrame, RunMessage, RunNumbering, SceneUpdate, Time,
+    FoxglovePose, FrameTransform, FrameTransformsRef, GenerationMessage, Log, LogLevel,
+    PoseInFrame, RefitMessage, RunMessage, RunNumbering, SceneUpdate, Time,
 };
 use crate::error::LogError;
 use crate::live::{LiveFeed, LiveNews};
@@ -986,7 +986,11 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
             record.fitted.windows,
             100.0 * record.outcome.score.success_rate(),
             record.outcome.runs,
-            if record.challenger { "; a challenger to try on-line" } else { "" }
+            if record.challenger {
+                "; a challenger to try on-line"
+            } else {
+                ""
+            }
         );
         self.log(time_ns, LogLevel::Info, "learning", text);
         self.flush();

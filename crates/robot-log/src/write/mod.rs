@@ -21,8 +21,7 @@ pub use self::detail::LogDetail;
 pub use self::logger::{LEARNING_METADATA, LIVE_METADATA, McapLogger, TRUTH_GAP_METADATA};
 pub use self::schema::{
     CommandFitMessage, ControlPeriodMessage, FitnessMessage, GenerationMessage, PointMm, PoseMm,
-    ReadingsMessage, RefitMessage,
-    RunMessage, RunNumbering, Time, topics,
+    ReadingsMessage, RefitMessage, RunMessage, RunNumbering, Time, topics,
 };
 pub use self::threaded::ThreadedObserver;
 

@@ -22,8 +22,7 @@ pub(crate) use self::foxglove::{
 pub(crate) use self::learning::OWN_SCALE;
 pub use self::learning::{
     CommandFitMessage, ControlPeriodMessage, FitnessMessage, GenerationMessage, PointMm, PoseMm,
-    ReadingsMessage, RefitMessage,
-    RunMessage, RunNumbering,
+    ReadingsMessage, RefitMessage, RunMessage, RunNumbering,
 };
 
 /// The topics of the log, each with its schema name.
