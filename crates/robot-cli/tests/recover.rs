@@ -93,7 +93,7 @@ fn a_killed_learnings_log_recovers_into_a_whole_indexed_copy_and_nothing_is_over
     assert!(
         printed.contains(&format!("messages      {}", cut.messages))
             && printed.contains(&format!("attachments   {}", cut.attachments.len()))
-            && printed.contains("channels      9 (7 schemas)")
+            && printed.contains("channels      10 (8 schemas)")
             && printed.contains("reading stopped: "),
         "{printed}"
     );
