@@ -10,7 +10,7 @@ use robot_client::{
 };
 use sim::WorldConfig;
 
-use crate::util::{link, start_server, temporary_dir};
+use crate::util::{link, server_config, start_server, temporary_dir};
 
 /// A short calibrated learning of position-reaching: a walk of 10 periods per command, refits after the first
 /// and second generations, searches from 4 starts.
@@ -106,6 +106,18 @@ fn a_calibrated_learning_over_tcp_is_the_in_process_one_and_resumes_where_it_sto
     assert_eq!(tcp.summary, local.summary);
     assert_eq!(files(&over_tcp), files(&in_process));
     drop(server);
+    // The fitted model is a world file a monitor server serves.
+    let fitted: WorldConfig = serde_json::from_str(
+        &std::fs::read_to_string(in_process.join("fitted-world.json")).unwrap(),
+    )
+    .unwrap();
+    assert_ne!(fitted.motion, WorldConfig::default().motion);
+    let served = monitor_server::BackgroundServer::start(monitor_server::Config {
+        world: fitted,
+        ..server_config(1, false)
+    })
+    .unwrap();
+    served.stop();
 
     // Stopped after the first run (the walk and the first search done), then mid-generation, then to the end.
     let server = start_server(8, false);

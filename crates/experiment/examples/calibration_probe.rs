@@ -5,9 +5,9 @@
 //! cargo run --release -p experiment --example calibration_probe -- search WORLD BEHAVIOUR INIT STARTS SEED
 //! cargo run --release -p experiment --example calibration_probe -- nominal-study SEEDS
 //!
-//! `nominal-study` is the in-model learner alone in the nominal world (its model exact): for each seed and
-//! behaviour, the coordinate search of the calibrated learning's first search (30 starts, up to 4 sweeps) from a
-//! random chromosome, then the found controller and the hand-written FLC tested from 1 000 starts.
+//! `nominal-study` is the in-model learner alone in the nominal world (its model exact), as the calibrated learning
+//! runs it: for each seed and behaviour, its first search from a random chromosome and its four refits' searches,
+//! then the kept controller and the hand-written FLC tested from 1 000 starts (docs/results/calibration/nominal.md).
 
 use std::time::Instant;
 
@@ -16,6 +16,7 @@ use rand_chacha::ChaCha8Rng;
 use robot_client::app::ModelRuns;
 use robot_client::calibration::ModelSearch;
 use robot_client::calibration::{WindowRecorder, fit_motion};
+use robot_client::learning::CalibratedConfig;
 use robot_client::{Behaviours, LearnedBehaviour, LearningConfig};
 use sim::{RobotId, WalkingCommand, World, WorldConfig};
 
@@ -211,58 +212,133 @@ fn eval(world: &str, controller: &str, starts: usize) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The in-model learner in the nominal world over `seeds` seeds: runs it took, test success of what it found and of
-/// the hand-written FLC, as a markdown table.
+/// The in-model learner in the nominal world over `seeds` seeds, as the calibrated learning runs it with an exact
+/// model: the first search (30 starts, up to 4 sweeps) from a random chromosome, then the four refits' searches
+/// (100 starts of their own, up to 2 sweeps), each find kept only if it also beats the kept controller from 200
+/// held-out starts. The kept controller and the hand-written FLC are tested from the same 1 000 starts per seed.
+/// Prints a markdown table per seed, the medians and the Mann–Whitney test.
 fn nominal_study(seeds: u64) -> anyhow::Result<()> {
     let world = WorldConfig::default();
     let config = LearningConfig::default();
+    let calibrated = CalibratedConfig::default();
     let behaviours = Behaviours::paper_default();
     println!(
         "| behaviour | seed | model runs | search wall s | found: test success | hand-written: test success |"
     );
     println!("|---|---|---|---|---|---|");
+    let mut summary = Vec::new();
     for behaviour in LearnedBehaviour::ALL {
         let hand =
             robot_client::layers::behaviour::hand_written_consequents(&behaviours, behaviour)?;
         let genes = behaviours.template(behaviour).rule_count();
+        let (mut found_rates, mut hand_rates, mut all_runs) = (Vec::new(), Vec::new(), Vec::new());
         for seed in 1..=seeds {
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             let initial: Vec<usize> = (0..genes).map(|_| rng.random_range(0..6)).collect();
-            let search = ModelSearch {
-                starts: 30,
-                first_seed: 5_000_000 + 10_000 * seed,
-                max_sweeps: 4,
-                threads: 2,
-            };
-            let runs = ModelRuns {
+            let base = ModelRuns {
                 world: &world,
                 config: &config,
                 behaviours: &behaviours,
                 behaviour,
-                search: &search,
+                search: &calibrated.first_search,
             };
             let started = Instant::now();
-            let outcome = runs.search(&initial)?;
+            let own = |search: &ModelSearch, k: u64| ModelSearch {
+                first_seed: search.first_seed + 10_000_000 * seed + 100_000 * k,
+                ..*search
+            };
+            let first_search = own(&calibrated.first_search, 0);
+            let first = ModelRuns {
+                search: &first_search,
+                ..base
+            }
+            .search(&initial)?;
+            let mut kept = first.genes;
+            let mut model_runs = first.runs;
+            for k in 1..=calibrated.refits.len() as u64 {
+                let search = own(&calibrated.search, k);
+                let found = ModelRuns {
+                    search: &search,
+                    ..base
+                }
+                .search(&kept)?;
+                model_runs += found.runs;
+                if found.genes == kept {
+                    continue;
+                }
+                let held_out = ModelSearch {
+                    starts: calibrated.validation_starts,
+                    first_seed: calibrated.search.first_seed
+                        + 50_000_000
+                        + 10_000_000 * seed
+                        + 100_000 * k,
+                    max_sweeps: 0,
+                    ..calibrated.search
+                };
+                let validation = ModelRuns {
+                    search: &held_out,
+                    ..base
+                };
+                let (new, old) = (validation.score(&found.genes)?, validation.score(&kept)?);
+                model_runs += (new.runs + old.runs) as u64;
+                if new.beats(&old) {
+                    kept = found.genes;
+                }
+            }
             let wall = started.elapsed().as_secs_f64();
-            let test = ModelSearch {
+            let test_starts = ModelSearch {
                 starts: 1000,
                 first_seed: 1_000_000 + 10_000 * seed,
                 max_sweeps: 0,
                 threads: 2,
             };
             let tests = ModelRuns {
-                search: &test,
-                ..runs
+                search: &test_starts,
+                ..base
             };
-            let found = tests.score(&outcome.genes)?;
+            let found = tests.score(&kept)?;
             let written = tests.score(&hand)?;
             println!(
-                "| {behaviour} | {seed} | {} | {wall:.1} | {:.1} % | {:.1} % |",
-                outcome.runs,
+                "| {behaviour} | {seed} | {model_runs} | {wall:.1} | {:.1} % | {:.1} % |",
                 100.0 * found.success_rate(),
                 100.0 * written.success_rate()
             );
+            found_rates.push(100.0 * found.success_rate());
+            hand_rates.push(100.0 * written.success_rate());
+            all_runs.push(model_runs as f64);
         }
+        summary.push((behaviour, found_rates, hand_rates, all_runs));
+    }
+    println!();
+    println!(
+        "| behaviour | in-model learner: test success | hand-written FLC | Mann–Whitney p (two-sided) | model runs |"
+    );
+    println!("|---|---|---|---|---|");
+    for (behaviour, found, hand, runs) in summary {
+        let p = experiment::MannWhitney::test(&found, &hand).map_or(f64::NAN, |t| t.p_two_sided);
+        println!(
+            "| {behaviour} | {} | {} | {p:.3} | {:.0} (median) |",
+            median_range(&found),
+            median_range(&hand),
+            median(&runs)
+        );
     }
     Ok(())
+}
+
+fn median(values: &[f64]) -> f64 {
+    let mut sorted = values.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let n = sorted.len();
+    if n % 2 == 1 {
+        sorted[n / 2]
+    } else {
+        0.5 * (sorted[n / 2 - 1] + sorted[n / 2])
+    }
+}
+
+fn median_range(values: &[f64]) -> String {
+    let min = values.iter().copied().fold(f64::INFINITY, f64::min);
+    let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    format!("{:.1} % ({min:.1}–{max:.1})", median(values))
 }

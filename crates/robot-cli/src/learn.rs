@@ -6,14 +6,18 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use nalgebra::Point2;
+use robot_client::app::{LearnOutcome, ModelRuns};
 use robot_client::app::{Pace, Pacer};
+use robot_client::calibration::ModelSearch;
 use robot_client::learning::{CalibratedConfig, Method, SeedPopulation};
 use robot_client::{
-    Behaviours, LearnOptions, LearnedBehaviour, LearningConfig, Schedule, learn, learn_logged,
+    Behaviours, LearnOptions, LearnedBehaviour, LearningConfig, Schedule, WorldLink, learn,
+    learn_logged,
 };
 use robot_log::live::{DEFAULT_ADDRESS, LiveConfig, LiveServer};
 use robot_log::write::Provenance;
 use robot_log::{LogDetail, McapLogAt};
+use sim::WorldConfig;
 
 use crate::ga_args::GaArgs;
 use crate::monitor_args::MonitorArgs;
@@ -70,11 +74,16 @@ pub(crate) struct LearnArgs {
     seed: u64,
     #[command(flatten)]
     ga: GaArgs,
-    /// How the controllers are chosen: `ga`, the paper's GA (every run evaluates an individual), or `calibrated`:
-    /// the robot fits its own motion model from the monitor's frames, learns in that model, and deploys what it
-    /// learned when its on-line runs do not score worse (docs/calibration.md).
-    #[arg(long, value_enum, default_value_t = MethodArg::Ga)]
+    /// How the controllers are chosen: `calibrated`, the robot fits its own motion model from the monitor's frames,
+    /// learns in that model, and deploys what it learned when its on-line runs do not score worse
+    /// (docs/calibration.md); or `ga`, the paper's GA exactly (every run evaluates an individual).
+    #[arg(long, value_enum, default_value_t = MethodArg::Calibrated)]
     method: MethodArg,
+    /// At the end, test each learned controller from N seeded random starts in the learning's world (the embedded
+    /// or in-process one; a `--monitor`'s world is not known to the client) and print how often it reached its
+    /// goal; 0 skips the test.
+    #[arg(long, default_value_t = 1000, value_name = "N", value_parser = parse_test_starts)]
+    test_starts: usize,
     /// How runs follow one another.
     #[arg(long, value_enum, default_value_t = ScheduleArg::Alternating)]
     schedule: ScheduleArg,
@@ -190,6 +199,73 @@ impl LearnArgs {
     }
 }
 
+/// The most starts `--test-starts` takes (a thousand is a figure to ±1.5 %; a million runs takes hours).
+const MAX_TEST_STARTS: usize = 1_000_000;
+
+/// The seed of the end-of-learning test's first start: far from the seeds the learning itself runs from.
+const TEST_SEED: u64 = 900_000_000;
+
+/// Parses `--test-starts`: 0 to skip, else at most [`MAX_TEST_STARTS`].
+fn parse_test_starts(text: &str) -> Result<usize, String> {
+    let starts: usize = text
+        .parse()
+        .map_err(|_| format!("`{text}` is not a number of starts"))?;
+    if starts > MAX_TEST_STARTS {
+        return Err(format!(
+            "{starts} starts is more than the {MAX_TEST_STARTS} a test takes"
+        ));
+    }
+    Ok(starts)
+}
+
+/// Tests the last controller of each learned behaviour from `starts` seeded random starts in `world` and prints
+/// the tally: what `robot-client test CONTROLLER --runs N` would show, on both cores.
+fn test_learned(outcome: &LearnOutcome, world: &WorldConfig, starts: usize) -> Result<()> {
+    let config = &outcome.config;
+    let behaviours = config.validate()?;
+    let search = ModelSearch {
+        starts,
+        first_seed: TEST_SEED,
+        max_sweeps: 0,
+        threads: 2,
+    };
+    for summary in &outcome.summary.behaviours {
+        let Some(last) = summary.generations.checked_sub(1) else {
+            continue;
+        };
+        let path = outcome
+            .directory
+            .join(summary.behaviour.name())
+            .join(format!("gen-{last:03}.json"));
+        let text = std::fs::read_to_string(&path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        let controller = fuzzy::Controller::from_json(&text)
+            .with_context(|| format!("{} is not a controller", path.display()))?;
+        let score = ModelRuns {
+            world,
+            config,
+            behaviours: &behaviours,
+            behaviour: summary.behaviour,
+            search: &search,
+        }
+        .score(controller.consequents())
+        .with_context(|| format!("testing {}", path.display()))?;
+        outln!(
+            "tested {}: reached {} from {} of {} random starts ({:.1} %), mean fitness {:.3}",
+            path.display(),
+            match summary.behaviour {
+                LearnedBehaviour::BallChasing => "the ball",
+                LearnedBehaviour::PositionReaching => "the target",
+            },
+            score.successes,
+            score.runs,
+            100.0 * score.success_rate(),
+            score.mean_fitness()
+        );
+    }
+    Ok(())
+}
+
 /// Runs the learning `args` asks for and prints its summary and where its files are.
 pub(crate) fn run(args: &LearnArgs) -> Result<()> {
     let config = args.config()?;
@@ -197,6 +273,12 @@ pub(crate) fn run(args: &LearnArgs) -> Result<()> {
         outln!("seeded: {}", seed.describe());
     }
     let link = args.monitor.link(config.seed)?;
+    let world = match &link {
+        WorldLink::Embedded { world, .. } | WorldLink::InProcess { world, .. } => {
+            Some(world.clone())
+        }
+        WorldLink::Remote(_) => None,
+    };
     let options = LearnOptions {
         config,
         link,
@@ -261,6 +343,15 @@ pub(crate) fn run(args: &LearnArgs) -> Result<()> {
             "log in {} (open it in Foxglove, or `robot-client review`)",
             log.display()
         );
+    }
+    match (&world, args.test_starts) {
+        (_, 0) => {}
+        (_, _) if !outcome.summary.finished => {}
+        (Some(world), starts) => test_learned(&outcome, world, starts)?,
+        (None, _) => outln!(
+            "not tested: the monitor's world is not known here (test a controller with `robot-client test FILE \
+             --runs N --monitor ADDR`)"
+        ),
     }
     Ok(())
 }

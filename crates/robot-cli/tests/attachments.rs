@@ -12,6 +12,10 @@ use robot_log::review::Review;
 /// A short learning of both behaviours: population 2, two generations of runs of at most 2 s, in-process.
 const SMALL: &[&str] = &[
     "--quiet",
+    "--method",
+    "ga",
+    "--test-starts",
+    "0",
     "--in-process",
     "--seed",
     "5",

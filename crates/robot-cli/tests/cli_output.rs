@@ -51,6 +51,10 @@ fn log_lines_to_a_pipe_carry_no_colour_codes() {
     let output = Command::new(env!("CARGO_BIN_EXE_robot-client"))
         .args([
             "--quiet",
+            "--method",
+            "ga",
+            "--test-starts",
+            "0",
             "--no-log",
             "--generations",
             "1",
@@ -76,7 +80,16 @@ fn log_lines_to_a_pipe_carry_no_colour_codes() {
 
 #[test]
 fn a_negative_number_reaches_the_settings_check() {
-    let (ok, stderr) = robot_client(&["--mutation", "-0.1", "--quiet", "--in-process"]);
+    let (ok, stderr) = robot_client(&[
+        "--mutation",
+        "-0.1",
+        "--quiet",
+        "--method",
+        "ga",
+        "--test-starts",
+        "0",
+        "--in-process",
+    ]);
     assert!(!ok);
     assert!(!stderr.contains("unexpected argument"), "{stderr}");
     assert_eq!(
@@ -91,7 +104,17 @@ fn a_test_names_its_end_as_the_log_does_and_its_path_csv_has_a_header() {
     let dir = std::env::temp_dir().join(format!("robot-cli-path-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let run = Command::new(env!("CARGO_BIN_EXE_robot-client"))
-        .args(["--quiet", "--no-log", "--in-process", "--generations", "1"])
+        .args([
+            "--quiet",
+            "--method",
+            "ga",
+            "--test-starts",
+            "0",
+            "--no-log",
+            "--in-process",
+            "--generations",
+            "1",
+        ])
         .args(["--population", "2", "--out", dir.to_str().unwrap()])
         .output()
         .expect("the binary runs");
@@ -139,7 +162,16 @@ fn a_cause_is_said_once() {
         std::process::id()
     ));
     let missing = missing.to_str().unwrap();
-    let (ok, stderr) = robot_client(&["--behaviours", missing, "--quiet", "--in-process"]);
+    let (ok, stderr) = robot_client(&[
+        "--behaviours",
+        missing,
+        "--quiet",
+        "--method",
+        "ga",
+        "--test-starts",
+        "0",
+        "--in-process",
+    ]);
     assert!(!ok);
     assert!(stderr.contains(missing), "{stderr}");
     assert_eq!(
@@ -156,6 +188,10 @@ fn review_prints_the_schedule_in_words_and_a_damaged_log_cleanly() {
     let learned = Command::new(env!("CARGO_BIN_EXE_robot-client"))
         .args([
             "--quiet",
+            "--method",
+            "ga",
+            "--test-starts",
+            "0",
             "--in-process",
             "--generations",
             "1",
@@ -266,6 +302,10 @@ fn a_monitor_never_reached_is_not_called_lost() {
         "--reconnect-attempts",
         "1",
         "--quiet",
+        "--method",
+        "ga",
+        "--test-starts",
+        "0",
         "--out",
         out.to_str().unwrap(),
     ]);
@@ -284,6 +324,10 @@ fn a_reader_that_stops_early_ends_the_program_quietly() {
     let _ = std::fs::remove_dir_all(&dir);
     let (ok, stderr) = robot_client(&[
         "--quiet",
+        "--method",
+        "ga",
+        "--test-starts",
+        "0",
         "--in-process",
         "--generations",
         "1",

@@ -17,6 +17,10 @@ fn learned() -> &'static Path {
         let output = Command::new(env!("CARGO_BIN_EXE_robot-client"))
             .args([
                 "--quiet",
+                "--method",
+                "ga",
+                "--test-starts",
+                "0",
                 "--in-process",
                 "--seed",
                 "7",

@@ -20,6 +20,10 @@ fn robot_client(args: &[&str]) -> Output {
 fn learn(out: &Path, extra: &[&str]) -> Output {
     let mut args = vec![
         "--quiet",
+        "--method",
+        "ga",
+        "--test-starts",
+        "0",
         "--seed",
         "5",
         "--generations",

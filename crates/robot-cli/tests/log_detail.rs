@@ -13,6 +13,10 @@ use common::{files_where, fresh_path};
 /// A short learning: one behaviour alone, population 2, one generation of runs of at most 2 s.
 const SMALL: &[&str] = &[
     "--quiet",
+    "--method",
+    "ga",
+    "--test-starts",
+    "0",
     "--seed",
     "3",
     "--schedule",

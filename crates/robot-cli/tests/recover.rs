@@ -47,7 +47,7 @@ fn check_refused(file: &Path, out: &Path, says: &str) {
 fn killed_learning(out: &Path) -> std::path::PathBuf {
     let mut child = Command::new(env!("CARGO_BIN_EXE_robot-client"))
         .args(["--seed", "7", "--population", "4", "--generations", "50"])
-        .args(["--quiet", "--out"])
+        .args(["--quiet", "--method", "ga", "--test-starts", "0", "--out"])
         .arg(out)
         .stdout(Stdio::null())
         .stderr(Stdio::null())
@@ -116,7 +116,7 @@ fn a_killed_learnings_log_recovers_into_a_whole_indexed_copy_and_nothing_is_over
         .expect("the copy has a summary");
     let stats = summary.stats.as_ref().expect("statistics");
     assert_eq!(stats.message_count, cut.messages);
-    assert_eq!(summary.channels.len(), 9);
+    assert_eq!(summary.channels.len(), 10);
     assert_eq!(stats.attachment_count as usize, cut.attachments.len());
     assert_eq!(summary.attachment_indexes.len(), cut.attachments.len());
     assert!(!summary.metadata_indexes.is_empty());

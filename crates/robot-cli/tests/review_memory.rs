@@ -105,7 +105,17 @@ fn a_log_larger_than_the_memory_allowed_is_reviewed_whole() {
     let dir = fresh_path("review-memory", "grown");
     let run = dir.join("run");
     let learned = Command::new(env!("CARGO_BIN_EXE_robot-client"))
-        .args(["learn", "--quiet", "--in-process", "--seed", "5"])
+        .args([
+            "learn",
+            "--quiet",
+            "--method",
+            "ga",
+            "--test-starts",
+            "0",
+            "--in-process",
+            "--seed",
+            "5",
+        ])
         .args([
             "--population",
             "2",

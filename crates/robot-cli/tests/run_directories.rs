@@ -16,6 +16,10 @@ use common::{files_where, fresh_path, stderr};
 /// A short learning: one behaviour alone, population 2, runs of at most 2 s.
 const SMALL: &[&str] = &[
     "--quiet",
+    "--method",
+    "ga",
+    "--test-starts",
+    "0",
     "--schedule",
     "alone",
     "--behaviour",
@@ -119,7 +123,16 @@ fn a_refused_setting_leaves_no_directory_behind() {
 #[test]
 fn resuming_a_missing_directory_is_an_error_and_creates_nothing() {
     let out = fresh_path("rundir", "missing");
-    let refused = run(&["--quiet", "--no-log", "--resume", out.to_str().unwrap()]);
+    let refused = run(&[
+        "--quiet",
+        "--method",
+        "ga",
+        "--test-starts",
+        "0",
+        "--no-log",
+        "--resume",
+        out.to_str().unwrap(),
+    ]);
     assert!(!refused.status.success());
     let message = stderr(&refused);
     assert!(message.contains(out.to_str().unwrap()), "{message}");
@@ -132,7 +145,15 @@ fn resuming_a_finished_learning_says_so_and_changes_nothing() {
     let out = fresh_path("rundir", "finished");
     assert!(learn(&out, "1", &[]).status.success());
     let before = files_where(&out, |_| true);
-    let resumed = run(&["--quiet", "--resume", out.to_str().unwrap()]);
+    let resumed = run(&[
+        "--quiet",
+        "--method",
+        "ga",
+        "--test-starts",
+        "0",
+        "--resume",
+        out.to_str().unwrap(),
+    ]);
     assert!(resumed.status.success(), "{}", stderr(&resumed));
     let stdout = String::from_utf8_lossy(&resumed.stdout);
     assert!(stdout.contains("already finished"), "{stdout}");
@@ -211,7 +232,17 @@ fn absurd_settings_are_refused_by_name() {
     ] {
         let out = fresh_path("rundir", "absurd");
         // With the log on: a learning refused once the monitor tells the pitch creates no log either.
-        let mut args = vec!["--quiet", "--generations", "1", flag, value];
+        let mut args = vec![
+            "--quiet",
+            "--method",
+            "ga",
+            "--test-starts",
+            "0",
+            "--generations",
+            "1",
+            flag,
+            value,
+        ];
         for (default_flag, default_value) in [("--population", "2"), ("--max-run-time", "2")] {
             if default_flag != flag {
                 args.extend([default_flag, default_value]);
@@ -241,6 +272,10 @@ fn the_experiments_refuse_a_used_output_directory_and_change_nothing() {
         let mut args = vec![
             command,
             "--quiet",
+            "--method",
+            "ga",
+            "--test-starts",
+            "0",
             "--seeds",
             "1",
             "--out",

@@ -7,6 +7,8 @@
 //! as it has failed more starts than the incumbent failed in all (it can no longer beat it), so most of the
 //! hopeless candidates cost a few runs, not all of them; the outcome is the same as without the cut.
 
+use std::sync::atomic::{AtomicUsize, Ordering};
+
 use fuzzy::Controller;
 use sim::{World, WorldConfig};
 
@@ -16,7 +18,7 @@ use crate::calibration::{ModelScore, ModelSearch, SearchOutcome};
 use crate::error::ClientError;
 use crate::layers::behaviour::{Behaviours, LearnedBehaviour, RunEnd};
 use crate::learning::LearningConfig;
-use crate::link::{LocalLink, WorldLink};
+use crate::link::{LocalLink, WorldLink, machine_cores, pin_current_thread};
 
 /// Starts are run in chunks of this many (split over the threads), and a candidate is cut between chunks: the runs
 /// a search takes do not depend on the threads.
@@ -29,10 +31,9 @@ const MARGIN: f64 = 1e-9;
 /// Puts worker `t` on a core of its own: a learning over the embedded server pins its thread (and so every thread
 /// it spawns) to one core, which would leave the model's runs one core of two.
 fn spread_over_cores(t: usize) {
-    static CORES: std::sync::OnceLock<Vec<core_affinity::CoreId>> = std::sync::OnceLock::new();
-    let cores = CORES.get_or_init(|| core_affinity::get_core_ids().unwrap_or_default());
+    let cores = machine_cores();
     if !cores.is_empty() {
-        core_affinity::set_for_current(cores[t % cores.len()]);
+        pin_current_thread(Some(cores[t % cores.len()]));
     }
 }
 
@@ -121,15 +122,24 @@ impl ModelRuns<'_> {
         let mut failed = failures;
         for (c, chunk) in starts.chunks(CHUNK).enumerate() {
             let mut results: Vec<Option<TracedRun>> = vec![None; chunk.len()];
+            // Each thread takes the chunk's next start when it is free: runs differ in length tenfold (a goal
+            // reached in 2 s, a timeout at 30 s), so a fixed share would leave a core idle.
+            let next = AtomicUsize::new(0);
+            let workers = threads.min(chunk.len());
             std::thread::scope(|scope| {
-                let handles: Vec<_> = (0..threads)
+                let handles: Vec<_> = (0..workers)
                     .map(|t| {
+                        let next = &next;
                         scope.spawn(move || -> Result<Vec<(usize, TracedRun)>, ClientError> {
                             spread_over_cores(t);
-                            (t..chunk.len())
-                                .step_by(threads)
-                                .map(|i| Ok((i, self.run_once(controller, chunk[i])?)))
-                                .collect()
+                            let mut runs = Vec::new();
+                            loop {
+                                let i = next.fetch_add(1, Ordering::Relaxed);
+                                if i >= chunk.len() {
+                                    return Ok(runs);
+                                }
+                                runs.push((i, self.run_once(controller, chunk[i])?));
+                            }
                         })
                     })
                     .collect();

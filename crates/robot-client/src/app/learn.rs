@@ -35,6 +35,8 @@ pub struct LearnOptions {
 pub struct LearnOutcome {
     /// The summary.
     pub summary: LearningSummary,
+    /// The learning's settings (a resumed learning's are its checkpoint's).
+    pub config: LearningConfig,
     /// Where the controllers, the checkpoint and the summary are.
     pub directory: PathBuf,
     /// The log written, if the learning was logged ([`learn_logged`]).
@@ -88,7 +90,7 @@ fn learn_with<L: LearningLog>(
                 }
             };
             if checkpoint.state.is_finished(checkpoint.config.generations) {
-                return finished(directory, &checkpoint.state);
+                return finished(directory, checkpoint.config, &checkpoint.state);
             }
             (checkpoint.config, Some(checkpoint.state), directory)
         }
@@ -103,6 +105,7 @@ fn learn_with<L: LearningLog>(
         }
     };
     let root = directory.root().to_owned();
+    let used = config.clone();
     // Held until the learning is over; the learner's own handle goes with the learner.
     let held = directory.clone();
     let placement = config.schedule.needs_placement();
@@ -131,6 +134,7 @@ fn learn_with<L: LearningLog>(
     held.release();
     Ok(LearnOutcome {
         summary: summary?,
+        config: used,
         directory: root,
         log: log.map(|(_, path)| path),
         already_finished: false,
@@ -140,7 +144,11 @@ fn learn_with<L: LearningLog>(
 /// The outcome of resuming a learning that had already done all its generations: its summary as written at its
 /// end, nothing run and nothing changed (a summary the end did not get to write, e.g. after a kill, is written
 /// from the checkpoint's state).
-fn finished(directory: RunDirectory, state: &LearningState) -> Result<LearnOutcome, ClientError> {
+fn finished(
+    directory: RunDirectory,
+    config: LearningConfig,
+    state: &LearningState,
+) -> Result<LearnOutcome, ClientError> {
     let root = directory.root().to_owned();
     let summary = match directory.read_summary() {
         Some(summary) => Ok(summary),
@@ -152,6 +160,7 @@ fn finished(directory: RunDirectory, state: &LearningState) -> Result<LearnOutco
     directory.release();
     Ok(LearnOutcome {
         summary: summary?,
+        config,
         directory: root,
         log: None,
         already_finished: true,

@@ -190,6 +190,9 @@ pub fn model_world(session: &SessionFacts, fitted: &FittedMotion) -> WorldConfig
         ..WorldConfig::default()
     };
     world.timing.control_period_ns = session.control_period_ns;
+    // The model is the robot's own: one physics step per control period is enough for a walk of ~14 mm a period
+    // (the fit knows the motion only per period anyway), and costs a fifth of the monitor's five.
+    world.timing.substeps = 1;
     world.motion = fitted.model.clone();
     world.motion.control_period_ns = session.control_period_ns;
     if fitted.windows > 0 {

@@ -718,6 +718,9 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
         };
         let fitted = calibration.refit(period_ns).clone();
         let world = model_world(self.monitor.session(), &fitted);
+        if let Some(directory) = &self.directory {
+            directory.write_fitted_world(&world)?;
+        }
         let searches = calibration.behaviours[behaviour].searches as u64;
         let deployed = calibration.behaviours[behaviour].deployed.clone();
         let from = match &deployed {

@@ -32,7 +32,7 @@ pub use self::fitness::{FITNESS_DISTANCE_MM, Fitness};
 pub use self::learner::Learner;
 pub use self::observer::{LearningObserver, NoopObserver};
 pub use self::records::{ControlPeriodRecord, DiscardedRun, RunRecord, TransitionRecord};
-pub use self::run_directory::{LOCK_FILE, LOG_FILE, RunDirectory};
+pub use self::run_directory::{FITTED_WORLD_FILE, LOCK_FILE, LOG_FILE, RunDirectory};
 pub use self::seed_population::{SeedKind, SeedPopulation, SeedSource};
 pub use self::state::{LearningState, Trials};
 pub use self::summary::{BehaviourSummary, LearningSummary};

@@ -41,6 +41,9 @@ const CHECKPOINT_FILE: &str = "checkpoint.json";
 /// The summary's name in a run directory.
 const SUMMARY_FILE: &str = "summary.json";
 
+/// The calibrated learning's latest fitted model as a world file (`monitor-server --world-config`, `learn --world`).
+pub const FITTED_WORLD_FILE: &str = "fitted-world.json";
+
 /// The output directory of one learning, locked against other learners while this value (or a clone) lives.
 #[derive(Debug, Clone)]
 pub struct RunDirectory {
@@ -301,6 +304,15 @@ impl RunDirectory {
     pub fn write_summary(&self, summary: &LearningSummary) -> Result<(), ClientError> {
         write(&self.root.join(SUMMARY_FILE), &to_json(summary))
     }
+
+    /// Saves the calibrated learning's latest model world as a world file, [`FITTED_WORLD_FILE`].
+    ///
+    /// # Errors
+    ///
+    /// [`ClientError::Io`] if it cannot be written.
+    pub fn write_fitted_world(&self, world: &sim::WorldConfig) -> Result<(), ClientError> {
+        write(&self.root.join(FITTED_WORLD_FILE), &to_json(world))
+    }
 }
 
 fn to_json<T: serde::Serialize + ?Sized>(value: &T) -> String {
@@ -361,7 +373,7 @@ fn is_top_level_output(name: &str) -> bool {
         .is_some_and(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()));
     matches!(
         name,
-        CHECKPOINT_FILE | "checkpoint.json.tmp" | SUMMARY_FILE | LOG_FILE
+        CHECKPOINT_FILE | "checkpoint.json.tmp" | SUMMARY_FILE | LOG_FILE | FITTED_WORLD_FILE
     ) || numbered_log
 }
 

@@ -20,7 +20,7 @@ pub(crate) struct CorePlan {
 impl CorePlan {
     /// The plan for this machine: the first core for the pair, the last one for the rest.
     pub(crate) fn for_this_machine() -> CorePlan {
-        let cores = core_affinity::get_core_ids().unwrap_or_default();
+        let cores = machine_cores();
         CorePlan {
             pair: cores.first().copied(),
             others: cores.last().copied().filter(|_| cores.len() > 1),
@@ -34,6 +34,14 @@ impl CorePlan {
             others: None,
         }
     }
+}
+
+/// The machine's cores as this process first saw them. The system lists only the cores the asking thread may
+/// run on, so the list is taken once, before any thread is pinned (`CorePlan::for_this_machine` asks before it
+/// pins): the calibrated learning's search threads, spawned by a pinned thread, still find both cores.
+pub(crate) fn machine_cores() -> &'static [CoreId] {
+    static CORES: std::sync::OnceLock<Vec<CoreId>> = std::sync::OnceLock::new();
+    CORES.get_or_init(|| core_affinity::get_core_ids().unwrap_or_default())
 }
 
 /// Pins the calling thread to `core`, if one is given; a refusal only costs speed, so it is logged and ignored.

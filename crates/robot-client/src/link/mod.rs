@@ -17,6 +17,7 @@ pub use self::tcp::{Heartbeat, LinkConfig, ReconnectPolicy, TcpBody, TcpMonitor}
 pub use self::traits::{Body, Monitor, Sensed, TimedEvent};
 pub use self::world_link::{EmbeddedServer, StartedServer, TruthSource, WorldLink};
 
+pub(crate) use self::core_sharing::machine_cores;
 pub use self::core_sharing::pin_current_thread;
 
 pub(crate) use self::world_link::{with_links, with_links_and_truth};

@@ -146,6 +146,7 @@ fn the_summary_lists_every_topic_with_its_schema() {
         (topics::CONTROL_PERIOD, schema_names::CONTROL_PERIOD),
         (topics::RUN, schema_names::RUN),
         (topics::GENERATION, schema_names::GENERATION),
+        (topics::REFIT, schema_names::REFIT),
     ];
     assert_eq!(listed.len(), expected.len(), "{listed:?}");
     for (topic, schema) in expected {
@@ -270,7 +271,7 @@ fn every_channels_schema_follows_the_viewers_rules() {
     let summary = mcap::read::Summary::read(bytes)
         .unwrap()
         .expect("a summary section");
-    assert_eq!(summary.channels.len(), 9);
+    assert_eq!(summary.channels.len(), 10);
     let mut refused = Vec::new();
     for channel in summary.channels.values() {
         let schema = channel.schema.as_ref().expect("every channel has a schema");
