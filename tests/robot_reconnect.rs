@@ -7,7 +7,8 @@ use monitor_server::BackgroundServer;
 use robot_client::{ControlPeriodRecord, DiscardedRun, LearningObserver, learn};
 
 use crate::util::{
-    BALL_CHASING_ALONE, learn_options, server_config, small_learning, temporary_dir,
+    BALL_CHASING_ALONE, learn_options, link, server_config, small_learning, start_server,
+    temporary_dir,
 };
 
 /// Pauses the client at one control period until the test has restarted the server.
@@ -77,4 +78,29 @@ fn the_client_reconnects_to_a_restarted_server_and_finishes() {
     assert!(record.reason.contains("lost"), "{}", record.reason);
     drop(restarted);
     std::fs::remove_dir_all(out).unwrap();
+}
+
+/// A link the client counts as lost while the monitor still holds it (a monitor frozen past the link timeout, then
+/// continued): the client takes its own robot back, since it closes the old connection before it opens the new
+/// one; the monitor would refuse a second connection for a robot still owned.
+#[test]
+fn a_client_whose_link_is_still_open_at_the_monitor_takes_its_own_robot_back() {
+    use robot_client::link::{TcpBody, TcpMonitor};
+    use robot_client::{Body, Monitor};
+    use sim::WalkingCommand;
+
+    let server = start_server(3, false);
+    let address = server.address();
+    let mut body = TcpBody::connect(link(address), None).expect("the robot's session");
+    let mut monitor = TcpMonitor::connect(link(address)).expect("the observer's session");
+    body.walk(WalkingCommand::MoveForward).expect("a period");
+    body.reconnect()
+        .expect("the robot's own body, taken back over a new connection");
+    monitor.reconnect().expect("a new observer's session");
+    let sensed = body
+        .walk(WalkingCommand::MoveForward)
+        .expect("a period over the new link");
+    assert!(sensed.step >= 1);
+    monitor.positions().expect("the monitor over its new link");
+    server.stop();
 }

@@ -213,12 +213,16 @@ fn eval(world: &str, controller: &str, starts: usize) -> anyhow::Result<()> {
 }
 
 /// The in-model learner in the nominal world over `seeds` seeds, as the calibrated learning runs it with an exact
-/// model: the first search (30 starts, up to 4 sweeps) from a random chromosome, then the four refits' searches
+/// model (the nominal world with the model world's one physics step per period): the first search (30 starts, up
+/// to 4 sweeps) from a random chromosome, then the four refits' searches
 /// (100 starts of their own, up to 2 sweeps), each find kept only if it also beats the kept controller from 200
 /// held-out starts. The kept controller and the hand-written FLC are tested from the same 1 000 starts per seed.
 /// Prints a markdown table per seed, the medians and the Mann–Whitney test.
 fn nominal_study(seeds: u64) -> anyhow::Result<()> {
-    let world = WorldConfig::default();
+    let truth = WorldConfig::default();
+    // The learner's own simulator of an exactly fitted dog: the nominal world with one physics step per period.
+    let mut world = truth.clone();
+    world.timing.substeps = 1;
     let config = LearningConfig::default();
     let calibrated = CalibratedConfig::default();
     let behaviours = Behaviours::paper_default();
@@ -293,6 +297,7 @@ fn nominal_study(seeds: u64) -> anyhow::Result<()> {
                 threads: 2,
             };
             let tests = ModelRuns {
+                world: &truth,
                 search: &test_starts,
                 ..base
             };

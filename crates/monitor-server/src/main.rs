@@ -26,9 +26,10 @@ struct Cli {
     /// `real-time` steps on a timer.
     #[arg(long, value_enum, default_value_t = Clock::Lockstep)]
     clock: Clock,
-    /// Real-time speed: simulated seconds per wall second (1 = real time). Only with `--clock real-time`.
-    #[arg(long, default_value_t = 1.0, value_name = "FACTOR")]
-    speed: f64,
+    /// Real-time speed: simulated seconds per wall second (1 = real time, the default; 0.001 to 1000). Only with
+    /// `--clock real-time`.
+    #[arg(long, value_name = "FACTOR")]
+    speed: Option<f64>,
     /// Extra delay on monitor replies in real-time mode, in milliseconds, as over the paper's network.
     #[arg(long, default_value_t = 0, value_name = "MS")]
     latency_ms: u64,
@@ -100,6 +101,11 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         // Colours for a person at a terminal, plain text for a pipe or a file.
         .with_ansi(std::io::stderr().is_terminal())
         .init();
+    if let (Some(_), Clock::Lockstep) = (cli.speed, cli.clock) {
+        anyhow::bail!(
+            "--speed goes with --clock real-time: a lockstep world steps when every robot has sent its command"
+        );
+    }
     let world = cli.world.world_config()?;
     if cli.print_world_config {
         println!("{}", serde_json::to_string_pretty(&world)?);
@@ -110,7 +116,9 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         seed: cli.seed,
         clock: match cli.clock {
             Clock::Lockstep => ClockMode::Lockstep,
-            Clock::RealTime => ClockMode::RealTime { speed: cli.speed },
+            Clock::RealTime => ClockMode::RealTime {
+                speed: cli.speed.unwrap_or(1.0),
+            },
         },
         monitor_latency: Duration::from_millis(cli.latency_ms),
         allow_placement: cli.allow_placement,

@@ -161,24 +161,42 @@ async fn refuse(mut stream: TcpStream, limit: usize) {
     .await;
 }
 
+/// The longest timeout taken: a week. Longer ones would overflow the clock's arithmetic, and mean "never" anyway.
+const LONGEST_TIMEOUT: Duration = Duration::from_secs(7 * 24 * 3600);
+
+/// The longest monitor latency taken: a reply a minute late is no overhead camera.
+const LONGEST_LATENCY: Duration = Duration::from_secs(60);
+
+/// The real-time speeds taken: from a thousandth of real time (a control period every 100 s) to a thousand times.
+const SPEEDS: std::ops::RangeInclusive<f64> = 1e-3..=1000.0;
+
 fn validate(config: &Config) -> Result<(), ServerError> {
     let invalid = |message: &str| Err(ServerError::InvalidConfig(message.to_owned()));
     if let ClockMode::RealTime { speed } = config.clock
-        && !(speed.is_finite() && speed > 0.0 && speed <= 1000.0)
+        && !SPEEDS.contains(&speed)
     {
-        return invalid("the real-time speed must be a number in (0, 1000]");
+        return invalid("the real-time speed must be a number in [0.001, 1000]");
     }
     if config.max_frame_bytes < 1024 {
         return invalid("the maximum frame size must be at least 1024 bytes");
     }
-    if config.idle_timeout.is_zero() {
-        return invalid("the idle timeout must be longer than zero");
+    for (name, timeout) in [
+        ("idle", config.idle_timeout),
+        ("hello", config.hello_timeout),
+        ("write", config.write_timeout),
+    ] {
+        if timeout.is_zero() || timeout > LONGEST_TIMEOUT {
+            return Err(ServerError::InvalidConfig(format!(
+                "the {name} timeout must be longer than zero and at most {} s (a week)",
+                LONGEST_TIMEOUT.as_secs()
+            )));
+        }
     }
-    if config.hello_timeout.is_zero() {
-        return invalid("the hello timeout must be longer than zero");
-    }
-    if config.write_timeout.is_zero() {
-        return invalid("the write timeout must be longer than zero");
+    if config.monitor_latency > LONGEST_LATENCY {
+        return Err(ServerError::InvalidConfig(format!(
+            "the monitor latency must be at most {} ms",
+            LONGEST_LATENCY.as_millis()
+        )));
     }
     if config.max_unopened == 0 {
         return invalid("at least one connection must be allowed to wait for its hello");
@@ -190,4 +208,30 @@ fn validate(config: &Config) -> Result<(), ServerError> {
         return invalid("the token must not be empty");
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn refused(change: impl FnOnce(&mut Config)) -> String {
+        let mut config = Config::default();
+        change(&mut config);
+        match check("127.0.0.1:0".parse().unwrap(), &config) {
+            Err(ServerError::InvalidConfig(reason)) => reason,
+            other => panic!("accepted: {other:?}"),
+        }
+    }
+
+    #[test]
+    fn absurd_durations_and_speeds_are_refused_with_their_bounds() {
+        let forever = Duration::from_secs(u64::MAX);
+        assert!(refused(|c| c.idle_timeout = forever).contains("idle timeout"));
+        assert!(refused(|c| c.hello_timeout = forever).contains("hello timeout"));
+        assert!(refused(|c| c.write_timeout = forever).contains("write timeout"));
+        assert!(refused(|c| c.monitor_latency = forever).contains("latency"));
+        let slow = |c: &mut Config| c.clock = ClockMode::RealTime { speed: 1e-300 };
+        assert!(refused(slow).contains("speed"));
+        check("127.0.0.1:0".parse().unwrap(), &Config::default()).expect("the defaults");
+    }
 }

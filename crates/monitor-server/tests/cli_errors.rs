@@ -37,3 +37,18 @@ fn the_printed_world_reads_back_as_the_world_it_describes() {
     world.validate().unwrap();
     assert_eq!(world.motion.slip.probability, 0.3);
 }
+
+#[test]
+fn a_speed_without_the_real_time_clock_is_refused() {
+    let output = Command::new(env!("CARGO_BIN_EXE_monitor-server"))
+        .args(["--speed", "2", "--print-world-config"])
+        .env("RUST_BACKTRACE", "1")
+        .output()
+        .expect("the binary runs");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success(), "refused");
+    assert!(
+        stderr.starts_with("error: --speed goes with --clock real-time"),
+        "{stderr}"
+    );
+}

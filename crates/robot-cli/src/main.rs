@@ -32,7 +32,8 @@ use clap::{Parser, Subcommand};
 #[derive(Debug, Parser)]
 #[command(
     name = "robot-client",
-    version,
+    // The commit too, as the log's provenance names it: two builds of 0.1.0 may learn differently.
+    version = concat!(env!("CARGO_PKG_VERSION"), " (", env!("ROBOT_CLIENT_COMMIT"), ")"),
     args_conflicts_with_subcommands = true,
     // `--mutation -0.1` reaches the value parser (and its clear error), not clap's "unexpected argument '-0'".
     allow_negative_numbers = true

@@ -153,8 +153,8 @@ mod tests {
 
     const SAMPLES: &str = include_str!("../../../worlds/real-robot-samples.csv");
 
-    /// The shipped world is what its recipe (README) makes: the motion model of its samples with the slips,
-    /// and the raised noise, on the nominal pitch.
+    /// The shipped world is what its recipe (docs/robot-client.md) makes: the motion model of its samples with the
+    /// slips, and the raised noise, on the nominal pitch.
     #[test]
     fn the_real_robot_world_is_built_from_its_samples() {
         let world: WorldConfig = serde_json::from_str(REAL_ROBOT_WORLD).unwrap();
@@ -174,7 +174,8 @@ mod tests {
         assert!((world.camera.heading_std - 5f64.to_radians()).abs() < 1e-12);
         let nominal = WorldConfig::default();
         assert_eq!(world.pitch, nominal.pitch);
-        // The gap the README names: turns slower, walking forward to the left hardly turns, a drift to the right.
+        // The gap docs/robot-client.md names: turns slower, walking forward to the left hardly turns, a drift to the
+        // right.
         let turn = |w: &WorldConfig, c| w.motion.command(c).turning.mean;
         assert!(
             turn(&world, WalkingCommand::LeftTurn) < 0.8 * turn(&nominal, WalkingCommand::LeftTurn)

@@ -353,3 +353,69 @@ fn a_reader_that_stops_early_ends_the_program_quietly() {
     assert!(stderr.is_empty(), "nothing on stderr: {stderr}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_version_names_the_commit_the_binary_was_built_from() {
+    let output = Command::new(env!("CARGO_BIN_EXE_robot-client"))
+        .arg("--version")
+        .output()
+        .expect("the binary runs");
+    assert!(output.status.success());
+    let version = String::from_utf8(output.stdout).unwrap();
+    let prefix = concat!("robot-client ", env!("CARGO_PKG_VERSION"), " (");
+    assert!(version.starts_with(prefix), "{version}");
+    let head = Command::new("git")
+        .args(["rev-parse", "HEAD"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output();
+    match head {
+        Ok(head) if head.status.success() => {
+            let head = String::from_utf8(head.stdout).unwrap();
+            assert!(version.contains(head.trim()), "{version} names {head}");
+        }
+        _ => assert!(version.contains("(unknown)"), "{version}"),
+    }
+}
+
+#[test]
+fn a_finished_learning_tests_its_controllers_and_prints_their_success() {
+    let dir = std::env::temp_dir().join(format!("robot-cli-end-test-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let output = Command::new(env!("CARGO_BIN_EXE_robot-client"))
+        .args(["--quiet", "--method", "ga", "--in-process", "--no-log"])
+        .args([
+            "--generations",
+            "1",
+            "--population",
+            "2",
+            "--max-run-time",
+            "2",
+        ])
+        .args(["--test-starts", "3", "--out", dir.to_str().unwrap()])
+        .output()
+        .expect("the binary runs");
+    assert!(output.status.success(), "{output:?}");
+    let stdout = String::from_utf8(output.stdout).unwrap();
+    let tested: Vec<&str> = stdout
+        .lines()
+        .filter(|l| l.starts_with("tested "))
+        .collect();
+    assert_eq!(tested.len(), 2, "one line per behaviour: {stdout}");
+    assert!(
+        tested[0].contains("ball_chasing/gen-000.json: reached the ball from "),
+        "{stdout}"
+    );
+    assert!(
+        tested[1].contains("position_reaching/gen-000.json: reached the target from "),
+        "{stdout}"
+    );
+    assert!(
+        tested.iter().all(|l| l.contains(" of 3 random starts (")),
+        "{stdout}"
+    );
+
+    let (ok, stderr) = robot_client(&["--test-starts", "2000000", "--in-process"]);
+    assert!(!ok);
+    assert!(stderr.contains("2000000 starts is more than"), "{stderr}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

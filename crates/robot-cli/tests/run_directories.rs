@@ -272,10 +272,6 @@ fn the_experiments_refuse_a_used_output_directory_and_change_nothing() {
         let mut args = vec![
             command,
             "--quiet",
-            "--method",
-            "ga",
-            "--test-starts",
-            "0",
             "--seeds",
             "1",
             "--out",

@@ -1,6 +1,8 @@
 //! Runs in a fitted model per second per core: the calibrated learning's inner loop. One thread scores a controller
 //! from 16 seeded starts in a world like the target one (its motion model is `worlds/real-robot.json`'s), each start
-//! a whole run with its recording of every period's rule strengths, for the hand-written FLC of each behaviour.
+//! a whole run with its recording of every period's rule strengths, for the hand-written FLC of each behaviour: in
+//! the model world as the learner builds it (one physics step per control period) and, for comparison, with the
+//! monitor's five.
 //!
 //! `cargo bench -p robot-client --bench in_model -- --warm-up-time 1 --measurement-time 5`; runs per second per
 //! core = 16 / the time of one iteration.
@@ -26,25 +28,30 @@ fn bench(c: &mut Criterion) {
         max_sweeps: 0,
         threads: 1,
     };
-    let mut group = c.benchmark_group("in_model/16_runs_one_thread");
-    group
-        .sample_size(10)
-        .warm_up_time(Duration::from_secs(1))
-        .measurement_time(Duration::from_secs(5));
-    for behaviour in LearnedBehaviour::ALL {
-        let genes = hand_written_consequents(&behaviours, behaviour).expect("the hand-written FLC");
-        let runs = ModelRuns {
-            world: &world,
-            config: &config,
-            behaviours: &behaviours,
-            behaviour,
-            search: &search,
-        };
-        group.bench_function(behaviour.name(), |b| {
-            b.iter(|| black_box(runs.score(&genes).expect("the runs")))
-        });
+    let mut model = world.clone();
+    model.timing.substeps = 1;
+    for (name, world) in [("model_world", &model), ("five_substeps", &world)] {
+        let mut group = c.benchmark_group(format!("in_model/16_runs_one_thread/{name}"));
+        group
+            .sample_size(10)
+            .warm_up_time(Duration::from_secs(1))
+            .measurement_time(Duration::from_secs(5));
+        for behaviour in LearnedBehaviour::ALL {
+            let genes =
+                hand_written_consequents(&behaviours, behaviour).expect("the hand-written FLC");
+            let runs = ModelRuns {
+                world,
+                config: &config,
+                behaviours: &behaviours,
+                behaviour,
+                search: &search,
+            };
+            group.bench_function(behaviour.name(), |b| {
+                b.iter(|| black_box(runs.score(&genes).expect("the runs")))
+            });
+        }
+        group.finish();
     }
-    group.finish();
 }
 
 criterion_group!(benches, bench);

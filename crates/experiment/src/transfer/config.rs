@@ -148,7 +148,7 @@ pub struct TransferConfig {
 }
 
 impl TransferConfig {
-    /// The defaults with `target_world`: the simulation learning of README's larger budget (episodic, 10 runs
+    /// The defaults with `target_world`: the simulation learning of docs/results.md's larger budget (episodic, 10 runs
     /// per individual from shared starts, 150 generations, p_m 0.05: 15 000 runs per behaviour), the paper's
     /// on-line learning (alternating, 30 generations of 10, one run each: 300 runs per behaviour), every
     /// condition, 10 seeds, 100 test starts.

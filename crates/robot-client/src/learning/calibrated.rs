@@ -300,4 +300,29 @@ mod tests {
                 .contains("runs_per_individual")
         );
     }
+
+    #[test]
+    fn the_model_world_is_the_sessions_pitch_and_period_with_the_fit_and_one_physics_step_a_period()
+    {
+        let mut pitch = WorldConfig::default().pitch;
+        pitch.length += 400.0;
+        let session = SessionFacts {
+            robot: None,
+            robot_count: 1,
+            pitch: pitch.clone(),
+            control_period_ns: 200_000_000,
+            clock: protocol::ClockMode::Lockstep,
+            step: 0,
+            placement_allowed: false,
+        };
+        let mut fitted = fit_motion(&[], &MotionModel::default());
+        fitted.model.move_forward.forward.mean = 17.5;
+        let world = model_world(&session, &fitted);
+        world.validate().expect("a world the monitor would serve");
+        assert_eq!(world.pitch, pitch);
+        assert_eq!(world.timing.control_period_ns, 200_000_000);
+        assert_eq!(world.motion.control_period_ns, 200_000_000);
+        assert_eq!(world.timing.substeps, 1);
+        assert_eq!(world.motion.move_forward.forward.mean, 17.5);
+    }
 }

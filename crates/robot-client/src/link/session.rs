@@ -193,6 +193,14 @@ impl JsonLinesSession {
         })
     }
 
+    /// Closes the connection both ways, so that the monitor sees it end now. A client that counts its link as lost
+    /// while the monitor still holds it (a monitor frozen past the link timeout, then continued) closes it before
+    /// it opens a new one: the monitor gives a robot to one connection at a time.
+    pub fn close(&mut self) {
+        let _ = self.writer.shutdown(std::net::Shutdown::Both);
+        self.broken = true;
+    }
+
     /// The facts of the session, as the `welcome` gave them.
     #[must_use]
     pub fn facts(&self) -> &SessionFacts {

@@ -222,6 +222,7 @@ impl Body for TcpBody {
     fn reconnect(&mut self) -> Result<(), ClientError> {
         // The events of the lost session went with it.
         self.pushes = KeepEvents::default();
+        self.session.close();
         self.session = JsonLinesSession::reopen(
             &self.link,
             SessionOptions::new(Role::Robot, Some(self.robot)),
@@ -301,6 +302,7 @@ impl Monitor for TcpMonitor {
     }
 
     fn reconnect(&mut self) -> Result<(), ClientError> {
+        self.session.close();
         self.session = JsonLinesSession::reopen(
             &self.link,
             SessionOptions::new(Role::Observer, None),

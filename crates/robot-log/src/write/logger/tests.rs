@@ -11,8 +11,12 @@ use crate::review::{Readable, Review};
 use crate::truth::{HandedTruth, LocalGroundTruth};
 use crate::write::schema::schema_names;
 use crate::write::{Channel, LogDetail, McapLogger, ThreadedObserver, topics};
+use robot_client::app::InModel;
+use robot_client::calibration::ModelSearch;
 use robot_client::layers::behaviour::LearnedBehaviour;
-use robot_client::learning::{Learner, LearningConfig, LearningObserver, Schedule};
+use robot_client::learning::{
+    CalibratedConfig, Learner, LearningConfig, LearningObserver, Method, Schedule,
+};
 use robot_client::link::LocalLink;
 
 /// Gathers the generation statistics the learning reports.
@@ -78,6 +82,43 @@ fn learning() -> &'static Learning {
     LEARNING.get_or_init(short_learning)
 }
 
+/// A short calibrated learning's log (`learn`'s default method): a walk of 3 periods per command, one refit, searches
+/// from 2 starts; every channel has messages, `/learning/refit` included.
+fn calibrated_learning() -> &'static [u8] {
+    static LEARNING: std::sync::OnceLock<Vec<u8>> = std::sync::OnceLock::new();
+    LEARNING.get_or_init(|| {
+        let search = |first_seed| ModelSearch {
+            starts: 2,
+            first_seed,
+            max_sweeps: 1,
+            threads: 2,
+        };
+        let config = LearningConfig {
+            max_run_time_s: 4.0,
+            method: Method::Calibrated(CalibratedConfig {
+                walk_periods: 3,
+                refits: vec![1],
+                first_search: search(5_000_000),
+                search: search(6_000_000),
+                validation_starts: 2,
+            }),
+            ..short_config()
+        };
+        let world = sim::World::new(sim::WorldConfig::default(), 4).unwrap();
+        let link = LocalLink::new(world, false);
+        let mut bytes = Vec::new();
+        let logger =
+            McapLogger::new(Cursor::new(&mut bytes), LocalGroundTruth::new(link.clone())).unwrap();
+        let model = InModel::for_learning(&config).unwrap();
+        let mut learner = Learner::new(config, None, link.clone(), link, logger, None)
+            .unwrap()
+            .with_model_learning(Box::new(model));
+        assert!(learner.run().unwrap().finished);
+        drop(learner);
+        bytes
+    })
+}
+
 /// The same short learning logged on a thread of its own, the truth read on the learning's thread and handed
 /// over, as `learn --in-process` does; the log's bytes.
 fn threaded_learning(name: &str) -> Vec<u8> {
@@ -117,7 +158,7 @@ fn the_same_seed_writes_the_same_bytes_on_either_thread() {
 
 #[test]
 fn the_summary_lists_every_topic_with_its_schema() {
-    let (bytes, _) = learning();
+    let bytes = calibrated_learning();
     let summary = mcap::read::Summary::read(bytes)
         .unwrap()
         .expect("a summary section");
@@ -310,12 +351,27 @@ fn plot_values(path: &str, messages: &[(String, serde_json::Value)]) -> Vec<Opti
         .unwrap_or_else(|| panic!("{path}: no field after the topic"))
         .split('.')
         .collect();
-    for field in &fields {
-        assert!(
-            !field.is_empty() && field.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'),
-            "{path}: a syntax this check does not know"
-        );
-    }
+    // A field, or a field and one index into its array (`commands[2]`), as Foxglove's message paths write them.
+    let steps: Vec<(&str, Option<usize>)> = fields
+        .iter()
+        .map(|field| {
+            let (name, index) = match field.split_once('[') {
+                Some((name, index)) => {
+                    let index = index
+                        .strip_suffix(']')
+                        .and_then(|index| index.parse().ok())
+                        .unwrap_or_else(|| panic!("{path}: an index this check does not know"));
+                    (name, Some(index))
+                }
+                None => (*field, None),
+            };
+            assert!(
+                !name.is_empty() && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'),
+                "{path}: a syntax this check does not know"
+            );
+            (name, index)
+        })
+        .collect();
     messages
         .iter()
         .filter(|(on, _)| on == topic)
@@ -325,9 +381,15 @@ fn plot_values(path: &str, messages: &[(String, serde_json::Value)]) -> Vec<Opti
                 .is_none_or(|(field, text)| message[field.as_str()] == text.as_str())
         })
         .map(|(_, message)| {
-            fields
+            steps
                 .iter()
-                .try_fold(message, |value, field| value.get(field))
+                .try_fold(message, |value, (name, index)| {
+                    let value = value.get(name)?;
+                    match index {
+                        Some(index) => value.get(index),
+                        None => Some(value),
+                    }
+                })
                 .and_then(serde_json::Value::as_f64)
         })
         .collect()
@@ -335,7 +397,7 @@ fn plot_values(path: &str, messages: &[(String, serde_json::Value)]) -> Vec<Opti
 
 #[test]
 fn every_plot_of_the_layout_has_a_number_on_each_path_for_each_message_of_its_x_axis() {
-    let (bytes, _) = learning();
+    let bytes = calibrated_learning();
     let messages: Vec<(String, serde_json::Value)> = mcap::MessageStream::new(bytes)
         .unwrap()
         .map(|message| {
@@ -374,13 +436,18 @@ fn every_plot_of_the_layout_has_a_number_on_each_path_for_each_message_of_its_x_
     }
     assert_eq!(
         x_axes.len(),
-        4,
-        "per behaviour: fitness by generation, by run"
+        5,
+        "per behaviour: fitness by generation, by run; the fitted turns by refit"
     );
     for (path, x) in x_axes {
-        // Both x axes count from 0 in steps of 1: two generations of each behaviour, three runs in each.
-        let expected = if path.ends_with(".generation") { 2 } else { 6 };
-        let counted: Vec<f64> = (0..expected).map(|k| k as f64).collect();
+        // The x axes count from 0 in steps of 1: two generations of each behaviour, three runs in each; the
+        // refits come after the calibration walk (generation 0) and after generation 1.
+        let counted: Vec<f64> = if path.starts_with("/learning/refit") {
+            vec![0.0, 1.0]
+        } else {
+            let expected = if path.ends_with(".generation") { 2 } else { 6 };
+            (0..expected).map(|k| k as f64).collect()
+        };
         assert_eq!(x, counted, "{path}");
     }
 }
