@@ -124,7 +124,7 @@ pub(crate) struct LearnArgs {
     resume: Option<PathBuf>,
     /// Stop after N scored runs, right after their checkpoint (for tests and scheduled battery changes; continue
     /// with --resume).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
     stop_after_runs: Option<u64>,
     /// No progress display.
     #[arg(long, short)]

@@ -39,11 +39,11 @@ pub(crate) struct MonitorArgs {
     /// Connection attempts after a lost connection before giving up.
     #[arg(long, default_value_t = 10, value_name = "N")]
     reconnect_attempts: u32,
-    /// The first wait between reconnection attempts, in milliseconds (it doubles after each failure).
-    #[arg(long, default_value_t = 100, value_name = "MS")]
+    /// The first wait between reconnection attempts, in milliseconds (it doubles after each failure; 1 to 60 000).
+    #[arg(long, default_value_t = 100, value_name = "MS", value_parser = clap::value_parser!(u64).range(1..=60_000))]
     reconnect_delay_ms: u64,
-    /// The longest wait between reconnection attempts, in milliseconds.
-    #[arg(long, default_value_t = 2000, value_name = "MS")]
+    /// The longest wait between reconnection attempts, in milliseconds (1 to 600 000).
+    #[arg(long, default_value_t = 2000, value_name = "MS", value_parser = clap::value_parser!(u64).range(1..=600_000))]
     reconnect_max_delay_ms: u64,
     /// With `--monitor`: ping the monitor after this many milliseconds without a word from it while waiting for
     /// it (a lockstep walk may wait long for other robots; the monitor answers pings meanwhile).

@@ -32,8 +32,8 @@ pub(crate) struct TestArgs {
     /// The seed of the random start.
     #[arg(long, default_value_t = 1, value_name = "N")]
     seed: u64,
-    /// Test from N random starts (seeds seed, seed+1, …) and print a tally.
-    #[arg(long, default_value_t = 1, value_name = "N")]
+    /// Test from N random starts (seeds seed, seed+1, …) and print a tally (1 to 1 000 000).
+    #[arg(long, default_value_t = 1, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
     runs: u64,
     /// T, the maximum time of the run, in seconds of simulated time.
     #[arg(long, default_value_t = 30.0, value_name = "S")]
@@ -160,6 +160,7 @@ pub(crate) fn run(args: &TestArgs) -> Result<()> {
         max_run_time_s: args.max_run_time,
         ..LearningConfig::default()
     };
+    config.validate().context("--max-run-time")?;
     let seeds: Vec<u64> = (0..args.runs).map(|run| args.seed + run).collect();
     let figures = match &args.plot {
         Some(file) => Some(figure_files(file, args.format, &seeds)?),

@@ -419,3 +419,29 @@ fn a_finished_learning_tests_its_controllers_and_prints_their_success() {
     assert!(stderr.contains("2000000 starts is more than"), "{stderr}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn absurd_numbers_are_refused_with_their_bounds() {
+    let dir = std::env::temp_dir().join(format!("robot-cli-absurd-{}", std::process::id()));
+    let small = [
+        "--quiet", "--method", "ga", "--test-starts", "0", "--in-process", "--no-log",
+        "--generations", "1", "--population", "2", "--max-run-time", "1",
+    ];
+    let out = dir.to_str().unwrap();
+    for (args, bound) in [
+        (vec!["test", "/nonexistent.json", "--runs", "1000000000000"], "1..=1000000"),
+        (vec!["test", "/nonexistent.json", "--runs", "0"], "1..=1000000"),
+        (vec!["--stop-after-runs", "0", "--out", out], "1.."),
+        (vec!["--reconnect-delay-ms", "18446744073709551615", "--out", out], "1..=60000"),
+        (vec!["--reconnect-max-delay-ms", "0", "--out", out], "1..=600000"),
+    ] {
+        let mut all = args.clone();
+        if args[0] != "test" {
+            all.extend(small);
+        }
+        let (ok, stderr) = robot_client(&all);
+        assert!(!ok, "{args:?} refused");
+        assert!(stderr.contains(bound), "{args:?} names its bound {bound}: {stderr}");
+        assert!(!dir.exists(), "{args:?}: nothing created");
+    }
+}

@@ -269,6 +269,10 @@ pub const MAX_RUNS_PER_INDIVIDUAL: usize = 10_000;
 /// The longest run a learning accepts, in seconds of simulated time (the paper's T is *assumed* 30 s).
 pub const MAX_RUN_TIME_S: f64 = 3600.0;
 
+/// The shortest maximum run time taken, in seconds: a run shorter than a second (ten of the paper's control periods)
+/// ends before a behaviour can do anything, so every run would time out unseen.
+pub const MIN_RUN_TIME_S: f64 = 1.0;
+
 /// The most detection retries a learning accepts (each is one control period).
 pub const MAX_DETECTION_RETRIES: u32 = 1_000;
 
@@ -388,11 +392,12 @@ impl LearningConfig {
             );
         }
         let positive = |x: f64| x.is_finite() && x > 0.0;
-        if !positive(self.max_run_time_s) || self.max_run_time_s > MAX_RUN_TIME_S {
+        if !(MIN_RUN_TIME_S..=MAX_RUN_TIME_S).contains(&self.max_run_time_s) {
             return invalid(
                 "max_run_time_s",
                 &format!(
-                    "must be a positive number of seconds, at most {MAX_RUN_TIME_S} (one hour)"
+                    "must be a number of seconds from {MIN_RUN_TIME_S} (a run of ten control periods) to \
+                     {MAX_RUN_TIME_S} (one hour)"
                 ),
             );
         }
@@ -476,6 +481,8 @@ mod tests {
             "episode_starts",
         );
         check_refused(|c| c.max_run_time_s = 0.0, "max_run_time_s");
+        check_refused(|c| c.max_run_time_s = 0.0001, "from 1 (a run of ten");
+        check_refused(|c| c.max_run_time_s = f64::NAN, "max_run_time_s");
         check_refused(|c| c.targets.clear(), "targets");
         check_refused(|c| c.targets[0].x = f64::NAN, "targets");
         check_refused(|c| c.ball_near_mm = -1.0, "ball_near_mm");
@@ -488,7 +495,7 @@ mod tests {
 
     #[test]
     fn absurd_settings_are_refused_by_name_with_their_bound() {
-        check_refused(|c| c.max_run_time_s = 1e308, "at most 3600");
+        check_refused(|c| c.max_run_time_s = 1e308, "to 3600 (one hour)");
         check_refused(|c| c.max_run_time_s = 1e308, "max_run_time_s");
         check_refused(|c| c.ga.population_size = 1_000_000_000, "population_size");
         check_refused(|c| c.ga.population_size = 1_000_000_000, "at most 10000");

@@ -24,7 +24,8 @@ pub use self::calibrated::{
 pub use self::checkpoint::Checkpoint;
 pub use self::config::{
     CalibratedConfig, EpisodeStarts, LearningConfig, MAX_DETECTION_RETRIES, MAX_GENERATIONS,
-    MAX_MODEL_STARTS, MAX_POPULATION, MAX_RUN_TIME_S, MAX_RUNS_PER_INDIVIDUAL, Method, Schedule,
+    MAX_MODEL_STARTS, MAX_POPULATION, MAX_RUN_TIME_S, MAX_RUNS_PER_INDIVIDUAL, MIN_RUN_TIME_S, Method,
+    Schedule,
     default_targets,
 };
 pub use self::evaluation::{Evaluation, FitnessMemory, Remembered};
