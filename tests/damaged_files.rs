@@ -18,7 +18,7 @@ use robot_client::{
     LOG_FILE, LearnOptions, LearningConfig, NoopObserver, Schedule, WorldLink, learn_logged,
 };
 use robot_log::McapLog;
-use robot_log::review::{Readable, Review};
+use robot_review::{Readable, Review};
 use sim::WorldConfig;
 
 use crate::util::temporary_dir;

@@ -6,12 +6,12 @@
 use std::collections::{BTreeMap, HashMap};
 use std::net::SocketAddr;
 use std::path::Path;
-use std::sync::mpsc;
+use std::sync::{Arc, mpsc};
 
 use futures_util::{SinkExt, StreamExt};
 use robot_client::{LOG_FILE, NoopObserver, Schedule, learn_logged};
-use robot_log::live::{LiveConfig, LiveServer, SUBPROTOCOL};
-use robot_log::write::LIVE_METADATA;
+use robot_live::{LiveConfig, LiveServer, SUBPROTOCOL};
+use robot_log::write::{LIVE_METADATA, LiveSink};
 use robot_log::{LogDetail, McapLogAt};
 use tokio::net::TcpStream;
 use tokio_tungstenite::WebSocketStream;
@@ -213,7 +213,7 @@ fn learning(out: &Path, live: Option<&LiveServer>) -> Vec<u8> {
         out.to_owned(),
     );
     let log = McapLogAt {
-        live: live.map(LiveServer::feed),
+        live: live.map(|server| Arc::new(server.feed()) as Arc<dyn LiveSink>),
         ..McapLogAt::new(LogDetail::Runs)
     };
     let outcome = learn_logged(options, NoopObserver, &log).expect("the learning runs");

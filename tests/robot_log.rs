@@ -3,7 +3,7 @@
 
 use robot_client::{LOG_FILE, LearnedBehaviour, NoopObserver, Schedule, learn_logged};
 use robot_log::McapLog;
-use robot_log::review::{Readable, Review};
+use robot_review::{Readable, Review};
 
 use crate::util::{learn_options, small_learning, start_server, temporary_dir};
 

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use robot_client::ClientError;
 use robot_client::layers::behaviour::LearnedBehaviour;
-use robot_log::LogError;
+use robot_plots::PlotError;
 
 /// An error of an experiment: its settings, one of its learnings or tests, or the files it writes.
 #[derive(Debug, thiserror::Error)]
@@ -41,7 +41,7 @@ pub enum ExperimentError {
     },
     /// A figure could not be drawn.
     #[error(transparent)]
-    Figure(#[from] LogError),
+    Figure(#[from] PlotError),
     /// A plan's `plan.json` is not one this version wrote, or was changed after it was written.
     #[error("plan {path} refused: {reason}")]
     Plan {

@@ -14,12 +14,11 @@ use crate::error::ExperimentError;
 use crate::outcome::{BehaviourOutcome, ExperimentResults};
 use crate::report::{Curves, curves};
 use robot_client::layers::behaviour::LearnedBehaviour;
-use robot_log::LogError;
-use robot_log::plots::{
-    FONT, FigureFormat, GenerationAxes, TrajectoryFigure, draw_legend, draw_trajectory,
+use robot_log::schema::PoseMm;
+use robot_plots::{
+    FONT, FigureFormat, GenerationAxes, PlotError, TrajectoryFigure, draw_legend, draw_trajectory,
     generation_chart, register_font, run_caption, std_band, title,
 };
-use robot_log::write::PoseMm;
 
 /// The fitness figure's size, in pixels: two panels, one above the other.
 const SIZE: (u32, u32) = (760, 720);
@@ -34,7 +33,7 @@ fn colour(method: Method) -> RGBColor {
 }
 
 pub(crate) fn figure_error(path: &Path, reason: &dyn std::fmt::Display) -> ExperimentError {
-    ExperimentError::Figure(LogError::Plot {
+    ExperimentError::Figure(PlotError::Plot {
         path: path.to_owned(),
         reason: reason.to_string(),
     })

@@ -2,6 +2,7 @@
 
 use std::net::SocketAddr;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
@@ -14,7 +15,8 @@ use robot_client::{
     Behaviours, LearnOptions, LearnedBehaviour, LearningConfig, Schedule, WorldLink, learn,
     learn_logged,
 };
-use robot_log::live::{DEFAULT_ADDRESS, LiveConfig, LiveServer};
+use robot_live::{DEFAULT_ADDRESS, LiveConfig, LiveServer};
+use robot_log::write::LiveSink;
 use robot_log::write::Provenance;
 use robot_log::{LogDetail, McapLogAt};
 use sim::WorldConfig;
@@ -314,7 +316,9 @@ pub(crate) fn run(args: &LearnArgs) -> Result<()> {
         let log = McapLogAt {
             detail: args.log_detail.into(),
             provenance: Provenance::of_this_process(env!("ROBOT_CLIENT_COMMIT")),
-            live: live.as_ref().map(LiveServer::feed),
+            live: live
+                .as_ref()
+                .map(|server| Arc::new(server.feed()) as Arc<dyn LiveSink>),
             live_only: args.no_log,
             every_period: args.pace.is_some(),
         };

@@ -8,8 +8,8 @@ use std::io::Write;
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use robot_log::plots::FigureFormat;
-use robot_log::review::{Readable, Recovery, ReviewOptions, RunChoice, recover, review};
+use robot_plots::FigureFormat;
+use robot_review::{Readable, Recovery, ReviewOptions, RunChoice, recover, review};
 
 use crate::test::parse_format;
 
@@ -64,7 +64,7 @@ pub(crate) fn run(args: &ReviewArgs) -> Result<()> {
         return Ok(());
     }
     if let Some(name) = &args.extract {
-        let review = robot_log::review::Review::read(&args.file)?;
+        let review = robot_review::Review::read(&args.file)?;
         match &args.out {
             Some(out) => {
                 if out.exists() {

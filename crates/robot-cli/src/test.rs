@@ -8,7 +8,7 @@ use clap::Args;
 use nalgebra::Point2;
 use robot_client::layers::behaviour::LearnedBehaviour;
 use robot_client::{LearningConfig, RunEnd, TestOptions, TestReport, test_controller};
-use robot_log::plots::{FigureFormat, TrajectoryFigure, draw_trajectory, title};
+use robot_plots::{FigureFormat, TrajectoryFigure, draw_trajectory, title};
 use sim::Pose;
 
 use crate::monitor_args::MonitorArgs;

@@ -7,7 +7,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use robot_log::review::Review;
+use robot_review::Review;
 
 /// A short learning of both behaviours: population 2, two generations of runs of at most 2 s, in-process.
 const SMALL: &[&str] = &[

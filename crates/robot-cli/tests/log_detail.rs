@@ -5,7 +5,7 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
-use robot_log::review::Review;
+use robot_review::Review;
 
 mod common;
 use common::{files_where, fresh_path};

@@ -8,7 +8,7 @@ use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::Duration;
 
-use robot_log::review::{Readable, Review};
+use robot_review::{Readable, Review};
 
 use common::{fresh_path, stderr};
 

@@ -13,7 +13,7 @@ use std::process::Command;
 
 use mcap::records::{MessageHeader, Record};
 use mcap::{Attachment, WriteOptions};
-use robot_log::review::Review;
+use robot_review::Review;
 
 use common::{fresh_path, stderr};
 

@@ -5,6 +5,7 @@
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::Path;
+use std::sync::Arc;
 
 use robot_client::ClientError;
 use robot_client::app::LearningLog;
@@ -12,9 +13,8 @@ use robot_client::learning::LearningObserver;
 use robot_client::link::{LinkConfig, LocalLink, TruthSource, pin_current_thread};
 
 use crate::error::LogError;
-use crate::live::LiveFeed;
 use crate::truth::{GroundTruth, HandedTruth, LocalGroundTruth, NoGroundTruth, TcpGroundTruth};
-use crate::write::{LogDetail, McapLogger, Provenance, ThreadedObserver};
+use crate::write::{LiveSink, LogDetail, McapLogger, Provenance, ThreadedObserver};
 
 /// The logger of one learning, on its thread, with its source of ground truth.
 pub type ThreadedLog<G> = ThreadedObserver<McapLogger<BufWriter<File>, G>>;
@@ -31,8 +31,9 @@ pub struct McapLogAt {
     pub detail: LogDetail,
     /// The binary's commit and command line, for the metadata.
     pub provenance: Provenance,
-    /// The live view every message also goes to, if the learning is watched ([`LiveServer::feed`](crate::live::LiveServer::feed)).
-    pub live: Option<LiveFeed>,
+    /// The live view every message also goes to, if the learning is watched (the `robot-live` crate's
+    /// `LiveServer::feed`).
+    pub live: Option<Arc<dyn LiveSink>>,
     /// With a live view: write no file, only feed the view.
     pub live_only: bool,
     /// Hand every control period to the logger's thread as it happens, not in batches: for a learning paced for

@@ -31,7 +31,7 @@ mod world_config;
 
 pub use error::SimError;
 pub use motion_model::{AxisMotion, CommandMotion, Displacement, MotionModel, Slip};
-pub use pitch::{Landmark, Pitch};
+pub use pitch::{Landmark, Pitch, named_colour};
 pub use pose::{Pose, RobotId, normalise_angle};
 pub use readings::{BallSighting, OnboardReadings, OverheadObservation, RobotSighting};
 pub use walking_command::WalkingCommand;

@@ -210,6 +210,22 @@ impl Pitch {
     }
 }
 
+/// A landmark or goal colour by its name in the pitch file, as red, green and blue in [0, 1]; grey for a name
+/// it does not know. The log's scene and the figures paint the pitch with it.
+#[must_use]
+pub fn named_colour(name: &str) -> (f64, f64, f64) {
+    match name {
+        "pink" => (1.0, 0.41, 0.71),
+        "yellow" => (1.0, 0.85, 0.0),
+        "sky_blue" => (0.35, 0.75, 1.0),
+        "green" => (0.0, 0.65, 0.25),
+        "blue" => (0.1, 0.3, 0.9),
+        "orange" => (1.0, 0.55, 0.0),
+        "white" => (1.0, 1.0, 1.0),
+        _ => (0.5, 0.5, 0.5),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

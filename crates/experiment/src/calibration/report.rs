@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
 use robot_client::layers::behaviour::LearnedBehaviour;
-use robot_log::plots::{FONT, register_font};
+use robot_plots::{FONT, register_font};
 use sim::WalkingCommand;
 
 use super::run::{CalibrationOutcome, CheckpointTest};

@@ -14,7 +14,7 @@ use crate::figures::{Series, fitness_figure};
 use crate::mann_whitney::MannWhitney;
 use crate::report::{curves_of, mean_std, median, range};
 use robot_client::layers::behaviour::LearnedBehaviour;
-use robot_log::plots::{register_font, title};
+use robot_plots::{register_font, title};
 
 /// The pairs compared, the first expected to be the better.
 const COMPARISONS: [(TransferCondition, TransferCondition); 8] = [

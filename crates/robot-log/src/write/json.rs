@@ -8,7 +8,7 @@
 
 use serde_json::ser::{CompactFormatter, Formatter};
 
-use super::schema::{
+use crate::schema::{
     FoxglovePose, FrameTransform, FrameTransformsRef, OWN_SCALE, PoseInFrame, PoseMm, Quaternion,
     Time, Vector3, rounded,
 };
@@ -219,7 +219,7 @@ mod tests {
     use sim::{BallSighting, OnboardReadings, Pose, WalkingCommand};
 
     use super::*;
-    use crate::write::schema::ControlPeriodMessage;
+    use crate::schema::ControlPeriodMessage;
 
     fn check_control_period(record: &ControlPeriodRecord) {
         let mut fast = Vec::new();

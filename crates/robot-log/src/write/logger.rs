@@ -6,66 +6,42 @@
 //! and so are the messages' own `timestamp` fields. Chunks are closed after every scored run and every
 //! generation, so a client killed mid-run leaves a file readable up to its last run.
 
-use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::{BufWriter, Seek, Write};
 use std::path::Path;
+use std::sync::Arc;
 
 use ga::GenerationStats;
-use mcap::records::{MessageHeader, Metadata};
-use mcap::{Attachment, WriteOptions, Writer};
 use protocol::SessionFacts;
 use serde::Serialize;
 use sim::{Pitch, Pose, RobotId, WorldEvent};
 
 use super::attachments::{
-    FLL_MEDIA_TYPE, JSON_MEDIA_TYPE, Populations, Provenance, best_fll_name, fnv1a64,
-    generation_best_name, population_name,
+    FLL_MEDIA_TYPE, JSON_MEDIA_TYPE, Populations, Provenance, best_fll_name, generation_best_name,
+    population_name,
 };
-use super::channel::Channel;
 use super::detail::LogDetail;
+use super::frames::{period_frames, pose_message};
 use super::json::Json;
-use super::scene::{BALL_FRAME, WORLD_FRAME, body_entities, pitch_entities, robot_frame};
-use super::schema::{
-    FoxglovePose, FrameTransform, FrameTransformsRef, GenerationMessage, Log, LogLevel,
-    PoseInFrame, RefitMessage, RunMessage, RunNumbering, SceneUpdate, Time,
-};
+use super::live_sink::{LiveNews, LiveSink};
+use super::mcap_file::McapFile;
+use super::metadata::{LEARNING_METADATA, LIVE_METADATA, learning_fields, live_fields};
+use super::scene::{body_entities, pitch_entities};
+use super::truth_keeper::{TRUTH_GAP_METADATA, TruthKeeper, TruthNote};
+use crate::channel::Channel;
 use crate::error::LogError;
-use crate::live::{LiveFeed, LiveNews};
-use crate::truth::{GroundTruth, TruthFrame};
+use crate::schema::{
+    FrameTransform, FrameTransformsRef, GenerationMessage, Log, LogLevel, RefitMessage, RunMessage,
+    RunNumbering, SceneUpdate, Time,
+};
+use crate::truth::GroundTruth;
 use robot_client::layers::behaviour::{Behaviours, LearnedBehaviour};
 use robot_client::learning::{
     ControlPeriodRecord, DiscardedRun, LearningConfig, LearningObserver, LearningSummary,
     RefitRecord, RunRecord, TransitionRecord,
 };
 use robot_client::link::TimedEvent;
-
-/// The name of the metadata record that describes the learning (configuration, seed, version, GA settings).
-pub const LEARNING_METADATA: &str = "learning";
-
-/// The name of the metadata record written for every stretch of control periods the log has no ground truth for
-/// (its source's connection was lost): `start_ns` (the log time of the first period without it), `end_ns` (of the
-/// first period with it again; empty when it never came back), `periods` (how many went without), `reason`.
-pub const TRUTH_GAP_METADATA: &str = "truth_gap";
-
-/// The name of the metadata record written at the end of a learning watched live: `viewers` (how many connected),
-/// `messages_sent` and `messages_dropped` (over every viewer; a viewer that reads slower than the learning writes
-/// loses its oldest messages).
-pub const LIVE_METADATA: &str = "live";
-
-/// A stretch of control periods without the ground truth, still open.
-#[derive(Debug, Clone)]
-struct TruthGap {
-    /// The log time of its first period.
-    start_ns: u64,
-    /// How many periods it has lasted so far.
-    periods: u64,
-    /// Why the truth went missing.
-    reason: String,
-    /// The source's connection is lost: it is not asked again until the session reopens and it reconnects.
-    awaiting_session: bool,
-}
 
 /// Where one message goes.
 #[derive(Debug, Clone, Copy)]
@@ -79,38 +55,6 @@ struct Sinks {
 impl Sinks {
     fn any(self) -> bool {
         self.file || self.live
-    }
-}
-
-/// The MCAP channel id of every [`Channel`], by its index.
-#[derive(Debug, Clone, Copy, Default)]
-struct ChannelIds([u16; Channel::ALL.len()]);
-
-impl ChannelIds {
-    /// Registers every schema (once each, in the order of the channels that first use them), then every channel.
-    fn register<W: Write + Seek>(writer: &mut Writer<W>) -> Result<ChannelIds, LogError> {
-        let mut schemas: Vec<(&str, u16)> = Vec::new();
-        for channel in Channel::ALL {
-            let name = channel.schema_name();
-            if !schemas.iter().any(|(known, _)| *known == name) {
-                let id = writer.add_schema(name, "jsonschema", channel.schema().as_bytes())?;
-                schemas.push((name, id));
-            }
-        }
-        let none = BTreeMap::new();
-        let mut ids = ChannelIds::default();
-        for channel in Channel::ALL {
-            let schema = schemas
-                .iter()
-                .find(|(name, _)| *name == channel.schema_name())
-                .map_or(0, |(_, id)| *id);
-            ids.0[channel.index()] = writer.add_channel(schema, channel.topic(), "json", &none)?;
-        }
-        Ok(ids)
-    }
-
-    fn of(self, channel: Channel) -> u16 {
-        self.0[channel.index()]
     }
 }
 
@@ -140,13 +84,13 @@ impl ChannelIds {
 /// learner.run().unwrap();
 /// ```
 pub struct McapLogger<W: Write + Seek, G> {
-    writer: Option<Writer<W>>,
-    channels: ChannelIds,
+    /// The file, the first sink of every message (none for a learning only watched live).
+    file: McapFile<W>,
     /// The live view, the second sink of every message, if the learning is watched.
-    live: Option<LiveFeed>,
-    truth: Option<G>,
+    live: Option<Arc<dyn LiveSink>>,
+    /// The ground truth, and the gaps in it.
+    truth: TruthKeeper<G>,
     robot: RobotId,
-    sequence: u32,
     time_ns: u64,
     /// The latest log time of any message so far: a run scored after the monitor was asked again is logged then,
     /// not at its end, which the messages of the retry's period (a referee event) already passed.
@@ -155,8 +99,6 @@ pub struct McapLogger<W: Write + Seek, G> {
     /// log's time goes on from where it was rather than starting again within one file.
     offset_ns: u64,
     sessions: u32,
-    /// The stretch of periods without the truth under way, if any.
-    truth_gap: Option<TruthGap>,
     /// How the learning numbers its runs, from its configuration (told with every session, before any run).
     numbering: Option<RunNumbering>,
     /// How much of every control period the log holds.
@@ -176,17 +118,17 @@ pub struct McapLogger<W: Write + Seek, G> {
     populations: Populations,
     /// Each behaviour's last closed generation: its number and best chromosome (the final FLL's controller).
     last_best: BTreeMap<&'static str, (usize, Vec<usize>)>,
-    error: Option<LogError>,
+    /// What the truth keeper has to say, reused every period.
+    notes: Vec<TruthNote>,
 }
 
 impl<W: Write + Seek, G> std::fmt::Debug for McapLogger<W, G> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("McapLogger")
-            .field("open", &self.writer.is_some())
-            .field("truth", &self.truth.is_some())
-            .field("sequence", &self.sequence)
+            .field("open", &self.file.is_open())
+            .field("truth", &self.truth.has_source())
             .field("time_ns", &self.time_ns)
-            .field("error", &self.error)
+            .field("error", &self.file.error())
             .finish()
     }
 }
@@ -211,35 +153,25 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
     ///
     /// [`LogError::Write`] when the writer fails.
     pub fn new(writer: W, truth: G) -> Result<Self, LogError> {
-        let mut writer = write_options(concat!(
-            "robot-client ",
-            env!("CARGO_PKG_VERSION"),
-            " (mcap 0.26)"
-        ))
-        .create(writer)?;
-        let channels = ChannelIds::register(&mut writer)?;
-        Ok(McapLogger::assemble(Some(writer), channels, truth))
+        Ok(McapLogger::assemble(McapFile::start(writer)?, truth))
     }
 
     /// A logger that writes no file and only feeds `live`: a learning watched live with `--no-log`.
     #[must_use]
-    pub fn live_only(truth: G, live: LiveFeed) -> Self {
-        McapLogger::assemble(None, ChannelIds::default(), truth).with_live(live)
+    pub fn live_only(truth: G, live: Arc<dyn LiveSink>) -> Self {
+        McapLogger::assemble(McapFile::none(), truth).with_live(live)
     }
 
-    fn assemble(writer: Option<Writer<W>>, channels: ChannelIds, truth: G) -> Self {
+    fn assemble(file: McapFile<W>, truth: G) -> Self {
         McapLogger {
-            writer,
-            channels,
+            file,
             live: None,
-            truth: Some(truth),
+            truth: TruthKeeper::new(truth),
             robot: RobotId(0),
-            sequence: 0,
             time_ns: 0,
             latest_ns: 0,
             offset_ns: 0,
             sessions: 0,
-            truth_gap: None,
             numbering: None,
             detail: LogDetail::Full,
             last_frames_ns: None,
@@ -249,7 +181,7 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
             behaviours: None,
             populations: Populations::default(),
             last_best: BTreeMap::new(),
-            error: None,
+            notes: Vec::new(),
         }
     }
 
@@ -257,7 +189,7 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
     /// level of detail, when a viewer wants it), and the log says what the live view did (viewers that came
     /// and left, messages dropped for a slow one).
     #[must_use]
-    pub fn with_live(mut self, live: LiveFeed) -> Self {
+    pub fn with_live(mut self, live: Arc<dyn LiveSink>) -> Self {
         self.live = Some(live);
         self
     }
@@ -279,7 +211,7 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
     /// The first error the log met, if any (the log stopped there).
     #[must_use]
     pub fn error(&self) -> Option<&LogError> {
-        self.error.as_ref()
+        self.file.error()
     }
 
     /// Writes the summary section and the footer (if [`LearningObserver::on_finish`] did not already) and
@@ -289,33 +221,15 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
     ///
     /// The first [`LogError`] of the log, or of closing it.
     pub fn finish(mut self) -> Result<(), LogError> {
-        self.close();
-        self.error.take().map_or(Ok(()), Err)
-    }
-
-    fn close(&mut self) {
-        if let Some(mut writer) = self.writer.take() {
-            let result = writer.finish().map(drop);
-            self.keep(result.map_err(LogError::from));
-        }
-    }
-
-    /// Keeps the first error and stops the log there.
-    fn keep(&mut self, result: Result<(), LogError>) {
-        if let Err(error) = result {
-            tracing::warn!(%error, "the MCAP log stopped");
-            self.writer = None;
-            if self.error.is_none() {
-                self.error = Some(error);
-            }
-        }
+        self.file.close();
+        self.file.take_error().map_or(Ok(()), Err)
     }
 
     /// Where a message on `channel` goes: into the file (when `to_file` and the file is open) and to the live
     /// view (when a viewer wants it, whatever the file's level of detail).
     fn sinks(&self, channel: Channel, to_file: bool) -> Sinks {
         Sinks {
-            file: to_file && self.writer.is_some(),
+            file: to_file && self.file.is_open(),
             live: self.live.as_ref().is_some_and(|live| live.wants(channel)),
         }
     }
@@ -327,7 +241,7 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
         }
         self.buffer.clear();
         if let Err(error) = serde_json::to_writer(&mut self.buffer, message) {
-            return self.keep(Err(LogError::BadMessage {
+            return self.file.keep(Err(LogError::BadMessage {
                 topic: channel.topic().to_owned(),
                 reason: error.to_string(),
             }));
@@ -336,8 +250,8 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
     }
 
     /// Writes a message of every control period, encoded by `encode` (the same bytes serde_json would write,
-    /// faster: see [`log_json`](crate::log_json)), into the file if `to_file` (its level of detail keeps it) and
-    /// to the live view if a viewer wants it.
+    /// faster), into the file if `to_file` (its level of detail keeps it) and to the live view if a viewer wants
+    /// it.
     fn write_json(
         &mut self,
         channel: Channel,
@@ -362,27 +276,15 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
         {
             live.publish(channel, time_ns, &self.buffer);
         }
-        if !sinks.file {
-            return;
+        if sinks.file {
+            self.file.message(channel, time_ns, &self.buffer);
         }
-        let Some(writer) = self.writer.as_mut() else {
-            return;
-        };
-        self.sequence = self.sequence.wrapping_add(1);
-        let header = MessageHeader {
-            channel_id: self.channels.of(channel),
-            sequence: self.sequence,
-            log_time: time_ns,
-            publish_time: time_ns,
-        };
-        let result = writer.write_to_known_channel(&header, &self.buffer);
-        self.keep(result.map_err(LogError::from));
     }
 
     /// Writes down in `/log` what the live view did since the last time: viewers that came and left, and the
     /// messages dropped for a slow one (a warning).
     fn report_live(&mut self, time_ns: u64) {
-        let Some(news) = self.live.as_ref().map(LiveFeed::take_news) else {
+        let Some(news) = self.live.as_ref().map(|live| live.take_news()) else {
             return;
         };
         for news in news {
@@ -396,22 +298,23 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
 
     /// Writes the live view's totals into the [`LIVE_METADATA`] record.
     fn write_live_totals(&mut self) {
-        let Some(totals) = self.live.as_ref().map(LiveFeed::totals) else {
-            return;
-        };
-        let Some(writer) = self.writer.as_mut() else {
-            return;
-        };
-        let fields = BTreeMap::from([
-            ("viewers".to_owned(), totals.viewers.to_string()),
-            ("messages_sent".to_owned(), totals.sent.to_string()),
-            ("messages_dropped".to_owned(), totals.dropped.to_string()),
-        ]);
-        let result = writer.write_metadata(&Metadata {
-            name: LIVE_METADATA.to_owned(),
-            metadata: fields,
-        });
-        self.keep(result.map_err(LogError::from));
+        if let Some(totals) = self.live.as_ref().map(|live| live.totals()) {
+            self.file.metadata(LIVE_METADATA, live_fields(totals));
+        }
+    }
+
+    /// Writes down what the truth keeper noted, in its order.
+    fn write_truth_notes(&mut self) {
+        let mut notes = std::mem::take(&mut self.notes);
+        for note in notes.drain(..) {
+            match note {
+                TruthNote::Warning { time_ns, text } => {
+                    self.log(time_ns, LogLevel::Warning, "ground_truth", text);
+                }
+                TruthNote::Gap(fields) => self.file.metadata(TRUTH_GAP_METADATA, fields),
+            }
+        }
+        self.notes = notes;
     }
 
     fn log(&mut self, time_ns: u64, level: LogLevel, name: &str, message: String) {
@@ -420,30 +323,6 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
             time_ns,
             &Log::new(time_ns, level, name, message),
         );
-    }
-
-    /// Closes the current chunk, so that everything so far is readable even if the process dies.
-    fn flush(&mut self) {
-        if let Some(writer) = self.writer.as_mut() {
-            let result = writer.flush();
-            self.keep(result.map_err(LogError::from));
-        }
-    }
-
-    /// Writes one attachment at log time `time_ns` (its creation time too: the simulation clock, so the bytes
-    /// stay the same run to run). The writer closes the chunk under way first: attachments sit between chunks.
-    fn attach(&mut self, time_ns: u64, name: String, media_type: &str, data: &[u8]) {
-        let Some(writer) = self.writer.as_mut() else {
-            return;
-        };
-        let result = writer.attach(&Attachment {
-            log_time: time_ns,
-            create_time: time_ns,
-            name,
-            media_type: media_type.to_owned(),
-            data: Cow::Borrowed(data),
-        });
-        self.keep(result.map_err(LogError::from));
     }
 
     /// The controller of `behaviour` that `genes` make, or `None` (with a warning in the log) when the
@@ -476,7 +355,7 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
         for behaviour in LearnedBehaviour::ALL {
             if let Some(population) = self.populations.last(behaviour) {
                 let text = serde_json::to_string_pretty(population).unwrap_or_default();
-                self.attach(
+                self.file.attach(
                     time_ns,
                     population_name(behaviour),
                     JSON_MEDIA_TYPE,
@@ -488,7 +367,7 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
             };
             if let Some(controller) = self.controller(time_ns, behaviour, &genes) {
                 let fll = controller.to_fll(&format!("{}_gen_{generation:03}", behaviour.name()));
-                self.attach(
+                self.file.attach(
                     time_ns,
                     best_fll_name(behaviour),
                     FLL_MEDIA_TYPE,
@@ -496,55 +375,6 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
                 );
             }
         }
-    }
-
-    fn write_metadata(&mut self, facts: &SessionFacts, config: &LearningConfig) {
-        let mut fields = BTreeMap::new();
-        fields.insert("program".to_owned(), "robot-client".to_owned());
-        fields.insert("version".to_owned(), env!("CARGO_PKG_VERSION").to_owned());
-        fields.insert("seed".to_owned(), config.seed.to_string());
-        fields.insert("generations".to_owned(), config.generations.to_string());
-        fields.insert(
-            "population_size".to_owned(),
-            config.ga.population_size.to_string(),
-        );
-        fields.insert(
-            "crossover_probability".to_owned(),
-            config.ga.crossover_probability.to_string(),
-        );
-        fields.insert(
-            "mutation_probability".to_owned(),
-            config.ga.mutation_probability.to_string(),
-        );
-        fields.insert("elite_count".to_owned(), config.ga.elite_count.to_string());
-        fields.insert("ga".to_owned(), json(&config.ga));
-        fields.insert("schedule".to_owned(), json(&config.schedule));
-        fields.insert("log_detail".to_owned(), self.detail.name().to_owned());
-        fields.insert("config".to_owned(), json(config));
-        fields.insert("session".to_owned(), json(facts));
-        fields.insert(
-            "commit".to_owned(),
-            self.provenance
-                .commit
-                .clone()
-                .unwrap_or_else(|| "unknown".to_owned()),
-        );
-        fields.insert(
-            "command_line".to_owned(),
-            json(&self.provenance.command_line),
-        );
-        fields.insert(
-            "behaviours_fnv1a64".to_owned(),
-            fnv1a64(json(&config.behaviours).as_bytes()),
-        );
-        let Some(writer) = self.writer.as_mut() else {
-            return;
-        };
-        let result = writer.write_metadata(&Metadata {
-            name: LEARNING_METADATA.to_owned(),
-            metadata: fields,
-        });
-        self.keep(result.map_err(LogError::from));
     }
 
     fn write_pitch(&mut self, time_ns: u64, pitch: &Pitch, config: &LearningConfig) {
@@ -562,169 +392,6 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
         };
         self.write(Channel::Bodies, time_ns, &update);
     }
-
-    /// Asks the truth source for the period's truth (at log time `time_ns`). A lost connection opens a gap,
-    /// and the source is not asked again until the session reopens; any other failure drops the source with a
-    /// warning and opens a gap that lasts to the end. A gap closes at the first period with truth again, and is
-    /// written down then.
-    fn truth_at(&mut self, step: u64, time_ns: u64) -> Option<TruthFrame> {
-        let waiting = self
-            .truth_gap
-            .as_ref()
-            .is_some_and(|gap| gap.awaiting_session);
-        let Some(source) = self.truth.as_mut().filter(|_| !waiting) else {
-            if let Some(gap) = &mut self.truth_gap {
-                gap.periods += 1;
-            }
-            return None;
-        };
-        match source.truth_at(step) {
-            Ok(Some(frame)) => {
-                self.close_truth_gap(Some(time_ns));
-                Some(frame)
-            }
-            Ok(None) => None,
-            Err(error) => {
-                let lost = error.is_connection_lost();
-                let error = LogError::GroundTruth(error);
-                let text = if lost {
-                    tracing::warn!(%error, "the MCAP log goes without the ground truth until the link reopens");
-                    format!("{error}; no ground truth until the link to the monitor reopens")
-                } else {
-                    self.truth = None;
-                    tracing::warn!(%error, "the MCAP log goes on without the ground truth");
-                    format!("{error}; the log goes on without the truth")
-                };
-                self.log(time_ns, LogLevel::Warning, "ground_truth", text);
-                self.open_truth_gap(time_ns, &error, lost).periods += 1;
-                None
-            }
-        }
-    }
-
-    /// The gap under way, opened at `time_ns` if none is; `awaiting_session` says whether the source waits for
-    /// the session to reopen.
-    fn open_truth_gap(
-        &mut self,
-        time_ns: u64,
-        reason: &LogError,
-        awaiting_session: bool,
-    ) -> &mut TruthGap {
-        let gap = self.truth_gap.get_or_insert_with(|| TruthGap {
-            start_ns: time_ns,
-            periods: 0,
-            reason: reason.to_string(),
-            awaiting_session,
-        });
-        gap.awaiting_session = awaiting_session;
-        gap
-    }
-
-    /// Writes the gap under way, if any, down: a `/log` line and a [`TRUTH_GAP_METADATA`] record. `end_ns` is the
-    /// log time of the first period with truth again, `None` when the log ends without it.
-    fn close_truth_gap(&mut self, end_ns: Option<u64>) {
-        let Some(gap) = self.truth_gap.take() else {
-            return;
-        };
-        let seconds = |ns: u64| ns as f64 * 1e-9;
-        let text = match end_ns {
-            Some(end) => format!(
-                "the ground truth is back: it was missing for {} control periods, from {:.1} s to {:.1} s ({})",
-                gap.periods,
-                seconds(gap.start_ns),
-                seconds(end),
-                gap.reason
-            ),
-            None => format!(
-                "the ground truth did not come back: missing for the last {} control periods, from {:.1} s ({})",
-                gap.periods,
-                seconds(gap.start_ns),
-                gap.reason
-            ),
-        };
-        let time_ns = end_ns.unwrap_or(self.time_ns);
-        self.log(time_ns, LogLevel::Warning, "ground_truth", text);
-        let mut fields = BTreeMap::new();
-        fields.insert("start_ns".to_owned(), gap.start_ns.to_string());
-        fields.insert(
-            "end_ns".to_owned(),
-            end_ns.map_or_else(String::new, |end| end.to_string()),
-        );
-        fields.insert("periods".to_owned(), gap.periods.to_string());
-        fields.insert("reason".to_owned(), gap.reason);
-        let Some(writer) = self.writer.as_mut() else {
-            return;
-        };
-        let result = writer.write_metadata(&Metadata {
-            name: TRUTH_GAP_METADATA.to_owned(),
-            metadata: fields,
-        });
-        self.keep(result.map_err(LogError::from));
-    }
-
-    /// A session reopened: the truth source is opened afresh for it (a fresh connection always, since a
-    /// restarted monitor's world is not the old one, and the old connection may not have noticed yet).
-    fn reopen_truth(&mut self, time_ns: u64) {
-        let Some(source) = self.truth.as_mut() else {
-            return;
-        };
-        match source.reconnect() {
-            Ok(()) => {
-                if let Some(gap) = &mut self.truth_gap {
-                    gap.awaiting_session = false;
-                }
-            }
-            Err(error) => {
-                self.truth = None;
-                let error = LogError::GroundTruth(error);
-                tracing::warn!(%error, "the MCAP log goes on without the ground truth");
-                self.log(
-                    time_ns,
-                    LogLevel::Warning,
-                    "ground_truth",
-                    format!("{error}; the log goes on without the truth"),
-                );
-                self.open_truth_gap(time_ns, &error, false);
-            }
-        }
-    }
-
-    fn pose_message(time_ns: u64, pose: Pose) -> PoseInFrame {
-        PoseInFrame {
-            timestamp: Time::from_ns(time_ns),
-            frame_id: Cow::Borrowed(WORLD_FRAME),
-            pose: FoxglovePose::from_pose(pose),
-        }
-    }
-
-    fn transform(time_ns: u64, child: Cow<'static, str>, pose: Pose) -> FrameTransform<'static> {
-        let p = FoxglovePose::from_pose(pose);
-        FrameTransform {
-            timestamp: Time::from_ns(time_ns),
-            parent_frame_id: Cow::Borrowed(WORLD_FRAME),
-            child_frame_id: child,
-            translation: p.position,
-            rotation: p.orientation,
-        }
-    }
-}
-
-/// How our logs are written, by the learning and by `review --recover` alike, with `library` naming the writer.
-pub(crate) fn write_options(library: &'static str) -> WriteOptions {
-    WriteOptions::new()
-        .compression(Some(mcap::Compression::Zstd))
-        .profile("")
-        .library(library)
-        // One thread: the machine's cores belong to the simulation, and the bytes stay the same run to run.
-        .compression_threads(0)
-        // zstd's fastest level: a log is written far more often than it is read, and it still compresses ~8×.
-        .compression_level(1)
-}
-
-/// Serialises a configuration value to JSON text for the metadata record.
-fn json<T: Serialize>(value: &T) -> String {
-    // Our configuration types hold only string-keyed maps and finite numbers, which serde_json always encodes.
-    serde_json::to_string(value).unwrap_or_default()
 }
 
 impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
@@ -746,7 +413,8 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
                 }
             };
             self.time_ns = self.time_ns.max(time_ns);
-            self.write_metadata(facts, config);
+            let fields = learning_fields(facts, config, self.detail, &self.provenance);
+            self.file.metadata(LEARNING_METADATA, fields);
             self.write_pitch(time_ns, &facts.pitch, config);
             self.write_bodies(time_ns, facts.robot_count);
             self.log(
@@ -781,7 +449,8 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
                 "session",
                 format!("session reopened at step {}{clock}", facts.step),
             );
-            self.reopen_truth(time_ns);
+            self.truth.reopen(time_ns, &mut self.notes);
+            self.write_truth_notes();
         }
     }
 
@@ -794,39 +463,16 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
         });
         // The truth is read at every level: its source follows the robot period by period, and a gap in it is
         // recorded whatever the log keeps.
-        let robot = self.robot;
+        let truth = self.truth.truth_at(record.step, time_ns, &mut self.notes);
+        self.write_truth_notes();
         let mut transforms = std::mem::take(&mut self.transforms);
-        transforms.clear();
-        let (monitor_robot, monitor_ball) = match self.truth_at(record.step, time_ns) {
-            // The true poses are the frames: every robot's, and the ball's.
-            Some(frame) => {
-                transforms.extend(frame.robots.iter().enumerate().map(|(i, pose)| {
-                    Self::transform(time_ns, robot_frame(RobotId(i as u32)), *pose)
-                }));
-                let ball = Pose {
-                    position: frame.ball,
-                    heading: 0.0,
-                };
-                transforms.push(Self::transform(time_ns, Cow::Borrowed(BALL_FRAME), ball));
-                let seen = frame
-                    .observation
-                    .robots
-                    .iter()
-                    .find(|s| s.robot == robot)
-                    .and_then(|s| s.pose);
-                (seen.or(record.monitor_pose), frame.observation.ball)
-            }
-            // No truth (a real robot): the robot's frame follows what the monitor reported, and there is no ball
-            // frame (which is how a reader tells the two apart).
-            None => {
-                transforms.extend(
-                    record
-                        .monitor_pose
-                        .map(|pose| Self::transform(time_ns, robot_frame(robot), pose)),
-                );
-                (record.monitor_pose, None)
-            }
-        };
+        let (monitor_robot, monitor_ball) = period_frames(
+            time_ns,
+            self.robot,
+            truth,
+            record.monitor_pose,
+            &mut transforms,
+        );
         if !transforms.is_empty() {
             let sinks = self.write_json(Channel::Tf, time_ns, written.frames, |json| {
                 json.frame_transforms(&FrameTransformsRef {
@@ -839,7 +485,7 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
         }
         self.transforms = transforms;
         if let Some(pose) = monitor_robot {
-            let message = Self::pose_message(time_ns, pose);
+            let message = pose_message(time_ns, pose);
             self.write_json(Channel::MonitorRobot, time_ns, written.monitor, |json| {
                 json.pose_in_frame(&message);
             });
@@ -849,7 +495,7 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
                 position: ball,
                 heading: 0.0,
             };
-            let message = Self::pose_message(time_ns, ball);
+            let message = pose_message(time_ns, ball);
             self.write_json(Channel::MonitorBall, time_ns, written.monitor, |json| {
                 json.pose_in_frame(&message);
             });
@@ -921,7 +567,7 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
         );
         self.log(time_ns, LogLevel::Info, "learning", text);
         self.report_live(time_ns);
-        self.flush();
+        self.file.flush();
     }
 
     fn on_discarded_run(&mut self, record: &DiscardedRun) {
@@ -945,7 +591,7 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
         // a log that says a generation closed holds its controller, even if the learning is killed later.
         let genes = stats.best_chromosome.genes();
         if let Some(controller) = self.controller(time_ns, behaviour, genes) {
-            self.attach(
+            self.file.attach(
                 time_ns,
                 generation_best_name(behaviour, stats.generation),
                 JSON_MEDIA_TYPE,
@@ -969,7 +615,7 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
         );
         self.log(time_ns, LogLevel::Info, "learning", text);
         self.report_live(time_ns);
-        self.flush();
+        self.file.flush();
     }
 
     fn on_refit(&mut self, record: &RefitRecord) {
@@ -993,7 +639,7 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
             }
         );
         self.log(time_ns, LogLevel::Info, "learning", text);
-        self.flush();
+        self.file.flush();
     }
 
     fn on_finish(&mut self, summary: &LearningSummary) {
@@ -1011,21 +657,13 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
             summary.runs_discarded
         );
         self.log(time_ns, LogLevel::Info, "learning", text);
-        self.close_truth_gap(None);
+        self.truth.close_gap(None, self.time_ns, &mut self.notes);
+        self.write_truth_notes();
         self.report_live(time_ns);
         self.write_live_totals();
         self.time_ns = time_ns;
         self.attach_final();
-        self.close();
-    }
-}
-
-impl<W: Write + Seek, G> Drop for McapLogger<W, G> {
-    fn drop(&mut self) {
-        if let Some(mut writer) = self.writer.take() {
-            // `Writer` would do the same on drop; doing it here keeps the order explicit.
-            let _ = writer.finish();
-        }
+        self.file.close();
     }
 }
 

@@ -4,9 +4,9 @@
 use std::borrow::Cow;
 
 use nalgebra::Point2;
-use sim::{Landmark, Pitch, RobotId};
+use sim::{Landmark, Pitch, RobotId, named_colour};
 
-use super::schema::{
+use crate::schema::{
     Color, CubePrimitive, CylinderPrimitive, FoxglovePose, LinePrimitive, Point3, SceneEntity,
     SpherePrimitive, TextPrimitive, Vector3,
 };
@@ -53,20 +53,6 @@ fn line(kind: u8, points: Vec<Point3>, thickness: f64, color: Color) -> LinePrim
         color,
         colors: Vec::new(),
         indices: Vec::new(),
-    }
-}
-
-/// A landmark or goal colour by its name in the pitch file.
-pub(crate) fn named_colour(name: &str) -> (f64, f64, f64) {
-    match name {
-        "pink" => (1.0, 0.41, 0.71),
-        "yellow" => (1.0, 0.85, 0.0),
-        "sky_blue" => (0.35, 0.75, 1.0),
-        "green" => (0.0, 0.65, 0.25),
-        "blue" => (0.1, 0.3, 0.9),
-        "orange" => (1.0, 0.55, 0.0),
-        "white" => (1.0, 1.0, 1.0),
-        _ => (0.5, 0.5, 0.5),
     }
 }
 

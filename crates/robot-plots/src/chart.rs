@@ -5,7 +5,7 @@ use plotters::coord::Shift;
 use plotters::coord::types::{RangedCoordf64, RangedCoordi32};
 use plotters::prelude::*;
 
-use super::FONT;
+use crate::figure::FONT;
 
 /// The layout of a fitness-per-generation chart: its caption, its y-axis description and its text sizes (pixels).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::write::Channel;
+use robot_log::channel::Channel;
 
 /// The WebSocket subprotocol a Foxglove viewer asks for.
 pub const SUBPROTOCOL: &str = "foxglove.websocket.v1";

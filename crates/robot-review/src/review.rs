@@ -1,83 +1,26 @@
-//! The offline review of a learning's MCAP log: it streams the file back record by record (`records.rs`, which
-//! trusts no length a damaged file states and holds one chunk at a time), up to its end or its first damage, and
-//! prints the configuration and, per behaviour, the table of generations, the provenance and the attachments;
-//! `--plots` adds the figures (from the runs' paths that `paths.rs` keeps), [`Review::extract`] writes one
-//! attachment out, and [`recover`] (`recover.rs`) writes what could be read into a new, whole and indexed file.
+//! Reading a learning's MCAP log back: it streams the file record by record (`records.rs`, which trusts no length a
+//! damaged file states and holds one chunk at a time), up to its end or its first damage, and gathers the
+//! configuration, the generations, the runs, the refits, the attachments and the paths of the runs it can draw
+//! (`paths.rs`); [`Review::extract`] writes one attachment out.
 
 use std::collections::{BTreeMap, HashMap};
-use std::fmt;
 use std::io::{Read, Seek};
 use std::path::{Path, PathBuf};
-use std::str::FromStr;
 
 use nalgebra::Point2;
 use protocol::SessionFacts;
+use robot_client::layers::behaviour::LearnedBehaviour;
+use robot_client::learning::LearningConfig;
+use robot_log::schema::{
+    FoxglovePose, FrameTransforms, GenerationMessage, PoseInFrame, RefitMessage, RunMessage, topics,
+};
+use robot_log::write::LEARNING_METADATA;
 use sim::{Pitch, Pose};
 
-use crate::error::LogError;
-use crate::write::schema::{FoxglovePose, FrameTransforms, PoseInFrame};
-use crate::write::{GenerationMessage, LEARNING_METADATA, RefitMessage, RunMessage, topics};
-use robot_client::layers::behaviour::LearnedBehaviour;
-use robot_client::learning::{EpisodeStarts, LearningConfig, Schedule};
-
-use self::paths::{Keep, PathKeeper};
-use self::records::{Ending, Item};
-
-pub use self::paths::RunPath;
-pub use self::recover::{Recovery, recover};
-
-mod paths;
-mod records;
-mod recover;
-#[cfg(test)]
-mod tests;
-
-/// What to review: a learning's MCAP log, and what to draw from it.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ReviewOptions {
-    /// The MCAP log of a learning.
-    pub file: PathBuf,
-    /// Write figures into this directory: per behaviour, the mean fitness per generation (± one standard
-    /// deviation) and a run's trajectory on the pitch.
-    pub plots: Option<PathBuf>,
-    /// The figures' file format (PNG by default).
-    pub format: crate::plots::FigureFormat,
-    /// The runs whose trajectories to draw; empty: each behaviour's best individual of its last generation, its
-    /// last run.
-    pub runs: Vec<RunChoice>,
-}
-
-/// One run of one individual, named by behaviour, generation and individual.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct RunChoice {
-    /// The behaviour.
-    pub behaviour: LearnedBehaviour,
-    /// The generation, from 0.
-    pub generation: usize,
-    /// The individual's index in its population.
-    pub individual: usize,
-}
-
-impl FromStr for RunChoice {
-    type Err = String;
-
-    /// Parses `BEHAVIOUR:GENERATION:INDIVIDUAL`, e.g. `ball-chasing:29:3`.
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        let parts: Vec<&str> = s.split(':').collect();
-        let [behaviour, generation, individual] = parts[..] else {
-            return Err(format!("`{s}` is not BEHAVIOUR:GENERATION:INDIVIDUAL"));
-        };
-        let number = |text: &str, what: &str| {
-            text.parse::<usize>()
-                .map_err(|_| format!("`{text}` is not a {what}"))
-        };
-        Ok(RunChoice {
-            behaviour: behaviour.parse()?,
-            generation: number(generation, "generation number")?,
-            individual: number(individual, "individual index")?,
-        })
-    }
-}
+use crate::choice::RunChoice;
+use crate::error::ReviewError;
+use crate::paths::{Keep, PathKeeper, RunPath};
+use crate::records::{self, Ending, Item};
 
 /// How much of the file could be read.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -148,29 +91,6 @@ pub struct Review {
     pub attachments: Vec<LogAttachment>,
     /// How much of the file was read.
     pub readable: Readable,
-}
-
-/// What [`review`] produced.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ReviewOutcome {
-    /// What was read.
-    pub review: Review,
-    /// The figures written, if [`ReviewOptions::plots`] asked for them.
-    pub figures: Vec<PathBuf>,
-}
-
-/// Reads the log and, when asked, writes the figures.
-///
-/// # Errors
-///
-/// As [`Review::read`] and [`write_plots_as`](crate::plots::write_plots_as).
-pub fn review(options: &ReviewOptions) -> Result<ReviewOutcome, LogError> {
-    let review = Review::read_for(&options.file, &options.runs)?;
-    let figures = match &options.plots {
-        Some(dir) => crate::plots::write_plots_as(&review, dir, &options.runs, options.format)?,
-        None => Vec::new(),
-    };
-    Ok(ReviewOutcome { review, figures })
 }
 
 /// What the readers gather before the review is put together.
@@ -308,11 +228,13 @@ fn take_item(
 }
 
 /// Opens the regular file at `path` for reading: a device or a pipe (`/dev/zero`) would be read forever.
-fn open_log(path: &Path) -> Result<std::fs::File, LogError> {
-    let file = std::fs::File::open(path).map_err(|error| LogError::io(path, error))?;
-    let metadata = file.metadata().map_err(|error| LogError::io(path, error))?;
+pub(crate) fn open_log(path: &Path) -> Result<std::fs::File, ReviewError> {
+    let file = std::fs::File::open(path).map_err(|error| ReviewError::io(path, error))?;
+    let metadata = file
+        .metadata()
+        .map_err(|error| ReviewError::io(path, error))?;
     if !metadata.is_file() {
-        return Err(LogError::io(
+        return Err(ReviewError::io(
             path,
             std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a regular file"),
         ));
@@ -323,22 +245,22 @@ fn open_log(path: &Path) -> Result<std::fs::File, LogError> {
 /// Streams the log in `reader` (named `path` in messages) into a review, keeping the paths `keep` says, and
 /// hands every item the review took to `also` as well (which may stop the reading there with why, as damage
 /// does).
-fn read_log<R: Read + Seek>(
+pub(crate) fn read_log<R: Read + Seek>(
     path: &Path,
     reader: R,
     keep: Keep<'_>,
     mut also: impl FnMut(&Item) -> Result<(), String>,
-) -> Result<Review, LogError> {
+) -> Result<Review, ReviewError> {
     let mut gathered = Gathered::new(keep);
     let mut channels = HashMap::new();
     let ending = records::read(reader, |item| {
         take_item(&item, &mut channels, &mut gathered)?;
         also(&item)
     })
-    .map_err(|error| LogError::io(path, error))?;
+    .map_err(|error| ReviewError::io(path, error))?;
     let readable = match ending {
         Ending::NotMcap => {
-            return Err(LogError::NotMcap {
+            return Err(ReviewError::NotMcap {
                 path: path.to_owned(),
             });
         }
@@ -353,9 +275,9 @@ impl Review {
     ///
     /// # Errors
     ///
-    /// [`LogError::Io`] when the file cannot be read, [`LogError::NotMcap`] for a file that is not MCAP,
-    /// [`LogError::NotALearningLog`] for an MCAP file without the learning's metadata before its first damage.
-    pub fn read(path: &Path) -> Result<Review, LogError> {
+    /// [`ReviewError::Io`] when the file cannot be read, [`ReviewError::NotMcap`] for a file that is not MCAP,
+    /// [`ReviewError::NotALearningLog`] for an MCAP file without the learning's metadata before its first damage.
+    pub fn read(path: &Path) -> Result<Review, ReviewError> {
         Review::read_for(path, &[])
     }
 
@@ -365,7 +287,7 @@ impl Review {
     /// # Errors
     ///
     /// As [`Review::read`].
-    pub fn read_for(path: &Path, runs: &[RunChoice]) -> Result<Review, LogError> {
+    pub fn read_for(path: &Path, runs: &[RunChoice]) -> Result<Review, ReviewError> {
         Review::from_reader(path, open_log(path)?, runs)
     }
 
@@ -375,7 +297,7 @@ impl Review {
     /// # Errors
     ///
     /// As [`Review::read`].
-    pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<Review, LogError> {
+    pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<Review, ReviewError> {
         read_log(path, std::io::Cursor::new(bytes), Keep::All, |_| Ok(()))
     }
 
@@ -390,23 +312,27 @@ impl Review {
     ///
     /// # Errors
     ///
-    /// As [`Review::read`]; [`LogError::Io`] also when `reader` fails.
+    /// As [`Review::read`]; [`ReviewError::Io`] also when `reader` fails.
     pub fn from_reader<R: Read + Seek>(
         path: &Path,
         reader: R,
         runs: &[RunChoice],
-    ) -> Result<Review, LogError> {
+    ) -> Result<Review, ReviewError> {
         read_log(path, reader, Keep::Drawn(runs), |_| Ok(()))
     }
 
     /// Puts the review together from what was gathered.
-    fn assemble(path: &Path, gathered: Gathered, readable: Readable) -> Result<Review, LogError> {
+    fn assemble(
+        path: &Path,
+        gathered: Gathered,
+        readable: Readable,
+    ) -> Result<Review, ReviewError> {
         let Some(metadata) = gathered.metadata else {
             let detail = match &readable {
                 Readable::Whole => String::new(),
                 Readable::Sequential { stopped } => format!("; reading stopped: {stopped}"),
             };
-            return Err(LogError::NotALearningLog {
+            return Err(ReviewError::NotALearningLog {
                 path: path.to_owned(),
                 detail,
             });
@@ -437,13 +363,13 @@ impl Review {
     ///
     /// # Errors
     ///
-    /// [`LogError::NoSuchAttachment`] naming the file and every attachment it holds.
-    pub fn attachment(&self, name: &str) -> Result<&LogAttachment, LogError> {
+    /// [`ReviewError::NoSuchAttachment`] naming the file and every attachment it holds.
+    pub fn attachment(&self, name: &str) -> Result<&LogAttachment, ReviewError> {
         self.attachments
             .iter()
             .rev()
             .find(|attachment| attachment.name == name)
-            .ok_or_else(|| LogError::NoSuchAttachment {
+            .ok_or_else(|| ReviewError::NoSuchAttachment {
                 path: self.path.clone(),
                 name: name.to_owned(),
                 available: if self.attachments.is_empty() {
@@ -460,9 +386,9 @@ impl Review {
     ///
     /// # Errors
     ///
-    /// [`LogError::NoSuchAttachment`] as [`Review::attachment`]; [`LogError::Io`] naming `out` when it exists
+    /// [`ReviewError::NoSuchAttachment`] as [`Review::attachment`]; [`ReviewError::Io`] naming `out` when it exists
     /// already or cannot be written.
-    pub fn extract(&self, name: &str, out: &Path) -> Result<(), LogError> {
+    pub fn extract(&self, name: &str, out: &Path) -> Result<(), ReviewError> {
         use std::io::Write;
         let attachment = self.attachment(name)?;
         // `create_new`: an existing file is refused rather than replaced, atomically.
@@ -470,10 +396,10 @@ impl Review {
             .write(true)
             .create_new(true)
             .open(out)
-            .map_err(|error| LogError::io(out, error))?;
+            .map_err(|error| ReviewError::io(out, error))?;
         file.write_all(&attachment.data)
             .and_then(|()| file.sync_all())
-            .map_err(|error| LogError::io(out, error))
+            .map_err(|error| ReviewError::io(out, error))
     }
 
     /// The closed generations of `behaviour`, in order.
@@ -551,203 +477,5 @@ impl Review {
             ball: balls.iter().map(|(_, point)| *point).collect(),
             truth: self.truth,
         }
-    }
-}
-
-/// A behaviour as the command line names it (`ball-chasing`).
-fn behaviour_words(behaviour: LearnedBehaviour) -> String {
-    behaviour.name().replace('_', "-")
-}
-
-/// A schedule in the words of `learn --schedule`, for a reader rather than as the log's JSON.
-pub(crate) fn schedule_words(schedule: Schedule) -> String {
-    let other = |behaviour| {
-        LearnedBehaviour::ALL
-            .into_iter()
-            .find(|other| *other != behaviour)
-            .map_or_else(String::new, behaviour_words)
-    };
-    match schedule {
-        Schedule::Alternating => {
-            "alternating: ball-chasing and position-reaching runs alternate, both learned"
-                .to_owned()
-        }
-        Schedule::Alone { behaviour } => format!(
-            "alone: {} learned, {} runs driven by a hand-written heuristic",
-            behaviour_words(behaviour),
-            other(behaviour)
-        ),
-        Schedule::Episodic { behaviour } => format!(
-            "episodic: robot and ball placed at random before each run, {} learned",
-            behaviour.map_or_else(|| "both behaviours".to_owned(), behaviour_words)
-        ),
-    }
-}
-
-impl fmt::Display for Review {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let field = |key: &str| self.metadata.get(key).map_or("-", String::as_str);
-        writeln!(f, "{}", self.path.display())?;
-        writeln!(
-            f,
-            "  program       {} {}",
-            field("program"),
-            field("version")
-        )?;
-        writeln!(f, "  seed          {}", field("seed"))?;
-        writeln!(f, "  generations   {}", field("generations"))?;
-        writeln!(
-            f,
-            "  GA            population {}, p_c {}, p_m {}, elite {}",
-            field("population_size"),
-            field("crossover_probability"),
-            field("mutation_probability"),
-            field("elite_count")
-        )?;
-        let schedule = self
-            .config
-            .as_ref()
-            .map(|config| config.schedule)
-            .or_else(|| {
-                self.metadata
-                    .get("schedule")
-                    .and_then(|text| serde_json::from_str(text).ok())
-            });
-        match schedule {
-            Some(schedule) => writeln!(f, "  schedule      {}", schedule_words(schedule))?,
-            None => writeln!(f, "  schedule      {}", field("schedule"))?,
-        }
-        if let Some(config) = &self.config {
-            writeln!(f, "  max run time  {} s", config.max_run_time_s)?;
-            writeln!(
-                f,
-                "  evaluation    {} run(s) per individual, {} episode starts",
-                config.runs_per_individual,
-                match config.episode_starts {
-                    EpisodeStarts::Independent => "independent",
-                    EpisodeStarts::Shared => "shared",
-                }
-            )?;
-        }
-        writeln!(
-            f,
-            "  runs          {} scored, {} messages",
-            self.runs.len(),
-            self.messages
-        )?;
-        writeln!(f, "  commit        {}", field("commit"))?;
-        let command_line = self
-            .metadata
-            .get("command_line")
-            .and_then(|text| serde_json::from_str::<Vec<String>>(text).ok())
-            .map_or_else(|| "-".to_owned(), |words| words.join(" "));
-        writeln!(f, "  command line  {command_line}")?;
-        writeln!(
-            f,
-            "  behaviours    FNV-1a 64 {}",
-            field("behaviours_fnv1a64")
-        )?;
-        if let Readable::Sequential { stopped } = &self.readable {
-            writeln!(f, "  note          read sequentially, not whole: {stopped}")?;
-        }
-        for behaviour in self.behaviours() {
-            writeln!(f)?;
-            writeln!(f, "{behaviour}")?;
-            writeln!(
-                f,
-                "{:>10} {:>7} {:>7} {:>7} {:>7}  best individual and chromosome",
-                "generation", "mean", "std", "min", "max"
-            )?;
-            for g in self.generations_of(behaviour) {
-                let genes: String = g
-                    .best_chromosome
-                    .iter()
-                    .map(|gene| char::from_digit(*gene as u32 % 36, 36).unwrap_or('?'))
-                    .collect();
-                writeln!(
-                    f,
-                    "{:>10} {:>7.3} {:>7.3} {:>7.3} {:>7.3}  #{} {genes}",
-                    g.generation, g.mean, g.std_dev, g.min, g.max, g.best_index
-                )?;
-            }
-        }
-        if let Some(last) = self.refits.last() {
-            writeln!(f)?;
-            writeln!(
-                f,
-                "motion model fitted by the robot ({} refits; the last, for {} after {} generations, from {} windows; \
-                 the monitor's noise {:.1} mm, {:.1}°)",
-                self.refits.len(),
-                last.behaviour,
-                last.generation,
-                last.windows,
-                last.camera_position_std_mm,
-                last.camera_heading_std_deg
-            )?;
-            writeln!(
-                f,
-                "{:<14} {:>8} {:>16} {:>16} {:>16}",
-                "command", "periods", "forward mm/s", "sideways mm/s", "turn °/s"
-            )?;
-            for c in &last.commands {
-                writeln!(
-                    f,
-                    "{:<14} {:>8} {:>9.1} ± {:<4.1} {:>9.1} ± {:<4.1} {:>9.1} ± {:<4.1}",
-                    c.command,
-                    c.periods,
-                    c.forward_mm_s,
-                    c.forward_se_mm_s,
-                    c.sideways_mm_s,
-                    c.sideways_se_mm_s,
-                    c.turn_deg_s,
-                    c.turn_se_deg_s
-                )?;
-            }
-            writeln!(
-                f,
-                "{:>10} {:<18} {:>8} {:>12} {:>11}  found",
-                "generation", "behaviour", "windows", "model runs", "in model"
-            )?;
-            for r in &self.refits {
-                writeln!(
-                    f,
-                    "{:>10} {:<18} {:>8} {:>12} {:>10.1}%  {}",
-                    r.generation,
-                    r.behaviour,
-                    r.windows,
-                    r.model_runs,
-                    100.0 * r.model_success,
-                    if r.challenger {
-                        "a challenger"
-                    } else {
-                        "no change"
-                    }
-                )?;
-            }
-        }
-        writeln!(f)?;
-        writeln!(
-            f,
-            "attachments ({}; `review FILE --extract NAME` writes one out)",
-            self.attachments.len()
-        )?;
-        if !self.attachments.is_empty() {
-            writeln!(
-                f,
-                "{:<36} {:<17} {:>8} {:>12}",
-                "name", "media type", "bytes", "log time (s)"
-            )?;
-        }
-        for attachment in &self.attachments {
-            writeln!(
-                f,
-                "{:<36} {:<17} {:>8} {:>12.3}",
-                attachment.name,
-                attachment.media_type,
-                attachment.data.len(),
-                attachment.log_time as f64 * 1e-9
-            )?;
-        }
-        Ok(())
     }
 }

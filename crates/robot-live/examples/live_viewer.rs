@@ -3,7 +3,7 @@
 //! how many messages and bytes each topic brought. Useful to check a live view without the app, and as the
 //! reading client of the live view's benchmark (BENCHMARKS.md).
 //!
-//! `cargo run --release -p robot-log --example live_viewer -- [ws://127.0.0.1:8765] [--wait-s 30]`: it retries
+//! `cargo run --release -p robot-live --example live_viewer -- [ws://127.0.0.1:8765] [--wait-s 30]`: it retries
 //! connecting for up to `--wait-s` seconds, so it can be started before the learning.
 
 use std::collections::BTreeMap;
@@ -45,10 +45,9 @@ async fn view(url: &str, wait: Duration) -> Result<(), Box<dyn std::error::Error
         }
     };
     let mut request = url.into_client_request()?;
-    request.headers_mut().insert(
-        "sec-websocket-protocol",
-        robot_log::live::SUBPROTOCOL.parse()?,
-    );
+    request
+        .headers_mut()
+        .insert("sec-websocket-protocol", robot_live::SUBPROTOCOL.parse()?);
     let (mut socket, _) = tokio_tungstenite::client_async(request, stream).await?;
     let mut topics: BTreeMap<u32, String> = BTreeMap::new();
     let mut counts: BTreeMap<String, (u64, u64)> = BTreeMap::new();

@@ -15,9 +15,11 @@ mod learning;
 pub(crate) mod viewer;
 
 pub(crate) use self::foxglove::{
-    Color, CubePrimitive, CylinderPrimitive, FoxglovePose, FrameTransform, FrameTransforms,
-    FrameTransformsRef, LinePrimitive, Log, LogLevel, Point3, PoseInFrame, Quaternion, SceneEntity,
-    SceneUpdate, SpherePrimitive, TextPrimitive, Vector3,
+    Color, CubePrimitive, CylinderPrimitive, FrameTransformsRef, LinePrimitive, Log, LogLevel,
+    Point3, SceneEntity, SceneUpdate, SpherePrimitive, TextPrimitive,
+};
+pub use self::foxglove::{
+    FoxglovePose, FrameTransform, FrameTransforms, PoseInFrame, Quaternion, Vector3,
 };
 pub(crate) use self::learning::OWN_SCALE;
 pub use self::learning::{
@@ -65,15 +67,15 @@ pub(crate) mod schema_names {
 
 /// Foxglove's JSON Schema of `foxglove.SceneUpdate` (from `@foxglove/schemas` 2.1.0).
 pub(crate) const SCENE_UPDATE_SCHEMA: &str =
-    include_str!("../../../schemas/foxglove/SceneUpdate.json");
+    include_str!("../../schemas/foxglove/SceneUpdate.json");
 /// Foxglove's JSON Schema of `foxglove.FrameTransforms`.
 pub(crate) const FRAME_TRANSFORMS_SCHEMA: &str =
-    include_str!("../../../schemas/foxglove/FrameTransforms.json");
+    include_str!("../../schemas/foxglove/FrameTransforms.json");
 /// Foxglove's JSON Schema of `foxglove.PoseInFrame`.
 pub(crate) const POSE_IN_FRAME_SCHEMA: &str =
-    include_str!("../../../schemas/foxglove/PoseInFrame.json");
+    include_str!("../../schemas/foxglove/PoseInFrame.json");
 /// Foxglove's JSON Schema of `foxglove.Log`.
-pub(crate) const LOG_SCHEMA: &str = include_str!("../../../schemas/foxglove/Log.json");
+pub(crate) const LOG_SCHEMA: &str = include_str!("../../schemas/foxglove/Log.json");
 
 /// The JSON Schema of one of our own message types, every sub-schema inlined (no `$ref`), as JSON text.
 pub(crate) fn own_schema<T: JsonSchema>() -> String {
@@ -277,41 +279,5 @@ mod tests {
         let pose = FoxglovePose::from_pose(Pose::new(1_234.567_891_234, 0.0, 1.234_567_891));
         assert_eq!(pose.position.x, 1.2346);
         assert_eq!(pose.orientation.w, 0.815_454);
-    }
-
-    #[test]
-    fn the_foxglove_layout_names_only_channels_the_file_and_the_live_view_carry() {
-        let layout: serde_json::Value =
-            serde_json::from_str(include_str!("../../../foxglove/layout.json")).unwrap();
-        // Both sinks register `Channel::ALL`, so the layout works on the file and live alike.
-        let known = crate::write::Channel::ALL.map(crate::write::Channel::topic);
-        let mut named = Vec::new();
-        for panel in layout["configById"].as_object().unwrap().values() {
-            if let Some(topics) = panel["topics"].as_object() {
-                named.extend(topics.keys().cloned());
-            }
-            let x_axis = panel.get("xAxisPath").into_iter();
-            for path in panel["paths"]
-                .as_array()
-                .into_iter()
-                .flatten()
-                .chain(x_axis)
-            {
-                let value = path["value"].as_str().unwrap();
-                named.push(value[..value.find(['{', '.']).unwrap()].to_owned());
-            }
-            for key in ["topicToRender", "topicPath"] {
-                if let Some(topic) = panel[key].as_str() {
-                    named.push(topic.to_owned());
-                }
-            }
-        }
-        assert!(named.len() >= 10);
-        for topic in named {
-            assert!(
-                known.contains(&topic.as_str()),
-                "{topic} is not a topic of the log"
-            );
-        }
     }
 }

@@ -9,15 +9,16 @@
 //! so a viewer that subscribes mid-learning gets the pitch and the fitness curves so far at once.
 
 use std::collections::{BTreeMap, VecDeque};
-use std::fmt;
 use std::net::SocketAddr;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use tokio::sync::Notify;
 
-use super::protocol::{Subscription, channel_id, channel_of_id, message_data};
-use crate::write::Channel;
+use robot_log::channel::Channel;
+use robot_log::write::{LiveNews, LiveSink, LiveTotals};
+
+use crate::protocol::{Subscription, channel_id, channel_of_id, message_data};
 
 /// At most this many bytes of the learning's history are kept for viewers who join late (the runs and the
 /// generations of the default learning are about 1 MB).
@@ -27,74 +28,6 @@ const HISTORY_BYTES: usize = 32 * 1024 * 1024;
 /// tick (every 20 ms), so a learning at full speed wakes it a few hundred times a second rather than once per
 /// message.
 pub(crate) const WAKE_BYTES: usize = 64 * 1024;
-
-/// Something about the live view worth a line in the log.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum LiveNews {
-    /// A viewer connected.
-    Joined {
-        /// Its address.
-        peer: SocketAddr,
-    },
-    /// A viewer fell behind: this many of its oldest messages were dropped since the last news of it.
-    Dropped {
-        /// Its address.
-        peer: SocketAddr,
-        /// Messages dropped.
-        messages: u64,
-    },
-    /// A viewer left (or was closed when the learning ended).
-    Left {
-        /// Its address.
-        peer: SocketAddr,
-        /// Messages it was sent.
-        sent: u64,
-        /// Messages dropped for it, in all.
-        dropped: u64,
-    },
-    /// A connection was refused (too many viewers).
-    Refused {
-        /// Its address.
-        peer: SocketAddr,
-        /// Why.
-        reason: String,
-    },
-}
-
-impl fmt::Display for LiveNews {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            LiveNews::Joined { peer } => write!(f, "live viewer {peer} connected"),
-            LiveNews::Dropped { peer, messages } => write!(
-                f,
-                "live viewer {peer} reads slower than the learning writes: its {messages} oldest messages were \
-                 dropped"
-            ),
-            LiveNews::Left {
-                peer,
-                sent,
-                dropped,
-            } => write!(
-                f,
-                "live viewer {peer} left: {sent} messages sent, {dropped} dropped"
-            ),
-            LiveNews::Refused { peer, reason } => {
-                write!(f, "live viewer {peer} refused: {reason}")
-            }
-        }
-    }
-}
-
-/// What the live view has done so far, over every viewer.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct LiveTotals {
-    /// Viewers that connected.
-    pub viewers: u64,
-    /// Messages sent to viewers (each copy counts).
-    pub sent: u64,
-    /// Messages dropped because a viewer read too slowly.
-    pub dropped: u64,
-}
 
 /// The logger's end of the live view: a cheap handle, cloned into the logger.
 #[derive(Debug, Clone)]
@@ -213,79 +146,6 @@ impl LiveFeed {
             .state
             .lock()
             .unwrap_or_else(std::sync::PoisonError::into_inner)
-    }
-
-    /// Whether a message on `channel` is wanted now: a viewer is subscribed to it, or it is kept for viewers to
-    /// come (the scene, the runs, the generations).
-    #[must_use]
-    pub fn wants(&self, channel: Channel) -> bool {
-        kept(channel) || self.shared.subscriptions[channel.index()].load(Ordering::Relaxed) > 0
-    }
-
-    /// Hands every viewer subscribed to `channel` the message `payload` (JSON) logged at `time_ns`; never waits
-    /// for a viewer.
-    pub fn publish(&self, channel: Channel, time_ns: u64, payload: &[u8]) {
-        let subscribed = self.shared.subscriptions[channel.index()].load(Ordering::Relaxed) > 0;
-        if !subscribed && !kept(channel) {
-            return;
-        }
-        let max_bytes = self.shared.max_queued_bytes;
-        let mut state = self.state();
-        if kept(channel) {
-            let message = Kept {
-                time_ns,
-                payload: Arc::from(payload),
-            };
-            if let Channel::Run | Channel::Generation = channel {
-                state.history_bytes += payload.len();
-                state.history.push_back((channel, message));
-                while state.history_bytes > HISTORY_BYTES {
-                    let Some((_, old)) = state.history.pop_front() else {
-                        break;
-                    };
-                    state.history_bytes -= old.payload.len();
-                }
-            } else {
-                state.scene.insert(channel, message);
-            }
-        }
-        if !subscribed {
-            return;
-        }
-        for viewer in state.viewers.values_mut() {
-            if viewer.queue_message(channel, time_ns, payload, max_bytes) {
-                viewer.wake.notify_one();
-            }
-        }
-    }
-
-    /// What happened since the last call (viewers that came, fell behind, left), for the log.
-    #[must_use]
-    pub fn take_news(&self) -> Vec<LiveNews> {
-        let mut state = self.state();
-        let mut news = std::mem::take(&mut state.news);
-        for viewer in state.viewers.values_mut() {
-            if viewer.queue.dropped > viewer.dropped_told {
-                news.push(LiveNews::Dropped {
-                    peer: viewer.peer,
-                    messages: viewer.queue.dropped - viewer.dropped_told,
-                });
-                viewer.dropped_told = viewer.queue.dropped;
-            }
-        }
-        news
-    }
-
-    /// What the live view has done so far, the viewers still connected included.
-    #[must_use]
-    pub fn totals(&self) -> LiveTotals {
-        let state = self.state();
-        let mut totals = state.totals;
-        for viewer in state.viewers.values() {
-            totals.sent += viewer.sent;
-            totals.dropped += viewer.queue.dropped;
-        }
-        totals
     }
 
     /// Seats a new viewer from `peer`, or refuses it (`Err` says why) when the view is full.
@@ -424,6 +284,78 @@ impl LiveFeed {
             sent: seated.sent,
             dropped: seated.queue.dropped,
         });
+    }
+}
+
+impl LiveSink for LiveFeed {
+    /// Whether a message on `channel` is wanted now: a viewer is subscribed to it, or it is kept for viewers to
+    /// come (the scene, the runs, the generations).
+    fn wants(&self, channel: Channel) -> bool {
+        kept(channel) || self.shared.subscriptions[channel.index()].load(Ordering::Relaxed) > 0
+    }
+
+    /// Hands every viewer subscribed to `channel` the message `payload` (JSON) logged at `time_ns`; never waits
+    /// for a viewer.
+    fn publish(&self, channel: Channel, time_ns: u64, payload: &[u8]) {
+        let subscribed = self.shared.subscriptions[channel.index()].load(Ordering::Relaxed) > 0;
+        if !subscribed && !kept(channel) {
+            return;
+        }
+        let max_bytes = self.shared.max_queued_bytes;
+        let mut state = self.state();
+        if kept(channel) {
+            let message = Kept {
+                time_ns,
+                payload: Arc::from(payload),
+            };
+            if let Channel::Run | Channel::Generation = channel {
+                state.history_bytes += payload.len();
+                state.history.push_back((channel, message));
+                while state.history_bytes > HISTORY_BYTES {
+                    let Some((_, old)) = state.history.pop_front() else {
+                        break;
+                    };
+                    state.history_bytes -= old.payload.len();
+                }
+            } else {
+                state.scene.insert(channel, message);
+            }
+        }
+        if !subscribed {
+            return;
+        }
+        for viewer in state.viewers.values_mut() {
+            if viewer.queue_message(channel, time_ns, payload, max_bytes) {
+                viewer.wake.notify_one();
+            }
+        }
+    }
+
+    /// What happened since the last call (viewers that came, fell behind, left), for the log.
+    fn take_news(&self) -> Vec<LiveNews> {
+        let mut state = self.state();
+        let mut news = std::mem::take(&mut state.news);
+        for viewer in state.viewers.values_mut() {
+            if viewer.queue.dropped > viewer.dropped_told {
+                news.push(LiveNews::Dropped {
+                    peer: viewer.peer,
+                    messages: viewer.queue.dropped - viewer.dropped_told,
+                });
+                viewer.dropped_told = viewer.queue.dropped;
+            }
+        }
+        news
+    }
+
+    /// What the live view has done so far, the viewers still connected included.
+    fn totals(&self) -> LiveTotals {
+        let state = self.state();
+        let mut totals = state.totals;
+        for viewer in state.viewers.values() {
+            totals.sent += viewer.sent;
+            totals.dropped += viewer.queue.dropped;
+        }
+        totals
     }
 }
 

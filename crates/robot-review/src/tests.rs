@@ -5,14 +5,14 @@
 use std::io::Cursor;
 use std::path::Path;
 
-use super::{Readable, Review, RunChoice};
-use crate::truth::LocalGroundTruth;
-use crate::write::McapLogger;
-use crate::write::schema::{FoxglovePose, FrameTransforms};
-use crate::write::topics;
+use crate::choice::RunChoice;
+use crate::review::{Readable, Review};
 use robot_client::layers::behaviour::LearnedBehaviour;
 use robot_client::learning::{Learner, LearningConfig, Schedule};
 use robot_client::link::LocalLink;
+use robot_log::schema::{FoxglovePose, FrameTransforms, topics};
+use robot_log::truth::LocalGroundTruth;
+use robot_log::write::McapLogger;
 
 /// A short learning of both behaviours (two generations of three), logged in full.
 fn log() -> Vec<u8> {

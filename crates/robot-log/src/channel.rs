@@ -3,7 +3,7 @@
 
 use std::borrow::Cow;
 
-use super::schema::{
+use crate::schema::{
     ControlPeriodMessage, FRAME_TRANSFORMS_SCHEMA, GenerationMessage, LOG_SCHEMA,
     POSE_IN_FRAME_SCHEMA, RefitMessage, RunMessage, SCENE_UPDATE_SCHEMA, own_schema, schema_names,
     topics,
@@ -115,6 +115,42 @@ mod tests {
             assert_eq!(same_topic.count(), 1, "{}", channel.topic());
             let schema: serde_json::Value = serde_json::from_str(&channel.schema()).unwrap();
             assert_eq!(schema["type"], "object", "{}", channel.topic());
+        }
+    }
+
+    #[test]
+    fn the_foxglove_layout_names_only_channels_the_file_and_the_live_view_carry() {
+        let layout: serde_json::Value =
+            serde_json::from_str(include_str!("../foxglove/layout.json")).unwrap();
+        // Both sinks register `Channel::ALL`, so the layout works on the file and live alike.
+        let known = Channel::ALL.map(Channel::topic);
+        let mut named = Vec::new();
+        for panel in layout["configById"].as_object().unwrap().values() {
+            if let Some(topics) = panel["topics"].as_object() {
+                named.extend(topics.keys().cloned());
+            }
+            let x_axis = panel.get("xAxisPath").into_iter();
+            for path in panel["paths"]
+                .as_array()
+                .into_iter()
+                .flatten()
+                .chain(x_axis)
+            {
+                let value = path["value"].as_str().unwrap();
+                named.push(value[..value.find(['{', '.']).unwrap()].to_owned());
+            }
+            for key in ["topicToRender", "topicPath"] {
+                if let Some(topic) = panel[key].as_str() {
+                    named.push(topic.to_owned());
+                }
+            }
+        }
+        assert!(named.len() >= 10);
+        for topic in named {
+            assert!(
+                known.contains(&topic.as_str()),
+                "{topic} is not a topic of the log"
+            );
         }
     }
 }

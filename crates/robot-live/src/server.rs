@@ -20,18 +20,18 @@ use tokio_tungstenite::tungstenite::protocol::CloseFrame;
 use tokio_tungstenite::tungstenite::protocol::frame::coding::CloseCode;
 use tokio_tungstenite::tungstenite::{Error as WsError, Message};
 
-use super::LiveConfig;
-use super::feed::{LiveFeed, Seat};
-use super::protocol::{
+use crate::config::LiveConfig;
+use crate::error::LiveError;
+use crate::feed::{LiveFeed, Seat};
+use crate::protocol::{
     ClientOp, SUBPROTOCOL, StatusLevel, advertise, parse_client_op, server_info, status,
 };
-use crate::error::LogError;
 
 /// How long a connection may take to complete its WebSocket handshake.
 const HANDSHAKE_TIMEOUT: Duration = Duration::from_secs(10);
 
 /// How often a viewer's connection takes what waits in its queue (sooner when the queue fills past
-/// [`WAKE_BYTES`](super::feed::WAKE_BYTES)): a paced learning's periods reach the viewer within this.
+/// [`WAKE_BYTES`](crate::feed::WAKE_BYTES)): a paced learning's periods reach the viewer within this.
 const DRAIN_EVERY: Duration = Duration::from_millis(20);
 
 /// How long the server waits, when it stops, for the viewers' tasks to send their close frames.
@@ -52,14 +52,14 @@ impl LiveServer {
     ///
     /// # Errors
     ///
-    /// [`LogError::LiveBeyondLoopback`] for an address beyond loopback without `config.beyond_loopback`,
-    /// [`LogError::LiveListen`] when the address cannot be listened on (in use, not this machine's).
-    pub fn start(config: &LiveConfig) -> Result<LiveServer, LogError> {
+    /// [`LiveError::BeyondLoopback`] for an address beyond loopback without `config.beyond_loopback`,
+    /// [`LiveError::Listen`] when the address cannot be listened on (in use, not this machine's).
+    pub fn start(config: &LiveConfig) -> Result<LiveServer, LiveError> {
         let address = config.address;
         if !address.ip().is_loopback() && !config.beyond_loopback {
-            return Err(LogError::LiveBeyondLoopback { address });
+            return Err(LiveError::BeyondLoopback { address });
         }
-        let listen_error = |error| LogError::LiveListen { address, error };
+        let listen_error = |error| LiveError::Listen { address, error };
         let runtime = tokio::runtime::Builder::new_current_thread()
             .enable_all()
             .build()

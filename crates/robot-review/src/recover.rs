@@ -13,10 +13,12 @@ use std::path::{Path, PathBuf};
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Attachment, McapError, Writer};
 
-use super::paths::Keep;
-use super::records::Item;
-use super::{Review, open_log, read_log};
-use crate::error::LogError;
+use robot_log::write::write_options;
+
+use crate::error::ReviewError;
+use crate::paths::Keep;
+use crate::records::Item;
+use crate::review::{Review, open_log, read_log};
 
 /// What [`recover`] copied.
 #[derive(Debug, Clone, PartialEq)]
@@ -46,7 +48,7 @@ struct Copy {
     metadata: usize,
     attachments: usize,
     /// The first failure to write the copy, which stops the reading.
-    failed: Option<LogError>,
+    failed: Option<ReviewError>,
 }
 
 impl Copy {
@@ -116,7 +118,7 @@ impl Copy {
             Ok(()) => Ok(()),
             Err(McapError::Io(error)) => {
                 let why = format!("the copy could not be written ({error})");
-                self.failed = Some(LogError::Write(McapError::Io(error)));
+                self.failed = Some(ReviewError::Write(McapError::Io(error)));
                 Err(why)
             }
             Err(refused) => Err(format!("the copy cannot hold it ({refused})")),
@@ -133,17 +135,17 @@ impl Copy {
 ///
 /// # Errors
 ///
-/// [`LogError::Io`] naming `out` when it exists already or cannot be written, or naming `file` when that cannot
-/// be read; [`LogError::NotMcap`] and [`LogError::NotALearningLog`] as [`Review::read`]; [`LogError::Write`]
+/// [`ReviewError::Io`] naming `out` when it exists already or cannot be written, or naming `file` when that cannot
+/// be read; [`ReviewError::NotMcap`] and [`ReviewError::NotALearningLog`] as [`Review::read`]; [`ReviewError::Write`]
 /// when the writer fails.
-pub fn recover(file: &Path, out: &Path) -> Result<Recovery, LogError> {
+pub fn recover(file: &Path, out: &Path) -> Result<Recovery, ReviewError> {
     let input = open_log(file)?;
     // `create_new`: an existing file (the input among them) is refused rather than replaced, atomically.
     let created = OpenOptions::new()
         .write(true)
         .create_new(true)
         .open(out)
-        .map_err(|error| LogError::io(out, error))?;
+        .map_err(|error| ReviewError::io(out, error))?;
     let copied = copy(file, input, created, out);
     if copied.is_err() {
         let _ = std::fs::remove_file(out);
@@ -152,8 +154,8 @@ pub fn recover(file: &Path, out: &Path) -> Result<Recovery, LogError> {
 }
 
 /// The recovery into `created` (the new file `out`) of the log `input` (at `file`).
-fn copy(file: &Path, input: File, created: File, out: &Path) -> Result<Recovery, LogError> {
-    let options = crate::write::write_options(concat!(
+fn copy(file: &Path, input: File, created: File, out: &Path) -> Result<Recovery, ReviewError> {
+    let options = write_options(concat!(
         "robot-client ",
         env!("CARGO_PKG_VERSION"),
         " review --recover (mcap 0.26)"
@@ -175,11 +177,11 @@ fn copy(file: &Path, input: File, created: File, out: &Path) -> Result<Recovery,
     let written = copy.writer.into_inner();
     written
         .into_inner()
-        .map_err(|error| LogError::io(out, error.into_error()))
+        .map_err(|error| ReviewError::io(out, error.into_error()))
         .and_then(|mut file| {
             file.flush()
                 .and_then(|()| file.sync_all())
-                .map_err(|error| LogError::io(out, error))
+                .map_err(|error| ReviewError::io(out, error))
         })?;
     Ok(Recovery {
         out: out.to_owned(),

@@ -11,8 +11,8 @@ use nalgebra::Point2;
 use robot_client::learning::MAX_RUN_TIME_S;
 use sim::Pose;
 
-use super::RunChoice;
-use crate::write::{GenerationMessage, RunMessage};
+use crate::choice::RunChoice;
+use robot_log::schema::{GenerationMessage, RunMessage};
 
 /// The poses logged during one scored run, from its start to its end time.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -80,7 +80,7 @@ struct BehaviourPaths {
     open: BTreeMap<(usize, usize), RunPath>,
     /// Once a generation closed: the last run of the best individual of the last one closed, if the log has it.
     closed: Option<Option<RunPath>>,
-    /// The best run so far (the last of the best, as [`super::Review::default_run`] picks it), with its fitness.
+    /// The best run so far (the last of the best, as [`Review::default_run`](crate::Review::default_run) picks it), with its fitness.
     best: Option<(f64, RunPath)>,
 }
 

@@ -13,19 +13,28 @@ const METRE_SCALE: f64 = 1e4;
 /// Quaternion components are logged to 1e-6 (a heading to about 2e-6 rad).
 const QUATERNION_SCALE: f64 = 1e6;
 
+/// A `foxglove.Vector3`: a position or translation in metres.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub(crate) struct Vector3 {
-    pub(crate) x: f64,
-    pub(crate) y: f64,
-    pub(crate) z: f64,
+pub struct Vector3 {
+    /// x, towards the opponent goal (m).
+    pub x: f64,
+    /// y, to the left (m).
+    pub y: f64,
+    /// z, up (m).
+    pub z: f64,
 }
 
+/// A `foxglove.Quaternion`: a rotation (on the pitch, about +z only).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub(crate) struct Quaternion {
-    pub(crate) x: f64,
-    pub(crate) y: f64,
-    pub(crate) z: f64,
-    pub(crate) w: f64,
+pub struct Quaternion {
+    /// The x component.
+    pub x: f64,
+    /// The y component.
+    pub y: f64,
+    /// The z component.
+    pub z: f64,
+    /// The w (scalar) component.
+    pub w: f64,
 }
 
 impl Quaternion {
@@ -41,15 +50,19 @@ impl Quaternion {
     }
 
     /// The rotation about +z this quaternion stands for, in radians.
-    pub(crate) fn to_yaw(self) -> f64 {
+    #[must_use]
+    pub fn to_yaw(self) -> f64 {
         2.0 * self.z.atan2(self.w)
     }
 }
 
+/// A `foxglove.Pose`: a position and an orientation, in metres.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub(crate) struct FoxglovePose {
-    pub(crate) position: Vector3,
-    pub(crate) orientation: Quaternion,
+pub struct FoxglovePose {
+    /// Where (m).
+    pub position: Vector3,
+    /// Which way.
+    pub orientation: Quaternion,
 }
 
 impl FoxglovePose {
@@ -70,7 +83,8 @@ impl FoxglovePose {
     }
 
     /// Back to the crate's units (mm, rad).
-    pub(crate) fn to_pose(self) -> Pose {
+    #[must_use]
+    pub fn to_pose(self) -> Pose {
         Pose::new(
             self.position.x * 1000.0,
             self.position.y * 1000.0,
@@ -79,25 +93,37 @@ impl FoxglovePose {
     }
 }
 
+/// A `foxglove.PoseInFrame`: what the monitor reported of the robot or the ball.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub(crate) struct PoseInFrame {
-    pub(crate) timestamp: Time,
-    pub(crate) frame_id: Cow<'static, str>,
-    pub(crate) pose: FoxglovePose,
+pub struct PoseInFrame {
+    /// When.
+    pub timestamp: Time,
+    /// The frame the pose is in (`world`).
+    pub frame_id: Cow<'static, str>,
+    /// The pose.
+    pub pose: FoxglovePose,
 }
 
+/// A `foxglove.FrameTransform`: where a frame (a robot, the ball) is in its parent (`world`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub(crate) struct FrameTransform<'a> {
-    pub(crate) timestamp: Time,
-    pub(crate) parent_frame_id: Cow<'a, str>,
-    pub(crate) child_frame_id: Cow<'a, str>,
-    pub(crate) translation: Vector3,
-    pub(crate) rotation: Quaternion,
+pub struct FrameTransform<'a> {
+    /// When.
+    pub timestamp: Time,
+    /// The parent frame (`world`).
+    pub parent_frame_id: Cow<'a, str>,
+    /// The frame placed (`robot_<id>`, `ball`).
+    pub child_frame_id: Cow<'a, str>,
+    /// Where the child is (m).
+    pub translation: Vector3,
+    /// Which way it faces.
+    pub rotation: Quaternion,
 }
 
+/// A `foxglove.FrameTransforms`: the frames of one control period.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub(crate) struct FrameTransforms {
-    pub(crate) transforms: Vec<FrameTransform<'static>>,
+pub struct FrameTransforms {
+    /// Every frame placed.
+    pub transforms: Vec<FrameTransform<'static>>,
 }
 
 /// A `foxglove.FrameTransforms` written from a borrowed list (the logger reuses one list every period).

@@ -1,0 +1,32 @@
+//! The live view: the learning served while it runs over the Foxglove WebSocket protocol
+//! (`foxglove.websocket.v1`), so that "Open connection → Foxglove WebSocket" in Foxglove or Lichtblick shows the
+//! pitch with the robot and the ball moving, the monitor's reports, the log and the fitness curves growing.
+//!
+//! The view is a second sink of the logger: `robot-log`'s [`McapLogger`](robot_log::write::McapLogger) encodes each
+//! message once, on the channels of [`Channel`](robot_log::channel::Channel), and hands it to the file and to the
+//! [`LiveFeed`] (through the writer's [`LiveSink`](robot_log::write::LiveSink)), so both carry the same topics and
+//! schemas and the layout in `crates/robot-log/foxglove/layout.json` works on either. The view depends on the log's
+//! channel list, never the log on the view. The learning never waits for a viewer: each viewer's queue is bounded
+//! in bytes and drops its oldest messages first, counting them, and the log says how many
+//! ([`LiveNews`](robot_log::write::LiveNews)).
+//!
+//! The server is our own, on `tokio-tungstenite`, rather than the official Foxglove SDK's (`foxglove` 0.30,
+//! `websocket` feature only), which was read and measured for this: its per-viewer queue drops the oldest messages
+//! too, but it keeps the count to itself (`SentLossy(dropped)` is never read; only a trace line every 30 s says
+//! a queue was full), so the log could not say what a viewer missed; it counts its queue in messages, not bytes;
+//! and it adds 30 crates to the build (`prost`, `sha2`, `flume`, `serde_with`, …) against 12 for
+//! `tokio-tungstenite` alone.
+
+mod config;
+mod error;
+mod feed;
+mod protocol;
+mod server;
+#[cfg(test)]
+mod sink_tests;
+
+pub use self::config::{DEFAULT_ADDRESS, LiveConfig};
+pub use self::error::LiveError;
+pub use self::feed::LiveFeed;
+pub use self::protocol::{SUBPROTOCOL, channel_id};
+pub use self::server::LiveServer;
