@@ -13,8 +13,10 @@
 mod choice;
 mod error;
 mod figures;
+mod item;
 mod options;
 mod paths;
+mod record_body;
 mod records;
 mod recover;
 mod review;

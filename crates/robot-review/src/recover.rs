@@ -16,8 +16,8 @@ use mcap::{Attachment, McapError, Writer};
 use robot_log::write::write_options;
 
 use crate::error::ReviewError;
+use crate::item::Item;
 use crate::paths::Keep;
-use crate::records::Item;
 use crate::review::{Review, open_log, read_log};
 
 /// What [`recover`] copied.

@@ -19,8 +19,9 @@ use sim::{Pitch, Pose};
 
 use crate::choice::RunChoice;
 use crate::error::ReviewError;
+use crate::item::{Ending, Item};
 use crate::paths::{Keep, PathKeeper, RunPath};
-use crate::records::{self, Ending, Item};
+use crate::records;
 
 /// How much of the file could be read.
 #[derive(Debug, Clone, PartialEq, Eq)]

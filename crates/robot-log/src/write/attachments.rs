@@ -8,7 +8,8 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use robot_client::layers::behaviour::LearnedBehaviour;
+use ga::GenerationStats;
+use robot_client::layers::behaviour::{Behaviours, LearnedBehaviour};
 use robot_client::learning::RunRecord;
 
 /// The media type of the JSON attachments.
@@ -100,7 +101,7 @@ pub struct PopulationAttachment {
 /// Gathers each behaviour's populations from its scored runs: the log is told each individual's chromosome and
 /// fitness with its last run, and a generation's close says the population is complete.
 #[derive(Debug, Default)]
-pub(crate) struct Populations {
+struct Populations {
     /// The generation under way of each behaviour: its number and the individuals told so far, by index.
     open: BTreeMap<&'static str, (usize, BTreeMap<usize, IndividualEntry>)>,
     /// The last closed generation of each behaviour whose every individual this log saw.
@@ -110,7 +111,7 @@ pub(crate) struct Populations {
 impl Populations {
     /// Takes a scored run: on an individual's last run (the one with the fitness the GA was told) it joins its
     /// generation.
-    pub(crate) fn run(&mut self, record: &RunRecord) {
+    fn run(&mut self, record: &RunRecord) {
         let Some(fitness) = record.individual_fitness else {
             return;
         };
@@ -134,12 +135,7 @@ impl Populations {
 
     /// A generation of `behaviour` closed with `population_size` individuals: it is kept when this log saw every
     /// one of them (a resumed learning's log may have joined it midway).
-    pub(crate) fn close(
-        &mut self,
-        behaviour: LearnedBehaviour,
-        generation: usize,
-        population_size: usize,
-    ) {
+    fn close(&mut self, behaviour: LearnedBehaviour, generation: usize, population_size: usize) {
         let Some((open, individuals)) = self.open.remove(behaviour.name()) else {
             return;
         };
@@ -157,8 +153,110 @@ impl Populations {
     }
 
     /// The last complete closed generation of `behaviour`.
-    pub(crate) fn last(&self, behaviour: LearnedBehaviour) -> Option<&PopulationAttachment> {
+    fn last(&self, behaviour: LearnedBehaviour) -> Option<&PopulationAttachment> {
         self.closed.get(behaviour.name())
+    }
+}
+
+/// One attachment to write: its name, media type and bytes.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(super) struct Attached {
+    /// Its name (`ball_chasing/gen-003.json`).
+    pub(super) name: String,
+    /// Its media type.
+    pub(super) media_type: &'static str,
+    /// Its bytes.
+    pub(super) data: Vec<u8>,
+}
+
+/// What the log attaches, gathered as the learning goes: the behaviour definitions that turn a chromosome into
+/// a controller, each behaviour's populations, and each behaviour's last closed generation with its best.
+/// `Err` in what it hands back is a warning for the log: a controller the definitions cannot make.
+#[derive(Debug, Default)]
+pub(super) struct Attachments {
+    /// The behaviour definitions of the learning (from its configuration, told with the first session).
+    behaviours: Option<Behaviours>,
+    /// Each behaviour's populations, gathered from its runs for the population attachment.
+    populations: Populations,
+    /// Each behaviour's last closed generation: its number and best chromosome (the final FLL's controller).
+    last_best: BTreeMap<&'static str, (usize, Vec<usize>)>,
+}
+
+impl Attachments {
+    /// The definitions that make the controllers attached (none: no controller is attached).
+    pub(super) fn set_behaviours(&mut self, behaviours: Option<Behaviours>) {
+        self.behaviours = behaviours;
+    }
+
+    /// Takes a scored run, for the populations.
+    pub(super) fn run(&mut self, record: &RunRecord) {
+        self.populations.run(record);
+    }
+
+    /// The controller of `behaviour` that `genes` make; `None` without definitions.
+    fn controller(
+        &self,
+        behaviour: LearnedBehaviour,
+        genes: &[usize],
+    ) -> Option<Result<fuzzy::Controller, String>> {
+        let made = self.behaviours.as_ref()?.controller(behaviour, genes);
+        Some(made.map_err(|error| format!("no controller attached for {behaviour}: {error}")))
+    }
+
+    /// A generation of `behaviour` closed (of `population_size` individuals, if the learning said): its best
+    /// controller to attach, and the generation kept for the end.
+    pub(super) fn generation(
+        &mut self,
+        behaviour: LearnedBehaviour,
+        stats: &GenerationStats,
+        population_size: Option<usize>,
+    ) -> Option<Result<Attached, String>> {
+        let genes = stats.best_chromosome.genes();
+        let best = self.controller(behaviour, genes).map(|made| {
+            made.map(|controller| Attached {
+                name: generation_best_name(behaviour, stats.generation),
+                media_type: JSON_MEDIA_TYPE,
+                data: controller.to_json_pretty().into_bytes(),
+            })
+        });
+        if let Some(population_size) = population_size {
+            self.populations
+                .close(behaviour, stats.generation, population_size);
+        }
+        self.last_best
+            .insert(behaviour.name(), (stats.generation, genes.to_vec()));
+        best
+    }
+
+    /// The attachments of the learning's end, in order: per behaviour, its last complete population and its last
+    /// generation's best as FLL.
+    pub(super) fn at_the_end(&self) -> Vec<Result<Attached, String>> {
+        let mut attached = Vec::new();
+        for behaviour in LearnedBehaviour::ALL {
+            if let Some(population) = self.populations.last(behaviour) {
+                let text = serde_json::to_string_pretty(population).unwrap_or_default();
+                attached.push(Ok(Attached {
+                    name: population_name(behaviour),
+                    media_type: JSON_MEDIA_TYPE,
+                    data: text.into_bytes(),
+                }));
+            }
+            let Some((generation, genes)) = self.last_best.get(behaviour.name()) else {
+                continue;
+            };
+            if let Some(made) = self.controller(behaviour, genes) {
+                attached.push(made.map(|controller| {
+                    Attached {
+                        name: best_fll_name(behaviour),
+                        media_type: FLL_MEDIA_TYPE,
+                        data: controller
+                            .to_fll(&format!("{}_gen_{generation:03}", behaviour.name()))
+                            .into_bytes(),
+                    }
+                }));
+            }
+        }
+        attached
     }
 }
 

@@ -6,7 +6,6 @@
 //! and so are the messages' own `timestamp` fields. Chunks are closed after every scored run and every
 //! generation, so a client killed mid-run leaves a file readable up to its last run.
 
-use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::{BufWriter, Seek, Write};
 use std::path::Path;
@@ -15,12 +14,9 @@ use std::sync::Arc;
 use ga::GenerationStats;
 use protocol::SessionFacts;
 use serde::Serialize;
-use sim::{Pitch, Pose, RobotId, WorldEvent};
+use sim::{Pitch, Pose, RobotId};
 
-use super::attachments::{
-    FLL_MEDIA_TYPE, JSON_MEDIA_TYPE, Populations, Provenance, best_fll_name, generation_best_name,
-    population_name,
-};
+use super::attachments::{Attached, Attachments, Provenance};
 use super::detail::LogDetail;
 use super::frames::{period_frames, pose_message};
 use super::json::Json;
@@ -29,6 +25,7 @@ use super::mcap_file::McapFile;
 use super::metadata::{LEARNING_METADATA, LIVE_METADATA, learning_fields, live_fields};
 use super::scene::{body_entities, pitch_entities};
 use super::truth_keeper::{TRUTH_GAP_METADATA, TruthKeeper, TruthNote};
+use super::words;
 use crate::channel::Channel;
 use crate::error::LogError;
 use crate::schema::{
@@ -111,13 +108,8 @@ pub struct McapLogger<W: Write + Seek, G> {
     transforms: Vec<FrameTransform<'static>>,
     /// Where the binary came from, for the metadata.
     provenance: Provenance,
-    /// The behaviour definitions of the learning (from its configuration, told with the first session): they
-    /// turn a generation's best chromosome into the controller attached.
-    behaviours: Option<Behaviours>,
-    /// Each behaviour's populations, gathered from its runs for the population attachment.
-    populations: Populations,
-    /// Each behaviour's last closed generation: its number and best chromosome (the final FLL's controller).
-    last_best: BTreeMap<&'static str, (usize, Vec<usize>)>,
+    /// What the log attaches: each generation's best, the last population, the final FLL.
+    attachments: Attachments,
     /// What the truth keeper has to say, reused every period.
     notes: Vec<TruthNote>,
 }
@@ -178,9 +170,7 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
             buffer: Vec::with_capacity(4096),
             transforms: Vec::new(),
             provenance: Provenance::default(),
-            behaviours: None,
-            populations: Populations::default(),
-            last_best: BTreeMap::new(),
+            attachments: Attachments::default(),
             notes: Vec::new(),
         }
     }
@@ -325,55 +315,14 @@ impl<W: Write + Seek, G: GroundTruth> McapLogger<W, G> {
         );
     }
 
-    /// The controller of `behaviour` that `genes` make, or `None` (with a warning in the log) when the
-    /// definitions cannot make it.
-    fn controller(
-        &mut self,
-        time_ns: u64,
-        behaviour: LearnedBehaviour,
-        genes: &[usize],
-    ) -> Option<fuzzy::Controller> {
-        let made = self.behaviours.as_ref()?.controller(behaviour, genes);
-        match made {
-            Ok(controller) => Some(controller),
-            Err(error) => {
-                self.log(
-                    time_ns,
-                    LogLevel::Warning,
-                    "attachments",
-                    format!("no controller attached for {behaviour}: {error}"),
-                );
-                None
+    /// Writes an attachment at log time `time_ns`, or the warning that stands for it.
+    fn attach(&mut self, time_ns: u64, attached: Result<Attached, String>) {
+        match attached {
+            Ok(attached) => {
+                self.file
+                    .attach(time_ns, attached.name, attached.media_type, &attached.data);
             }
-        }
-    }
-
-    /// Writes the attachments of the learning's end: per behaviour, its last complete population and its last
-    /// generation's best as FLL.
-    fn attach_final(&mut self) {
-        let time_ns = self.time_ns;
-        for behaviour in LearnedBehaviour::ALL {
-            if let Some(population) = self.populations.last(behaviour) {
-                let text = serde_json::to_string_pretty(population).unwrap_or_default();
-                self.file.attach(
-                    time_ns,
-                    population_name(behaviour),
-                    JSON_MEDIA_TYPE,
-                    text.as_bytes(),
-                );
-            }
-            let Some((generation, genes)) = self.last_best.get(behaviour.name()).cloned() else {
-                continue;
-            };
-            if let Some(controller) = self.controller(time_ns, behaviour, &genes) {
-                let fll = controller.to_fll(&format!("{}_gen_{generation:03}", behaviour.name()));
-                self.file.attach(
-                    time_ns,
-                    best_fll_name(behaviour),
-                    FLL_MEDIA_TYPE,
-                    fll.as_bytes(),
-                );
-            }
+            Err(warning) => self.log(time_ns, LogLevel::Warning, "attachments", warning),
         }
     }
 
@@ -405,13 +354,14 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
         let world_ns = facts.step * facts.control_period_ns;
         if self.sessions == 1 {
             let time_ns = world_ns;
-            self.behaviours = match Behaviours::from_file(config.behaviours.clone()) {
+            let behaviours = match Behaviours::from_file(config.behaviours.clone()) {
                 Ok(behaviours) => Some(behaviours),
                 Err(error) => {
                     tracing::warn!(%error, "the MCAP log attaches no controller");
                     None
                 }
             };
+            self.attachments.set_behaviours(behaviours);
             self.time_ns = self.time_ns.max(time_ns);
             let fields = learning_fields(facts, config, self.detail, &self.provenance);
             self.file.metadata(LEARNING_METADATA, fields);
@@ -503,20 +453,7 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
     }
 
     fn on_transition(&mut self, record: &TransitionRecord) {
-        let ended = record.run_ended.map_or_else(String::new, |end| {
-            format!(
-                " (run ended: {})",
-                serde_json::to_value(end)
-                    .ok()
-                    .and_then(|v| v.as_str().map(str::to_owned))
-                    .unwrap_or_default()
-            )
-        });
-        let message = format!(
-            "{} → {}{ended}",
-            record.from.behaviour(),
-            record.to.behaviour()
-        );
+        let message = words::transition(record);
         self.log(
             record.time_ns + self.offset_ns,
             LogLevel::Info,
@@ -526,13 +463,7 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
     }
 
     fn on_event(&mut self, event: &TimedEvent) {
-        let message = match &event.event {
-            WorldEvent::BallReturned { from, to } => format!(
-                "the referee returned the ball from ({:.0}, {:.0}) mm to ({:.0}, {:.0}) mm",
-                from.x, from.y, to.x, to.y
-            ),
-            WorldEvent::RobotBumped { robot } => format!("robot {robot} bumped into something"),
-        };
+        let message = words::event(&event.event);
         self.log(
             event.time_ns + self.offset_ns,
             LogLevel::Info,
@@ -552,36 +483,19 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
         message.timestamp = Time::from_ns(time_ns);
         self.time_ns = self.time_ns.max(time_ns);
         self.write(Channel::Run, time_ns, &message);
-        self.populations.run(record);
-        let f = &record.fitness;
-        let text = format!(
-            "{} generation {} individual {}: fitness {:.3} = {:.3} × {:.3} × {:.3} ({})",
-            record.behaviour,
-            record.generation,
-            record.individual,
-            f.value,
-            f.distance_factor,
-            f.angle_factor,
-            f.time_factor,
-            message.end
-        );
+        self.attachments.run(record);
+        let text = words::run(record, &message.end);
         self.log(time_ns, LogLevel::Info, "learning", text);
         self.report_live(time_ns);
         self.file.flush();
     }
 
     fn on_discarded_run(&mut self, record: &DiscardedRun) {
-        let which = record
-            .behaviour
-            .map_or_else(|| "a run".to_owned(), |b| format!("a {b} run"));
         self.log(
             record.time_ns + self.offset_ns,
             LogLevel::Warning,
             "learning",
-            format!(
-                "{which} was discarded and will be run again: {}",
-                record.reason
-            ),
+            words::discarded(record),
         );
     }
 
@@ -589,30 +503,19 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
         let time_ns = self.time_ns;
         // The best controller is attached before the generation's message, and both are flushed as it closes:
         // a log that says a generation closed holds its controller, even if the learning is killed later.
-        let genes = stats.best_chromosome.genes();
-        if let Some(controller) = self.controller(time_ns, behaviour, genes) {
-            self.file.attach(
-                time_ns,
-                generation_best_name(behaviour, stats.generation),
-                JSON_MEDIA_TYPE,
-                controller.to_json_pretty().as_bytes(),
-            );
+        let population_size = self.numbering.map(|numbering| numbering.population_size);
+        if let Some(best) = self
+            .attachments
+            .generation(behaviour, stats, population_size)
+        {
+            self.attach(time_ns, best);
         }
-        if let Some(numbering) = self.numbering {
-            self.populations
-                .close(behaviour, stats.generation, numbering.population_size);
-        }
-        self.last_best
-            .insert(behaviour.name(), (stats.generation, genes.to_vec()));
         self.write(
             Channel::Generation,
             time_ns,
             &GenerationMessage::new(behaviour, stats, time_ns),
         );
-        let text = format!(
-            "{behaviour} generation {} closed: mean {:.3}, std {:.3}, min {:.3}, max {:.3}",
-            stats.generation, stats.mean, stats.std_dev, stats.min, stats.max
-        );
+        let text = words::generation(behaviour, stats);
         self.log(time_ns, LogLevel::Info, "learning", text);
         self.report_live(time_ns);
         self.file.flush();
@@ -625,19 +528,7 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
         let mut message = RefitMessage::new(record, record.fitted.model.control_period_ns);
         message.timestamp = Time::from_ns(time_ns);
         self.write(Channel::Refit, time_ns, &message);
-        let text = format!(
-            "{} learned in the motion model fitted from {} windows: {:.1} % of the model's starts reached, {} model \
-             runs{}",
-            record.behaviour,
-            record.fitted.windows,
-            100.0 * record.outcome.score.success_rate(),
-            record.outcome.runs,
-            if record.challenger {
-                "; a challenger to try on-line"
-            } else {
-                ""
-            }
-        );
+        let text = words::refit(record);
         self.log(time_ns, LogLevel::Info, "learning", text);
         self.file.flush();
     }
@@ -646,23 +537,16 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
         let time_ns = self
             .time_ns
             .max((summary.simulated_time_s * 1e9).round() as u64);
-        let text = format!(
-            "learning {}: {} runs scored, {} discarded",
-            if summary.finished {
-                "finished"
-            } else {
-                "stopped"
-            },
-            summary.runs_scored,
-            summary.runs_discarded
-        );
+        let text = words::finish(summary);
         self.log(time_ns, LogLevel::Info, "learning", text);
         self.truth.close_gap(None, self.time_ns, &mut self.notes);
         self.write_truth_notes();
         self.report_live(time_ns);
         self.write_live_totals();
         self.time_ns = time_ns;
-        self.attach_final();
+        for attached in self.attachments.at_the_end() {
+            self.attach(time_ns, attached);
+        }
         self.file.close();
     }
 }

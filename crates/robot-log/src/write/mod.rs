@@ -15,6 +15,7 @@ mod metadata;
 mod scene;
 mod threaded;
 mod truth_keeper;
+mod words;
 
 pub use self::attachments::{
     FLL_MEDIA_TYPE, IndividualEntry, JSON_MEDIA_TYPE, PopulationAttachment, Provenance,
