@@ -23,16 +23,22 @@ def main(path: str) -> int:
         stats = summary.statistics
         assert stats is not None, "no statistics record"
         assert summary.chunk_indexes, "no chunk index"
-        assert set(summary.channels) == set(stats.channel_message_counts), "a channel without a count"
+        # Every count names a channel; a channel nothing was written on has none (the paper's GA writes no
+        # /learning/refit), but every channel a message came on must have one, and it must be right.
+        assert set(stats.channel_message_counts) <= set(summary.channels), "a count of no channel"
+        seen: dict[int, int] = {}
         last = 0
         count = 0
         for schema, channel, message in reader.iter_messages(log_time_order=False):
+            seen[channel.id] = seen.get(channel.id, 0) + 1
             assert schema is not None and schema.encoding == "jsonschema", channel.topic
             assert channel.message_encoding == "json", channel.topic
             assert message.log_time >= stats.message_start_time and message.log_time <= stats.message_end_time
             count += 1
             last = max(last, message.log_time)
         assert count == stats.message_count, (count, stats.message_count)
+        counted = {ident: n for ident, n in stats.channel_message_counts.items() if n > 0}
+        assert seen == counted, ("the channels' counts", seen, counted)
         metadata = list(reader.iter_metadata())
         assert [m.name for m in metadata] == ["learning"], metadata
         attachments = list(reader.iter_attachments())
