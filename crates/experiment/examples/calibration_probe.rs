@@ -16,7 +16,7 @@ use rand_chacha::ChaCha8Rng;
 use robot_client::app::ModelRuns;
 use robot_client::calibration::ModelSearch;
 use robot_client::calibration::{WindowRecorder, fit_motion};
-use robot_client::learning::CalibratedConfig;
+use robot_client::learning::{CalibratedConfig, MODEL_SUBSTEPS};
 use robot_client::{Behaviours, LearnedBehaviour, LearningConfig};
 use sim::{RobotId, WalkingCommand, World, WorldConfig};
 
@@ -222,7 +222,7 @@ fn nominal_study(seeds: u64) -> anyhow::Result<()> {
     let truth = WorldConfig::default();
     // The learner's own simulator of an exactly fitted dog: the nominal world with one physics step per period.
     let mut world = truth.clone();
-    world.timing.substeps = 1;
+    world.timing.substeps = MODEL_SUBSTEPS;
     let config = LearningConfig::default();
     let calibrated = CalibratedConfig::default();
     let behaviours = Behaviours::paper_default();
@@ -323,27 +323,10 @@ fn nominal_study(seeds: u64) -> anyhow::Result<()> {
         let p = experiment::MannWhitney::test(&found, &hand).map_or(f64::NAN, |t| t.p_two_sided);
         println!(
             "| {behaviour} | {} | {} | {p:.3} | {:.0} (median) |",
-            median_range(&found),
-            median_range(&hand),
-            median(&runs)
+            experiment::median_range(&found),
+            experiment::median_range(&hand),
+            experiment::median(&runs)
         );
     }
     Ok(())
-}
-
-fn median(values: &[f64]) -> f64 {
-    let mut sorted = values.to_vec();
-    sorted.sort_by(f64::total_cmp);
-    let n = sorted.len();
-    if n % 2 == 1 {
-        sorted[n / 2]
-    } else {
-        0.5 * (sorted[n / 2 - 1] + sorted[n / 2])
-    }
-}
-
-fn median_range(values: &[f64]) -> String {
-    let min = values.iter().copied().fold(f64::INFINITY, f64::min);
-    let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    format!("{:.1} % ({min:.1}–{max:.1})", median(values))
 }

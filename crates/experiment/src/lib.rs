@@ -44,6 +44,7 @@ pub use self::outcome::{BehaviourOutcome, ExperimentResults, RunEnds, SeedOutcom
 pub use self::plan::{
     Collected, JOBS_DIR, Job, JobRun, MISSING_FILE, PLAN_FILE, Plan, Report, job_ranges,
 };
+pub use self::report::{median, median_range};
 pub use self::run::run_experiment;
 pub use self::tasks::Tasks;
 pub use self::worker::WorkerSummary;

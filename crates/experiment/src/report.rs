@@ -444,6 +444,13 @@ impl ExperimentResults {
     }
 }
 
+/// A table cell of percentages over seeds: `median % (min–max)`, one decimal each.
+#[must_use]
+pub fn median_range(values: &[f64]) -> String {
+    let (low, high) = range(values);
+    format!("{:.1} % ({low:.1}–{high:.1})", median(values))
+}
+
 /// The smallest and the largest of `values` (∞ and −∞ when there are none).
 pub(crate) fn range(values: &[f64]) -> (f64, f64) {
     values
@@ -453,7 +460,9 @@ pub(crate) fn range(values: &[f64]) -> (f64, f64) {
         })
 }
 
-pub(crate) fn median(values: &[f64]) -> f64 {
+/// The median of `values` (NaN when there are none).
+#[must_use]
+pub fn median(values: &[f64]) -> f64 {
     let mut sorted = values.to_vec();
     sorted.sort_by(f64::total_cmp);
     match sorted.len() {

@@ -220,8 +220,8 @@ fn parse_test_starts(text: &str) -> Result<usize, String> {
     Ok(starts)
 }
 
-/// Tests the last controller of each learned behaviour from `starts` seeded random starts in `world` and prints
-/// the tally: what `robot-client test CONTROLLER --runs N` would show, on both cores.
+/// Tests the last controller of each learned behaviour from `starts` seeded random starts in `world` (starts of its
+/// own, position-reaching's targets in turn, on both cores: the calibration experiment's test) and prints the tally.
 fn test_learned(outcome: &LearnOutcome, world: &WorldConfig, starts: usize) -> Result<()> {
     let config = &outcome.config;
     let behaviours = config.validate()?;

@@ -14,6 +14,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use robot_client::app::ModelRuns;
 use robot_client::calibration::ModelSearch;
 use robot_client::layers::behaviour::hand_written_consequents;
+use robot_client::learning::MODEL_SUBSTEPS;
 use robot_client::{Behaviours, LearnedBehaviour, LearningConfig};
 use sim::WorldConfig;
 
@@ -29,7 +30,7 @@ fn bench(c: &mut Criterion) {
         threads: 1,
     };
     let mut model = world.clone();
-    model.timing.substeps = 1;
+    model.timing.substeps = MODEL_SUBSTEPS;
     for (name, world) in [("model_world", &model), ("five_substeps", &world)] {
         let mut group = c.benchmark_group(format!("in_model/16_runs_one_thread/{name}"));
         group

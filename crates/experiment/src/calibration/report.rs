@@ -15,7 +15,7 @@ use super::run::{CalibrationOutcome, CheckpointTest};
 use crate::error::ExperimentError;
 use crate::figures::figure_error;
 use crate::mann_whitney::MannWhitney;
-use crate::report::{median, range};
+use crate::report::{median, median_range, range};
 
 /// The outcomes of a calibration experiment, with what is needed to report them.
 #[derive(Debug, Clone)]
@@ -132,10 +132,7 @@ impl CalibrationResults {
                 "| on-line runs per behaviour | ball-chasing | position-reaching |"
             );
             let _ = writeln!(md, "|---|---|---|");
-            let cell = |values: &[f64]| {
-                let (low, high) = range(values);
-                format!("{:.1} % ({low:.1}–{high:.1})", median(values))
-            };
+            let cell = median_range;
             for &runs in &self.checkpoints {
                 let chase = self.successes(
                     world,

@@ -180,9 +180,14 @@ impl CalibrationState {
     }
 }
 
+/// Physics steps per control period in the robot's own model world: one is enough for a walk of ~14 mm a period
+/// (the fit knows the motion only per period anyway), and costs a fifth of the monitor's five.
+pub const MODEL_SUBSTEPS: u32 = 1;
+
 /// The robot's own simulator as the calibrated learning sees it: the nominal world, on the monitor's pitch and
-/// control period, with the fitted motion model and the monitor noise the fit found. Nothing in it comes from the
-/// world the robot walks in but what the monitor's session says and what the robot saw.
+/// control period, with the fitted motion model and the monitor noise the fit found, and [`MODEL_SUBSTEPS`] physics
+/// steps a period. Nothing in it comes from the world the robot walks in but what the monitor's session says and
+/// what the robot saw.
 #[must_use]
 pub fn model_world(session: &SessionFacts, fitted: &FittedMotion) -> WorldConfig {
     let mut world = WorldConfig {
@@ -190,9 +195,7 @@ pub fn model_world(session: &SessionFacts, fitted: &FittedMotion) -> WorldConfig
         ..WorldConfig::default()
     };
     world.timing.control_period_ns = session.control_period_ns;
-    // The model is the robot's own: one physics step per control period is enough for a walk of ~14 mm a period
-    // (the fit knows the motion only per period anyway), and costs a fifth of the monitor's five.
-    world.timing.substeps = 1;
+    world.timing.substeps = MODEL_SUBSTEPS;
     world.motion = fitted.model.clone();
     world.motion.control_period_ns = session.control_period_ns;
     if fitted.windows > 0 {
@@ -322,7 +325,8 @@ mod tests {
         assert_eq!(world.pitch, pitch);
         assert_eq!(world.timing.control_period_ns, 200_000_000);
         assert_eq!(world.motion.control_period_ns, 200_000_000);
-        assert_eq!(world.timing.substeps, 1);
+        assert_eq!(world.timing.substeps, MODEL_SUBSTEPS);
+        assert_eq!(MODEL_SUBSTEPS, 1);
         assert_eq!(world.motion.move_forward.forward.mean, 17.5);
     }
 }

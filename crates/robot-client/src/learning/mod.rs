@@ -19,7 +19,7 @@ mod summary;
 mod time_budget;
 
 pub use self::calibrated::{
-    CalibratedBehaviour, CalibrationState, RefitRecord, Tally, model_world,
+    CalibratedBehaviour, CalibrationState, MODEL_SUBSTEPS, RefitRecord, Tally, model_world,
 };
 pub use self::checkpoint::Checkpoint;
 pub use self::config::{
