@@ -13,7 +13,7 @@ use sim::WorldConfig;
 use crate::util::{link, server_config, start_server, temporary_dir};
 
 /// A short calibrated learning of position-reaching: a walk of 10 periods per command, refits after the first
-/// and second generations, searches from 4 starts.
+/// and second generations (the second with the last search's starts), searches from 4 starts.
 fn calibrated(seed: u64) -> LearningConfig {
     let search = |first_seed| ModelSearch {
         starts: 4,
@@ -37,6 +37,7 @@ fn calibrated(seed: u64) -> LearningConfig {
             refits: vec![1, 2],
             first_search: search(5_000_000),
             search: search(6_000_000),
+            last_search: search(7_000_000),
             validation_starts: 4,
         }),
         ..LearningConfig::default()

@@ -1,13 +1,22 @@
-//! Finds the commit the binary is built from, for the MCAP log's provenance: `git describe --always --dirty
-//! --abbrev=40` (the full hash, `-dirty` when the work tree had changes), passed as `ROBOT_CLIENT_COMMIT`;
-//! `unknown` without git or outside a checkout. It reruns when HEAD moves (a checkout or a commit), when the
-//! branch it names moves, and when the index changes (staging or committing).
+//! Finds the commit the binary is built from, for the MCAP log's provenance and `--version`: `git describe
+//! --always --abbrev=40` (the full hash), with `-dirty` when a tracked file differs from HEAD, passed as
+//! `ROBOT_CLIENT_COMMIT`; `unknown` without git or outside a checkout. It reruns when HEAD moves (a checkout or a
+//! commit), when the branch it names moves, and when the index changes (staging or committing).
+//!
+//! Git runs with `--no-optional-locks`, and the dirty check is `status`, not `describe --dirty`: `describe
+//! --dirty` refreshes and rewrites the index it is watched by, so the build after a fresh clone's first one ran
+//! this script again and relinked the binary.
 
 use std::process::Command;
 
-/// The trimmed output of `git ARGS` in the crate's directory, `None` when git is missing or fails.
+/// The trimmed output of `git ARGS` in the crate's directory, `None` when git is missing, fails or prints
+/// nothing. Git writes nothing: no index refresh.
 fn git(args: &[&str]) -> Option<String> {
-    let output = Command::new("git").args(args).output().ok()?;
+    let output = Command::new("git")
+        .arg("--no-optional-locks")
+        .args(args)
+        .output()
+        .ok()?;
     if !output.status.success() {
         return None;
     }
@@ -17,8 +26,13 @@ fn git(args: &[&str]) -> Option<String> {
 }
 
 fn main() {
-    let commit = git(&["describe", "--always", "--dirty", "--abbrev=40"])
-        .unwrap_or_else(|| "unknown".to_owned());
+    let commit = match git(&["describe", "--always", "--abbrev=40"]) {
+        Some(commit) if git(&["status", "--porcelain", "--untracked-files=no"]).is_some() => {
+            format!("{commit}-dirty")
+        }
+        Some(commit) => commit,
+        None => "unknown".to_owned(),
+    };
     println!("cargo:rustc-env=ROBOT_CLIENT_COMMIT={commit}");
     // `--git-path` resolves the files inside a worktree's or the common git directory alike.
     let mut watched = vec![

@@ -2,7 +2,8 @@
 //! world against the hand-written FLC.
 //!
 //! cargo run --release -p experiment --example calibration_probe -- fit worlds/real-robot.json 3000
-//! cargo run --release -p experiment --example calibration_probe -- search WORLD BEHAVIOUR INIT STARTS SEED
+//! cargo run --release -p experiment --example calibration_probe -- search WORLD BEHAVIOUR INIT STARTS SEED [TRUE_WORLD]
+//! (INIT: `hand`, `random`, or a controller file)
 //! cargo run --release -p experiment --example calibration_probe -- nominal-study SEEDS
 //!
 //! `nominal-study` is the in-model learner alone in the nominal world (its model exact), as the calibrated learning
@@ -124,6 +125,11 @@ fn search(args: &[String]) -> anyhow::Result<()> {
     let genes = behaviours.template(behaviour).rule_count();
     let initial: Vec<usize> = match args[2].as_str() {
         "hand" => hand.clone(),
+        path if path.ends_with(".json") => {
+            fuzzy::Controller::from_json(&std::fs::read_to_string(path)?)?
+                .consequents()
+                .to_vec()
+        }
         _ => {
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             (0..genes).map(|_| rng.random_range(0..6)).collect()
@@ -155,7 +161,7 @@ fn search(args: &[String]) -> anyhow::Result<()> {
     let search = ModelSearch {
         starts,
         first_seed: 5_000_000 + seed * 10_000,
-        max_sweeps: 4,
+        max_sweeps: std::env::var("PROBE_SWEEPS").map_or(Ok(4), |s| s.parse())?,
         threads: 2,
     };
     let outcome = ModelRuns {
@@ -178,6 +184,29 @@ fn search(args: &[String]) -> anyhow::Result<()> {
         tested.mean_fitness(),
         outcome.genes
     );
+    if let Some(truth) = args.get(5) {
+        let truth = load(truth)?;
+        let truth_search = ModelSearch {
+            starts: 1000,
+            ..test_search
+        };
+        let in_truth = ModelRuns {
+            world: &truth,
+            search: &truth_search,
+            ..test_runs
+        };
+        let (init, found, written) = (
+            in_truth.score(&initial)?,
+            in_truth.score(&outcome.genes)?,
+            in_truth.score(&hand)?,
+        );
+        println!(
+            "in the true world from 1000 starts: initial {:.1} % found {:.1} % hand-written {:.1} %",
+            100.0 * init.success_rate(),
+            100.0 * found.success_rate(),
+            100.0 * written.success_rate()
+        );
+    }
     Ok(())
 }
 
@@ -215,8 +244,8 @@ fn eval(world: &str, controller: &str, starts: usize) -> anyhow::Result<()> {
 /// The in-model learner in the nominal world over `seeds` seeds, as the calibrated learning runs it with an exact
 /// model (the nominal world with the model world's one physics step per period): the first search (30 starts, up
 /// to 4 sweeps) from a random chromosome, then the four refits' searches
-/// (100 starts of their own, up to 2 sweeps), each find kept only if it also beats the kept controller from 200
-/// held-out starts. The kept controller and the hand-written FLC are tested from the same 1 000 starts per seed.
+/// (100 starts of their own, the last 400, up to 2 sweeps), each find kept only if it also beats the kept
+/// controller from as many held-out starts, at least 200. The kept controller and the hand-written FLC are tested from the same 1 000 starts per seed.
 /// Prints a markdown table per seed, the medians and the Mann–Whitney test.
 fn nominal_study(seeds: u64) -> anyhow::Result<()> {
     let truth = WorldConfig::default();
@@ -259,8 +288,14 @@ fn nominal_study(seeds: u64) -> anyhow::Result<()> {
             .search(&initial)?;
             let mut kept = first.genes;
             let mut model_runs = first.runs;
-            for k in 1..=calibrated.refits.len() as u64 {
-                let search = own(&calibrated.search, k);
+            let refits = calibrated.refits.len() as u64;
+            for k in 1..=refits {
+                let last = if k == refits {
+                    &calibrated.last_search
+                } else {
+                    &calibrated.search
+                };
+                let search = own(last, k);
                 let found = ModelRuns {
                     search: &search,
                     ..base
@@ -271,7 +306,7 @@ fn nominal_study(seeds: u64) -> anyhow::Result<()> {
                     continue;
                 }
                 let held_out = ModelSearch {
-                    starts: calibrated.validation_starts,
+                    starts: calibrated.validation_starts.max(search.starts),
                     first_seed: calibrated.search.first_seed
                         + 50_000_000
                         + 10_000_000 * seed

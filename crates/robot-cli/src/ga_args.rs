@@ -45,6 +45,26 @@ pub(crate) struct GaArgs {
 }
 
 impl GaArgs {
+    /// The flags given (by their names), for `learn --resume`, which continues with the checkpointed settings
+    /// and so refuses them.
+    pub(crate) fn given(&self) -> Vec<&'static str> {
+        [
+            ("--generations", self.generations.is_some()),
+            ("--runs-per-individual", self.runs_per_individual.is_some()),
+            ("--population", self.population.is_some()),
+            ("--crossover", self.crossover.is_some()),
+            ("--mutation", self.mutation.is_some()),
+            ("--elite", self.elite.is_some()),
+            ("--mutation-scheme", self.mutation_scheme.is_some()),
+            ("--episode-starts", self.episode_starts.is_some()),
+            ("--max-run-time", self.max_run_time.is_some()),
+            ("--evaluation", self.evaluation.is_some()),
+        ]
+        .into_iter()
+        .filter_map(|(name, given)| given.then_some(name))
+        .collect()
+    }
+
     /// `config` with the flags given applied to it.
     pub(crate) fn apply(&self, config: LearningConfig) -> LearningConfig {
         LearningConfig {

@@ -72,14 +72,19 @@ pub(crate) struct LearnArgs {
     #[command(flatten)]
     monitor: MonitorArgs,
     /// The client's seed (GA populations, episodic placement).
-    #[arg(long, default_value_t = 2003, value_name = "N")]
+    #[arg(
+        long,
+        default_value_t = 2003,
+        value_name = "N",
+        conflicts_with = "resume"
+    )]
     seed: u64,
     #[command(flatten)]
     ga: GaArgs,
     /// How the controllers are chosen: `calibrated`, the robot fits its own motion model from the monitor's frames,
     /// learns in that model, and deploys what it learned when its on-line runs do not score worse
     /// (docs/calibration.md); or `ga`, the paper's GA exactly (every run evaluates an individual).
-    #[arg(long, value_enum, default_value_t = MethodArg::Calibrated)]
+    #[arg(long, value_enum, default_value_t = MethodArg::Calibrated, conflicts_with = "resume")]
     method: MethodArg,
     /// At the end, test each learned controller from N seeded random starts in the learning's world (the embedded
     /// or in-process one; a `--monitor`'s world is not known to the client) and print how often it reached its
@@ -87,22 +92,28 @@ pub(crate) struct LearnArgs {
     #[arg(long, default_value_t = 1000, value_name = "N", value_parser = parse_test_starts)]
     test_starts: usize,
     /// How runs follow one another.
-    #[arg(long, value_enum, default_value_t = ScheduleArg::Alternating)]
+    #[arg(long, value_enum, default_value_t = ScheduleArg::Alternating, conflicts_with = "resume")]
     schedule: ScheduleArg,
     /// The behaviour learned by the `alone` schedule (ball-chasing or position-reaching); with `episodic`, learn
     /// only this one instead of both.
-    #[arg(long, value_name = "BEHAVIOUR")]
+    #[arg(long, value_name = "BEHAVIOUR", conflicts_with = "resume")]
     behaviour: Option<LearnedBehaviour>,
     /// A position-reaching target X,Y in mm (repeat for several, visited in turn; default four points spread
     /// over the pitch).
-    #[arg(long = "target", value_name = "X,Y", value_parser = parse_point, allow_hyphen_values = true)]
+    #[arg(
+        long = "target",
+        value_name = "X,Y",
+        value_parser = parse_point,
+        allow_hyphen_values = true,
+        conflicts_with = "resume"
+    )]
     targets: Vec<Point2<f64>>,
     /// How often a missed detection at the end of a run is asked again before the run is redone.
-    #[arg(long, default_value_t = 5, value_name = "N")]
+    #[arg(long, default_value_t = 5, value_name = "N", conflicts_with = "resume")]
     detection_retries: u32,
     /// A behaviours file (fuzzy sets of the learned behaviours, walking-command singletons) instead of the
     /// embedded default.
-    #[arg(long, value_name = "FILE")]
+    #[arg(long, value_name = "FILE", conflicts_with = "resume")]
     behaviours: Option<PathBuf>,
     /// Start the GA from another learning's last population (a run directory, e.g. a simulation's, to refine it
     /// on-line: transfer), or from a saved controller and mutants of it (a controller file, for its behaviour);
@@ -120,7 +131,8 @@ pub(crate) struct LearnArgs {
     /// logs, controllers, histories); refused if DIR holds any file a learning did not write.
     #[arg(long, requires = "out")]
     force: bool,
-    /// Continue the learning checkpointed in DIR (its settings are used; DIR stays the output directory). A
+    /// Continue the learning checkpointed in DIR with its own settings (DIR stays the output directory); a flag
+    /// that would change them (the GA's, the schedule's, the seed, the method, the behaviours) is refused. A
     /// learning that is already finished is left as it is.
     #[arg(long, value_name = "DIR")]
     resume: Option<PathBuf>,
@@ -270,6 +282,15 @@ fn test_learned(outcome: &LearnOutcome, world: &WorldConfig, starts: usize) -> R
 
 /// Runs the learning `args` asks for and prints its summary and where its files are.
 pub(crate) fn run(args: &LearnArgs) -> Result<()> {
+    let given = args.ga.given();
+    if let (Some(dir), false) = (&args.resume, given.is_empty()) {
+        bail!(
+            "{} cannot be changed when resuming: --resume {} continues with the settings in its checkpoint \
+             (start a new learning with --out to use others)",
+            given.join(", "),
+            dir.display()
+        );
+    }
     let config = args.config()?;
     if let Some(seed) = &config.seed_population {
         outln!("seeded: {}", seed.describe());

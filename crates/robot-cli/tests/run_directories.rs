@@ -125,8 +125,6 @@ fn resuming_a_missing_directory_is_an_error_and_creates_nothing() {
     let out = fresh_path("rundir", "missing");
     let refused = run(&[
         "--quiet",
-        "--method",
-        "ga",
         "--test-starts",
         "0",
         "--no-log",
@@ -147,8 +145,6 @@ fn resuming_a_finished_learning_says_so_and_changes_nothing() {
     let before = files_where(&out, |_| true);
     let resumed = run(&[
         "--quiet",
-        "--method",
-        "ga",
         "--test-starts",
         "0",
         "--resume",
@@ -162,6 +158,33 @@ fn resuming_a_finished_learning_says_so_and_changes_nothing() {
         before,
         "no new log, the summary's simulated time kept"
     );
+    std::fs::remove_dir_all(out).unwrap();
+}
+
+#[test]
+fn a_setting_given_with_resume_is_refused_with_the_reason_and_changes_nothing() {
+    let out = fresh_path("rundir", "resume-settings");
+    assert!(learn(&out, "1", &[]).status.success());
+    let before = files_where(&out, |_| true);
+    for (flags, named) in [
+        (&["--generations", "5"][..], "--generations"),
+        (
+            &["--mutation", "0.05", "--elite", "2"][..],
+            "--mutation, --elite",
+        ),
+        (&["--seed", "7"][..], "--seed"),
+        (&["--method", "calibrated"][..], "--method"),
+    ] {
+        let mut args = vec!["--quiet", "--test-starts", "0"];
+        args.extend_from_slice(flags);
+        args.extend_from_slice(&["--resume", out.to_str().unwrap()]);
+        let refused = run(&args);
+        assert!(!refused.status.success(), "{flags:?} was taken");
+        let message = stderr(&refused);
+        assert!(message.contains(named), "{flags:?}: {message}");
+        assert!(message.contains("--resume"), "{message}");
+        assert_eq!(files_where(&out, |_| true), before, "{flags:?}");
+    }
     std::fs::remove_dir_all(out).unwrap();
 }
 

@@ -272,6 +272,19 @@ mod tests {
     }
 
     #[test]
+    fn the_last_refit_is_the_latest_before_the_learnings_end() {
+        let config = crate::learning::CalibratedConfig::default();
+        assert_eq!(config.refits, [1, 2, 4, 8]);
+        assert!(config.is_last_refit(8, 30));
+        assert!(!config.is_last_refit(4, 30));
+        // A learning of 5 generations never reaches the refit after 8: its last is after 4.
+        assert!(config.is_last_refit(4, 5));
+        assert!(!config.is_last_refit(8, 5));
+        // Nor one of 8, which ends where that refit would come.
+        assert!(config.is_last_refit(4, 8));
+    }
+
+    #[test]
     fn impossible_calibrated_settings_are_refused_with_their_name() {
         use crate::learning::{CalibratedConfig, LearningConfig, Method};
         let mut config = LearningConfig {
@@ -285,6 +298,7 @@ mod tests {
                 "search.starts",
             ),
             (|c| c.first_search.threads = 0, "first_search.threads"),
+            (|c| c.last_search.starts = 0, "last_search.starts"),
             (|c| c.refits = vec![0, 3], "refits"),
         ] {
             let mut broken = config.clone();

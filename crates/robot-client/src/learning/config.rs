@@ -158,6 +158,11 @@ pub struct CalibratedConfig {
     /// Every later search, from the controller in use; each from starts of its own (its first seed moved on by
     /// 100 000 per search), so that no search inherits a fit to an earlier one's starts.
     pub search: ModelSearch,
+    /// The last refit's search, from more starts than the others: it decides the controller the learning ends
+    /// with, and at 100 starts a search tells 99 % from 100 % by a single run, so it drifts among near-equal
+    /// controllers on the fitness alone.
+    #[serde(default = "default_last_search")]
+    pub last_search: ModelSearch,
     /// A later search's find becomes a challenger only if it also beats the controller in use from this many
     /// other starts in the model (held out from every search); 0 skips the check.
     #[serde(default = "default_validation_starts")]
@@ -168,6 +173,13 @@ pub struct CalibratedConfig {
 pub const MAX_MODEL_STARTS: usize = 100_000;
 
 impl CalibratedConfig {
+    /// Whether the refit after generation `done` is the last of a learning of `generations` generations (the
+    /// latest refit that still comes before the learning's end), which searches with `last_search`.
+    #[must_use]
+    pub fn is_last_refit(&self, done: usize, generations: usize) -> bool {
+        self.refits.iter().filter(|&&r| r < generations).max() == Some(&done)
+    }
+
     /// Why these settings cannot be used, if they cannot.
     ///
     /// # Errors
@@ -177,6 +189,7 @@ impl CalibratedConfig {
         for (name, search) in [
             ("first_search", &self.first_search),
             ("search", &self.search),
+            ("last_search", &self.last_search),
         ] {
             if search.starts == 0 || search.starts > MAX_MODEL_STARTS {
                 return Err(format!(
@@ -209,6 +222,16 @@ fn default_validation_starts() -> usize {
     200
 }
 
+/// The last refit's search: 400 starts of its own, up to 2 sweeps.
+fn default_last_search() -> ModelSearch {
+    ModelSearch {
+        starts: 400,
+        first_seed: 7_000_000,
+        max_sweeps: 2,
+        threads: 2,
+    }
+}
+
 impl Default for CalibratedConfig {
     fn default() -> Self {
         CalibratedConfig {
@@ -226,6 +249,7 @@ impl Default for CalibratedConfig {
                 max_sweeps: 2,
                 threads: 2,
             },
+            last_search: default_last_search(),
             validation_starts: default_validation_starts(),
         }
     }

@@ -751,8 +751,9 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
         };
         let mut validation = None;
         if let Some(deployed) = deployed.filter(|d| *d != outcome.genes && validation_starts > 0) {
+            // Held out from at least as many starts as the search's, so that the check is no noisier than the find.
             let held_out = ModelSearch {
-                starts: validation_starts,
+                starts: validation_starts.max(search.starts),
                 first_seed: search.first_seed + 50_000_000 + 100_000 * searches,
                 max_sweeps: 0,
                 ..*search
@@ -806,7 +807,12 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
             tracing::debug!(%behaviour, generation, replaced, "calibrated generation closed");
         }
         if calibrated.refits.contains(&done) && done < self.config.generations {
-            self.refit_and_search(behaviour, done, &calibrated.search)?;
+            let search = if calibrated.is_last_refit(done, self.config.generations) {
+                &calibrated.last_search
+            } else {
+                &calibrated.search
+            };
+            self.refit_and_search(behaviour, done, search)?;
         } else if let Some(calibration) = &self.state.calibration {
             let population = calibration.population(behaviour, population_size);
             if let (Some(population), Some(engine)) = (population, self.state.engine_mut(behaviour))

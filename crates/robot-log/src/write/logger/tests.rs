@@ -33,6 +33,7 @@ fn calibrated_learning() -> &'static [u8] {
                 refits: vec![1],
                 first_search: search(5_000_000),
                 search: search(6_000_000),
+                last_search: search(7_000_000),
                 validation_starts: 2,
             }),
             ..short_config()
