@@ -59,6 +59,7 @@ fn sound_log() -> Vec<u8> {
         resume: None,
         force: false,
         stop_after_runs: None,
+        stop: robot_client::learning::StopFlag::default(),
     };
     let outcome = learn_logged(options, NoopObserver, &McapLog).expect("the learning runs");
     assert!(outcome.summary.finished);

@@ -56,6 +56,7 @@ fn options(
         force: false,
         resume: resume.then(|| out.to_owned()),
         stop_after_runs,
+        stop: robot_client::learning::StopFlag::default(),
     }
 }
 

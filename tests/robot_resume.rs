@@ -20,6 +20,7 @@ fn options(
         force: false,
         resume: resume.then(|| out.to_owned()),
         stop_after_runs,
+        stop: robot_client::learning::StopFlag::default(),
     }
 }
 

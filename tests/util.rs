@@ -54,6 +54,7 @@ pub(crate) fn learn_options(
         force: false,
         resume: None,
         stop_after_runs: None,
+        stop: robot_client::learning::StopFlag::default(),
     }
 }
 

@@ -27,6 +27,12 @@ pub enum ExperimentError {
     /// The world of a condition is not valid.
     #[error(transparent)]
     World(#[from] sim::SimError),
+    /// The run was asked to stop (a signal, in the binary) before its end: the jobs it finished are kept, those it
+    /// was running are redone by the next run.
+    #[error(
+        "stopped on request before the end: the jobs finished are kept, those running are redone next time"
+    )]
+    Stopped,
     /// Learnings were left without an outcome and without an error (a broken invariant of the runner).
     #[error("{missing} learnings of the experiment have no outcome")]
     Incomplete {

@@ -22,7 +22,7 @@ use crate::config::{ExperimentConfig, Method};
 use crate::error::ExperimentError;
 use crate::outcome::{ExperimentResults, SeedOutcome};
 use crate::run::{run_jobs, run_learning};
-use robot_client::learning::LearningConfig;
+use robot_client::learning::{LearningConfig, StopFlag};
 
 /// The plan's file in a plan directory.
 pub const PLAN_FILE: &str = "plan.json";
@@ -313,19 +313,26 @@ impl Plan {
     }
 
     /// Runs job `index` of the plan in `dir` and writes its result atomically, unless a valid result is already
-    /// there.
+    /// there. Once `stop` is requested its learning stops at its next run and nothing is written: the job is run
+    /// again, whole, by the next run of the plan.
     ///
     /// # Errors
     ///
-    /// [`ExperimentError::JobOutOfRange`], an error of the learning or its tests, [`ExperimentError::JobResult`]
+    /// [`ExperimentError::JobOutOfRange`], [`ExperimentError::Stopped`], an error of the learning or its tests,
+    /// [`ExperimentError::JobResult`]
     /// when a result file is there but is not a valid result of this job (it is left as it is),
     /// [`ExperimentError::Io`] when the result cannot be written.
-    pub fn run_job(&self, dir: &Path, index: usize) -> Result<JobRun, ExperimentError> {
+    pub fn run_job(
+        &self,
+        dir: &Path,
+        index: usize,
+        stop: &StopFlag,
+    ) -> Result<JobRun, ExperimentError> {
         let job = self.job(index)?;
         if let Some(outcome) = self.read_result(dir, index)? {
             return Ok(JobRun::AlreadyDone(outcome));
         }
-        let outcome = run_learning(job)?;
+        let outcome = run_learning(job, stop)?;
         let file = ResultFile {
             format: RESULT_FORMAT.into(),
             format_version: FORMAT_VERSION,
@@ -431,22 +438,26 @@ impl Plan {
     }
 
     /// Runs every job of the plan in `dir` that has no result yet on `threads` worker threads (0: every core),
-    /// telling `on_done` about each (from the worker threads, with the number done so far and the total).
+    /// telling `on_done` about each (from the worker threads, with the number done so far and the total). Once
+    /// `stop` is requested no job starts and the jobs running stop at their next run, writing nothing.
     ///
     /// # Errors
     ///
-    /// The first error of a job (the jobs not yet started are then skipped; the results written stay).
+    /// [`ExperimentError::Stopped`] when `stop` left jobs undone, or the first error of a job (the jobs not yet
+    /// started are then skipped; the results written stay).
     pub fn run_locally(
         &self,
         dir: &Path,
         threads: usize,
+        stop: &StopFlag,
         on_done: &(dyn Fn(&SeedOutcome, usize, usize) + Sync),
     ) -> Result<(), ExperimentError> {
         let threads = crate::config::thread_count(threads, self.jobs.len());
         run_jobs(
             &self.jobs,
             threads,
-            |job| self.run_job(dir, job.index).map(JobRun::into_outcome),
+            stop,
+            |job| self.run_job(dir, job.index, stop).map(JobRun::into_outcome),
             on_done,
         )?;
         Ok(())
@@ -593,7 +604,7 @@ fn fingerprint_of(value: &impl Serialize, what: &Path) -> Result<String, Experim
 /// Writes `bytes` to `path` through a temporary file in the same directory, synced and then renamed, so that
 /// `path` is never seen half-written. The temporary name carries the process id and the time, so that two
 /// writers (on two machines sharing the directory) never share one.
-fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), ExperimentError> {
+pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), ExperimentError> {
     let dir = path.parent().unwrap_or_else(|| Path::new("."));
     let name = path
         .file_name()

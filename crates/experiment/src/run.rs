@@ -14,7 +14,9 @@ use crate::plan::{Job, Plan};
 use robot_client::app::{TestOptions, TestReport, test_controller};
 use robot_client::layers::behaviour::hand_written_consequents;
 use robot_client::layers::behaviour::{Behaviours, LearnedBehaviour, RunEnd};
-use robot_client::learning::{Evaluation, FitnessMemory, Learner, LearningConfig, LearningState};
+use robot_client::learning::{
+    Evaluation, FitnessMemory, Learner, LearningConfig, LearningState, StopFlag,
+};
 use robot_client::link::{LocalLink, WorldLink};
 
 /// Runs every learning of the experiment (and the tests of its best controllers) on worker threads, telling
@@ -58,10 +60,12 @@ pub fn run_experiment(
     on_done: &(dyn Fn(&SeedOutcome, usize, usize) + Sync),
 ) -> Result<ExperimentResults, ExperimentError> {
     let plan = Plan::new(config)?;
+    let never = StopFlag::default();
     let outcomes = run_jobs(
         plan.jobs(),
         config.thread_count(plan.jobs().len()),
-        run_learning,
+        &never,
+        |job| run_learning(job, &never),
         on_done,
     )?;
     Ok(ExperimentResults {
@@ -72,14 +76,16 @@ pub fn run_experiment(
 
 /// Runs `work` on every job on `threads` worker threads, telling `on_done` about each finished one (with the
 /// number done so far and the total, from the worker threads, in no particular order); returns the results in
-/// the jobs' order.
+/// the jobs' order. No job is started once `stop` is requested (`work` stops those running itself).
 ///
 /// # Errors
 ///
-/// The first error of a job (the jobs not yet started are then skipped), or [`ExperimentError::Incomplete`].
+/// [`ExperimentError::Stopped`] when `stop` left jobs undone, else the first error of a job (the jobs not yet
+/// started are then skipped), or [`ExperimentError::Incomplete`].
 pub(crate) fn run_jobs<J: Sync, T: Send>(
     jobs: &[J],
     threads: usize,
+    stop: &StopFlag,
     work: impl Fn(&J) -> Result<T, ExperimentError> + Sync,
     on_done: &(dyn Fn(&T, usize, usize) + Sync),
 ) -> Result<Vec<T>, ExperimentError> {
@@ -93,7 +99,8 @@ pub(crate) fn run_jobs<J: Sync, T: Send>(
             scope.spawn(|| {
                 loop {
                     let index = next.fetch_add(1, Ordering::Relaxed);
-                    if index >= jobs.len() || failed.load(Ordering::Relaxed) {
+                    if index >= jobs.len() || failed.load(Ordering::Relaxed) || stop.is_requested()
+                    {
                         break;
                     }
                     let result = work(&jobs[index]);
@@ -114,6 +121,9 @@ pub(crate) fn run_jobs<J: Sync, T: Send>(
     });
     // A worker's panic was propagated by the scope above, so the slots cannot be poisoned here.
     let slots = slots.into_inner().unwrap_or_else(PoisonError::into_inner);
+    if stop.is_requested() && slots.iter().any(|slot| !matches!(slot, Some(Ok(_)))) {
+        return Err(ExperimentError::Stopped);
+    }
     let mut outcomes = Vec::with_capacity(jobs.len());
     for slot in slots {
         match slot {
@@ -131,8 +141,14 @@ pub(crate) fn run_jobs<J: Sync, T: Send>(
     Ok(outcomes)
 }
 
-/// One job: its learning and the tests of its best controllers, from nothing but the job's own description.
-pub(crate) fn run_learning(job: &Job) -> Result<SeedOutcome, ExperimentError> {
+/// One job: its learning and the tests of its best controllers, from nothing but the job's own description. The
+/// learning stops at its next run once `stop` is requested.
+///
+/// # Errors
+///
+/// [`ExperimentError::Stopped`] for a learning `stop` cut short (it keeps nothing), or the learning's or a test's
+/// error.
+pub(crate) fn run_learning(job: &Job, stop: &StopFlag) -> Result<SeedOutcome, ExperimentError> {
     let learning = &job.learning;
     let schedule = learning.schedule;
     let seed = learning.seed;
@@ -161,8 +177,12 @@ pub(crate) fn run_learning(job: &Job) -> Result<SeedOutcome, ExperimentError> {
         link,
         RunEndTally::default(),
         None,
-    )?;
+    )?
+    .stop_when(stop.clone());
     let summary = learner.run()?;
+    if !summary.finished {
+        return Err(ExperimentError::Stopped);
+    }
     let learned = Learned {
         job,
         behaviours: &behaviours,

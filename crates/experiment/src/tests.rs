@@ -6,6 +6,7 @@ use sim::WorldConfig;
 use super::*;
 use crate::run::run_from_starts;
 use robot_client::layers::behaviour::hand_written_consequents;
+use robot_client::learning::StopFlag;
 use robot_client::{Behaviours, EpisodeStarts, LearnedBehaviour, LearningConfig, Schedule};
 
 /// Two seeds, two generations of four, a 4 s maximum run time, four test starts, both schedules.
@@ -496,7 +497,10 @@ fn a_plan_run_job_by_job_reports_the_single_machine_files_byte_for_byte() {
     let read = Plan::read(&dir).unwrap();
     assert_eq!(read, plan);
     for index in (0..read.jobs().len()).rev() {
-        assert!(matches!(read.run_job(&dir, index).unwrap(), JobRun::Ran(_)));
+        assert!(matches!(
+            read.run_job(&dir, index, &StopFlag::default()).unwrap(),
+            JobRun::Ran(_)
+        ));
     }
     let report = Plan::read(&dir).unwrap().report(&dir).unwrap();
     assert!(report.missing.is_empty());
@@ -513,7 +517,7 @@ fn a_plan_run_job_by_job_reports_the_single_machine_files_byte_for_byte() {
     let result = Plan::result_path(&dir, 5);
     let before = std::fs::read(&result).unwrap();
     assert!(matches!(
-        plan.run_job(&dir, 5).unwrap(),
+        plan.run_job(&dir, 5, &StopFlag::default()).unwrap(),
         JobRun::AlreadyDone(_)
     ));
     assert_eq!(std::fs::read(&result).unwrap(), before);
@@ -545,8 +549,8 @@ fn a_plan_run_job_by_job_reports_the_single_machine_files_byte_for_byte() {
         "the six jobs done, two behaviours each"
     );
     // The lost jobs run again (the same bytes as before) and the complete report is the single-machine one.
-    plan.run_job(&dir, 2).unwrap();
-    plan.run_job(&dir, 3).unwrap();
+    plan.run_job(&dir, 2, &StopFlag::default()).unwrap();
+    plan.run_job(&dir, 3, &StopFlag::default()).unwrap();
     assert!(plan.report(&dir).unwrap().missing.is_empty());
     let mut after = report_files(&dir);
     assert!(
@@ -578,7 +582,7 @@ fn edited_foreign_and_misplaced_plan_files_are_refused_by_name() {
     plan.write(&dir).unwrap();
     let error = plan.write(&dir).unwrap_err().to_string();
     assert!(error.contains("already holds a plan"), "{error}");
-    let out_of_range = plan.run_job(&dir, 2).unwrap_err();
+    let out_of_range = plan.run_job(&dir, 2, &StopFlag::default()).unwrap_err();
     assert!(
         matches!(
             out_of_range,
@@ -590,7 +594,7 @@ fn edited_foreign_and_misplaced_plan_files_are_refused_by_name() {
         out_of_range.to_string(),
         "job 2 is out of range: the plan has 2 jobs, 0 to 1"
     );
-    plan.run_job(&dir, 0).unwrap();
+    plan.run_job(&dir, 0, &StopFlag::default()).unwrap();
     let plan_path = dir.join(PLAN_FILE);
     let original = std::fs::read_to_string(&plan_path).unwrap();
 
@@ -623,7 +627,7 @@ fn edited_foreign_and_misplaced_plan_files_are_refused_by_name() {
     let result = std::fs::read_to_string(&result_path).unwrap();
     let result_refused = |path: &std::path::Path, text: &str, index: usize| {
         std::fs::write(path, text).unwrap();
-        let error = plan.run_job(&dir, index).unwrap_err();
+        let error = plan.run_job(&dir, index, &StopFlag::default()).unwrap_err();
         assert!(
             matches!(error, ExperimentError::JobResult { .. }),
             "{error}"
@@ -652,13 +656,51 @@ fn edited_foreign_and_misplaced_plan_files_are_refused_by_name() {
     let other_dir = fresh_dir("refused-other");
     other.write(&other_dir).unwrap();
     std::fs::write(Plan::result_path(&other_dir, 0), &result).unwrap();
-    let error = other.run_job(&other_dir, 0).unwrap_err().to_string();
+    let error = other
+        .run_job(&other_dir, 0, &StopFlag::default())
+        .unwrap_err()
+        .to_string();
     assert!(error.contains("belongs to another plan"), "{error}");
     std::fs::write(&result_path, &result).unwrap();
     assert!(matches!(
-        plan.run_job(&dir, 0).unwrap(),
+        plan.run_job(&dir, 0, &StopFlag::default()).unwrap(),
         JobRun::AlreadyDone(_)
     ));
     let _ = std::fs::remove_dir_all(&dir);
     let _ = std::fs::remove_dir_all(&other_dir);
+}
+
+/// A plan stopped while its jobs run keeps the jobs it finished, writes nothing for the one it stopped, and the
+/// next run does the rest: the report is the single-machine run's, byte for byte.
+#[test]
+fn a_stopped_plan_keeps_its_finished_jobs_and_the_next_run_does_the_rest() {
+    let config = tiny_plan_config();
+    let single = fresh_dir("stopped-single");
+    run_experiment(&config, &|_, _, _| {})
+        .unwrap()
+        .write(&single)
+        .unwrap();
+
+    let dir = fresh_dir("stopped");
+    let plan = Plan::new(&config).unwrap();
+    plan.write(&dir).unwrap();
+    let stop = StopFlag::default();
+    // Asked when the first job is done, while the other thread is in the middle of the next.
+    let error = plan
+        .run_locally(&dir, 2, &stop, &|_, _, _| stop.request())
+        .unwrap_err();
+    assert!(matches!(error, ExperimentError::Stopped), "{error}");
+    let missing = plan.collect(&dir).unwrap().missing;
+    let jobs = plan.jobs().len();
+    assert!(
+        !missing.is_empty() && missing.len() < jobs,
+        "some jobs done, some not: {missing:?}"
+    );
+
+    plan.run_locally(&dir, 2, &StopFlag::default(), &|_, _, _| {})
+        .unwrap();
+    assert!(plan.report(&dir).unwrap().missing.is_empty());
+    assert_eq!(report_files(&dir), report_files(&single));
+    let _ = std::fs::remove_dir_all(&single);
+    let _ = std::fs::remove_dir_all(&dir);
 }

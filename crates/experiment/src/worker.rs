@@ -16,6 +16,7 @@ use std::time::{Duration, Instant};
 
 use crate::error::ExperimentError;
 use crate::plan::{JOBS_DIR, Job, JobRun, Plan};
+use robot_client::learning::StopFlag;
 
 /// What one worker did with a plan.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
@@ -40,15 +41,18 @@ impl Plan {
     /// other worker holds, in the plan's order, telling `on_ran` about each job it ran and how long it took.
     ///
     /// After a pass over the plan in which it ran a job, the worker looks again at the jobs it found held: a
-    /// worker killed meanwhile has freed its job. It stops after a pass that ran nothing.
+    /// worker killed meanwhile has freed its job. It stops after a pass that ran nothing, or once `stop` is
+    /// requested (the job it runs then stops at its next run and is left, unclaimed, to the next worker).
     ///
     /// # Errors
     ///
     /// Any error of [`Plan::run_job`] or [`Plan::read_result`] (the worker stops at it; the results written
-    /// stay), and [`ExperimentError::Claim`] when the plan's filesystem cannot lock a claim file.
+    /// stay), [`ExperimentError::Stopped`] when `stop` was requested before the plan was done, and
+    /// [`ExperimentError::Claim`] when the plan's filesystem cannot lock a claim file.
     pub fn run_as_worker(
         &self,
         dir: &Path,
+        stop: &StopFlag,
         on_ran: &mut dyn FnMut(&Job, Duration),
     ) -> Result<WorkerSummary, ExperimentError> {
         let mut summary = WorkerSummary::default();
@@ -57,6 +61,9 @@ impl Plan {
             let mut held = Vec::new();
             let mut ran_any = false;
             for index in pending {
+                if stop.is_requested() {
+                    return Err(ExperimentError::Stopped);
+                }
                 if self.read_result(dir, index)?.is_some() {
                     summary.done += 1;
                     continue;
@@ -66,7 +73,7 @@ impl Plan {
                     continue;
                 };
                 let started = Instant::now();
-                match self.run_job(dir, index)? {
+                match self.run_job(dir, index, stop)? {
                     JobRun::Ran(_) => {
                         summary.ran.push(index);
                         ran_any = true;
@@ -137,7 +144,7 @@ mod tests {
                 scope.spawn(|| {
                     Plan::read(&dir)
                         .unwrap()
-                        .run_as_worker(&dir, &mut |_, _| {})
+                        .run_as_worker(&dir, &StopFlag::default(), &mut |_, _| {})
                         .unwrap()
                 })
             };
@@ -172,7 +179,9 @@ mod tests {
                 "claim of job {index} left"
             );
         }
-        let third = plan.run_as_worker(&dir, &mut |_, _| {}).unwrap();
+        let third = plan
+            .run_as_worker(&dir, &StopFlag::default(), &mut |_, _| {})
+            .unwrap();
         assert_eq!(
             third,
             WorkerSummary {
@@ -198,7 +207,9 @@ mod tests {
         );
         let mut reported = Vec::new();
         let summary = plan
-            .run_as_worker(&dir, &mut |job, _| reported.push(job.index))
+            .run_as_worker(&dir, &StopFlag::default(), &mut |job, _| {
+                reported.push(job.index)
+            })
             .unwrap();
         let all_but_2: Vec<usize> = (0..plan.jobs().len()).filter(|&i| i != 2).collect();
         assert_eq!(summary.ran, all_but_2);
@@ -208,7 +219,9 @@ mod tests {
         // The holder dies without a result: its lock goes with it, its claim file stays.
         drop(holder.file);
         assert!(Plan::claim_path(&dir, 2).exists());
-        let next = plan.run_as_worker(&dir, &mut |_, _| {}).unwrap();
+        let next = plan
+            .run_as_worker(&dir, &StopFlag::default(), &mut |_, _| {})
+            .unwrap();
         assert_eq!(next.ran, vec![2]);
         assert_eq!(next.done, plan.jobs().len() - 1);
         assert!(plan.collect(&dir).unwrap().missing.is_empty());
@@ -225,7 +238,7 @@ mod tests {
         plan.write(&dir).unwrap();
         let mut holder = Some(Claim::take(&dir, 2).unwrap().unwrap());
         let summary = plan
-            .run_as_worker(&dir, &mut |job, _| {
+            .run_as_worker(&dir, &StopFlag::default(), &mut |job, _| {
                 if job.index == 3 {
                     holder = None;
                 }

@@ -8,13 +8,19 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand, ValueEnum};
 use experiment::{
-    Disturbance, ExperimentConfig, Job, JobRun, MISSING_FILE, Method, PLAN_FILE, Plan, SeedOutcome,
-    Tasks, job_ranges,
+    Disturbance, ExperimentConfig, ExperimentError, Job, JobRun, MISSING_FILE, Method, PLAN_FILE,
+    Plan, SeedOutcome, Tasks, job_ranges,
 };
+use robot_client::learning::StopFlag;
 use robot_client::{LearningConfig, Schedule};
 
 use crate::ga_args::GaArgs;
 use crate::monitor_args::read_world;
+use crate::signals::{StopOnSignal, StopSignal};
+
+/// What `experiment` and `run-job` say they are doing when a signal stops them.
+const STOPPING: &str =
+    "stopping: no job starts, the jobs running stop at their next run and are redone next time";
 
 /// `experiment`: with no subcommand, the whole experiment on this machine's cores (its plan, every job, the
 /// report, into `--out`); with one, a step of the same experiment run as a plan of jobs.
@@ -209,21 +215,54 @@ impl ExperimentArgs {
     }
 }
 
-/// Runs `experiment` as its subcommand (or its absence) asks.
-pub(crate) fn run(command: &ExperimentCommand) -> Result<()> {
+/// Runs `experiment` as its subcommand (or its absence) asks; gives the signal that stopped it, if one did (the
+/// jobs it finished kept).
+pub(crate) fn run(command: &ExperimentCommand) -> Result<Option<StopSignal>> {
     match &command.action {
         None => run_here(&command.args),
-        Some(ExperimentAction::Plan(args)) => write_plan(args),
+        Some(ExperimentAction::Plan(args)) => write_plan(args).map(|()| None),
         Some(ExperimentAction::RunJob(args)) => run_job(args),
-        Some(ExperimentAction::Report(args)) => report(&args.dir),
-        Some(ExperimentAction::Status(args)) => status(args),
+        Some(ExperimentAction::Report(args)) => report(&args.dir).map(|()| None),
+        Some(ExperimentAction::Status(args)) => status(args).map(|()| None),
+    }
+}
+
+/// The signal that stopped a run of the plan in `dir` that ended in `result`, saying so and what is kept; `None`
+/// when it was not stopped (its error, if any, is passed on).
+fn stopped_by(
+    result: Result<()>,
+    signals: &StopOnSignal,
+    dir: &Path,
+    continue_with: &str,
+) -> Result<Option<StopSignal>> {
+    let Err(error) = result else {
+        return Ok(None);
+    };
+    let stopped = error
+        .chain()
+        .any(|cause| matches!(cause.downcast_ref(), Some(ExperimentError::Stopped)));
+    match signals.received() {
+        Some(signal) if stopped => {
+            let plan = Plan::read(dir)?;
+            let missing = plan.collect(dir)?.missing.len();
+            outln!(
+                "stopped on {}: {} of the plan's {} jobs are done, their results kept in {}; {continue_with}",
+                signal.name(),
+                plan.jobs().len() - missing,
+                plan.jobs().len(),
+                dir.join(experiment::JOBS_DIR).display()
+            );
+            Ok(Some(signal))
+        }
+        _ => Err(error),
     }
 }
 
 /// Runs the whole experiment on this machine: writes its plan into `--out`, runs every job on the local cores,
 /// writes the report and prints where it is and how long it took. Over the plan of the same settings left by a
 /// run that did not finish (no `timing.txt`), it runs only the jobs without a result.
-fn run_here(args: &ExperimentArgs) -> Result<()> {
+fn run_here(args: &ExperimentArgs) -> Result<Option<StopSignal>> {
+    let signals = StopOnSignal::install(STOPPING)?;
     let config = args.config()?;
     let plan = Plan::new(&config)?;
     let resumed = unfinished_run(&args.out, &plan)?;
@@ -245,7 +284,11 @@ fn run_here(args: &ExperimentArgs) -> Result<()> {
             );
         }
     };
-    plan.run_locally(&args.out, config.threads, &progress)?;
+    let ran = plan.run_locally(&args.out, config.threads, &signals.flag(), &progress);
+    let continue_with = "the same command continues with the rest";
+    if let Some(signal) = stopped_by(ran.map_err(Into::into), &signals, &args.out, continue_with)? {
+        return Ok(Some(signal));
+    }
     let elapsed = started.elapsed().as_secs_f64();
     let report = plan.report(&args.out)?;
     if !report.missing.is_empty() {
@@ -287,7 +330,7 @@ fn run_here(args: &ExperimentArgs) -> Result<()> {
         args.out.display(),
         report.jobs
     );
-    Ok(())
+    Ok(signals.nothing_left_to_save())
 }
 
 /// With `out` holding the plan of `plan`'s settings from a run that did not finish (it has no `timing.txt`), the
@@ -353,20 +396,32 @@ fn array_index(given: Option<usize>, what: &str, flag: &str) -> Result<usize> {
 
 /// `experiment run-job`: runs one job of a plan, or one array task's jobs in turn, skipping those done. A task
 /// stops at its first failing job (the results written stay; the rest run when the task is run again).
-fn run_job(args: &RunJobArgs) -> Result<()> {
-    if args.worker {
-        return run_worker(&args.dir, args.quiet);
-    }
-    let Some(jobs_per_task) = args.jobs_per_task else {
+fn run_job(args: &RunJobArgs) -> Result<Option<StopSignal>> {
+    let signals = StopOnSignal::install(STOPPING)?;
+    let stop = signals.flag();
+    let ran = if args.worker {
+        run_worker(&args.dir, &stop, args.quiet)
+    } else if let Some(jobs_per_task) = args.jobs_per_task {
+        run_task(args, jobs_per_task, &stop)
+    } else {
         let index = array_index(args.job, "job", "--job N")?;
         let plan = Plan::read(&args.dir)?;
-        return run_one_job(&plan, &args.dir, index, args.quiet);
+        run_one_job(&plan, &args.dir, index, &stop, args.quiet)
     };
+    let continue_with = "the same command runs the rest";
+    if let Some(signal) = stopped_by(ran, &signals, &args.dir, continue_with)? {
+        return Ok(Some(signal));
+    }
+    Ok(signals.nothing_left_to_save())
+}
+
+/// `experiment run-job --jobs-per-task K`: the jobs of one array task, one after the other.
+fn run_task(args: &RunJobArgs, jobs_per_task: usize, stop: &StopFlag) -> Result<()> {
     let task = array_index(args.task, "task", "--task T")?;
     let plan = Plan::read(&args.dir)?;
     let tasks = Tasks::new(plan.jobs().len(), jobs_per_task)?;
     for index in tasks.jobs_of(task)? {
-        run_one_job(&plan, &args.dir, index, args.quiet)
+        run_one_job(&plan, &args.dir, index, stop, args.quiet)
             .with_context(|| format!("task {task} of {} stopped at job {index}", tasks.count()))?;
     }
     Ok(())
@@ -374,10 +429,10 @@ fn run_job(args: &RunJobArgs) -> Result<()> {
 
 /// `experiment run-job --worker`: runs the jobs of the plan in `dir` that no other worker holds until none is
 /// left, saying what each took and, at the end, what was left to other workers.
-fn run_worker(dir: &Path, quiet: bool) -> Result<()> {
+fn run_worker(dir: &Path, stop: &StopFlag, quiet: bool) -> Result<()> {
     let plan = Plan::read(dir)?;
     let jobs = plan.jobs().len();
-    let summary = plan.run_as_worker(dir, &mut |job, took| {
+    let summary = plan.run_as_worker(dir, stop, &mut |job, took| {
         if !quiet {
             outln!("{}", job_done(job, jobs, dir, took));
         }
@@ -401,11 +456,11 @@ fn run_worker(dir: &Path, quiet: bool) -> Result<()> {
 }
 
 /// Runs job `index` of `plan` (in `dir`), unless it is done, and says so unless `quiet`.
-fn run_one_job(plan: &Plan, dir: &Path, index: usize, quiet: bool) -> Result<()> {
+fn run_one_job(plan: &Plan, dir: &Path, index: usize, stop: &StopFlag, quiet: bool) -> Result<()> {
     let job = plan.job(index)?;
     let jobs = plan.jobs().len();
     let started = Instant::now();
-    let run = plan.run_job(dir, index)?;
+    let run = plan.run_job(dir, index, stop)?;
     if !quiet {
         match run {
             JobRun::Ran(_) => outln!("{}", job_done(job, jobs, dir, started.elapsed())),

@@ -25,6 +25,7 @@ use crate::ga_args::GaArgs;
 use crate::monitor_args::MonitorArgs;
 use crate::numbers::parse_point;
 use crate::progress::{Progress, ProgressMode};
+use crate::signals::{StopOnSignal, StopSignal};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum ScheduleArg {
@@ -268,8 +269,12 @@ fn test_learned(outcome: &LearnOutcome, world: &WorldConfig, starts: usize) -> R
     Ok(())
 }
 
-/// Runs the learning `args` asks for and prints its summary and where its files are.
-pub(crate) fn run(args: &LearnArgs) -> Result<()> {
+/// Runs the learning `args` asks for and prints its summary and where its files are; gives the signal it stopped
+/// on, if one stopped it (its checkpoint, summary and log then written, its directory unlocked).
+pub(crate) fn run(args: &LearnArgs) -> Result<Option<StopSignal>> {
+    let signals = StopOnSignal::install(
+        "stopping after the run in progress, once its checkpoint, the summary and the log are written",
+    )?;
     let config = args.config()?;
     if let Some(seed) = &config.seed_population {
         outln!("seeded: {}", seed.describe());
@@ -288,6 +293,7 @@ pub(crate) fn run(args: &LearnArgs) -> Result<()> {
         force: args.force,
         resume: args.resume.clone(),
         stop_after_runs: args.stop_after_runs,
+        stop: signals.flag(),
     };
     let live = args
         .live
@@ -326,7 +332,13 @@ pub(crate) fn run(args: &LearnArgs) -> Result<()> {
     };
     if let Some(server) = live {
         let totals = server.feed().totals();
-        server.stop();
+        match signals.received() {
+            Some(signal) => server.stop_with_reason(&format!(
+                "the learning stopped on {}; it continues with --resume",
+                signal.name()
+            )),
+            None => server.stop(),
+        }
         outln!(
             "live view closed: {} viewers, {} messages sent, {} dropped",
             totals.viewers,
@@ -348,6 +360,23 @@ pub(crate) fn run(args: &LearnArgs) -> Result<()> {
             log.display()
         );
     }
+    // The learning's files are all written and its viewers told: a signal from here on ends the process at once.
+    if let Some(signal) = signals.nothing_left_to_save() {
+        if outcome.summary.finished {
+            outln!(
+                "{}: the learning had finished; its controllers are not tested",
+                signal.name()
+            );
+        } else {
+            outln!(
+                "stopped on {} after {} runs: continue with `robot-client learn --resume {}`",
+                signal.name(),
+                outcome.summary.runs_scored,
+                outcome.directory.display()
+            );
+        }
+        return Ok(Some(signal));
+    }
     match (&world, args.test_starts) {
         (_, 0) => {}
         (_, _) if !outcome.summary.finished => {}
@@ -357,5 +386,5 @@ pub(crate) fn run(args: &LearnArgs) -> Result<()> {
              --runs N --monitor ADDR`)"
         ),
     }
-    Ok(())
+    Ok(signals.received())
 }

@@ -18,6 +18,7 @@ mod numbers;
 mod progress;
 mod review;
 mod show;
+mod signals;
 mod test;
 mod transfer;
 
@@ -36,7 +37,8 @@ use clap::{Parser, Subcommand};
     version = concat!(env!("CARGO_PKG_VERSION"), " (", env!("ROBOT_CLIENT_COMMIT"), ")"),
     args_conflicts_with_subcommands = true,
     // `--mutation -0.1` reaches the value parser (and its clear error), not clap's "unexpected argument '-0'".
-    allow_negative_numbers = true
+    allow_negative_numbers = true,
+    after_help = signals::EXIT_STATUS
 )]
 struct Cli {
     #[command(subcommand)]
@@ -48,7 +50,7 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Learn ball-chasing and position-reaching (the default when no command is given).
-    #[command(allow_negative_numbers = true)]
+    #[command(allow_negative_numbers = true, after_help = signals::EXIT_STATUS)]
     Learn(learn::LearnArgs),
     /// Run a saved controller once from a given or random start; print where it ended, why, and its fitness.
     #[command(allow_negative_numbers = true)]
@@ -63,11 +65,15 @@ enum Command {
     /// Run the paper's simulated experiments over many seeds with baselines; write a results table, CSV files and
     /// figures. Alone it runs on this machine's cores; `plan`, `run-job` and `report` run the same experiment as a
     /// plan of independent jobs on a cluster.
-    #[command(allow_negative_numbers = true, args_conflicts_with_subcommands = true)]
+    #[command(
+        allow_negative_numbers = true,
+        args_conflicts_with_subcommands = true,
+        after_help = signals::EXIT_STATUS
+    )]
     Experiment(Box<experiment::ExperimentCommand>),
     /// Run the transfer experiment: a simulation learning per seed, then on-line learnings at the paper's budget
     /// in a world that stands for the real robot, from scratch and seeded from the simulation.
-    #[command(allow_negative_numbers = true)]
+    #[command(allow_negative_numbers = true, after_help = signals::EXIT_STATUS)]
     Transfer(transfer::TransferArgs),
     /// Run the calibration experiment: the calibrated learning on-line in target worlds (the robot fits its own
     /// motion model and learns in it), against the paper's GA, the hand-written FLC and the transfer's controllers.
@@ -83,7 +89,7 @@ fn main() -> ExitCode {
         .init();
     let cli = Cli::parse();
     match run(cli) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(error) => {
             // The chain of causes on one line; no backtrace, whatever RUST_BACKTRACE says: a user's mistake is
             // not a crash.
@@ -93,16 +99,20 @@ fn main() -> ExitCode {
     }
 }
 
-/// Runs the command the line asks for.
-fn run(cli: Cli) -> Result<()> {
-    match cli.command {
-        None => learn::run(&cli.learn),
-        Some(Command::Learn(args)) => learn::run(&args),
-        Some(Command::Test(args)) => test::run(&args),
-        Some(Command::Show(args)) => show::run(&args),
-        Some(Command::Review(args)) => review::run(&args),
-        Some(Command::Experiment(args)) => experiment::run(&args),
-        Some(Command::Transfer(args)) => transfer::run(&args),
-        Some(Command::Calibration(args)) => calibration::run(&args),
-    }
+/// Runs the command the line asks for, and gives its exit status: success, or for a long command that stopped
+/// cleanly on a signal the signal's status (130 for SIGINT, 143 for SIGTERM).
+fn run(cli: Cli) -> Result<ExitCode> {
+    let stopped = match cli.command {
+        None => learn::run(&cli.learn)?,
+        Some(Command::Learn(args)) => learn::run(&args)?,
+        Some(Command::Test(args)) => test::run(&args).map(|()| None)?,
+        Some(Command::Show(args)) => show::run(&args).map(|()| None)?,
+        Some(Command::Review(args)) => review::run(&args).map(|()| None)?,
+        Some(Command::Experiment(args)) => experiment::run(&args)?,
+        Some(Command::Transfer(args)) => transfer::run(&args)?,
+        Some(Command::Calibration(args)) => calibration::run(&args).map(|()| None)?,
+    };
+    Ok(stopped.map_or(ExitCode::SUCCESS, |signal| {
+        ExitCode::from(signal.exit_status())
+    }))
 }

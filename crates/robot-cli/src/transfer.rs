@@ -7,12 +7,15 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::Args;
+use experiment::ExperimentError;
 use experiment::transfer::{
-    SavedSimulations, TransferCondition, TransferConfig, run_transfer_from,
+    PROGRESS_FILE, SavedSimulations, TransferCondition, TransferConfig, TransferProgress,
+    run_transfer_kept,
 };
 use sim::WorldConfig;
 
 use crate::monitor_args::read_world;
+use crate::signals::{StopOnSignal, StopSignal};
 
 /// The shipped target world, `worlds/real-robot.json`.
 const REAL_ROBOT_WORLD: &str = include_str!("../../../worlds/real-robot.json");
@@ -20,7 +23,8 @@ const REAL_ROBOT_WORLD: &str = include_str!("../../../worlds/real-robot.json");
 #[derive(Debug, Clone, Args)]
 pub(crate) struct TransferArgs {
     /// The output directory (results.md, seeds.csv, simulations.json, figures/, timing.txt); must be new or
-    /// empty.
+    /// empty, or hold the progress.json of a run of the same settings that did not finish (stopped by a signal,
+    /// killed), which then continues.
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
     /// The world that stands for the real robot (JSON, the `sim::WorldConfig` shape) [default: the shipped
@@ -92,10 +96,24 @@ impl TransferArgs {
     }
 }
 
-/// Runs the transfer experiment, writes its files and prints where they are and how long it took.
-pub(crate) fn run(args: &TransferArgs) -> Result<()> {
+/// Runs the transfer experiment (or continues one that did not finish in `--out`), writes its files and prints
+/// where they are and how long it took; gives the signal that stopped it, if one did (what it finished kept in
+/// `--out`'s progress.json).
+pub(crate) fn run(args: &TransferArgs) -> Result<Option<StopSignal>> {
+    let signals = StopOnSignal::install(
+        "stopping: no learning starts, those running stop at their next run and are redone next time",
+    )?;
     let config = args.config()?;
-    crate::experiment::refuse_used_output(&args.out, "transfer")?;
+    let kept = TransferProgress::read(&args.out)?;
+    match &kept {
+        Some(kept) if !args.out.join("timing.txt").exists() => outln!(
+            "continuing the transfer experiment in {}: {} simulation and {} on-line learnings were done before",
+            args.out.display(),
+            kept.simulations.len(),
+            kept.outcomes.len()
+        ),
+        _ => crate::experiment::refuse_used_output(&args.out, "transfer")?,
+    }
     let started = Instant::now();
     let quiet = args.quiet;
     let progress = |what: &str, done: usize, total: usize| {
@@ -117,7 +135,24 @@ pub(crate) fn run(args: &TransferArgs) -> Result<()> {
         }
         None => None,
     };
-    let results = run_transfer_from(&config, saved, &progress)?;
+    let results = match run_transfer_kept(&config, saved, &args.out, &signals.flag(), &progress) {
+        Err(ExperimentError::Stopped) => {
+            let signal = signals.received().unwrap_or(StopSignal::Interrupt);
+            let kept = TransferProgress::read(&args.out)?;
+            outln!(
+                "stopped on {}: {} of {} simulation and {} of {} on-line learnings are done, kept in {}; the same \
+                 command continues with the rest",
+                signal.name(),
+                kept.as_ref().map_or(0, |kept| kept.simulations.len()),
+                config.seeds,
+                kept.as_ref().map_or(0, |kept| kept.outcomes.len()),
+                config.seeds * config.conditions.len(),
+                args.out.join(PROGRESS_FILE).display()
+            );
+            return Ok(Some(signal));
+        }
+        results => results?,
+    };
     let elapsed = started.elapsed().as_secs_f64();
     let mut written = results.write(&args.out)?;
     let timing = args.out.join("timing.txt");
@@ -135,12 +170,20 @@ pub(crate) fn run(args: &TransferArgs) -> Result<()> {
     )
     .with_context(|| format!("writing {}", timing.display()))?;
     written.push(timing);
+    // Done: the results hold everything the progress kept.
+    let progress_file = args.out.join(PROGRESS_FILE);
+    match std::fs::remove_file(&progress_file) {
+        Err(error) if error.kind() != std::io::ErrorKind::NotFound => {
+            return Err(error).with_context(|| format!("removing {}", progress_file.display()));
+        }
+        _ => {}
+    }
     outln!(
         "{} files written to {} in {elapsed:.1} s (wall time)",
         written.len(),
         args.out.display()
     );
-    Ok(())
+    Ok(signals.nothing_left_to_save())
 }
 
 #[cfg(test)]

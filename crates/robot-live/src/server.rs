@@ -37,13 +37,20 @@ const DRAIN_EVERY: Duration = Duration::from_millis(20);
 /// How long the server waits, when it stops, for the viewers' tasks to send their close frames.
 const CLOSE_GRACE: Duration = Duration::from_millis(500);
 
+/// The reason a viewer's close frame gives when the learning ends (a stop gives its own: [`LiveServer::stop_with_reason`]).
+const LEARNING_OVER: &str = "the learning is over";
+
+/// The longest reason a close frame carries: a control frame's 125 bytes less the close code's 2.
+const MAX_REASON_BYTES: usize = 123;
+
 /// The live view of a learning: a Foxglove WebSocket server on a thread of its own, fed by the logger through
 /// its [`LiveFeed`]. It stops when dropped (or with [`LiveServer::stop`]), closing every viewer.
 #[derive(Debug)]
 pub struct LiveServer {
     address: SocketAddr,
     feed: LiveFeed,
-    shutdown: watch::Sender<bool>,
+    /// `None` while serving; the reason the viewers are told once stopping.
+    shutdown: watch::Sender<Option<String>>,
     thread: Option<JoinHandle<()>>,
 }
 
@@ -70,7 +77,7 @@ impl LiveServer {
         };
         let address = listener.local_addr().map_err(listen_error)?;
         let feed = LiveFeed::new(config.max_queued_bytes, config.max_viewers);
-        let (shutdown, stop) = watch::channel(false);
+        let (shutdown, stop) = watch::channel(None);
         let served = feed.clone();
         let thread = std::thread::Builder::new()
             .name("live-view".into())
@@ -103,13 +110,31 @@ impl LiveServer {
         format!("ws://{}", self.address)
     }
 
-    /// Closes every viewer and stops the server; returns when its thread is done.
+    /// Closes every viewer, telling it the learning is over, and stops the server; returns when its thread is
+    /// done.
     pub fn stop(mut self) {
-        self.stop_and_join();
+        self.stop_and_join(LEARNING_OVER);
     }
 
-    fn stop_and_join(&mut self) {
-        let _ = self.shutdown.send(true);
+    /// As [`LiveServer::stop`], the viewers told `reason` instead (e.g. that the learning stopped on a signal and
+    /// resumes later), cut to the 123 bytes a close frame holds.
+    pub fn stop_with_reason(mut self, reason: &str) {
+        self.stop_and_join(reason);
+    }
+
+    fn stop_and_join(&mut self, reason: &str) {
+        let mut end = reason.len().min(MAX_REASON_BYTES);
+        while !reason.is_char_boundary(end) {
+            end -= 1;
+        }
+        // A stop already sent (a `stop` before the drop) keeps its reason.
+        self.shutdown.send_if_modified(|state| {
+            let first = state.is_none();
+            if first {
+                *state = Some(reason[..end].to_owned());
+            }
+            first
+        });
         if let Some(thread) = self.thread.take() {
             let _ = thread.join();
         }
@@ -118,7 +143,7 @@ impl LiveServer {
 
 impl Drop for LiveServer {
     fn drop(&mut self) {
-        self.stop_and_join();
+        self.stop_and_join(LEARNING_OVER);
     }
 }
 
@@ -138,7 +163,7 @@ fn listen(address: SocketAddr, send_buffer_bytes: u32) -> std::io::Result<TcpLis
 }
 
 /// Accepts viewers until the shutdown, then gives their tasks a moment to close.
-async fn serve(listener: TcpListener, feed: LiveFeed, mut stop: watch::Receiver<bool>) {
+async fn serve(listener: TcpListener, feed: LiveFeed, mut stop: watch::Receiver<Option<String>>) {
     let mut viewers = JoinSet::new();
     loop {
         tokio::select! {
@@ -189,7 +214,7 @@ async fn viewer(
     stream: TcpStream,
     peer: SocketAddr,
     feed: LiveFeed,
-    mut stop: watch::Receiver<bool>,
+    mut stop: watch::Receiver<Option<String>>,
 ) {
     let handshake = tokio_tungstenite::accept_hdr_async(stream, negotiate);
     let mut socket = match tokio::time::timeout(HANDSHAKE_TIMEOUT, handshake).await {
@@ -224,9 +249,10 @@ async fn viewer(
         // the grace a viewer that does not read cannot stretch.
         let mut frames = Vec::new();
         feed.take_frames(seat.id, &mut frames);
+        let reason = stop.borrow().clone().unwrap_or_default();
         let close = Message::Close(Some(CloseFrame {
             code: CloseCode::Away,
-            reason: "the learning is over".into(),
+            reason: reason.into(),
         }));
         let last = async {
             write_frames(&mut socket, &mut frames).await?;

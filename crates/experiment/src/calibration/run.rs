@@ -14,6 +14,7 @@ use crate::run::run_jobs;
 use robot_client::app::{InModel, ModelRuns};
 use robot_client::calibration::ModelSearch;
 use robot_client::layers::behaviour::{Behaviours, LearnedBehaviour, hand_written_consequents};
+use robot_client::learning::StopFlag;
 use robot_client::learning::{
     CalibratedConfig, Learner, LearningConfig, LearningObserver, Method, RefitRecord, RunDirectory,
 };
@@ -196,6 +197,7 @@ pub fn run_calibration(
     run_jobs(
         &jobs,
         config.threads,
+        &StopFlag::default(),
         |&(w, seed)| run_one(config, &learning, &behaviours, &config.worlds[w], seed),
         &|outcome, count, total| {
             let _guard = done.lock();

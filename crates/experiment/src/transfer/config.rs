@@ -118,7 +118,7 @@ impl std::str::FromStr for TransferCondition {
 }
 
 /// Everything the transfer experiment does.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TransferConfig {
     /// Seeds; seed `first_seed + i` seeds the `i`th simulation learning and its world; the on-line learnings
     /// seeded from it (and their worlds) are seeded [`online_seed`](super::online_seed)`(first_seed + i)`.

@@ -5,11 +5,14 @@
 //! tested from the same starts in the target world.
 
 mod config;
+mod progress;
 mod report;
 mod run;
 
 pub use self::config::{TransferCondition, TransferConfig};
+pub use self::progress::{PROGRESS_FILE, TransferProgress};
 pub use self::run::{
     HandWrittenOutcome, OnlineBehaviour, SavedSimulations, SimulationBehaviour, SimulationOutcome,
     Tested, TransferOutcome, TransferResults, online_seed, run_transfer, run_transfer_from,
+    run_transfer_kept,
 };

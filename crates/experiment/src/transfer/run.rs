@@ -2,20 +2,21 @@
 //! the target world, each a job on a worker thread with an in-process world of its own, and the tests of every
 //! controller from the same seeded starts.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use ga::{Chromosome, GenerationStats};
 use serde::{Deserialize, Serialize};
 use sim::{World, WorldConfig};
 
 use super::config::{TransferCondition, TransferConfig};
+use super::progress::{Keeper, TransferProgress};
 use crate::error::ExperimentError;
 use crate::run::{run_from_starts, run_jobs, tested_chromosome};
 use robot_client::layers::behaviour::hand_written_consequents;
 use robot_client::layers::behaviour::{Behaviours, LearnedBehaviour, PerBehaviour};
 use robot_client::learning::{
     Evaluation, Learner, LearningConfig, LearningState, LearningSummary, NoopObserver, SeedKind,
-    SeedPopulation, SeedSource,
+    SeedPopulation, SeedSource, StopFlag,
 };
 use robot_client::link::LocalLink;
 
@@ -186,24 +187,89 @@ pub fn run_transfer_from(
     saved: Option<SavedSimulations>,
     on_done: &(dyn Fn(&str, usize, usize) + Sync),
 ) -> Result<TransferResults, ExperimentError> {
+    run_stages(config, saved, None, &StopFlag::default(), on_done)
+}
+
+/// As [`run_transfer_from`], keeping what it finishes in `dir` (its [`PROGRESS_FILE`](super::PROGRESS_FILE),
+/// written after each learning) and starting from what `dir` keeps of an earlier run of the same settings that
+/// did not finish. Once `stop` is requested no learning starts and those running stop at their next run; they are
+/// redone whole by the next run.
+///
+/// # Errors
+///
+/// As [`run_transfer_from`]; [`ExperimentError::Stopped`] when `stop` left learnings undone (what was done is
+/// kept), [`ExperimentError::InvalidConfig`] (`out`) when `dir` keeps the progress of other settings, and
+/// [`ExperimentError::Io`] when the progress cannot be read or written.
+pub fn run_transfer_kept(
+    config: &TransferConfig,
+    saved: Option<SavedSimulations>,
+    dir: &Path,
+    stop: &StopFlag,
+    on_done: &(dyn Fn(&str, usize, usize) + Sync),
+) -> Result<TransferResults, ExperimentError> {
+    let progress = match TransferProgress::read(dir)? {
+        Some(progress) if !progress.is_of(config) => {
+            return Err(ExperimentError::InvalidConfig {
+                field: "out",
+                reason: format!(
+                    "{} keeps the progress of a transfer experiment of other settings: give a new directory, or \
+                     the settings it was started with",
+                    dir.display()
+                ),
+            });
+        }
+        Some(progress) => progress,
+        None => TransferProgress::new(config),
+    };
+    let keeper = Keeper::new(dir, progress);
+    let results = run_stages(config, saved, Some(&keeper), stop, on_done);
+    keeper.check()?;
+    results
+}
+
+/// Runs the transfer experiment's two stages, skipping the learnings `keeper` has kept and keeping those done.
+fn run_stages(
+    config: &TransferConfig,
+    saved: Option<SavedSimulations>,
+    keeper: Option<&Keeper<'_>>,
+    stop: &StopFlag,
+    on_done: &(dyn Fn(&str, usize, usize) + Sync),
+) -> Result<TransferResults, ExperimentError> {
     config.validate()?;
     let behaviours = config.online.validate()?;
     let seeds: Vec<u64> = (0..config.seeds)
         .map(|i| config.first_seed + i as u64)
         .collect();
+    let kept = keeper.map(Keeper::progress);
     let simulations = match saved {
-        None => run_jobs(
-            &seeds,
-            config.thread_count(seeds.len()),
-            |&seed| run_simulation(config, seed),
-            &|outcome: &SimulationOutcome, done, total| {
-                on_done(
-                    &format!("the simulation learning of seed {}", outcome.seed),
-                    done,
-                    total,
-                );
-            },
-        )?,
+        None => {
+            let done: Vec<SimulationOutcome> = kept
+                .as_ref()
+                .map(|kept| kept.simulations.clone())
+                .unwrap_or_default();
+            let todo: Vec<u64> = seeds
+                .iter()
+                .copied()
+                .filter(|seed| done.iter().all(|d| d.seed != *seed))
+                .collect();
+            let ran = run_jobs(
+                &todo,
+                config.thread_count(todo.len()),
+                stop,
+                |&seed| run_simulation(config, seed, stop),
+                &|outcome: &SimulationOutcome, finished, total| {
+                    if let Some(keeper) = keeper {
+                        keeper.keep(|progress| progress.simulations.push(outcome.clone()));
+                    }
+                    on_done(
+                        &format!("the simulation learning of seed {}", outcome.seed),
+                        finished,
+                        total,
+                    );
+                },
+            )?;
+            in_order(&seeds, done.into_iter().chain(ran), |s| s.seed)
+        }
         Some(saved) => {
             let saved_seeds: Vec<u64> = saved.simulations.iter().map(|s| s.seed).collect();
             if saved.simulation != config.simulation
@@ -228,27 +294,47 @@ pub fn run_transfer_from(
                     }
                 }
             }
+            if let Some(keeper) = keeper {
+                keeper.keep(|progress| progress.simulations.clone_from(&simulations));
+            }
             simulations
         }
     };
+    let done: Vec<TransferOutcome> = kept.map(|kept| kept.outcomes).unwrap_or_default();
     let mut jobs = Vec::new();
+    let mut order = Vec::new();
     for &condition in &config.conditions {
         for (index, &seed) in seeds.iter().enumerate() {
-            jobs.push((condition, seed, index));
+            order.push((condition, seed));
+            if done
+                .iter()
+                .all(|d| (d.condition, d.seed) != (condition, seed))
+            {
+                jobs.push((condition, seed, index));
+            }
         }
     }
-    let outcomes = run_jobs(
+    let ran = run_jobs(
         &jobs,
         config.thread_count(jobs.len()),
-        |&(condition, seed, index)| run_condition(config, condition, seed, &simulations[index]),
-        &|outcome: &TransferOutcome, done, total| {
+        stop,
+        |&(condition, seed, index)| {
+            run_condition(config, condition, seed, &simulations[index], stop)
+        },
+        &|outcome: &TransferOutcome, finished, total| {
+            if let Some(keeper) = keeper {
+                keeper.keep(|progress| progress.outcomes.push(outcome.clone()));
+            }
             on_done(
                 &format!("{}, seed {}", outcome.condition.label(), outcome.seed),
-                done,
+                finished,
                 total,
             );
         },
     )?;
+    let outcomes = in_order(&order, done.into_iter().chain(ran), |o| {
+        (o.condition, o.seed)
+    });
     let mut hand_written = Vec::new();
     for behaviour in LearnedBehaviour::ALL {
         let genes = hand_written_consequents(&behaviours, behaviour)?;
@@ -301,11 +387,31 @@ fn test(
     })
 }
 
-/// Runs `learning` to its end over an in-process world of `world` seeded `seed`.
+/// `items` in the order of their keys in `order` (each key's first item; a key without one is left out).
+fn in_order<K: PartialEq, T>(
+    order: &[K],
+    items: impl IntoIterator<Item = T>,
+    key: impl Fn(&T) -> K,
+) -> Vec<T> {
+    let mut items: Vec<Option<T>> = items.into_iter().map(Some).collect();
+    order
+        .iter()
+        .filter_map(|wanted| {
+            items
+                .iter_mut()
+                .find(|item| item.as_ref().is_some_and(|item| key(item) == *wanted))
+                .and_then(Option::take)
+        })
+        .collect()
+}
+
+/// Runs `learning` to its end over an in-process world of `world` seeded `seed`, or until `stop` is requested
+/// ([`ExperimentError::Stopped`]).
 fn learn(
     learning: &LearningConfig,
     world: &WorldConfig,
     seed: u64,
+    stop: &StopFlag,
 ) -> Result<(LearningState, LearningSummary), ExperimentError> {
     let link = LocalLink::new(
         World::new(world.clone(), seed)?,
@@ -318,8 +424,12 @@ fn learn(
         link,
         NoopObserver,
         None,
-    )?;
+    )?
+    .stop_when(stop.clone());
     let summary = learner.run()?;
+    if !summary.finished {
+        return Err(ExperimentError::Stopped);
+    }
     Ok((learner.state().clone(), summary))
 }
 
@@ -337,13 +447,14 @@ fn engine(
 fn run_simulation(
     config: &TransferConfig,
     seed: u64,
+    stop: &StopFlag,
 ) -> Result<SimulationOutcome, ExperimentError> {
     let learning = LearningConfig {
         seed,
         ..config.simulation.clone()
     };
     let behaviours = learning.validate()?;
-    let (state, summary) = learn(&learning, &config.simulation_world, seed)?;
+    let (state, summary) = learn(&learning, &config.simulation_world, seed, stop)?;
     let mut outcomes = Vec::new();
     for behaviour in LearnedBehaviour::ALL {
         let engine = engine(&state, behaviour)?;
@@ -397,6 +508,7 @@ fn run_condition(
     condition: TransferCondition,
     seed: u64,
     simulation: &SimulationOutcome,
+    stop: &StopFlag,
 ) -> Result<TransferOutcome, ExperimentError> {
     if !condition.learns_online() {
         let behaviours = simulation
@@ -445,7 +557,7 @@ fn run_condition(
         ..config.online.clone()
     };
     let behaviours = learning.validate()?;
-    let (state, summary) = learn(&learning, &config.target_world, online_seed)?;
+    let (state, summary) = learn(&learning, &config.target_world, online_seed, stop)?;
     let mut outcomes = Vec::new();
     for behaviour in LearnedBehaviour::ALL {
         let engine = engine(&state, behaviour)?;

@@ -7,7 +7,7 @@ use super::InModel;
 use crate::error::ClientError;
 use crate::learning::{
     Checkpoint, Learner, LearningConfig, LearningObserver, LearningState, LearningSummary,
-    NoopObserver, RunDirectory,
+    NoopObserver, RunDirectory, StopFlag,
 };
 use crate::link::{Body, Monitor, TruthSource, WorldLink, with_links_and_truth};
 
@@ -28,6 +28,10 @@ pub struct LearnOptions {
     pub resume: Option<PathBuf>,
     /// Stop after this many scored runs of this process, right after their checkpoint.
     pub stop_after_runs: Option<u64>,
+    /// Stop at the next safe point once this is requested (the binary requests it on SIGINT and SIGTERM): right
+    /// after the checkpoint of a run's end, with the summary, the histories and the log written as at any end,
+    /// and the directory unlocked. `--resume` then continues with the next run.
+    pub stop: StopFlag,
 }
 
 /// What [`learn`] ended with.
@@ -114,7 +118,10 @@ fn learn_with<L: LearningLog>(
     let summary = with_links_and_truth(&options.link, placement, robot, |body, monitor, truth| {
         // The learner checks it too; here it is checked before the log is created, so a refusal writes nothing.
         config.check_pitch(&monitor.session().pitch)?;
-        let stop = options.stop_after_runs;
+        let stop = Stop {
+            after_runs: options.stop_after_runs,
+            when: options.stop.clone(),
+        };
         let Some((log, path)) = &log else {
             return run_learner(config, state, body, monitor, observer, directory, stop)?.0;
         };
@@ -198,7 +205,15 @@ impl LearningLog for NoLog {
     fn close(&self, _writer: NoopObserver) {}
 }
 
-/// Runs a learning to its end and gives back its observer with the outcome.
+/// When a learning stops before its end.
+struct Stop {
+    /// After this many scored runs of this process.
+    after_runs: Option<u64>,
+    /// At the next safe point once requested.
+    when: StopFlag,
+}
+
+/// Runs a learning to its end (or its stop) and gives back its observer with the outcome.
 fn run_learner<O: LearningObserver>(
     config: LearningConfig,
     state: Option<LearningState>,
@@ -206,11 +221,12 @@ fn run_learner<O: LearningObserver>(
     monitor: &mut dyn Monitor,
     observer: O,
     directory: RunDirectory,
-    stop_after_runs: Option<u64>,
+    stop: Stop,
 ) -> Result<(Result<LearningSummary, ClientError>, O), ClientError> {
     let in_model = (!config.method.is_ga()).then(|| InModel::for_learning(&config));
     let mut learner = Learner::new(config, state, body, monitor, observer, Some(directory))?
-        .stop_after_runs(stop_after_runs);
+        .stop_after_runs(stop.after_runs)
+        .stop_when(stop.when);
     if let Some(in_model) = in_model {
         learner = learner.with_model_learning(Box::new(in_model?));
     }

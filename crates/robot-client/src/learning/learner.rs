@@ -14,7 +14,7 @@ use super::run_end::{detect_end, robot_pose};
 use super::{
     CalibratedConfig, Checkpoint, ControlPeriodRecord, DiscardedRun, EpisodeStarts, Evaluation,
     Fitness, LearningConfig, LearningObserver, LearningState, LearningSummary, Method, RefitRecord,
-    RunDirectory, RunRecord, Schedule, TransitionRecord, model_world,
+    RunDirectory, RunRecord, Schedule, StopFlag, TransitionRecord, model_world,
 };
 use crate::calibration::{ModelLearning, ModelSearch};
 use crate::error::ClientError;
@@ -79,6 +79,11 @@ pub struct Learner<B, M, O> {
     controllers: PerBehaviour<Controller>,
     active: Option<ActiveRun>,
     stop_after_runs: Option<u64>,
+    /// Asks the learning to stop at its next safe point.
+    stop: StopFlag,
+    /// Nothing happened since the last checkpoint: the state on disk is the state in memory and the world is where
+    /// the checkpoint left it, so the learning may stop here and resume with no run lost or doubled.
+    at_checkpoint: bool,
     runs_this_process: u64,
     time_ns: u64,
     /// The calibrated learning's search in its model.
@@ -118,6 +123,8 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
             controllers,
             active: None,
             stop_after_runs: None,
+            stop: StopFlag::default(),
+            at_checkpoint: false,
             runs_this_process: 0,
             time_ns: 0,
             model_learning: None,
@@ -129,6 +136,15 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
     #[must_use]
     pub fn stop_after_runs(mut self, runs: Option<u64>) -> Self {
         self.stop_after_runs = runs;
+        self
+    }
+
+    /// Stops at the first safe point after `stop` is requested: right after the checkpoint of a run's end (or the
+    /// first checkpoint, when it is asked before the learning begins), as [`Learner::stop_after_runs`] does. The
+    /// summary then says the learning is not finished, and a resume continues with the next run.
+    #[must_use]
+    pub fn stop_when(mut self, stop: StopFlag) -> Self {
+        self.stop = stop;
         self
     }
 
@@ -158,8 +174,8 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
         self.observer
     }
 
-    /// Runs the learning until every learned behaviour has done its generations (or the stop-after count), and
-    /// summarises it.
+    /// Runs the learning until every learned behaviour has done its generations (or the stop-after count, or a
+    /// requested stop: [`Learner::stop_when`]), and summarises it.
     ///
     /// A lost connection is reconnected (with the links' backoff) and the run it interrupted is run again from
     /// the last checkpoint's state, never scored from partial data.
@@ -244,6 +260,10 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
             {
                 return Ok(false);
             }
+            if self.at_checkpoint && self.stop.is_requested() {
+                tracing::info!("stop requested: stopping at the checkpoint of the last run");
+                return Ok(false);
+            }
             if self.state.episode_pending {
                 sensed = self.place_episode()?;
             }
@@ -321,6 +341,12 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
         }
         let targets = &self.config.targets;
         let target = targets[self.state.target_index % targets.len()];
+        tracing::debug!(
+            %behaviour,
+            generation = candidate.as_ref().map(|c| c.generation),
+            individual = candidate.as_ref().map(|c| c.index),
+            "run started"
+        );
         self.active = Some(ActiveRun {
             behaviour,
             candidate,
@@ -333,6 +359,7 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
 
     /// One control period: decide, walk, sense, step the state machine, and end the run if it ended.
     fn control_period(&mut self, sensed: Sensed) -> Result<Sensed, ClientError> {
+        self.at_checkpoint = false;
         let before = self.state.cognition;
         let (command, inputs) = self.decide(before, &sensed.readings);
         let mut sensed = self.walk(command)?;
@@ -661,6 +688,7 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
     /// The calibrated learning's walk before its first run: every walking command in turn for the configured
     /// periods, the monitor asked after each; then the first fit.
     fn calibration_walk(&mut self, calibrated: &CalibratedConfig) -> Result<Sensed, ClientError> {
+        self.at_checkpoint = false;
         let period_ns = self.monitor.session().control_period_ns;
         let robot = self.body.robot();
         let mut sensed = self.body.sense()?;
@@ -837,6 +865,7 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
             Checkpoint::new(self.config.clone(), self.state.clone())
                 .save(&directory.checkpoint_path())?;
         }
+        self.at_checkpoint = true;
         Ok(())
     }
 }

@@ -15,6 +15,7 @@ mod run_directory;
 mod run_end;
 mod seed_population;
 mod state;
+mod stop;
 mod summary;
 mod time_budget;
 
@@ -35,6 +36,7 @@ pub use self::records::{ControlPeriodRecord, DiscardedRun, RunRecord, Transition
 pub use self::run_directory::{FITTED_WORLD_FILE, LOCK_FILE, LOG_FILE, RunDirectory};
 pub use self::seed_population::{SeedKind, SeedPopulation, SeedSource};
 pub use self::state::{LearningState, Trials};
+pub use self::stop::StopFlag;
 pub use self::summary::{BehaviourSummary, LearningSummary};
 pub use self::time_budget::TimeBudget;
 
