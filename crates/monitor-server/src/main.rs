@@ -9,6 +9,7 @@ use anyhow::Context as _;
 use clap::Parser;
 use monitor_server::{Config, DEFAULT_MAX_QUEUED_BYTES};
 use protocol::{ClockMode, DEFAULT_MAX_FRAME_BYTES};
+use tokio::signal::unix::{SignalKind, signal};
 
 use crate::world_args::WorldArgs;
 
@@ -90,7 +91,8 @@ fn main() -> ExitCode {
     }
 }
 
-/// Serves the world the flags describe until Ctrl-C (or prints it, with `--print-world-config`).
+/// Serves the world the flags describe until SIGINT (Ctrl-C) or SIGTERM (or prints it, with
+/// `--print-world-config`).
 fn run(cli: Cli) -> anyhow::Result<()> {
     tracing_subscriber::fmt()
         .with_env_filter(
@@ -139,12 +141,18 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         let listener = tokio::net::TcpListener::bind(cli.listen)
             .await
             .with_context(|| format!("binding {}", cli.listen))?;
+        // Installed before the banner: a signal sent once the address is printed stops the server.
+        let mut interrupt = signal(SignalKind::interrupt()).context("cannot watch for SIGINT")?;
+        let mut terminate = signal(SignalKind::terminate()).context("cannot watch for SIGTERM")?;
         println!(
-            "monitor-server listening on {} (Ctrl-C to stop)",
+            "monitor-server listening on {} (Ctrl-C or SIGTERM to stop)",
             listener.local_addr()?
         );
-        let shutdown = async {
-            let _ = tokio::signal::ctrl_c().await;
+        let shutdown = async move {
+            tokio::select! {
+                _ = interrupt.recv() => {}
+                _ = terminate.recv() => {}
+            }
         };
         monitor_server::run(listener, config, shutdown).await?;
         println!("monitor-server stopped");
