@@ -1,7 +1,8 @@
 //! The live view end to end: real WebSocket viewers speaking `foxglove.websocket.v1` to a learning over TCP.
 //! A viewer reads the advertisement, subscribes, decodes every binary message frame and checks each payload
 //! against the schema its channel advertised; a viewer that never reads and one that leaves mid-run change
-//! nothing the learning computes (the checkpoint's bytes are those of the same learning without a viewer).
+//! nothing the learning computes (the checkpoint's bytes are those of the same learning without a viewer). A
+//! viewer follows the learning's clock in time frames, and every connection to one learning sees one session.
 
 use std::collections::{BTreeMap, HashMap};
 use std::net::SocketAddr;
@@ -34,10 +35,26 @@ struct Received {
     value: serde_json::Value,
 }
 
+/// One time frame a viewer received: the server's clock, and how many messages came before it.
+#[derive(Debug)]
+struct TimeFrame {
+    time_ns: u64,
+    after_messages: usize,
+}
+
+/// What a viewer read: the messages and, between them, the time frames.
+#[derive(Debug)]
+struct Reading {
+    messages: Vec<Received>,
+    times: Vec<TimeFrame>,
+}
+
 /// A Foxglove viewer on a runtime of its own.
 struct Viewer {
     runtime: tokio::runtime::Runtime,
     socket: WebSocketStream<TcpStream>,
+    /// The server's `serverInfo`.
+    info: serde_json::Value,
     channels: HashMap<u32, Advertised>,
     /// Subscription id → topic.
     subscriptions: HashMap<u32, String>,
@@ -51,7 +68,7 @@ impl Viewer {
             .enable_all()
             .build()
             .unwrap();
-        let (socket, channels) = runtime.block_on(async {
+        let (socket, info, channels) = runtime.block_on(async {
             let tcp = tokio::net::TcpSocket::new_v4().unwrap();
             if small_buffer {
                 tcp.set_recv_buffer_size(4096).unwrap();
@@ -91,11 +108,12 @@ impl Viewer {
                     (id, advertised)
                 })
                 .collect::<HashMap<_, _>>();
-            (socket, channels)
+            (socket, info, channels)
         });
         Viewer {
             runtime,
             socket,
+            info,
             channels,
             subscriptions: HashMap::new(),
         }
@@ -150,10 +168,11 @@ impl Viewer {
         });
     }
 
-    /// Reads message frames until the server closes, checking every payload against its channel's schema;
-    /// with `until`, stops (and drops the connection) after the first message on that topic.
-    fn read(mut self, until: Option<&str>) -> Vec<Received> {
+    /// Reads message frames and time frames until the server closes, checking every payload against its
+    /// channel's schema; with `until`, stops (and drops the connection) after the first message on that topic.
+    fn read(mut self, until: Option<&str>) -> Reading {
         let mut received = Vec::new();
+        let mut times = Vec::new();
         let socket = &mut self.socket;
         let subscriptions = &self.subscriptions;
         let channels = &self.channels;
@@ -165,6 +184,14 @@ impl Viewer {
                     Ok(Message::Text(text)) => panic!("an unexpected text frame: {text}"),
                     Ok(_) => continue,
                 };
+                if bytes[0] == 2 {
+                    assert_eq!(bytes.len(), 9, "a time frame is its opcode and a u64");
+                    times.push(TimeFrame {
+                        time_ns: u64::from_le_bytes(bytes[1..9].try_into().unwrap()),
+                        after_messages: received.len(),
+                    });
+                    continue;
+                }
                 assert_eq!(bytes[0], 1, "a message-data frame");
                 let subscription = u32::from_le_bytes(bytes[1..5].try_into().unwrap());
                 let time_ns = u64::from_le_bytes(bytes[5..13].try_into().unwrap());
@@ -188,7 +215,10 @@ impl Viewer {
                 }
             }
         });
-        received
+        Reading {
+            messages: received,
+            times,
+        }
     }
 }
 
@@ -268,7 +298,7 @@ fn a_viewer_sees_the_learning_live_every_message_as_its_channel_advertised_it() 
     let out = temporary_dir("live-watched");
     let with = learning(&out, Some(&live));
     live.stop();
-    let received = viewer.join().expect("the viewer reads to the end");
+    let received = viewer.join().expect("the viewer reads to the end").messages;
 
     assert_eq!(
         with, without,
@@ -345,7 +375,7 @@ fn a_viewer_that_never_reads_and_one_that_leaves_change_nothing_and_the_drops_ar
     drop(stalled);
 
     assert_eq!(with, without, "slow and leaving viewers change nothing");
-    assert_eq!(left.last().unwrap().topic, "/learning/run");
+    assert_eq!(left.messages.last().unwrap().topic, "/learning/run");
     let (lines, totals) = live_lines_and_totals(&out);
     assert_eq!(totals["viewers"], "2");
     assert!(
@@ -362,5 +392,92 @@ fn a_viewer_that_never_reads_and_one_that_leaves_change_nothing_and_the_drops_ar
             .iter()
             .any(|line| line.contains("oldest messages were dropped")),
         "the drops are in the log: {lines:?}"
+    );
+}
+
+#[test]
+fn a_viewer_follows_the_learnings_clock_in_time_frames_stamped_as_the_latest_message() {
+    let live = live_server(LiveConfig::default().max_queued_bytes);
+    let address = live.address();
+    let (ready, subscribed) = mpsc::channel();
+    let viewer = std::thread::spawn(move || {
+        let mut viewer = Viewer::connect(address, false);
+        let capabilities = viewer.info["capabilities"].clone();
+        viewer.subscribe(&["/pitch", "/tf", "/learning/run"]);
+        ready.send(()).unwrap();
+        (capabilities, viewer.read(None))
+    });
+    subscribed.recv().expect("the viewer subscribes");
+    learning(&temporary_dir("live-clock"), Some(&live));
+    live.stop();
+    let (capabilities, reading) = viewer.join().expect("the viewer reads to the end");
+
+    assert!(
+        capabilities
+            .as_array()
+            .is_some_and(|offered| offered.contains(&serde_json::json!("time"))),
+        "the server says it publishes its time: {capabilities}"
+    );
+    assert!(!reading.times.is_empty(), "time frames are sent");
+    let period_ns = sim::WorldConfig::default().timing.control_period_ns;
+    for time in &reading.times {
+        let latest = reading.messages[..time.after_messages]
+            .iter()
+            .map(|message| message.time_ns)
+            .max()
+            .expect("the learning's first message (the pitch) comes before its first time");
+        assert!(
+            time.time_ns >= latest && time.time_ns - latest <= period_ns,
+            "a time frame at {} ns, the latest message before it at {latest} ns: they agree within one control \
+             period ({period_ns} ns)",
+            time.time_ns
+        );
+    }
+    assert!(
+        reading
+            .times
+            .windows(2)
+            .all(|w| w[0].time_ns < w[1].time_ns),
+        "the clock only moves on, and a time frame is sent only when it moved"
+    );
+    let frames = reading.messages.iter().filter(|m| m.topic == "/tf").count();
+    assert!(
+        reading.times.len() <= frames + 1,
+        "at most one time frame per control period, not one per message: {} time frames, {frames} periods",
+        reading.times.len()
+    );
+    let last_message = reading.messages.iter().map(|m| m.time_ns).max().unwrap();
+    let last_time = reading.times.last().unwrap().time_ns;
+    assert!(
+        last_time >= last_message && last_time - last_message <= period_ns,
+        "the last time frame is the learning's end ({last_time} ns; the last message at {last_message} ns)"
+    );
+}
+
+#[test]
+fn every_connection_to_one_learning_sees_one_session_and_another_learning_another() {
+    let live = live_server(LiveConfig::default().max_queued_bytes);
+    let before = Viewer::connect(live.address(), false);
+    let session = before.info["sessionId"].clone();
+    assert!(
+        session.as_str().is_some_and(|id| !id.is_empty()),
+        "serverInfo names its session: {}",
+        before.info
+    );
+    drop(before);
+    learning(&temporary_dir("live-session"), Some(&live));
+    // A viewer that reconnects after the learning ran: the same learning, so the same session.
+    let after = Viewer::connect(live.address(), false);
+    assert_eq!(
+        after.info["sessionId"], session,
+        "a reconnection to the same learning sees its session"
+    );
+    drop(after);
+    live.stop();
+    let other = live_server(LiveConfig::default().max_queued_bytes);
+    let another = Viewer::connect(other.address(), false);
+    assert_ne!(
+        another.info["sessionId"], session,
+        "another learning is another session"
     );
 }

@@ -1,6 +1,7 @@
 //! A headless viewer of a learning's live view: connects to `robot-client --live` as Foxglove would
 //! (`foxglove.websocket.v1`), subscribes to every advertised channel, reads until the server closes and prints
-//! how many messages and bytes each topic brought. Useful to check a live view without the app, and as the
+//! how many messages and bytes each topic brought, the session, and how many time frames set its clock and to
+//! what time last. Useful to check a live view without the app, and as the
 //! reading client of the live view's benchmark (BENCHMARKS.md).
 //!
 //! `cargo run --release -p robot-live --example live_viewer -- [ws://127.0.0.1:8765] [--wait-s 30]`: it retries
@@ -51,11 +52,15 @@ async fn view(url: &str, wait: Duration) -> Result<(), Box<dyn std::error::Error
     let (mut socket, _) = tokio_tungstenite::client_async(request, stream).await?;
     let mut topics: BTreeMap<u32, String> = BTreeMap::new();
     let mut counts: BTreeMap<String, (u64, u64)> = BTreeMap::new();
+    let mut session = String::new();
+    let (mut times, mut last_time_ns) = (0_u64, None);
     while let Some(frame) = socket.next().await {
         match frame? {
             Message::Text(text) => {
                 let op: serde_json::Value = serde_json::from_str(&text)?;
-                if op["op"] == "advertise" {
+                if op["op"] == "serverInfo" {
+                    session = op["sessionId"].as_str().unwrap_or_default().to_owned();
+                } else if op["op"] == "advertise" {
                     let mut subscriptions = Vec::new();
                     for channel in op["channels"].as_array().ok_or("no channels")? {
                         let id = channel["id"].as_u64().ok_or("a channel without id")?;
@@ -77,12 +82,24 @@ async fn view(url: &str, wait: Duration) -> Result<(), Box<dyn std::error::Error
                 entry.0 += 1;
                 entry.1 += (bytes.len() - 13) as u64;
             }
+            Message::Binary(bytes) if bytes.len() == 9 && bytes[0] == 2 => {
+                times += 1;
+                last_time_ns = Some(u64::from_le_bytes(bytes[1..9].try_into()?));
+            }
             Message::Close(_) => break,
             _ => {}
         }
     }
     for (topic, (messages, bytes)) in &counts {
         println!("{topic}: {messages} messages, {bytes} bytes");
+    }
+    println!("session {session}");
+    match last_time_ns {
+        Some(time_ns) => println!(
+            "clock: {times} time frames, the last at {:.1} s",
+            time_ns as f64 * 1e-9
+        ),
+        None => println!("clock: no time frame"),
     }
     Ok(())
 }

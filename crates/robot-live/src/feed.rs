@@ -7,18 +7,25 @@
 //!
 //! The scene (`/pitch`, `/bodies`) and the learning's history (`/learning/run`, `/learning/generation`) are kept,
 //! so a viewer that subscribes mid-learning gets the pitch and the fitness curves so far at once.
+//!
+//! The feed also keeps the learning's clock: the latest log time it heard of, from the messages published and
+//! from the logger's every control period. Each time a connection takes its queue it is handed, after the
+//! messages, a time frame at that clock if the clock moved since its last one, so a viewer's time is the
+//! latest message's and its time frames come at most as often as its connection drains (every 20 ms, or per
+//! 64 KiB), never once per message. The feed names one session for its whole life, the same for every viewer.
 
 use std::collections::{BTreeMap, VecDeque};
 use std::net::SocketAddr;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::{SystemTime, UNIX_EPOCH};
 
 use tokio::sync::Notify;
 
 use robot_log::channel::Channel;
 use robot_log::write::{LiveNews, LiveSink, LiveTotals};
 
-use crate::protocol::{Subscription, channel_id, channel_of_id, message_data};
+use crate::protocol::{Subscription, channel_id, channel_of_id, message_data, time};
 
 /// At most this many bytes of the learning's history are kept for viewers who join late (the runs and the
 /// generations of the default learning are about 1 MB).
@@ -28,6 +35,10 @@ const HISTORY_BYTES: usize = 32 * 1024 * 1024;
 /// tick (every 20 ms), so a learning at full speed wakes it a few hundred times a second rather than once per
 /// message.
 pub(crate) const WAKE_BYTES: usize = 64 * 1024;
+
+/// How many feeds this process has made: with the wall clock and the process id, it tells apart two learnings
+/// started within one millisecond.
+static FEEDS: AtomicU64 = AtomicU64::new(0);
 
 /// The logger's end of the live view: a cheap handle, cloned into the logger.
 #[derive(Debug, Clone)]
@@ -39,6 +50,11 @@ pub struct LiveFeed {
 struct Shared {
     /// Per channel, how many subscriptions viewers hold: a message nobody wants is not even encoded.
     subscriptions: [AtomicUsize; Channel::ALL.len()],
+    /// The latest log time heard, plus one (0: nothing heard yet, so no time frame is sent before the
+    /// learning's first message). An atomic, so that the logger's every period costs no lock.
+    clock: AtomicU64,
+    /// The session every viewer's `serverInfo` names: one per feed, so one per learning.
+    session_id: String,
     state: Mutex<State>,
     max_queued_bytes: usize,
     max_viewers: usize,
@@ -74,6 +90,8 @@ struct Viewer {
     sent: u64,
     /// Of `queue.dropped`, how many the log was told of.
     dropped_told: u64,
+    /// The time of the last time frame it was handed.
+    time_sent: Option<u64>,
     wake: Arc<Notify>,
 }
 
@@ -130,14 +148,39 @@ pub(crate) struct Seat {
 impl LiveFeed {
     /// A feed whose viewers each queue at most `max_queued_bytes`, with at most `max_viewers` at a time.
     pub(crate) fn new(max_queued_bytes: usize, max_viewers: usize) -> LiveFeed {
+        // Unique among the learnings of this machine (time, process, feed): a resumed learning is a new process,
+        // so it takes a new session (docs/live-view.md says why).
+        let millis = SystemTime::now()
+            .duration_since(UNIX_EPOCH)
+            .map_or(0, |since| since.as_millis());
+        let feed = FEEDS.fetch_add(1, Ordering::Relaxed);
         LiveFeed {
             shared: Arc::new(Shared {
                 subscriptions: std::array::from_fn(|_| AtomicUsize::new(0)),
+                clock: AtomicU64::new(0),
+                session_id: format!("{millis}-{}-{feed}", std::process::id()),
                 state: Mutex::new(State::default()),
                 max_queued_bytes,
                 max_viewers,
             }),
         }
+    }
+
+    /// The session every viewer of this learning is told of, whenever it connects.
+    pub(crate) fn session_id(&self) -> &str {
+        &self.shared.session_id
+    }
+
+    /// Moves the clock on to `time_ns` (never back).
+    fn advance(&self, time_ns: u64) {
+        self.shared
+            .clock
+            .fetch_max(time_ns.saturating_add(1), Ordering::Relaxed);
+    }
+
+    /// The latest log time heard, if any.
+    fn now(&self) -> Option<u64> {
+        self.shared.clock.load(Ordering::Relaxed).checked_sub(1)
     }
 
     fn state(&self) -> MutexGuard<'_, State> {
@@ -173,6 +216,7 @@ impl LiveFeed {
                 queue: Queue::default(),
                 sent: 0,
                 dropped_told: 0,
+                time_sent: None,
                 wake: Arc::clone(&wake),
             },
         );
@@ -258,13 +302,22 @@ impl LiveFeed {
         }
     }
 
-    /// Moves everything queued for `viewer` into `frames`.
+    /// Moves everything queued for `viewer` into `frames`, then a time frame at the clock if it moved since the
+    /// viewer's last one.
     pub(crate) fn take_frames(&self, viewer: u64, frames: &mut Vec<Vec<u8>>) {
         let mut state = self.state();
         if let Some(seated) = state.viewers.get_mut(&viewer) {
             seated.sent += seated.queue.frames.len() as u64;
             seated.queue.bytes = 0;
             frames.extend(seated.queue.frames.drain(..));
+            // Read under the lock: every message just taken counted its time before it was queued, so the time
+            // frame is never behind them, and it is at most what the learning has reached.
+            if let Some(now) = self.now()
+                && seated.time_sent != Some(now)
+            {
+                frames.push(time(now));
+                seated.time_sent = Some(now);
+            }
         }
     }
 
@@ -297,6 +350,7 @@ impl LiveSink for LiveFeed {
     /// Hands every viewer subscribed to `channel` the message `payload` (JSON) logged at `time_ns`; never waits
     /// for a viewer.
     fn publish(&self, channel: Channel, time_ns: u64, payload: &[u8]) {
+        self.advance(time_ns);
         let subscribed = self.shared.subscriptions[channel.index()].load(Ordering::Relaxed) > 0;
         if !subscribed && !kept(channel) {
             return;
@@ -329,6 +383,11 @@ impl LiveSink for LiveFeed {
                 viewer.wake.notify_one();
             }
         }
+    }
+
+    /// Moves the clock on to `time_ns`; the viewers hear of it at their connection's next take.
+    fn clock(&self, time_ns: u64) {
+        self.advance(time_ns);
     }
 
     /// What happened since the last call (viewers that came, fell behind, left), for the log.
@@ -386,10 +445,64 @@ mod tests {
         .unwrap();
     }
 
+    /// The message frames taken for `viewer` (its time frames left out).
     fn taken(feed: &LiveFeed, viewer: u64) -> Vec<Vec<u8>> {
         let mut frames = Vec::new();
         feed.take_frames(viewer, &mut frames);
+        frames.retain(|frame| frame[0] != crate::protocol::TIME);
         frames
+    }
+
+    /// Every frame taken for `viewer`, time frames included.
+    fn all_taken(feed: &LiveFeed, viewer: u64) -> Vec<Vec<u8>> {
+        let mut frames = Vec::new();
+        feed.take_frames(viewer, &mut frames);
+        frames
+    }
+
+    #[test]
+    fn a_time_frame_follows_the_messages_at_the_latest_time_and_only_when_it_moved() {
+        let feed = LiveFeed::new(1 << 20, 4);
+        let viewer = feed.join(peer()).unwrap().id;
+        assert!(
+            all_taken(&feed, viewer).is_empty(),
+            "no time before the learning's first"
+        );
+        subscribe(&feed, viewer, 3, Channel::Tf);
+        feed.publish(Channel::Tf, 100, b"{}");
+        feed.publish(Channel::Tf, 200, b"{}");
+        assert_eq!(
+            all_taken(&feed, viewer),
+            vec![
+                message_data(3, 100, b"{}"),
+                message_data(3, 200, b"{}"),
+                time(200)
+            ]
+        );
+        assert!(
+            all_taken(&feed, viewer).is_empty(),
+            "the clock did not move: no time frame"
+        );
+        // A period none of whose messages is wanted still moves the clock, and it never goes back.
+        feed.clock(300);
+        feed.clock(250);
+        assert_eq!(all_taken(&feed, viewer), vec![time(300)]);
+        let late = feed.join(peer()).unwrap().id;
+        assert_eq!(
+            all_taken(&feed, late),
+            vec![time(300)],
+            "a viewer that joins late hears the time at once, subscribed or not"
+        );
+        let totals = feed.totals();
+        assert_eq!(totals.sent, 2, "time frames are not messages: {totals:?}");
+    }
+
+    #[test]
+    fn one_feed_names_one_session_for_every_viewer_and_two_feeds_two() {
+        let feed = LiveFeed::new(1 << 20, 4);
+        assert_eq!(feed.session_id(), feed.clone().session_id());
+        assert!(!feed.session_id().is_empty());
+        assert_ne!(feed.session_id(), LiveFeed::new(1 << 20, 4).session_id());
     }
 
     #[test]

@@ -10,6 +10,11 @@
 //! in bytes and drops its oldest messages first, counting them, and the log says how many
 //! ([`LiveNews`](robot_log::write::LiveNews)).
 //!
+//! A viewer runs on the learning's clock: the server offers the protocol's `time` capability and sends each viewer,
+//! after its messages, a time frame at the latest log time the learning reached (simulated time, told at every
+//! control period), so Foxglove's "now" is the learning's and not its own wall clock. Every connection to one
+//! learning sees one `sessionId` ([`LiveServer::session_id`]), so a reconnecting viewer knows it is the same.
+//!
 //! The server is our own, on `tokio-tungstenite`, rather than the official Foxglove SDK's (`foxglove` 0.30,
 //! `websocket` feature only), which was read and measured for this: its per-viewer queue drops the oldest messages
 //! too, but it keeps the count to itself (`SentLossy(dropped)` is never read; only a trace line every 30 s says

@@ -1,6 +1,7 @@
 //! The Foxglove WebSocket protocol (`foxglove.websocket.v1`), the part a viewer of a learning needs: the server's
 //! `serverInfo`, `advertise` and `status` (JSON text frames), its message data (binary frames: opcode 1, the
-//! subscription id, the log time, the payload), and the client's `subscribe` and `unsubscribe`.
+//! subscription id, the log time, the payload) and its time (opcode 2, the server's clock), and the client's
+//! `subscribe` and `unsubscribe`.
 
 use serde::{Deserialize, Serialize};
 
@@ -15,6 +16,13 @@ pub(crate) const MESSAGE_DATA: u8 = 1;
 /// The bytes of a message-data frame before its payload: opcode, subscription id, log time.
 pub(crate) const MESSAGE_DATA_HEADER: usize = 1 + 4 + 8;
 
+/// The opcode of a binary time frame.
+pub(crate) const TIME: u8 = 2;
+
+/// The capability `serverInfo` offers: the server publishes time frames, so a viewer runs on the learning's
+/// clock (the log time of its messages, simulated time) rather than on its own wall clock.
+pub(crate) const TIME_CAPABILITY: &str = "time";
+
 /// A channel id as the live view advertises it: the channel's place in [`Channel::ALL`], from 1.
 #[must_use]
 pub fn channel_id(channel: Channel) -> u32 {
@@ -27,12 +35,13 @@ pub(crate) fn channel_of_id(id: u32) -> Option<Channel> {
     Channel::ALL.get(index).copied()
 }
 
-/// The `serverInfo` frame: no optional capability is offered (the viewer only subscribes).
+/// The `serverInfo` frame of the learning `session_id`: the only optional capability offered is
+/// [`TIME_CAPABILITY`] (the viewer only subscribes; it sets no parameter and calls no service).
 pub(crate) fn server_info(session_id: &str) -> String {
     serde_json::json!({
         "op": "serverInfo",
         "name": concat!("robot-client ", env!("CARGO_PKG_VERSION")),
-        "capabilities": [],
+        "capabilities": [TIME_CAPABILITY],
         "supportedEncodings": [],
         "metadata": {},
         "sessionId": session_id,
@@ -79,6 +88,14 @@ pub(crate) fn message_data(subscription: u32, time_ns: u64, payload: &[u8]) -> V
     frame.extend_from_slice(&subscription.to_le_bytes());
     frame.extend_from_slice(&time_ns.to_le_bytes());
     frame.extend_from_slice(payload);
+    frame
+}
+
+/// The binary time frame that sets a viewer's clock to `time_ns`: opcode, then the time (little-endian).
+pub(crate) fn time(time_ns: u64) -> Vec<u8> {
+    let mut frame = Vec::with_capacity(1 + 8);
+    frame.push(TIME);
+    frame.extend_from_slice(&time_ns.to_le_bytes());
     frame
 }
 
@@ -149,6 +166,22 @@ mod tests {
             frame,
             [1, 7, 0, 0, 0, 8, 7, 6, 5, 4, 3, 2, 1, b'{', b'}'].to_vec()
         );
+    }
+
+    #[test]
+    fn a_time_frame_is_opcode_and_time() {
+        assert_eq!(
+            time(0x0102_0304_0506_0708),
+            [2, 8, 7, 6, 5, 4, 3, 2, 1].to_vec()
+        );
+    }
+
+    #[test]
+    fn the_server_info_offers_time_and_names_the_session() {
+        let info: serde_json::Value = serde_json::from_str(&server_info("learning-7")).unwrap();
+        assert_eq!(info["op"], "serverInfo");
+        assert_eq!(info["capabilities"], serde_json::json!(["time"]));
+        assert_eq!(info["sessionId"], "learning-7");
     }
 
     #[test]

@@ -1,13 +1,14 @@
 //! The live view's WebSocket server: a thread of its own with a one-thread tokio runtime, one task per viewer.
 //!
-//! A viewer's task negotiates `foxglove.websocket.v1`, says `serverInfo` and `advertise`, then answers its
-//! subscriptions and writes what its queue in the [`LiveFeed`] holds whenever it is woken. Writing to a viewer
+//! A viewer's task negotiates `foxglove.websocket.v1`, says `serverInfo` (the learning's one session, and the
+//! `time` capability) and `advertise`, then answers its subscriptions and writes what its queue in the
+//! [`LiveFeed`] holds, with the learning's time after it, whenever it is woken. Writing to a viewer
 //! that does not read blocks only its own task (its queue meanwhile drops the oldest messages); the shutdown is
 //! watched while writing too, so stopping never waits for a viewer.
 
 use std::net::SocketAddr;
 use std::thread::JoinHandle;
-use std::time::{Duration, SystemTime, UNIX_EPOCH};
+use std::time::Duration;
 
 use futures_util::{SinkExt, StreamExt};
 use tokio::net::{TcpListener, TcpSocket, TcpStream};
@@ -31,7 +32,9 @@ use crate::protocol::{
 const HANDSHAKE_TIMEOUT: Duration = Duration::from_secs(10);
 
 /// How often a viewer's connection takes what waits in its queue (sooner when the queue fills past
-/// [`WAKE_BYTES`](crate::feed::WAKE_BYTES)): a paced learning's periods reach the viewer within this.
+/// [`WAKE_BYTES`](crate::feed::WAKE_BYTES)): a paced learning's periods reach the viewer within this. It also
+/// bounds the time frames: one per take at most, so at most 50 a second while the learning writes little, as
+/// often as a display refreshes and no more.
 const DRAIN_EVERY: Duration = Duration::from_millis(20);
 
 /// How long the server waits, when it stops, for the viewers' tasks to send their close frames.
@@ -95,6 +98,13 @@ impl LiveServer {
     #[must_use]
     pub fn feed(&self) -> LiveFeed {
         self.feed.clone()
+    }
+
+    /// The session every viewer's `serverInfo` names: one for the learning's whole life, whoever connects and
+    /// reconnects.
+    #[must_use]
+    pub fn session_id(&self) -> &str {
+        self.feed.session_id()
     }
 
     /// The URL a viewer connects to.
@@ -249,11 +259,7 @@ enum Ending {
 
 /// The viewer's session: the server's hello, then its requests and its queued messages, until it goes.
 async fn converse(socket: &mut WebSocketStream<TcpStream>, feed: &LiveFeed, seat: &Seat) -> Ending {
-    let session_id = SystemTime::now()
-        .duration_since(UNIX_EPOCH)
-        .map_or(0, |since| since.as_millis())
-        .to_string();
-    let hello = [server_info(&session_id), advertise()];
+    let hello = [server_info(feed.session_id()), advertise()];
     for text in hello {
         if socket.send(Message::text(text)).await.is_err() {
             return Ending::Viewer;

@@ -30,7 +30,10 @@ fn the_live_view_gets_every_period_whatever_the_files_level_and_the_same_message
     drop(learner);
     let mut frames = Vec::new();
     feed.take_frames(viewer, &mut frames);
-    let live: Vec<(u32, u64, serde_json::Value)> = frames
+    let (times, messages): (Vec<_>, Vec<_>) = frames
+        .into_iter()
+        .partition(|frame| frame[0] == crate::protocol::TIME);
+    let live: Vec<(u32, u64, serde_json::Value)> = messages
         .iter()
         .map(|frame| {
             (
@@ -72,4 +75,14 @@ fn the_live_view_gets_every_period_whatever_the_files_level_and_the_same_message
         .collect();
     assert_eq!(live_generations, file_generations);
     assert_eq!(live_generations.len(), 4);
+    // The queue was taken once, at the end: one time frame, at the learning's end, which is the last period's
+    // time or, when the summary's time is past it, no more than one period later.
+    let last_frame = full_frames.last().unwrap().0;
+    let period_ns = sim::WorldConfig::default().timing.control_period_ns;
+    assert_eq!(times.len(), 1, "one time frame per take");
+    let end = u64::from_le_bytes(times[0][1..9].try_into().unwrap());
+    assert!(
+        end >= last_frame && end - last_frame <= period_ns,
+        "the time frame at {end} ns, the last period at {last_frame} ns"
+    );
 }

@@ -18,6 +18,11 @@ pub trait LiveSink: fmt::Debug + Send + Sync {
     /// viewer.
     fn publish(&self, channel: Channel, time_ns: u64, payload: &[u8]);
 
+    /// Tells the view the learning's time, `time_ns` on the log's clock, at every control period whether or not
+    /// any of its messages is wanted, so that the view's clock follows the learning even for a viewer subscribed
+    /// to none of them; never waits for a viewer.
+    fn clock(&self, time_ns: u64);
+
     /// What happened since the last call (viewers that came, fell behind, left), for the log.
     fn take_news(&self) -> Vec<LiveNews>;
 

@@ -450,6 +450,10 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
                 json.pose_in_frame(&message);
             });
         }
+        // After the period's messages, so a viewer's clock never runs ahead of what it was sent.
+        if let Some(live) = &self.live {
+            live.clock(time_ns);
+        }
     }
 
     fn on_transition(&mut self, record: &TransitionRecord) {
@@ -542,6 +546,9 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
         self.truth.close_gap(None, self.time_ns, &mut self.notes);
         self.write_truth_notes();
         self.report_live(time_ns);
+        if let Some(live) = &self.live {
+            live.clock(time_ns);
+        }
         self.write_live_totals();
         self.time_ns = time_ns;
         for attached in self.attachments.at_the_end() {
