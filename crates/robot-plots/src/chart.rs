@@ -3,6 +3,7 @@
 
 use plotters::coord::Shift;
 use plotters::coord::types::{RangedCoordf64, RangedCoordi32};
+use plotters::element::MultiLineText;
 use plotters::prelude::*;
 
 use crate::figure::FONT;
@@ -60,6 +61,11 @@ pub fn generation_chart<'a, DB: DrawingBackend>(
     Ok(chart)
 }
 
+/// The width of a legend entry's symbol, left of its label (pixels).
+const LEGEND_SYMBOL: i32 = 30;
+/// The margin inside a legend's box, around its entries (pixels).
+const LEGEND_MARGIN: i32 = 10;
+
 /// Draws the legend of `chart`'s labelled series in a white, black-bordered box at `position`.
 ///
 /// # Errors
@@ -73,8 +79,26 @@ pub fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
     chart
         .configure_series_labels()
         .label_font((FONT, f64::from(font_size)))
+        .legend_area_size(LEGEND_SYMBOL)
+        .margin(LEGEND_MARGIN)
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .position(position)
         .draw()
+}
+
+/// The size (width, height, pixels) of the box [`draw_legend`] draws for entries labelled `labels` at
+/// `font_size`, measured as plotters measures it: the labels' lines, the symbols' column and the margin all
+/// round. `None` when the font cannot measure them (drawing the legend then fails with the font's error).
+pub(crate) fn legend_size(labels: &[String], font_size: u32) -> Option<(i32, i32)> {
+    let style = TextStyle::from((FONT, f64::from(font_size)).into_font());
+    let mut lines = MultiLineText::<(i32, i32), &str>::new((0, 0), &style);
+    for label in labels {
+        lines.push_line(label.as_str());
+    }
+    let (width, height) = lines.estimate_dimension().ok()?;
+    Some((
+        width + LEGEND_SYMBOL + 2 * LEGEND_MARGIN,
+        height + 2 * LEGEND_MARGIN,
+    ))
 }

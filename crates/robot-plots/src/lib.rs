@@ -3,7 +3,7 @@
 //! - the fitness per generation of one behaviour, its mean with a band of ± one standard deviation and its best
 //!   ([`FitnessCurve`], Figs. 6, 8, 10, 12);
 //! - one run's trajectory on the drawn pitch with the ball and the goal ([`TrajectoryFigure`], Figs. 7, 9, 11,
-//!   13);
+//!   13), its legend placed where it hides no landmark or goal and the least of the run;
 //! - the chart pieces other figures share ([`generation_chart`], [`draw_legend`]).
 //!
 //! Each figure is drawn once, generic over plotters' `DrawingBackend`, and saved as PNG or SVG
@@ -15,6 +15,7 @@ mod chart;
 mod error;
 mod figure;
 mod fitness;
+mod placement;
 mod trajectory;
 
 pub use self::chart::{GenerationAxes, GenerationChart, draw_legend, generation_chart};

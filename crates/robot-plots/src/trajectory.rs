@@ -1,5 +1,8 @@
 //! One run's trajectory on the drawn pitch, with the ball and the run's goal (the paper's Figs. 7, 9, 11, 13):
 //! what the review draws for a logged run, and `test --plot` and the experiment for a test.
+//!
+//! The legend stands where it leaves every landmark and both goals in sight and hides the least of the run
+//! ([`legend_place`]): a fixed corner would hide the corner landmark there.
 
 use std::path::Path;
 
@@ -9,9 +12,28 @@ use plotters::prelude::*;
 use robot_client::layers::behaviour::LearnedBehaviour;
 use sim::{Pitch, Pose, named_colour};
 
-use crate::chart::draw_legend;
+use crate::chart::{draw_legend, legend_size};
 use crate::error::PlotError;
 use crate::figure::{FONT, Figure, FigureFormat, save, title};
+use crate::placement::{PixelRect, legend_place, lower_right};
+
+/// The font size of the legend's labels.
+const LEGEND_FONT: u32 = 15;
+/// The radius of a landmark's outer disc (its bottom colour), in pixels; the inner one is 5.
+const LANDMARK_RADIUS: i32 = 9;
+/// The width of a goal's lines, in pixels.
+const GOAL_LINE: u32 = 4;
+/// The clearance the legend's box keeps from a landmark or a goal, in pixels.
+const CLEARANCE: i32 = 4;
+/// What hiding a marker (start, end, ball, goal) costs against hiding one sample of a drawn line when the legend is
+/// placed, for each of the nine points taken over the marker: a marker is a point the figure is about, a few pixels
+/// of a line are not.
+const MARKER_WEIGHT: u64 = 25;
+/// How far a marker reaches from its centre, in pixels: the largest (the end's triangle, the goal's cross) are 9.
+const MARKER_REACH: i32 = 10;
+/// The spacing of the samples taken along a drawn line for the legend's placement, in pixels: less than the
+/// grid the places are tried on, so a line crossing a place is always seen.
+const SAMPLE_EVERY: f64 = 3.0;
 
 /// One run's trajectory on the pitch, as plain data: what the review draws for a logged run and the experiment
 /// for a test.
@@ -68,22 +90,55 @@ pub fn draw_trajectory(
     save(path, format, figure)
 }
 
-impl Figure for TrajectoryFigure<'_> {
-    fn draw<DB: DrawingBackend>(
+/// The labels of a figure's legend, in the order its series are labelled: noted as they are given, so that the
+/// legend's box can be measured and placed before it is drawn.
+#[derive(Debug, Default)]
+struct Labels(Vec<String>);
+
+impl Labels {
+    /// Notes `label` and hands it back for its series.
+    fn add(&mut self, label: impl Into<String>) -> String {
+        let label = label.into();
+        self.0.push(label.clone());
+        label
+    }
+}
+
+impl TrajectoryFigure<'_> {
+    /// The robot's path as drawn, in metres: from its first pose, in 40 mm steps.
+    fn drawn_path(&self) -> Vec<(f64, f64)> {
+        // 40 mm steps: longer than the monitor's noise, so a turn on the spot draws no spikes.
+        let path = match self.robot.split_first() {
+            Some((&first, rest)) => thinned(first, rest, 40.0),
+            None => Vec::new(),
+        };
+        path.iter()
+            .map(|p| metres(p.position.x, p.position.y))
+            .collect()
+    }
+
+    /// Where the start is marked, in metres: the start given, else the path's first point.
+    fn start_point(&self, path: &[(f64, f64)]) -> Option<(f64, f64)> {
+        self.start
+            .map(|p| metres(p.position.x, p.position.y))
+            .or_else(|| path.first().copied())
+    }
+
+    /// Where the run ended and the tip of the line showing its heading, a quarter of a metre on, in metres.
+    fn end_and_heading(&self) -> ((f64, f64), (f64, f64)) {
+        let (x, y) = metres(self.end.position.x, self.end.position.y);
+        let heading = self.end.heading;
+        ((x, y), (x + 0.25 * heading.cos(), y + 0.25 * heading.sin()))
+    }
+
+    /// Draws the figure on `root` and says where its legend's box went, in the figure's pixels (`None` when the
+    /// font could not measure it: it then stands in the lower right corner, and drawing it fails with the font's
+    /// error).
+    fn draw_laid_out<DB: DrawingBackend>(
         &self,
         root: &DrawingArea<DB, Shift>,
-    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-        let pitch = self.pitch;
-        let (xr, yr) = (
-            (pitch.length / 2.0 + pitch.goal_depth) / 1000.0 + 0.15,
-            pitch.width / 2000.0 + 0.15,
-        );
-        let mut chart = ChartBuilder::on(root)
-            .caption(&self.caption, (FONT, 24))
-            .margin(20)
-            .x_label_area_size(55)
-            .y_label_area_size(65)
-            .build_cartesian_2d(-xr..xr, -yr..yr)?;
+    ) -> Result<Option<PixelRect>, DrawingAreaErrorKind<DB::ErrorType>> {
+        let mut chart = self.chart(root)?;
         chart
             .configure_mesh()
             .disable_mesh()
@@ -92,10 +147,148 @@ impl Figure for TrajectoryFigure<'_> {
             .label_style((FONT, 16))
             .axis_desc_style((FONT, 18))
             .draw()?;
-        draw_pitch(&mut chart, pitch)?;
-        draw_robot(&mut chart, self)?;
-        draw_ball_and_goal(&mut chart, self)?;
-        draw_legend(&mut chart, 15, SeriesLabelPosition::LowerRight)
+        let mut labels = Labels::default();
+        draw_pitch(&mut chart, self.pitch)?;
+        draw_robot(&mut chart, self, &mut labels)?;
+        draw_ball_and_goal(&mut chart, self, &mut labels)?;
+        let legend = self.legend_box(&chart, &labels.0);
+        let position = match legend {
+            Some(legend) => {
+                let (x, y) = chart.plotting_area().get_base_pixel();
+                SeriesLabelPosition::Coordinate(legend.left - x, legend.top - y)
+            }
+            None => SeriesLabelPosition::LowerRight,
+        };
+        draw_legend(&mut chart, LEGEND_FONT, position)?;
+        Ok(legend)
+    }
+
+    /// What the legend leaves in sight on `chart`, by name, in the figure's pixels: each landmark's disc and each
+    /// goal, with the clearance.
+    fn keep_visible<DB: DrawingBackend>(
+        &self,
+        chart: &PitchChart<'_, DB>,
+    ) -> Vec<(String, PixelRect)> {
+        let pitch = self.pitch;
+        let mut kept: Vec<(String, PixelRect)> = pitch
+            .landmarks
+            .iter()
+            .map(|landmark| {
+                let centre = chart.backend_coord(&metres(landmark.position.x, landmark.position.y));
+                let disc = PixelRect::spanning(centre, centre, LANDMARK_RADIUS + CLEARANCE);
+                (landmark.name.clone(), disc)
+            })
+            .collect();
+        let (hl, gw, depth) = (
+            pitch.length / 2000.0,
+            pitch.goal_width / 2000.0,
+            pitch.goal_depth / 1000.0,
+        );
+        for (sign, name) in [(1.0, "opponent goal"), (-1.0, "own goal")] {
+            let mouth = chart.backend_coord(&(sign * hl, -gw));
+            let back = chart.backend_coord(&(sign * (hl + depth), gw));
+            let by = GOAL_LINE as i32 / 2 + CLEARANCE;
+            kept.push((name.to_owned(), PixelRect::spanning(mouth, back, by)));
+        }
+        kept
+    }
+
+    /// Where the legend of `labels` goes on `chart`, in the figure's pixels: the place [`legend_place`] finds,
+    /// clear of what [`TrajectoryFigure::keep_visible`] names and hiding the least of the run, or the lower right
+    /// corner if the pitch leaves no such place; `None` when the font cannot measure the labels.
+    fn legend_box<DB: DrawingBackend>(
+        &self,
+        chart: &PitchChart<'_, DB>,
+        labels: &[String],
+    ) -> Option<PixelRect> {
+        let size = legend_size(labels, LEGEND_FONT)?;
+        let area = chart.plotting_area();
+        let base = area.get_base_pixel();
+        let (width, height) = area.dim_in_pixel();
+        let area_size = (width as i32, height as i32);
+        // In the plotting area's pixels, where the legend's place is counted from.
+        let pixel = |(x, y): (f64, f64)| {
+            let (px, py) = chart.backend_coord(&(x, y));
+            (px - base.0, py - base.1)
+        };
+        let kept: Vec<PixelRect> = self
+            .keep_visible(chart)
+            .into_iter()
+            .map(|(_, rect)| rect.shifted((-base.0, -base.1)))
+            .collect();
+        let data = self.drawn_points(pixel);
+        let place = legend_place(area_size, size, &kept, &data)
+            .unwrap_or_else(|| PixelRect::sized(lower_right(area_size, size), size));
+        Some(place.shifted(base))
+    }
+
+    /// What the figure draws of the run, as pixels (`pixel` maps the chart's metres) weighed for the legend's
+    /// placement: samples along the path, the heading and the ball's line, and the markers over their extent.
+    fn drawn_points(&self, pixel: impl Fn((f64, f64)) -> (i32, i32)) -> Vec<((i32, i32), u64)> {
+        let mut data = Vec::new();
+        let mut line = |points: &[(f64, f64)]| {
+            for step in points.windows(2) {
+                let (a, b) = (pixel(step[0]), pixel(step[1]));
+                let length = f64::from((b.0 - a.0).pow(2) + (b.1 - a.1).pow(2)).sqrt();
+                let samples = (length / SAMPLE_EVERY).ceil().max(1.0) as i32;
+                for i in 0..=samples {
+                    let t = f64::from(i) / f64::from(samples);
+                    let x = f64::from(a.0) + t * f64::from(b.0 - a.0);
+                    let y = f64::from(a.1) + t * f64::from(b.1 - a.1);
+                    data.push(((x.round() as i32, y.round() as i32), 1));
+                }
+            }
+        };
+        let path = self.drawn_path();
+        let (end, heading) = self.end_and_heading();
+        let balls: Vec<(f64, f64)> = self.ball.iter().map(|p| metres(p.x, p.y)).collect();
+        line(&path);
+        line(&[end, heading]);
+        line(&balls);
+        let markers = self
+            .start_point(&path)
+            .into_iter()
+            .chain([end])
+            .chain(balls.first().copied())
+            .chain(balls.last().copied())
+            .chain(self.goal.map(|goal| metres(goal.x, goal.y)));
+        // Its centre, its corners and its sides, so that the legend stays off the whole of it.
+        for (x, y) in markers.map(pixel) {
+            for dx in [-MARKER_REACH, 0, MARKER_REACH] {
+                for dy in [-MARKER_REACH, 0, MARKER_REACH] {
+                    data.push(((x + dx, y + dy), MARKER_WEIGHT));
+                }
+            }
+        }
+        data
+    }
+
+    /// The chart on `root` that the figure is drawn in: the pitch in metres with a margin around it, under the
+    /// caption, with room for the axes.
+    fn chart<'a, DB: DrawingBackend>(
+        &self,
+        root: &'a DrawingArea<DB, Shift>,
+    ) -> Result<PitchChart<'a, DB>, DrawingAreaErrorKind<DB::ErrorType>> {
+        let pitch = self.pitch;
+        let (xr, yr) = (
+            (pitch.length / 2.0 + pitch.goal_depth) / 1000.0 + 0.15,
+            pitch.width / 2000.0 + 0.15,
+        );
+        ChartBuilder::on(root)
+            .caption(&self.caption, (FONT, 24))
+            .margin(20)
+            .x_label_area_size(55)
+            .y_label_area_size(65)
+            .build_cartesian_2d(-xr..xr, -yr..yr)
+    }
+}
+
+impl Figure for TrajectoryFigure<'_> {
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+        self.draw_laid_out(root).map(|_| ())
     }
 }
 
@@ -115,6 +308,7 @@ fn metres(x: f64, y: f64) -> (f64, f64) {
 fn draw_robot<DB: DrawingBackend>(
     chart: &mut PitchChart<'_, DB>,
     figure: &TrajectoryFigure<'_>,
+    labels: &mut Labels,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let robot_colour = RGBColor(30, 80, 200);
     let source = if figure.truth {
@@ -122,15 +316,7 @@ fn draw_robot<DB: DrawingBackend>(
     } else {
         "monitor's path"
     };
-    // 40 mm steps: longer than the monitor's noise, so a turn on the spot draws no spikes.
-    let path = match figure.robot.split_first() {
-        Some((&first, rest)) => thinned(first, rest, 40.0),
-        None => Vec::new(),
-    };
-    let points: Vec<(f64, f64)> = path
-        .iter()
-        .map(|p| metres(p.position.x, p.position.y))
-        .collect();
+    let points = figure.drawn_path();
     // One element per step rather than one thick polyline: plotters joins a thick polyline's segments with
     // unlimited mitres, so a sharp reversal (a noisy detection, a turn on the spot) draws a long spike.
     chart
@@ -139,39 +325,25 @@ fn draw_robot<DB: DrawingBackend>(
                 .windows(2)
                 .map(|step| PathElement::new(step.to_vec(), robot_colour.stroke_width(3))),
         )?
-        .label(format!("robot ({source})"))
+        .label(labels.add(format!("robot ({source})")))
         .legend(move |(x, y)| {
             PathElement::new(vec![(x, y), (x + 24, y)], robot_colour.stroke_width(3))
         });
-    let start = figure
-        .start
-        .map(|p| metres(p.position.x, p.position.y))
-        .or_else(|| points.first().copied());
-    if let Some(start) = start {
+    if let Some(start) = figure.start_point(&points) {
         chart
             .draw_series(std::iter::once(Circle::new(
                 start,
                 7,
                 robot_colour.filled(),
             )))?
-            .label("start")
+            .label(labels.add("start"))
             .legend(move |(x, y)| Circle::new((x + 12, y), 6, robot_colour.filled()));
     }
-    let end = figure.end;
-    let (ex, ey) = metres(end.position.x, end.position.y);
-    let heading = end.heading;
-    let nose = (ex + 0.25 * heading.cos(), ey + 0.25 * heading.sin());
-    chart.draw_series([PathElement::new(
-        vec![(ex, ey), nose],
-        BLACK.stroke_width(3),
-    )])?;
+    let (end, nose) = figure.end_and_heading();
+    chart.draw_series([PathElement::new(vec![end, nose], BLACK.stroke_width(3))])?;
     chart
-        .draw_series(std::iter::once(TriangleMarker::new(
-            (ex, ey),
-            9,
-            BLACK.filled(),
-        )))?
-        .label("end (line: heading)")
+        .draw_series(std::iter::once(TriangleMarker::new(end, 9, BLACK.filled())))?
+        .label(labels.add("end (line: heading)"))
         .legend(move |(x, y)| TriangleMarker::new((x + 12, y), 6, BLACK.filled()));
     Ok(())
 }
@@ -180,6 +352,7 @@ fn draw_robot<DB: DrawingBackend>(
 fn draw_ball_and_goal<DB: DrawingBackend>(
     chart: &mut PitchChart<'_, DB>,
     figure: &TrajectoryFigure<'_>,
+    labels: &mut Labels,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let ball_colour = RGBColor(240, 120, 0);
     let goal_colour = RGBColor(200, 0, 0);
@@ -195,7 +368,7 @@ fn draw_ball_and_goal<DB: DrawingBackend>(
         }
         chart
             .draw_series(LineSeries::new(balls, ball_colour.stroke_width(2)))?
-            .label("ball")
+            .label(labels.add("ball"))
             .legend(move |(x, y)| Circle::new((x + 12, y), 5, ball_colour.filled()));
         chart.draw_series(std::iter::once(Circle::new(last, 6, ball_colour.filled())))?;
     }
@@ -213,7 +386,7 @@ fn draw_ball_and_goal<DB: DrawingBackend>(
             9,
             goal_colour.stroke_width(3),
         )))?
-        .label(goal_label)
+        .label(labels.add(goal_label))
         .legend(move |(x, y)| Cross::new((x + 12, y), 6, goal_colour.stroke_width(3)));
     Ok(())
 }
@@ -267,7 +440,7 @@ fn draw_pitch<DB: DrawingBackend>(
         let points = vec![(x0, -gw), (x1, -gw), (x1, gw), (x0, gw)];
         chart.draw_series(std::iter::once(PathElement::new(
             points,
-            rgb(named_colour(colour)).stroke_width(4),
+            rgb(named_colour(colour)).stroke_width(GOAL_LINE),
         )))?;
     }
     for landmark in &pitch.landmarks {
@@ -275,7 +448,7 @@ fn draw_pitch<DB: DrawingBackend>(
         let top = rgb(named_colour(&landmark.colours[0]));
         let bottom = rgb(named_colour(&landmark.colours[1]));
         chart.draw_series([
-            Circle::new(centre, 9, bottom.filled()),
+            Circle::new(centre, LANDMARK_RADIUS, bottom.filled()),
             Circle::new(centre, 5, top.filled()),
         ])?;
     }
@@ -305,7 +478,7 @@ mod tests {
     }
 
     /// The bounding box (left, top, right, bottom) of the robot's colour in the upper half of the figure (the
-    /// legend, which also holds that colour, is in the lower right).
+    /// legend, which also holds that colour, stays in the lower right region, which these paths leave free).
     fn robot_pixels(figure: &TrajectoryFigure<'_>) -> (u32, u32, u32, u32) {
         register_font();
         let mut buffer = vec![0; (SIZE.0 * SIZE.1 * 3) as usize];
@@ -324,6 +497,121 @@ mod tests {
             .fold((u32::MAX, u32::MAX, 0, 0), |(l, t, r, b), (x, y)| {
                 (l.min(x), t.min(y), r.max(x), b.max(y))
             })
+    }
+
+    /// What a figure drawn as its PNG would be shows of the pitch, in its pixels.
+    struct Seen {
+        /// Each landmark by name, and whether it is drawn whole.
+        landmarks: Vec<(String, bool)>,
+        /// Where the legend's box went.
+        legend: Option<PixelRect>,
+        /// What the legend was to leave in sight.
+        keep_visible: Vec<(String, PixelRect)>,
+    }
+
+    /// Draws `figure` as its PNG would be, and says for each landmark whether it is drawn whole (its top colour
+    /// at its centre and its bottom colour around it, nothing over either), where the legend went and what it was
+    /// to keep clear of.
+    fn landmarks_seen(figure: &TrajectoryFigure<'_>) -> Seen {
+        register_font();
+        let mut buffer = vec![0; (SIZE.0 * SIZE.1 * 3) as usize];
+        let legend = {
+            let root = BitMapBackend::with_buffer(&mut buffer, SIZE).into_drawing_area();
+            root.fill(&WHITE).unwrap();
+            let legend = figure.draw_laid_out(&root).unwrap();
+            root.present().unwrap();
+            legend
+        };
+        // The same chart on a scratch bitmap, for where the pitch's points land in pixels.
+        let mut scratch = vec![0; (SIZE.0 * SIZE.1 * 3) as usize];
+        let root = BitMapBackend::with_buffer(&mut scratch, SIZE).into_drawing_area();
+        let chart = figure.chart(&root).unwrap();
+        let pixel = |(x, y): (i32, i32)| {
+            let i = ((y as u32 * SIZE.0 + x as u32) * 3) as usize;
+            [buffer[i], buffer[i + 1], buffer[i + 2]]
+        };
+        let landmarks = figure
+            .pitch
+            .landmarks
+            .iter()
+            .map(|landmark| {
+                let (x, y) = chart.backend_coord(&metres(landmark.position.x, landmark.position.y));
+                let RGBColor(r, g, b) = rgb(named_colour(&landmark.colours[0]));
+                let top = [r, g, b];
+                let RGBColor(r, g, b) = rgb(named_colour(&landmark.colours[1]));
+                let bottom = [r, g, b];
+                let whole = (-3..=3).all(|d| pixel((x + d, y)) == top && pixel((x, y + d)) == top)
+                    && [
+                        (-7, 0),
+                        (7, 0),
+                        (0, -7),
+                        (0, 7),
+                        (-5, -5),
+                        (5, 5),
+                        (-5, 5),
+                        (5, -5),
+                    ]
+                    .into_iter()
+                    .all(|(dx, dy)| pixel((x + dx, y + dy)) == bottom);
+                (landmark.name.clone(), whole)
+            })
+            .collect();
+        Seen {
+            landmarks,
+            legend,
+            keep_visible: figure.keep_visible(&chart),
+        }
+    }
+
+    /// The legend never hides a landmark: not for a path away from every corner, nor for one along the lower
+    /// edge (where the legend used to stand), nor with the longest goal label.
+    #[test]
+    fn the_legend_leaves_every_landmark_of_the_pitch_visible() {
+        let pitch = Pitch::default();
+        let upper: Vec<Pose> = (0..20)
+            .map(|i| pose(-1500.0 + 100.0 * f64::from(i), 500.0 + 20.0 * f64::from(i)))
+            .collect();
+        let lower: Vec<Pose> = (0..30)
+            .map(|i| {
+                pose(
+                    -1800.0 + 120.0 * f64::from(i),
+                    -1200.0 + 10.0 * f64::from(i),
+                )
+            })
+            .collect();
+        let mut chasing = figure(&pitch, upper.clone());
+        chasing.behaviour = LearnedBehaviour::BallChasing;
+        chasing.truth = true;
+        chasing.ball = vec![Point2::new(300.0, -600.0), Point2::new(900.0, -300.0)];
+        for (case, figure) in [
+            ("a path in the upper half", figure(&pitch, upper)),
+            ("a path along the lower edge", figure(&pitch, lower)),
+            ("ball-chasing, the longest labels", chasing),
+        ] {
+            let Seen {
+                landmarks,
+                legend,
+                keep_visible,
+            } = landmarks_seen(&figure);
+            let hidden: Vec<String> = landmarks
+                .into_iter()
+                .filter(|(_, whole)| !whole)
+                .map(|(name, _)| name)
+                .collect();
+            assert!(hidden.is_empty(), "{case}: the legend hides {hidden:?}");
+            // The same from the layout: the legend's box, as measured, clear of every landmark and goal.
+            let legend = legend.expect("the font measures the legend");
+            let covered: Vec<&String> = keep_visible
+                .iter()
+                .filter(|(_, kept)| kept.overlaps(&legend))
+                .map(|(name, _)| name)
+                .collect();
+            assert!(
+                covered.is_empty(),
+                "{case}: the legend's box {legend:?} covers {covered:?}"
+            );
+            assert_eq!(keep_visible.len(), pitch.landmarks.len() + 2);
+        }
     }
 
     /// A robot turning on the spot under the monitor's noise: 40 mm steps back and forth (three poses of a real
