@@ -1,6 +1,6 @@
 //! The binary's flags that shape the simulated world (the embedded server of the robot client takes a `WorldConfig`).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use sim::{MotionModel, RobotsConfig, WorldConfig};
@@ -51,8 +51,7 @@ impl WorldArgs {
         use anyhow::Context as _;
         let mut config = match &self.world_config {
             Some(path) => {
-                let text = std::fs::read_to_string(path)
-                    .with_context(|| format!("reading {}", path.display()))?;
+                let text = read_bounded(path, "a world file")?;
                 serde_json::from_str(&text).with_context(|| {
                     format!("parsing the world configuration {}", path.display())
                 })?
@@ -65,14 +64,12 @@ impl WorldArgs {
             };
         }
         if let Some(path) = &self.motion_model {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("reading {}", path.display()))?;
+            let text = read_bounded(path, "a motion model")?;
             config.motion = serde_json::from_str::<MotionModel>(&text)
                 .with_context(|| format!("parsing the motion model {}", path.display()))?;
         }
         if let Some(path) = &self.motion_samples {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("reading {}", path.display()))?;
+            let text = read_bounded(path, "a motion samples file")?;
             let period = Duration::from_nanos(config.timing.control_period_ns);
             config.motion = MotionModel::from_samples_csv(&text, period)
                 .with_context(|| format!("building the motion model from {}", path.display()))?;
@@ -98,4 +95,38 @@ impl WorldArgs {
         config.validate().context("invalid world configuration")?;
         Ok(config)
     }
+}
+
+/// The most bytes [`read_bounded`] reads: 64 MiB, far above any world, motion model or samples file (a few
+/// kilobytes) and far below what would exhaust a machine.
+const MAX_FILE_BYTES: u64 = 64 << 20;
+
+/// Reads the UTF-8 text of the file at `path`, `what` it is said as in the error (`"a world file"`), reading at most
+/// [`MAX_FILE_BYTES`]: a device such as `/dev/zero` or a pipe that never ends is refused with the bound instead of
+/// read until memory runs out. The robot client's own is `robot_client::read_bounded`; the server cannot depend on
+/// the client's crate.
+///
+/// # Errors
+///
+/// The file cannot be opened or read, is not UTF-8, or holds more than [`MAX_FILE_BYTES`]; the message names it.
+fn read_bounded(path: &Path, what: &str) -> anyhow::Result<String> {
+    use anyhow::Context as _;
+    use std::io::Read as _;
+    let too_large = || {
+        anyhow::anyhow!(
+            "{} is larger than {} MiB, the most {what} takes",
+            path.display(),
+            MAX_FILE_BYTES >> 20
+        )
+    };
+    let file = std::fs::File::open(path).with_context(|| format!("reading {}", path.display()))?;
+    let mut bytes = Vec::new();
+    // One byte past the bound tells a file of exactly the bound from a longer one.
+    file.take(MAX_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .with_context(|| format!("reading {}", path.display()))?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(too_large());
+    }
+    String::from_utf8(bytes).with_context(|| format!("{} is not UTF-8 text", path.display()))
 }

@@ -52,3 +52,27 @@ fn a_speed_without_the_real_time_clock_is_refused() {
         "{stderr}"
     );
 }
+
+/// Every file the server is given is read with a bound: `/dev/zero`, which never ends, is refused with one line
+/// naming the file and the bound instead of being read until memory runs out.
+#[test]
+fn an_endless_file_is_refused_with_the_bound() {
+    for (flag, what) in [
+        ("--world-config", "a world file"),
+        ("--motion-model", "a motion model"),
+        ("--motion-samples", "a motion samples file"),
+    ] {
+        let output = Command::new(env!("CARGO_BIN_EXE_monitor-server"))
+            .args([flag, "/dev/zero", "--print-world-config"])
+            .env("RUST_BACKTRACE", "1")
+            .output()
+            .expect("the binary runs");
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(!output.status.success(), "{flag} fails: {stderr}");
+        assert_eq!(
+            stderr.trim_end(),
+            format!("error: /dev/zero is larger than 64 MiB, the most {what} takes"),
+            "{flag}"
+        );
+    }
+}

@@ -56,8 +56,7 @@ pub(crate) struct CalibrationArgs {
 
 /// The transfer experiment's controllers in the target world: its `simulation_learning` and `transfer` rows.
 fn read_baselines(path: &Path) -> Result<Vec<Baseline>> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let text = robot_client::read_bounded(path, "a transfer results file")?;
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
     let column = |name: &str| {

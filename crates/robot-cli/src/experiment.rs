@@ -320,8 +320,7 @@ fn run_here(args: &ExperimentArgs) -> Result<Option<StopSignal>> {
     )
     .with_context(|| format!("cannot write {}", timing.display()))?;
     let results = args.out.join("results.md");
-    let table = std::fs::read_to_string(&results)
-        .with_context(|| format!("cannot read {}", results.display()))?;
+    let table = robot_client::read_bounded(&results, "a results table")?;
     outln!("{table}");
     outln!(
         "{} files written to {} in {elapsed:.1} s (wall time, {threads} threads), beside the plan and its {} job \

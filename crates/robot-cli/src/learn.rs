@@ -178,8 +178,7 @@ impl LearnArgs {
         };
         let behaviours = match &self.behaviours {
             Some(path) => {
-                let text = std::fs::read_to_string(path)
-                    .with_context(|| format!("cannot read {}", path.display()))?;
+                let text = robot_client::read_bounded(path, "a behaviours file")?;
                 Behaviours::from_json(&text)?.file().clone()
             }
             None => Behaviours::paper_default().file().clone(),
@@ -252,8 +251,7 @@ fn test_learned(outcome: &LearnOutcome, world: &WorldConfig, starts: usize) -> R
             .directory
             .join(summary.behaviour.name())
             .join(format!("gen-{last:03}.json"));
-        let text = std::fs::read_to_string(&path)
-            .with_context(|| format!("cannot read {}", path.display()))?;
+        let text = robot_client::read_bounded(&path, "a controller file")?;
         let controller = fuzzy::Controller::from_json(&text)
             .with_context(|| format!("{} is not a controller", path.display()))?;
         let score = ModelRuns {

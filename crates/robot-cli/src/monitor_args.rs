@@ -108,8 +108,7 @@ impl MonitorArgs {
 
 /// Reads and validates a world configuration file.
 pub(crate) fn read_world(path: &Path) -> Result<WorldConfig> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let text = robot_client::read_bounded(path, "a world file")?;
     let world: WorldConfig = serde_json::from_str(&text)
         .with_context(|| format!("parsing the world configuration {}", path.display()))?;
     world

@@ -22,8 +22,7 @@ pub(crate) struct ShowArgs {
 
 /// Prints the controller's rules, evaluates it at the given inputs and exports it to FLL.
 pub(crate) fn run(args: &ShowArgs) -> Result<()> {
-    let text = std::fs::read_to_string(&args.controller)
-        .with_context(|| format!("cannot read {}", args.controller.display()))?;
+    let text = robot_client::read_bounded(&args.controller, "a controller file")?;
     let controller = fuzzy::Controller::from_json(&text)
         .with_context(|| format!("{} is not a controller", args.controller.display()))?;
     let inputs: Vec<String> = controller

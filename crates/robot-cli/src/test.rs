@@ -152,8 +152,7 @@ fn test_figure(report: &TestReport, target: Point2<f64>, seed: u64) -> Trajector
 
 /// Tests the controller from the starts the flags ask for and prints how each run went.
 pub(crate) fn run(args: &TestArgs) -> Result<()> {
-    let text = std::fs::read_to_string(&args.controller)
-        .with_context(|| format!("cannot read {}", args.controller.display()))?;
+    let text = robot_client::read_bounded(&args.controller, "a controller file")?;
     let controller = fuzzy::Controller::from_json(&text)
         .with_context(|| format!("{} is not a controller", args.controller.display()))?;
     let config = LearningConfig {

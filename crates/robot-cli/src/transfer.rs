@@ -127,8 +127,7 @@ pub(crate) fn run(args: &TransferArgs) -> Result<Option<StopSignal>> {
     let saved = match &args.simulations {
         Some(dir) => {
             let path = dir.join("simulations.json");
-            let text = std::fs::read_to_string(&path)
-                .with_context(|| format!("reading {}", path.display()))?;
+            let text = robot_client::read_bounded(&path, "a simulations file")?;
             let saved: SavedSimulations = serde_json::from_str(&text)
                 .with_context(|| format!("parsing {}", path.display()))?;
             Some(saved)

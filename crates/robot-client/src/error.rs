@@ -116,6 +116,16 @@ pub enum ClientError {
         #[source]
         source: Box<dyn std::error::Error + Send + Sync>,
     },
+    /// A file holds more than the most [`read_bounded`](crate::read_bounded) reads.
+    #[error("{path} is larger than {limit_mib} MiB, the most {what} takes")]
+    TooLarge {
+        /// The file.
+        path: PathBuf,
+        /// What the file was read as (`a world file`).
+        what: &'static str,
+        /// The bound, in MiB.
+        limit_mib: u64,
+    },
     /// Reading or writing a file failed.
     #[error("{path}: {error}")]
     Io {

@@ -23,12 +23,14 @@ pub mod learning;
 pub mod link;
 
 mod error;
+mod file;
 
 pub use self::app::{
     LearnOptions, LearnOutcome, LearningLog, TestOptions, TestReport, learn, learn_logged,
     test_controller,
 };
 pub use self::error::ClientError;
+pub use self::file::{MAX_FILE_BYTES, read_bounded};
 pub use self::layers::behaviour::{
     BALL_CHASING_INPUTS, Behaviour, Behaviours, LearnedBehaviour, LearnedSpec,
     POSITION_REACHING_INPUTS, PerBehaviour, RunEnd,

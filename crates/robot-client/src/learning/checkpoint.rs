@@ -76,7 +76,7 @@ impl Checkpoint {
     /// [`ClientError::Io`] if the file cannot be read, [`ClientError::Checkpoint`] if it is not a valid
     /// checkpoint of this version.
     pub fn load(path: &Path) -> Result<Checkpoint, ClientError> {
-        let text = fs::read_to_string(path).map_err(|error| ClientError::io(path, error))?;
+        let text = crate::read_bounded(path, "a checkpoint")?;
         let bad = |reason: String| ClientError::Checkpoint {
             path: path.to_owned(),
             reason,

@@ -133,7 +133,7 @@ fn read_source(path: &Path) -> Result<(SeedKind, Found), String> {
         }
         return Ok((SeedKind::LastPopulation, found));
     }
-    let text = std::fs::read_to_string(path).map_err(|error| error.to_string())?;
+    let text = crate::read_bounded(path, "a controller file").map_err(|error| error.to_string())?;
     let controller = fuzzy::Controller::from_json(&text)
         .map_err(|error| format!("neither a run directory nor a controller file ({error})"))?;
     let behaviour = Behaviours::behaviour_of(&controller).ok_or_else(|| {
