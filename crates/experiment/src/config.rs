@@ -292,8 +292,9 @@ impl ExperimentConfig {
     ///
     /// # Errors
     ///
-    /// [`ExperimentError::InvalidConfig`] for no seeds, schedules or methods, no test starts, a tournament of 0, a
-    /// seed range that overflows, or validation starts that overlap the test starts; any error of
+    /// [`ExperimentError::InvalidConfig`] for no seeds, schedules or methods, no test starts, more seeds than
+    /// [`MAX_SEEDS`] or test or validation starts than [`MAX_TEST_STARTS`], a tournament of 0, a seed range that
+    /// overflows, or validation starts that overlap the test starts; any error of
     /// [`LearningConfig::validate`] under each schedule, or of the world's validation, also under the disturbance.
     pub fn validate(&self) -> Result<(), ExperimentError> {
         let invalid = |field: &'static str, reason: &str| {
@@ -310,6 +311,12 @@ impl ExperimentConfig {
             return invalid("methods", "must name at least one method");
         }
         check_test_starts(self.test_starts, self.test_seed)?;
+        if self.validation_starts > MAX_TEST_STARTS {
+            return Err(ExperimentError::InvalidConfig {
+                field: "validation_starts",
+                reason: format!("must be within 0..={MAX_TEST_STARTS}"),
+            });
+        }
         let tests = self.test_seed..self.test_seed + self.test_starts as u64;
         let Some(validation_end) = self
             .validation_seed
@@ -356,35 +363,50 @@ pub(crate) fn thread_count(threads: usize, jobs: usize) -> usize {
     threads.clamp(1, jobs.max(1))
 }
 
-/// Refuses no seeds, or a seed range beyond `u64`.
+/// The most seeds an experiment takes per method and condition: each is a learning of its own (minutes of work),
+/// so ten thousand is beyond any study, and the plan's job list (one job per seed, method and condition) stays
+/// small enough to hold.
+pub const MAX_SEEDS: usize = 10_000;
+
+/// The most test or validation starts per controller: each is a whole run, so a million is hours per controller
+/// and a figure to ±0.05 %; the starts are drawn and held at once.
+pub const MAX_TEST_STARTS: usize = 1_000_000;
+
+/// Refuses no seeds, more than [`MAX_SEEDS`], or a seed range beyond `u64`.
 pub(crate) fn check_seeds(seeds: usize, first_seed: u64) -> Result<(), ExperimentError> {
-    if seeds == 0 {
+    if seeds == 0 || seeds > MAX_SEEDS {
         return Err(ExperimentError::InvalidConfig {
             field: "seeds",
-            reason: "must be at least 1".into(),
+            reason: format!("must be within 1..={MAX_SEEDS}"),
         });
     }
-    if first_seed.checked_add(seeds as u64).is_none() {
+    let last_first = u64::MAX - seeds as u64;
+    if first_seed > last_first {
         return Err(ExperimentError::InvalidConfig {
             field: "first_seed",
-            reason: "the seed range overflows u64".into(),
+            reason: format!(
+                "must be at most {last_first} with {seeds} seeds (the seed range overflows u64)"
+            ),
         });
     }
     Ok(())
 }
 
-/// Refuses no test starts, or a test seed range beyond `u64`.
+/// Refuses no test starts, more than [`MAX_TEST_STARTS`], or a test seed range beyond `u64`.
 pub(crate) fn check_test_starts(test_starts: usize, test_seed: u64) -> Result<(), ExperimentError> {
-    if test_starts == 0 {
+    if test_starts == 0 || test_starts > MAX_TEST_STARTS {
         return Err(ExperimentError::InvalidConfig {
             field: "test_starts",
-            reason: "must be at least 1".into(),
+            reason: format!("must be within 1..={MAX_TEST_STARTS}"),
         });
     }
-    if test_seed.checked_add(test_starts as u64).is_none() {
+    let last_first = u64::MAX - test_starts as u64;
+    if test_seed > last_first {
         return Err(ExperimentError::InvalidConfig {
             field: "test_seed",
-            reason: "the test seed range overflows u64".into(),
+            reason: format!(
+                "must be at most {last_first} with {test_starts} test starts (the test seed range overflows u64)"
+            ),
         });
     }
     Ok(())

@@ -37,7 +37,9 @@ mod tests;
 pub mod transfer;
 mod worker;
 
-pub use self::config::{Condition, Disturbance, ExperimentConfig, Method};
+pub use self::config::{
+    Condition, Disturbance, ExperimentConfig, MAX_SEEDS, MAX_TEST_STARTS, Method,
+};
 pub use self::error::ExperimentError;
 pub use self::mann_whitney::MannWhitney;
 pub use self::outcome::{BehaviourOutcome, ExperimentResults, RunEnds, SeedOutcome};

@@ -6,6 +6,7 @@ use std::sync::Arc;
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
+use experiment::MAX_TEST_STARTS;
 use nalgebra::Point2;
 use robot_client::app::{LearnOutcome, ModelRuns};
 use robot_client::app::{Pace, Pacer};
@@ -213,13 +214,11 @@ impl LearnArgs {
     }
 }
 
-/// The most starts `--test-starts` takes (a thousand is a figure to ±1.5 %; a million runs takes hours).
-const MAX_TEST_STARTS: usize = 1_000_000;
-
 /// The seed of the end-of-learning test's first start: far from the seeds the learning itself runs from.
 const TEST_SEED: u64 = 900_000_000;
 
-/// Parses `--test-starts`: 0 to skip, else at most [`MAX_TEST_STARTS`].
+/// Parses `--test-starts`: 0 to skip, else at most [`MAX_TEST_STARTS`] (an experiment's bound: a thousand is a
+/// figure to ±1.5 %; a million runs takes hours).
 fn parse_test_starts(text: &str) -> Result<usize, String> {
     let starts: usize = text
         .parse()

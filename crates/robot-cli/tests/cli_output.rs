@@ -457,9 +457,41 @@ fn absurd_numbers_are_refused_with_their_bounds() {
             vec!["--reconnect-max-delay-ms", "0", "--out", out],
             "1..=600000",
         ),
+        (
+            vec!["experiment", "--seeds", "1000000000", "--out", out],
+            "`seeds`: must be within 1..=10000",
+        ),
+        (
+            vec!["experiment", "--seeds", "0", "--out", out],
+            "`seeds`: must be within 1..=10000",
+        ),
+        (
+            vec![
+                "experiment",
+                "--first-seed",
+                "18446744073709551615",
+                "--out",
+                out,
+            ],
+            "`first_seed`: must be at most 18446744073709551605",
+        ),
+        (
+            vec!["experiment", "--test-starts", "1000000000000", "--out", out],
+            "`test_starts`: must be within 1..=1000000",
+        ),
+        (
+            vec![
+                "experiment",
+                "--validation-starts",
+                "1000000000000",
+                "--out",
+                out,
+            ],
+            "`validation_starts`: must be within 0..=1000000",
+        ),
     ] {
         let mut all = args.clone();
-        if args[0] != "test" {
+        if args[0] != "test" && args[0] != "experiment" {
             all.extend(small);
         }
         let (ok, stderr) = robot_client(&all);
