@@ -237,3 +237,33 @@ fn review_plots_a_chosen_run() {
     assert!(output.status.success(), "{}", text(&output.stderr));
     assert!(dir.join("trajectory_ball_chasing_g0_i1.png").exists());
 }
+
+/// `review --run` of a run the log does not hold is an error naming the run and the runs the log holds, with
+/// `--plots` or without (where it was once taken silently), and nothing is drawn.
+#[test]
+fn review_refuses_a_run_that_is_not_in_the_log() {
+    let dir = figures_dir("review-missing-run");
+    let log = learned().join("log.mcap");
+    for plots in [false, true] {
+        let mut command = Command::new(env!("CARGO_BIN_EXE_robot-client"));
+        command
+            .arg("review")
+            .arg(&log)
+            .args(["--run", "ball-chasing:5:0"]);
+        if plots {
+            command.arg("--plots").arg(&dir);
+        }
+        let output = command.output().expect("the binary runs");
+        assert!(!output.status.success(), "refused (--plots {plots})");
+        assert_eq!(
+            text(&output.stderr).trim_end(),
+            format!(
+                "error: run ball_chasing:5:0 is not in {}: it holds runs ball_chasing:0:0..=1 and \
+                 position_reaching:0:0..=1",
+                log.display()
+            ),
+            "--plots {plots}"
+        );
+    }
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0, "nothing drawn");
+}

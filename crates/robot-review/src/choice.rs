@@ -1,5 +1,6 @@
 //! A run of one individual, as the command line names it (`ball-chasing:29:3`): which trajectory to draw.
 
+use std::fmt;
 use std::str::FromStr;
 
 use robot_client::layers::behaviour::LearnedBehaviour;
@@ -13,6 +14,17 @@ pub struct RunChoice {
     pub generation: usize,
     /// The individual's index in its population.
     pub individual: usize,
+}
+
+impl fmt::Display for RunChoice {
+    /// Writes `BEHAVIOUR:GENERATION:INDIVIDUAL`, as [`RunChoice::from_str`] reads it.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{}:{}:{}",
+            self.behaviour, self.generation, self.individual
+        )
+    }
 }
 
 impl FromStr for RunChoice {

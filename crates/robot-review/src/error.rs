@@ -43,7 +43,17 @@ pub enum ReviewError {
         /// What it holds instead.
         available: String,
     },
-    /// A figure was asked of a run the log does not hold, or whose path the review did not keep.
+    /// A run was chosen (`--run`) that the log does not hold.
+    #[error("run {run} is not in {path}: it holds {holds}")]
+    NoSuchRun {
+        /// The log.
+        path: PathBuf,
+        /// The run, as `--run` names it (`ball_chasing:29:3`).
+        run: String,
+        /// The runs the log holds, in words (`runs ball_chasing:0..=29:0..=9 and …`, or `no runs`).
+        holds: String,
+    },
+    /// A figure was asked of a run whose path the review did not keep.
     #[error("figure {path}: {reason}")]
     Plot {
         /// The figure's file.

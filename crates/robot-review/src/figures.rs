@@ -66,13 +66,7 @@ pub fn write_plots_as(
                 "trajectory_{}_g{}_i{}.{ext}",
                 choice.behaviour, choice.generation, choice.individual
             ));
-            let run = review.run(*choice).ok_or_else(|| ReviewError::Plot {
-                path: path.clone(),
-                reason: format!(
-                    "the log has no run of {} generation {} individual {}",
-                    choice.behaviour, choice.generation, choice.individual
-                ),
-            })?;
+            let run = review.chosen_run(*choice)?;
             if review.path(run).is_none() {
                 return Err(ReviewError::Plot {
                     path,

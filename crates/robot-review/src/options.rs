@@ -40,6 +40,11 @@ pub struct ReviewOutcome {
 /// As [`Review::read`] and [`write_plots_as`].
 pub fn review(options: &ReviewOptions) -> Result<ReviewOutcome, ReviewError> {
     let review = Review::read_for(&options.file, &options.runs)?;
+    // Checked before any figure is drawn, and without `--plots` too, where a run not in the log would otherwise
+    // be taken silently.
+    for choice in &options.runs {
+        review.chosen_run(*choice)?;
+    }
     let figures = match &options.plots {
         Some(dir) => write_plots_as(&review, dir, &options.runs, options.format)?,
         None => Vec::new(),

@@ -3,7 +3,7 @@
 //! configuration, the generations, the runs, the refits, the attachments and the paths of the runs it can draw
 //! (`paths.rs`); [`Review::extract`] writes one attachment out.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::io::{Read, Seek};
 use std::path::{Path, PathBuf};
 
@@ -434,6 +434,57 @@ impl Review {
         })
     }
 
+    /// The last run of the chosen individual, as [`Review::run`], or an error naming it and the runs the log holds.
+    ///
+    /// # Errors
+    ///
+    /// [`ReviewError::NoSuchRun`] when the log holds no run of that individual.
+    pub fn chosen_run(&self, choice: RunChoice) -> Result<&RunMessage, ReviewError> {
+        self.run(choice).ok_or_else(|| ReviewError::NoSuchRun {
+            path: self.path.clone(),
+            run: choice.to_string(),
+            holds: self.runs_held(),
+        })
+    }
+
+    /// The runs the log holds, in `--run`'s words with ranges: per behaviour, each stretch of generations that
+    /// scored the same individuals (`ball_chasing:0..=28:0..=9, ball_chasing:29:0..=4 and position_reaching:…`),
+    /// or `no runs`.
+    fn runs_held(&self) -> String {
+        let mut stretches = Vec::new();
+        for behaviour in LearnedBehaviour::ALL {
+            let mut individuals: BTreeMap<usize, BTreeSet<usize>> = BTreeMap::new();
+            for run in self.runs.iter().filter(|r| r.behaviour == behaviour.name()) {
+                individuals
+                    .entry(run.generation)
+                    .or_default()
+                    .insert(run.individual);
+            }
+            // Consecutive generations with the same individuals read as one stretch.
+            let mut open: Option<(usize, usize, &BTreeSet<usize>)> = None;
+            for (&generation, held) in &individuals {
+                match &mut open {
+                    Some((_, last, same)) if *last + 1 == generation && *same == held => {
+                        *last = generation
+                    }
+                    _ => {
+                        if let Some(stretch) = open.replace((generation, generation, held)) {
+                            stretches.push(stretch_text(behaviour, stretch));
+                        }
+                    }
+                }
+            }
+            if let Some(stretch) = open {
+                stretches.push(stretch_text(behaviour, stretch));
+            }
+        }
+        match stretches.split_last() {
+            None => "no runs".to_owned(),
+            Some((last, [])) => format!("runs {last}"),
+            Some((last, rest)) => format!("runs {} and {last}", rest.join(", ")),
+        }
+    }
+
     /// The default run to draw for `behaviour`: the best individual of its last closed generation, its last run
     /// (or, before any generation closed, the best run so far).
     #[must_use]
@@ -479,4 +530,31 @@ impl Review {
             truth: self.truth,
         }
     }
+}
+
+/// One stretch of [`Review::runs_held`]: `behaviour:FIRST..=LAST:INDIVIDUALS`, a range of one written as its number.
+fn stretch_text(
+    behaviour: LearnedBehaviour,
+    (first, last, individuals): (usize, usize, &BTreeSet<usize>),
+) -> String {
+    let range = |first: usize, last: usize| {
+        if first == last {
+            first.to_string()
+        } else {
+            format!("{first}..={last}")
+        }
+    };
+    let mut runs: Vec<(usize, usize)> = Vec::new();
+    for &individual in individuals {
+        match runs.last_mut() {
+            Some((_, end)) if *end + 1 == individual => *end = individual,
+            _ => runs.push((individual, individual)),
+        }
+    }
+    let individuals: Vec<String> = runs.into_iter().map(|(a, b)| range(a, b)).collect();
+    format!(
+        "{behaviour}:{}:{}",
+        range(first, last),
+        individuals.join(",")
+    )
 }

@@ -457,7 +457,7 @@ fn the_plots_are_written_and_not_blank() {
     let missing = "ball-chasing:9:0".parse().unwrap();
     assert!(matches!(
         crate::figures::write_plots(&review, &dir, &[missing]),
-        Err(ReviewError::Plot { .. })
+        Err(ReviewError::NoSuchRun { .. })
     ));
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -111,3 +111,39 @@ fn a_streamed_review_keeps_the_default_and_chosen_paths_as_a_scan_of_the_log_fin
     }
     assert!(streamed.paths.len() < all.paths.len());
 }
+
+/// A run not in the log is refused naming it and the runs the log holds, per behaviour in stretches of
+/// generations that scored the same individuals: a generation stopped part way reads apart from the whole ones.
+#[test]
+fn a_chosen_run_not_in_the_log_is_refused_naming_the_runs_it_holds() {
+    let path = Path::new("learning.mcap");
+    let mut review = Review::from_bytes(path, &log()).unwrap();
+    let missing = RunChoice {
+        behaviour: LearnedBehaviour::BallChasing,
+        generation: 2,
+        individual: 0,
+    };
+    let said = |review: &Review| review.chosen_run(missing).unwrap_err().to_string();
+    assert_eq!(
+        said(&review),
+        "run ball_chasing:2:0 is not in learning.mcap: it holds runs ball_chasing:0..=1:0..=2 and \
+         position_reaching:0..=1:0..=2"
+    );
+    // The last position-reaching run gone: its last generation stopped after two individuals.
+    let last = review
+        .runs
+        .iter()
+        .rposition(|run| run.behaviour == LearnedBehaviour::PositionReaching.name())
+        .unwrap();
+    review.runs.remove(last);
+    assert_eq!(
+        said(&review),
+        "run ball_chasing:2:0 is not in learning.mcap: it holds runs ball_chasing:0..=1:0..=2, \
+         position_reaching:0:0..=2 and position_reaching:1:0..=1"
+    );
+    review.runs.clear();
+    assert_eq!(
+        said(&review),
+        "run ball_chasing:2:0 is not in learning.mcap: it holds no runs"
+    );
+}
