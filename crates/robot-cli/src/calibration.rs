@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use clap::Args;
 use experiment::calibration::{
     Baseline, CalibrationConfig, CalibrationResults, NamedWorld, run_calibration,
@@ -131,9 +131,6 @@ pub(crate) fn run(args: &CalibrationArgs) -> Result<()> {
             })
             .collect::<Result<Vec<_>>>()?
     };
-    if args.seeds == 0 || args.test_starts == 0 {
-        bail!("--seeds and --test-starts must be at least 1");
-    }
     let mut config = CalibrationConfig::new(worlds, args.out.join("learnings"));
     config.seeds = args.seeds;
     config.first_seed = args.first_seed;

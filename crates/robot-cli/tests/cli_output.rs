@@ -489,9 +489,27 @@ fn absurd_numbers_are_refused_with_their_bounds() {
             ],
             "`validation_starts`: must be within 0..=1000000",
         ),
+        (
+            vec!["calibration", "--seeds", "1000000000", "--out", out],
+            "`seeds`: must be within 1..=10000",
+        ),
+        (
+            vec!["calibration", "--test-starts", "20000", "--out", out],
+            "`test_starts`: must be within 1..=10000",
+        ),
+        (
+            vec![
+                "calibration",
+                "--first-seed",
+                "1000000000000000000",
+                "--out",
+                out,
+            ],
+            "`first_seed`: must be at most 1844674407370846",
+        ),
     ] {
         let mut all = args.clone();
-        if args[0] != "test" && args[0] != "experiment" {
+        if !["test", "experiment", "calibration"].contains(&args[0]) {
             all.extend(small);
         }
         let (ok, stderr) = robot_client(&all);

@@ -12,5 +12,5 @@ mod run;
 pub use self::report::CalibrationResults;
 pub use self::run::{
     Baseline, CalibrationConfig, CalibrationOutcome, CheckpointTest, ModelError, NamedWorld,
-    run_calibration,
+    TEST_SEED_STRIDE, run_calibration,
 };

@@ -9,6 +9,7 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 use sim::{MotionModel, WalkingCommand, World, WorldConfig};
 
+use crate::config::check_seeds;
 use crate::error::ExperimentError;
 use crate::run::run_jobs;
 use robot_client::app::{InModel, ModelRuns};
@@ -42,6 +43,10 @@ pub struct Baseline {
     pub genes: Vec<usize>,
 }
 
+/// How far apart two seeds' test starts begin: seed `s` tests from `test_seed + TEST_SEED_STRIDE × s`, so a seed
+/// takes at most this many test starts, its own.
+pub const TEST_SEED_STRIDE: u64 = 10_000;
+
 /// What the calibration experiment runs.
 #[derive(Debug, Clone)]
 pub struct CalibrationConfig {
@@ -58,7 +63,7 @@ pub struct CalibrationConfig {
     pub checkpoints: Vec<usize>,
     /// Test starts per controller.
     pub test_starts: usize,
-    /// The first test seed; seed `s` tests from starts `test_seed + 10 000 s ..`.
+    /// The first test seed; seed `s` tests from starts `test_seed + 10 000 s ..` ([`TEST_SEED_STRIDE`]).
     pub test_seed: u64,
     /// Controllers of other experiments, retested per seed.
     pub baselines: Vec<Baseline>,
@@ -167,7 +172,8 @@ impl LearningObserver for Refits {
 ///
 /// # Errors
 ///
-/// An invalid setting, or the first error of a learning or a test.
+/// An invalid setting (seeds, test starts or a first seed beyond their bounds are
+/// [`ExperimentError::InvalidConfig`] naming the bound), or the first error of a learning or a test.
 pub fn run_calibration(
     config: &CalibrationConfig,
     on_done: &(dyn Fn(&CalibrationOutcome, usize, usize) + Sync),
@@ -177,6 +183,7 @@ pub fn run_calibration(
         learning.method = Method::Calibrated(CalibratedConfig::default());
     }
     let behaviours = learning.validate()?;
+    check_counts(config)?;
     let population = learning.ga.population_size;
     if let Some(&bad) = config
         .checkpoints
@@ -256,7 +263,7 @@ fn run_one(
     let population = learning.ga.population_size;
     let test = ModelSearch {
         starts: config.test_starts,
-        first_seed: config.test_seed + 10_000 * seed,
+        first_seed: config.test_seed + TEST_SEED_STRIDE * seed,
         max_sweeps: 0,
         threads: 1,
     };
@@ -380,4 +387,35 @@ fn model_errors(refits: &[RefitRecord], truth: &MotionModel, population: usize) 
         }
     }
     errors
+}
+
+/// Refuses seeds out of `1..=`[`MAX_SEEDS`](crate::MAX_SEEDS), test starts out of `1..=`[`TEST_SEED_STRIDE`], and
+/// a first seed whose last seed's test starts would lie beyond `u64`, each named with its bound, before anything
+/// is allocated per seed.
+fn check_counts(config: &CalibrationConfig) -> Result<(), ExperimentError> {
+    check_seeds(config.seeds, config.first_seed)?;
+    if config.test_starts == 0 || config.test_starts as u64 > TEST_SEED_STRIDE {
+        return Err(ExperimentError::InvalidConfig {
+            field: "test_starts",
+            reason: format!(
+                "must be within 1..={TEST_SEED_STRIDE} (each seed's test starts are {TEST_SEED_STRIDE} seeds apart)"
+            ),
+        });
+    }
+    // The last seed's test starts end at test_seed + STRIDE × last + test_starts.
+    let room = u64::MAX
+        .saturating_sub(config.test_seed)
+        .saturating_sub(config.test_starts as u64);
+    let last_first = (room / TEST_SEED_STRIDE).checked_sub(config.seeds as u64 - 1);
+    if last_first.is_none_or(|last_first| config.first_seed > last_first) {
+        return Err(ExperimentError::InvalidConfig {
+            field: "first_seed",
+            reason: format!(
+                "must be at most {} with {} seeds: seed S tests from test_seed + {TEST_SEED_STRIDE} × S, within u64",
+                last_first.unwrap_or(0),
+                config.seeds
+            ),
+        });
+    }
+    Ok(())
 }
