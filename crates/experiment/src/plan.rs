@@ -22,6 +22,7 @@ use crate::config::{ExperimentConfig, Method};
 use crate::error::ExperimentError;
 use crate::outcome::{ExperimentResults, SeedOutcome};
 use crate::run::{run_jobs, run_learning};
+use robot_client::ClientError;
 use robot_client::learning::{LearningConfig, StopFlag};
 
 /// The plan's file in a plan directory.
@@ -264,7 +265,8 @@ impl Plan {
     ///
     /// # Errors
     ///
-    /// [`ExperimentError::Io`] when `plan.json` cannot be read, [`ExperimentError::Plan`] naming it and what is
+    /// [`ExperimentError::Learning`] ([`ClientError::Io`], or [`ClientError::TooLarge`] past
+    /// [`robot_client::MAX_FILE_BYTES`]) when `plan.json` cannot be read, [`ExperimentError::Plan`] naming it and what is
     /// wrong otherwise.
     pub fn read(dir: &Path) -> Result<Plan, ExperimentError> {
         let path = dir.join(PLAN_FILE);
@@ -272,8 +274,7 @@ impl Plan {
             path: path.clone(),
             reason,
         };
-        let text =
-            std::fs::read_to_string(&path).map_err(|error| ExperimentError::io(&path, error))?;
+        let text = robot_client::read_bounded(&path, "a plan")?;
         let value: serde_json::Value =
             serde_json::from_str(&text).map_err(|error| refuse(format!("not JSON: {error}")))?;
         check_header(&value, PLAN_FORMAT).map_err(refuse)?;
@@ -358,7 +359,8 @@ impl Plan {
     /// # Errors
     ///
     /// [`ExperimentError::JobOutOfRange`]; [`ExperimentError::JobResult`] for a file of another format,
-    /// version, plan or job, or one changed after it was written; [`ExperimentError::Io`] when it cannot be
+    /// version, plan or job, or one changed after it was written; [`ExperimentError::Learning`]
+    /// ([`ClientError::Io`], or [`ClientError::TooLarge`] past [`robot_client::MAX_FILE_BYTES`]) when it cannot be
     /// read.
     pub fn read_result(
         &self,
@@ -371,10 +373,12 @@ impl Plan {
             path: path.clone(),
             reason,
         };
-        let text = match std::fs::read_to_string(&path) {
+        let text = match robot_client::read_bounded(&path, "a job result") {
             Ok(text) => text,
-            Err(error) if error.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-            Err(error) => return Err(ExperimentError::io(&path, error)),
+            Err(ClientError::Io { error, .. }) if error.kind() == std::io::ErrorKind::NotFound => {
+                return Ok(None);
+            }
+            Err(error) => return Err(error.into()),
         };
         let value: serde_json::Value =
             serde_json::from_str(&text).map_err(|error| refuse(format!("not JSON: {error}")))?;

@@ -67,3 +67,29 @@ fn an_endless_controller_is_refused_by_test_and_show() {
     check(&["test", "/dev/zero"], "a controller file");
     check(&["show", "/dev/zero"], "a controller file");
 }
+
+/// The files of a plan directory the user names are bounded too: a `plan.json` that is `/dev/zero` (a link to it)
+/// is refused by `experiment status`, naming the file and the bound.
+#[test]
+fn an_endless_plan_is_refused() {
+    let dir = std::env::temp_dir().join(format!("file-bounds-plan-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let plan = dir.join("plan.json");
+    std::os::unix::fs::symlink("/dev/zero", &plan).unwrap();
+    let output = Command::new(env!("CARGO_BIN_EXE_robot-client"))
+        .args(["experiment", "status"])
+        .arg(&dir)
+        .output()
+        .expect("the binary runs");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert!(!output.status.success(), "{stderr}");
+    assert_eq!(
+        stderr.trim_end(),
+        format!(
+            "error: {} is larger than 64 MiB, the most a plan takes",
+            plan.display()
+        )
+    );
+}

@@ -303,8 +303,7 @@ fn run_one(
                 let path = dir
                     .join(behaviour.to_string())
                     .join(format!("gen-{:03}.json", runs / population - 1));
-                let text = std::fs::read_to_string(&path)
-                    .map_err(|error| ExperimentError::io(&path, error))?;
+                let text = robot_client::read_bounded(&path, "a controller file")?;
                 Some(
                     fuzzy::Controller::from_json(&text)
                         .map_err(|error| ExperimentError::InvalidConfig {

@@ -6,6 +6,7 @@
 use std::path::Path;
 use std::sync::{Mutex, PoisonError};
 
+use robot_client::ClientError;
 use serde::{Deserialize, Serialize};
 
 use super::config::TransferConfig;
@@ -43,14 +44,17 @@ impl TransferProgress {
     ///
     /// # Errors
     ///
-    /// [`ExperimentError::Io`] when the file cannot be read, [`ExperimentError::InvalidConfig`] (`out`) when it is
+    /// [`ExperimentError::Learning`] ([`ClientError::Io`], or [`ClientError::TooLarge`] past
+    /// [`robot_client::MAX_FILE_BYTES`]) when the file cannot be read, [`ExperimentError::InvalidConfig`] (`out`) when it is
     /// not a transfer experiment's progress.
     pub fn read(dir: &Path) -> Result<Option<TransferProgress>, ExperimentError> {
         let path = dir.join(PROGRESS_FILE);
-        let text = match std::fs::read_to_string(&path) {
+        let text = match robot_client::read_bounded(&path, "a transfer's progress") {
             Ok(text) => text,
-            Err(error) if error.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-            Err(error) => return Err(ExperimentError::io(&path, error)),
+            Err(ClientError::Io { error, .. }) if error.kind() == std::io::ErrorKind::NotFound => {
+                return Ok(None);
+            }
+            Err(error) => return Err(error.into()),
         };
         serde_json::from_str(&text)
             .map(Some)
