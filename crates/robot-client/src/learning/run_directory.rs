@@ -292,7 +292,7 @@ impl RunDirectory {
     /// The summary a finished learning wrote, if there is a readable one.
     #[must_use]
     pub fn read_summary(&self) -> Option<LearningSummary> {
-        let text = fs::read_to_string(self.root.join(SUMMARY_FILE)).ok()?;
+        let text = crate::read_bounded(&self.root.join(SUMMARY_FILE), "a summary").ok()?;
         serde_json::from_str(&text).ok()
     }
 
@@ -343,7 +343,9 @@ fn lock(root: &Path) -> Result<(File, bool), ClientError> {
         Ok(()) => {}
         Err(fs::TryLockError::WouldBlock) => {
             let mut holder = String::new();
-            let _ = file.read_to_string(&mut holder);
+            // The holder's line is short (its process and host); a lock file that is something else is not read
+            // past a page.
+            let _ = (&file).take(4096).read_to_string(&mut holder);
             let holder = holder.trim();
             let holder = if holder.is_empty() {
                 "another learner".to_owned()
