@@ -5,10 +5,14 @@
 //! cargo run --release -p experiment --example calibration_probe -- search WORLD BEHAVIOUR INIT STARTS SEED [TRUE_WORLD]
 //! (INIT: `hand`, `random`, or a controller file)
 //! cargo run --release -p experiment --example calibration_probe -- nominal-study SEEDS
+//! cargo run --release -p experiment --example calibration_probe -- same-budget NOMINAL_MD CHASE_CSV REACH_CSV
 //!
 //! `nominal-study` is the in-model learner alone in the nominal world (its model exact), as the calibrated learning
 //! runs it: for each seed and behaviour, its first search from a random chromosome and its four refits' searches,
 //! then the kept controller and the hand-written FLC tested from 1 000 starts (docs/results/calibration/nominal.md).
+//! `same-budget` sets the nominal study's per-seed test successes (its markdown table) beside an experiment's
+//! `seeds.csv` per method, ball-chasing from the first file and position-reaching from the second, with
+//! Mann–Whitney tests.
 
 use std::time::Instant;
 
@@ -28,6 +32,7 @@ fn main() -> anyhow::Result<()> {
         "search" => search(&args[1..]),
         "eval" => eval(&args[1], &args[2], args[3].parse()?),
         "nominal-study" => nominal_study(args[1].parse()?),
+        "same-budget" => same_budget(&args[1], &args[2], &args[3]),
         other => anyhow::bail!("unknown probe {other}"),
     }
 }
@@ -362,6 +367,84 @@ fn nominal_study(seeds: u64) -> anyhow::Result<()> {
             experiment::median_range(&hand),
             experiment::median(&runs)
         );
+    }
+    Ok(())
+}
+
+/// The nominal study's test success per seed (in %) of `behaviour`, read from its markdown table.
+fn study_rates(markdown: &str, behaviour: LearnedBehaviour) -> Vec<f64> {
+    markdown
+        .lines()
+        .filter_map(|line| {
+            let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+            // | behaviour | seed | model runs | search wall s | found | hand-written |
+            (cells.len() == 8 && cells[1] == behaviour.name() && cells[2].parse::<u64>().is_ok())
+                .then(|| cells[5].trim_end_matches(" %").parse().ok())
+                .flatten()
+        })
+        .collect()
+}
+
+/// An experiment's test success per seed (in %) of `behaviour` and `method`, read from its `seeds.csv`.
+fn experiment_rates(csv: &str, behaviour: LearnedBehaviour, method: &str) -> Vec<f64> {
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+    let column = |name: &str| header.iter().position(|h| *h == name);
+    let (Some(b), Some(m), Some(s), Some(n)) = (
+        column("behaviour"),
+        column("method"),
+        column("test_successes"),
+        column("test_starts"),
+    ) else {
+        return Vec::new();
+    };
+    lines
+        .map(|line| line.split(',').collect::<Vec<_>>())
+        .filter(|cells| cells.len() > n && cells[b] == behaviour.name() && cells[m] == method)
+        .filter_map(|cells| {
+            let successes: f64 = cells[s].parse().ok()?;
+            let starts: f64 = cells[n].parse().ok()?;
+            Some(100.0 * successes / starts)
+        })
+        .collect()
+}
+
+/// The in-model learner of the nominal study against the paper's GA, random search and the hand-written FLC of
+/// two experiments run at its budgets: a markdown table with two-sided Mann–Whitney tests.
+fn same_budget(study: &str, chase_csv: &str, reach_csv: &str) -> anyhow::Result<()> {
+    let study = std::fs::read_to_string(study)?;
+    println!(
+        "| behaviour | method | test success, median (range) | Mann–Whitney p against the in-model learner |"
+    );
+    println!("|---|---|---|---|");
+    for (behaviour, csv) in [
+        (LearnedBehaviour::BallChasing, chase_csv),
+        (LearnedBehaviour::PositionReaching, reach_csv),
+    ] {
+        let csv = std::fs::read_to_string(csv)?;
+        let learner = study_rates(&study, behaviour);
+        anyhow::ensure!(!learner.is_empty(), "no {behaviour} rows in the study");
+        println!(
+            "| {behaviour} | in-model learner | {} | |",
+            experiment::median_range(&learner)
+        );
+        for (method, name) in [
+            ("ga", "the paper's GA"),
+            ("random_search", "random search"),
+            ("hand_written", "hand-written FLC"),
+        ] {
+            let rates = experiment_rates(&csv, behaviour, method);
+            anyhow::ensure!(
+                !rates.is_empty(),
+                "no {behaviour} {method} rows in the experiment"
+            );
+            let p =
+                experiment::MannWhitney::test(&learner, &rates).map_or(f64::NAN, |t| t.p_two_sided);
+            println!(
+                "| {behaviour} | {name} | {} | {p:.4} |",
+                experiment::median_range(&rates)
+            );
+        }
     }
     Ok(())
 }
