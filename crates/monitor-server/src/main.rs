@@ -69,8 +69,55 @@ struct Cli {
     /// a world built from motion samples and raised noise as one file.
     #[arg(long)]
     print_world_config: bool,
+    /// Print a shell completion script (bash, zsh, fish, elvish, powershell) or the man page (man), generated
+    /// from these flags, to stdout and exit; e.g. `monitor-server --generate man > monitor-server.1`.
+    #[arg(long, value_name = "KIND")]
+    generate: Option<Generated>,
     #[command(flatten)]
     world: WorldArgs,
+}
+
+/// What `--generate` prints.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum Generated {
+    Bash,
+    Zsh,
+    Fish,
+    Elvish,
+    Powershell,
+    Man,
+}
+
+impl Generated {
+    /// Prints the completion script or the man page of `command` to stdout; a reader that stops early (`| head`)
+    /// ends it quietly.
+    fn print(self, mut command: clap::Command) -> anyhow::Result<()> {
+        use clap_complete::Shell;
+        use std::io::Write as _;
+        // Into memory first: clap_complete panics on a write error.
+        let mut text = Vec::new();
+        let shell = match self {
+            Generated::Bash => Some(Shell::Bash),
+            Generated::Zsh => Some(Shell::Zsh),
+            Generated::Fish => Some(Shell::Fish),
+            Generated::Elvish => Some(Shell::Elvish),
+            Generated::Powershell => Some(Shell::PowerShell),
+            Generated::Man => None,
+        };
+        match shell {
+            Some(shell) => {
+                clap_complete::generate(shell, &mut command, "monitor-server", &mut text)
+            }
+            None => clap_mangen::Man::new(command).render(&mut text)?,
+        }
+        let mut stdout = std::io::stdout().lock();
+        match stdout.write_all(&text).and_then(|()| stdout.flush()) {
+            Err(error) if error.kind() != std::io::ErrorKind::BrokenPipe => {
+                Err(anyhow::Error::new(error).context("writing to stdout"))
+            }
+            _ => Ok(()),
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
@@ -81,6 +128,15 @@ enum Clock {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Some(generated) = cli.generate {
+        return match generated.print(<Cli as clap::CommandFactory>::command()) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(error) => {
+                eprintln!("error: {error:#}");
+                ExitCode::FAILURE
+            }
+        };
+    }
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {

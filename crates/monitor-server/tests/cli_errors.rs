@@ -1,5 +1,6 @@
 //! A user's mistake on the server's command line is one clear line on stderr and a failing exit status, never a
-//! stack backtrace, even with `RUST_BACKTRACE=1` set.
+//! stack backtrace, even with `RUST_BACKTRACE=1` set. And what it generates from its flags: completions and its man
+//! page.
 
 use std::process::Command;
 
@@ -75,4 +76,33 @@ fn an_endless_file_is_refused_with_the_bound() {
             "{flag}"
         );
     }
+}
+
+/// `--generate` prints a completion script bash parses, and a man page naming the flags.
+#[test]
+fn completions_and_the_man_page_are_generated_from_the_flags() {
+    let generate = |kind: &str| {
+        let output = Command::new(env!("CARGO_BIN_EXE_monitor-server"))
+            .args(["--generate", kind])
+            .output()
+            .expect("the binary runs");
+        assert!(output.status.success(), "{kind}");
+        String::from_utf8(output.stdout).unwrap()
+    };
+    let script = generate("bash");
+    assert!(
+        script.contains("--world-config") && script.contains("--clock"),
+        "{script}"
+    );
+    let path = std::env::temp_dir().join(format!("monitor-server-{}.bash", std::process::id()));
+    std::fs::write(&path, &script).unwrap();
+    let parsed = Command::new("bash").arg("-n").arg(&path).status().unwrap();
+    std::fs::remove_file(&path).unwrap();
+    assert!(parsed.success(), "bash parses the script");
+    let man = generate("man");
+    assert!(man.contains(".TH monitor-server 1"), "{man}");
+    assert!(
+        man.contains("world\\-config"),
+        "names --world-config: {man}"
+    );
 }

@@ -12,6 +12,7 @@ mod calibration;
 mod embedded;
 mod experiment;
 mod ga_args;
+mod generate;
 mod learn;
 mod monitor_args;
 mod numbers;
@@ -78,6 +79,8 @@ enum Command {
     /// Run the calibration experiment: the calibrated learning on-line in target worlds (the robot fits its own
     /// motion model and learns in it), against the paper's GA, the hand-written FLC and the transfer's controllers.
     Calibration(calibration::CalibrationArgs),
+    /// Generate shell completions or man pages from this binary's own flags.
+    Generate(generate::GenerateArgs),
 }
 
 fn main() -> ExitCode {
@@ -111,6 +114,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Some(Command::Experiment(args)) => experiment::run(&args)?,
         Some(Command::Transfer(args)) => transfer::run(&args)?,
         Some(Command::Calibration(args)) => calibration::run(&args).map(|()| None)?,
+        Some(Command::Generate(args)) => generate::run(&args).map(|()| None)?,
     };
     Ok(stopped.map_or(ExitCode::SUCCESS, |signal| {
         ExitCode::from(signal.exit_status())

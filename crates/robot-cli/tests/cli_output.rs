@@ -1,6 +1,6 @@
 //! What the binary writes to stderr: a user's mistake is one clear line and a failing exit status, never a stack
 //! backtrace, even with `RUST_BACKTRACE=1` set (as it is in this project's environment); log lines carry colour
-//! codes only on a terminal.
+//! codes only on a terminal. And what it generates from its own flags: shell completions and man pages.
 
 use std::process::Command;
 
@@ -520,4 +520,53 @@ fn absurd_numbers_are_refused_with_their_bounds() {
         );
         assert!(!dir.exists(), "{args:?}: nothing created");
     }
+}
+
+/// The completion scripts and man pages come from the flags themselves: bash parses the script, which offers the
+/// subcommands and `learn`'s flags, and every subcommand, nested ones included, has its page.
+#[test]
+fn completions_and_man_pages_are_generated_from_the_flags() {
+    let bin = env!("CARGO_BIN_EXE_robot-client");
+    let dir = std::env::temp_dir().join(format!("robot-client-generated-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for shell in ["bash", "zsh", "fish"] {
+        let output = Command::new(bin)
+            .args(["generate", "completions", shell])
+            .output()
+            .unwrap();
+        assert!(output.status.success(), "{shell}");
+        let script = String::from_utf8(output.stdout).unwrap();
+        for word in ["learn", "review", "calibration", "generations", "resume"] {
+            assert!(script.contains(word), "{shell} offers {word}");
+        }
+        if shell == "bash" {
+            let path = dir.join("robot-client.bash");
+            std::fs::write(&path, &script).unwrap();
+            let parsed = Command::new("bash").arg("-n").arg(&path).status().unwrap();
+            assert!(parsed.success(), "bash parses the script");
+        }
+    }
+    let man = dir.join("man");
+    let output = Command::new(bin)
+        .args(["generate", "man", "--out"])
+        .arg(&man)
+        .output()
+        .unwrap();
+    assert!(output.status.success());
+    for page in [
+        "robot-client.1",
+        "robot-client-learn.1",
+        "robot-client-review.1",
+        "robot-client-experiment-plan.1",
+    ] {
+        let text =
+            std::fs::read_to_string(man.join(page)).unwrap_or_else(|e| panic!("{page}: {e}"));
+        assert!(text.contains(".TH"), "{page} is a man page");
+    }
+    let learn = std::fs::read_to_string(man.join("robot-client-learn.1")).unwrap();
+    assert!(
+        learn.contains("generations") && learn.contains("resume"),
+        "{learn}"
+    );
+    std::fs::remove_dir_all(dir).unwrap();
 }
