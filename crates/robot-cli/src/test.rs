@@ -52,6 +52,11 @@ pub(crate) struct TestArgs {
     /// viewer's sans-serif font).
     #[arg(long, default_value_t = FigureFormat::Png, value_name = "FORMAT", value_parser = parse_format, requires = "plot")]
     format: FigureFormat,
+    /// Print the test as one JSON document instead of text, for scripts: every run (its seed, start, ball, end, time
+    /// and fitness; its path with `--path`, its figure with `--plot`) and the tally (docs/robot-client.md gives the
+    /// shape).
+    #[arg(long)]
+    json: bool,
 }
 
 /// Parses `png` or `svg`.
@@ -168,6 +173,8 @@ pub(crate) fn run(args: &TestArgs) -> Result<()> {
     let target = args.target.unwrap_or(config.targets[0]);
     let mut reached = 0;
     let mut fitness_sum = 0.0;
+    let mut runs = Vec::new();
+    let mut behaviour = None;
     for (run, &seed) in seeds.iter().enumerate() {
         let options = TestOptions {
             controller: controller.clone(),
@@ -184,6 +191,23 @@ pub(crate) fn run(args: &TestArgs) -> Result<()> {
         fitness_sum += fitness;
         if matches!(report.end, RunEnd::BallReached | RunEnd::TargetReached) {
             reached += 1;
+        }
+        behaviour.get_or_insert(report.behaviour);
+        let figure = match &figures {
+            Some(files) => {
+                let file = &files[run];
+                // Checked again just before drawing: another program may have written it meanwhile.
+                if file.exists() {
+                    bail!("refusing to overwrite {}: it exists", file.display());
+                }
+                draw_trajectory(file, &test_figure(&report, target, seed), args.format)?;
+                Some(file)
+            }
+            None => None,
+        };
+        if args.json {
+            runs.push(run_json(&report, seed, args.path, figure));
+            continue;
         }
         outln!(
             "{} from ({:.0}, {:.0}, {:.0}°), ball at ({:.0}, {:.0}): ended {}{} after {:.1} s, fitness {}",
@@ -220,17 +244,22 @@ pub(crate) fn run(args: &TestArgs) -> Result<()> {
                 );
             }
         }
-        if let Some(files) = &figures {
-            let file = &files[run];
-            // Checked again just before drawing: another program may have written it meanwhile.
-            if file.exists() {
-                bail!("refusing to overwrite {}: it exists", file.display());
-            }
-            draw_trajectory(file, &test_figure(&report, target, seed), args.format)?;
+        if let Some(file) = figure {
             outln!("wrote {}", file.display());
         }
     }
-    if args.runs > 1 {
+    if args.json {
+        let document = serde_json::json!({
+            "controller": args.controller,
+            "behaviour": behaviour.map(|b| b.to_string()),
+            "max_run_time_s": args.max_run_time,
+            "starts": args.runs,
+            "reached": reached,
+            "mean_fitness": fitness_sum / args.runs as f64,
+            "runs": runs,
+        });
+        outln!("{}", serde_json::to_string_pretty(&document)?);
+    } else if args.runs > 1 {
         outln!(
             "reached {reached} of {} starts within {} s; mean fitness {:.3}",
             args.runs,
@@ -239,4 +268,46 @@ pub(crate) fn run(args: &TestArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// A pose as JSON: millimetres and degrees, as the text prints it.
+fn pose_json(pose: &Pose) -> serde_json::Value {
+    serde_json::json!({
+        "x_mm": pose.position.x,
+        "y_mm": pose.position.y,
+        "heading_deg": pose.heading.to_degrees(),
+    })
+}
+
+/// One run of `test --json`: its seed, start, ball, goal (the ball at the end, or the target), how and where it ended, its time and fitness (`null` without a
+/// detection at its end), its path with `--path`, and its figure with `--plot`.
+fn run_json(
+    report: &TestReport,
+    seed: u64,
+    with_path: bool,
+    figure: Option<&PathBuf>,
+) -> serde_json::Value {
+    let mut run = serde_json::json!({
+        "seed": seed,
+        "behaviour": report.behaviour.to_string(),
+        "start": pose_json(&report.start_pose),
+        "ball": { "x_mm": report.ball_start.x, "y_mm": report.ball_start.y },
+        "goal": report.goal.map(|g| serde_json::json!({ "x_mm": g.x, "y_mm": g.y })),
+        "end": report.end.name(),
+        "end_pose": report.end_pose.as_ref().map(pose_json),
+        "fitness": report.fitness.map(|f| serde_json::json!({
+            "value": f.value,
+            "distance_factor": f.distance_factor,
+            "angle_factor": f.angle_factor,
+            "time_factor": f.time_factor,
+            "time_s": f.time_s,
+        })),
+    });
+    if with_path {
+        run["path"] = report.path.iter().map(pose_json).collect();
+    }
+    if let Some(figure) = figure {
+        run["figure"] = serde_json::json!(figure);
+    }
+    run
 }

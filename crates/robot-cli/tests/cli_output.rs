@@ -4,6 +4,8 @@
 
 use std::process::Command;
 
+mod common;
+
 fn robot_client(args: &[&str]) -> (bool, String) {
     let output = Command::new(env!("CARGO_BIN_EXE_robot-client"))
         .args(args)
@@ -103,22 +105,7 @@ fn a_negative_number_reaches_the_settings_check() {
 fn a_test_names_its_end_as_the_log_does_and_its_path_csv_has_a_header() {
     let dir = std::env::temp_dir().join(format!("robot-cli-path-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let run = Command::new(env!("CARGO_BIN_EXE_robot-client"))
-        .args([
-            "--quiet",
-            "--method",
-            "ga",
-            "--test-starts",
-            "0",
-            "--no-log",
-            "--in-process",
-            "--generations",
-            "1",
-        ])
-        .args(["--population", "2", "--out", dir.to_str().unwrap()])
-        .output()
-        .expect("the binary runs");
-    assert!(run.status.success());
+    common::small_learning(&dir, &["--no-log"]);
     let controller = dir.join("position_reaching/gen-000.json");
     let output = Command::new(env!("CARGO_BIN_EXE_robot-client"))
         .args([
@@ -569,4 +556,48 @@ fn completions_and_man_pages_are_generated_from_the_flags() {
         "{learn}"
     );
     std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// `test --json` is one document a script can read: the tally, and per run its start, end and fitness, the path with
+/// `--path`; the same runs as the text, and nothing else on stdout.
+#[test]
+fn a_test_in_json_is_one_document_with_every_run_and_the_tally() {
+    let dir = std::env::temp_dir().join(format!("robot-cli-json-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    common::small_learning(&dir, &["--no-log"]);
+    let controller = dir.join("position_reaching/gen-000.json");
+    let test = |extra: &[&str]| {
+        let output = Command::new(env!("CARGO_BIN_EXE_robot-client"))
+            .args([
+                "test",
+                controller.to_str().unwrap(),
+                "--in-process",
+                "--runs",
+                "3",
+            ])
+            .args(extra)
+            .output()
+            .expect("the binary runs");
+        assert!(output.status.success());
+        String::from_utf8(output.stdout).unwrap()
+    };
+    let document: serde_json::Value = serde_json::from_str(&test(&["--json", "--path"])).unwrap();
+    assert_eq!(document["behaviour"], "position_reaching");
+    assert_eq!(document["starts"], 3);
+    let runs = document["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 3);
+    let reached = runs.iter().filter(|r| r["end"] == "target_reached").count();
+    assert_eq!(document["reached"], reached);
+    for (run, seed) in runs.iter().zip(1..) {
+        assert_eq!(run["seed"], seed);
+        assert!(run["start"]["heading_deg"].is_f64() && run["ball"]["x_mm"].is_f64());
+        assert!(!run["path"].as_array().unwrap().is_empty());
+    }
+    // The text's tally says the same.
+    let text = test(&[]);
+    assert!(
+        text.contains(&format!("reached {reached} of 3 starts")),
+        "{text}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -5,6 +5,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::OnceLock;
 
+mod common;
+
 /// The robot's path colour in robot-log's trajectory figure.
 const ROBOT: [u8; 3] = [30, 80, 200];
 
@@ -14,24 +16,7 @@ fn learned() -> &'static Path {
     DIR.get_or_init(|| {
         let dir = std::env::temp_dir().join(format!("robot-cli-figures-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
-        let output = Command::new(env!("CARGO_BIN_EXE_robot-client"))
-            .args([
-                "--quiet",
-                "--method",
-                "ga",
-                "--test-starts",
-                "0",
-                "--in-process",
-                "--seed",
-                "7",
-                "--generations",
-                "1",
-            ])
-            .args(["--population", "2", "--max-run-time", "2"])
-            .args(["--out", dir.to_str().unwrap()])
-            .output()
-            .expect("the binary runs");
-        assert!(output.status.success(), "{output:?}");
+        common::small_learning(&dir, &["--seed", "7", "--max-run-time", "2"]);
         dir
     })
 }

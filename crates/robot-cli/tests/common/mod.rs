@@ -1,10 +1,11 @@
-//! Helpers shared by the binary's tests: fresh temporary paths, a command's stderr, and a directory's files.
+//! Helpers shared by the binary's tests: fresh temporary paths, a command's stderr, a directory's files, and a small
+//! learning to test, review or draw.
 
 #![allow(dead_code)] // Each test file uses the helpers it needs.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::Output;
+use std::process::{Command, Output};
 
 /// What a finished command wrote on stderr.
 pub(crate) fn stderr(output: &Output) -> String {
@@ -34,4 +35,26 @@ pub(crate) fn files_where(dir: &Path, keep: impl Fn(&str) -> bool) -> BTreeMap<P
         }
     }
     files
+}
+
+/// A small learning into `out`, in-process: the paper's GA, one generation of two, no end-of-learning test, with
+/// `extra` flags; panics unless it succeeds.
+pub(crate) fn small_learning(out: &Path, extra: &[&str]) -> Output {
+    let output = Command::new(env!("CARGO_BIN_EXE_robot-client"))
+        .args([
+            "--quiet",
+            "--method",
+            "ga",
+            "--test-starts",
+            "0",
+            "--in-process",
+        ])
+        .args(["--generations", "1", "--population", "2"])
+        .args(extra)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .expect("the binary runs");
+    assert!(output.status.success(), "{output:?}");
+    output
 }
