@@ -3,7 +3,7 @@
 //!
 //! cargo run --release -p experiment --example calibration_probe -- fit worlds/real-robot.json 3000
 //! cargo run --release -p experiment --example calibration_probe -- search WORLD BEHAVIOUR INIT STARTS SEED [TRUE_WORLD]
-//! (INIT: `hand`, `random`, or a controller file)
+//! (INIT: `hand`, `random`, or a controller file; PROBE_SWEEPS=N in the environment sets its sweeps, 4 by default)
 //! cargo run --release -p experiment --example calibration_probe -- nominal-study SEEDS
 //! cargo run --release -p experiment --example calibration_probe -- same-budget NOMINAL_MD CHASE_CSV REACH_CSV
 //!
@@ -378,9 +378,11 @@ fn study_rates(markdown: &str, behaviour: LearnedBehaviour) -> Vec<f64> {
         .filter_map(|line| {
             let cells: Vec<&str> = line.split('|').map(str::trim).collect();
             // | behaviour | seed | model runs | search wall s | found | hand-written |
-            (cells.len() == 8 && cells[1] == behaviour.name() && cells[2].parse::<u64>().is_ok())
-                .then(|| cells[5].trim_end_matches(" %").parse().ok())
-                .flatten()
+            if cells.len() == 8 && cells[1] == behaviour.name() && cells[2].parse::<u64>().is_ok() {
+                cells[5].trim_end_matches(" %").parse().ok()
+            } else {
+                None
+            }
         })
         .collect()
 }

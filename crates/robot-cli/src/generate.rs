@@ -33,12 +33,12 @@ enum Generated {
 
 /// Generates what `args` asks for.
 pub(crate) fn run(args: &GenerateArgs) -> Result<()> {
-    let command = crate::Cli::command();
+    let mut command = crate::Cli::command();
     match &args.what {
         Generated::Completions { shell } => {
             // Into memory first: clap_complete panics on a write error, and a reader may stop early (`| head`).
             let mut script = Vec::new();
-            clap_complete::generate(*shell, &mut command.clone(), "robot-client", &mut script);
+            clap_complete::generate(*shell, &mut command, "robot-client", &mut script);
             out!("{}", String::from_utf8_lossy(&script));
         }
         Generated::Man { out } => {

@@ -103,8 +103,7 @@ fn a_negative_number_reaches_the_settings_check() {
 
 #[test]
 fn a_test_names_its_end_as_the_log_does_and_its_path_csv_has_a_header() {
-    let dir = std::env::temp_dir().join(format!("robot-cli-path-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = common::fresh_path("cli-output", "path");
     common::small_learning(&dir, &["--no-log"]);
     let controller = dir.join("position_reaching/gen-000.json");
     let output = Command::new(env!("CARGO_BIN_EXE_robot-client"))
@@ -410,21 +409,7 @@ fn a_finished_learning_tests_its_controllers_and_prints_their_success() {
 #[test]
 fn absurd_numbers_are_refused_with_their_bounds() {
     let dir = std::env::temp_dir().join(format!("robot-cli-absurd-{}", std::process::id()));
-    let small = [
-        "--quiet",
-        "--method",
-        "ga",
-        "--test-starts",
-        "0",
-        "--in-process",
-        "--no-log",
-        "--generations",
-        "1",
-        "--population",
-        "2",
-        "--max-run-time",
-        "1",
-    ];
+    let small = [common::SMALL_LEARNING, &["--no-log", "--max-run-time", "1"]].concat();
     let out = dir.to_str().unwrap();
     for (args, bound) in [
         (
@@ -497,7 +482,7 @@ fn absurd_numbers_are_refused_with_their_bounds() {
     ] {
         let mut all = args.clone();
         if !["test", "experiment", "calibration"].contains(&args[0]) {
-            all.extend(small);
+            all.extend(&small);
         }
         let (ok, stderr) = robot_client(&all);
         assert!(!ok, "{args:?} refused");
@@ -514,7 +499,7 @@ fn absurd_numbers_are_refused_with_their_bounds() {
 #[test]
 fn completions_and_man_pages_are_generated_from_the_flags() {
     let bin = env!("CARGO_BIN_EXE_robot-client");
-    let dir = std::env::temp_dir().join(format!("robot-client-generated-{}", std::process::id()));
+    let dir = common::fresh_path("cli-output", "generated");
     std::fs::create_dir_all(&dir).unwrap();
     for shell in ["bash", "zsh", "fish"] {
         let output = Command::new(bin)
@@ -562,8 +547,7 @@ fn completions_and_man_pages_are_generated_from_the_flags() {
 /// `--path`; the same runs as the text, and nothing else on stdout.
 #[test]
 fn a_test_in_json_is_one_document_with_every_run_and_the_tally() {
-    let dir = std::env::temp_dir().join(format!("robot-cli-json-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = common::fresh_path("cli-output", "json");
     common::small_learning(&dir, &["--no-log"]);
     let controller = dir.join("position_reaching/gen-000.json");
     let test = |extra: &[&str]| {

@@ -37,19 +37,24 @@ pub(crate) fn files_where(dir: &Path, keep: impl Fn(&str) -> bool) -> BTreeMap<P
     files
 }
 
-/// A small learning into `out`, in-process: the paper's GA, one generation of two, no end-of-learning test, with
-/// `extra` flags; panics unless it succeeds.
+/// The flags of a small learning: in-process, the paper's GA, one generation of two, no end-of-learning test.
+pub(crate) const SMALL_LEARNING: &[&str] = &[
+    "--quiet",
+    "--method",
+    "ga",
+    "--test-starts",
+    "0",
+    "--in-process",
+    "--generations",
+    "1",
+    "--population",
+    "2",
+];
+
+/// A small learning ([`SMALL_LEARNING`]) into `out`, with `extra` flags; panics unless it succeeds.
 pub(crate) fn small_learning(out: &Path, extra: &[&str]) -> Output {
     let output = Command::new(env!("CARGO_BIN_EXE_robot-client"))
-        .args([
-            "--quiet",
-            "--method",
-            "ga",
-            "--test-starts",
-            "0",
-            "--in-process",
-        ])
-        .args(["--generations", "1", "--population", "2"])
+        .args(SMALL_LEARNING)
         .args(extra)
         .arg("--out")
         .arg(out)
