@@ -120,7 +120,14 @@ pub(crate) fn run_jobs<J: Sync, T: Send>(
         }
     });
     // A worker's panic was propagated by the scope above, so the slots cannot be poisoned here.
-    let slots = slots.into_inner().unwrap_or_else(PoisonError::into_inner);
+    let mut slots = slots.into_inner().unwrap_or_else(PoisonError::into_inner);
+    // A job's own error first: a stop must not pass it off as "the same command continues".
+    let failed_itself = slots.iter().position(
+        |slot| matches!(slot, Some(Err(error)) if !matches!(error, ExperimentError::Stopped)),
+    );
+    if let Some(Err(error)) = failed_itself.and_then(|index| slots[index].take()) {
+        return Err(error);
+    }
     if stop.is_requested() && slots.iter().any(|slot| !matches!(slot, Some(Ok(_)))) {
         return Err(ExperimentError::Stopped);
     }

@@ -103,8 +103,9 @@ const MAX_FILE_BYTES: u64 = 64 << 20;
 
 /// Reads the UTF-8 text of the file at `path`, `what` it is said as in the error (`"a world file"`), reading at most
 /// [`MAX_FILE_BYTES`]: a device such as `/dev/zero` or a pipe that never ends is refused with the bound instead of
-/// read until memory runs out. The robot client's own is `robot_client::read_bounded`; the server cannot depend on
-/// the client's crate.
+/// read until memory runs out, and a larger regular file before it is read. The robot client's own is
+/// `robot_client::read_bounded`, which does the same: the server must not depend on the robot's crate, and no crate
+/// both use does IO.
 ///
 /// # Errors
 ///
@@ -120,6 +121,12 @@ fn read_bounded(path: &Path, what: &str) -> anyhow::Result<String> {
         )
     };
     let file = std::fs::File::open(path).with_context(|| format!("reading {}", path.display()))?;
+    let metadata = file
+        .metadata()
+        .with_context(|| format!("reading {}", path.display()))?;
+    if metadata.is_file() && metadata.len() > MAX_FILE_BYTES {
+        return Err(too_large());
+    }
     let mut bytes = Vec::new();
     // One byte past the bound tells a file of exactly the bound from a longer one.
     file.take(MAX_FILE_BYTES + 1)

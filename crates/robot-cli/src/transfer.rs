@@ -158,13 +158,19 @@ pub(crate) fn run(args: &TransferArgs) -> Result<Option<StopSignal>> {
     std::fs::write(
         &timing,
         format!(
-            "{} simulation learnings and {} on-line learnings and their tests took {elapsed:.1} s of wall time\n",
+            "{} simulation learnings and {} on-line learnings and their tests took {elapsed:.1} s of wall time{}\n",
             results.simulations.len(),
             results
                 .outcomes
                 .iter()
                 .filter(|o| o.condition.learns_online())
-                .count()
+                .count(),
+            // This process's time only: say how much a stopped run had already done.
+            kept.as_ref().map_or_else(String::new, |kept| format!(
+                " (resumed: {} simulation and {} on-line learnings were done before)",
+                kept.simulations.len(),
+                kept.outcomes.len()
+            ))
         ),
     )
     .with_context(|| format!("writing {}", timing.display()))?;

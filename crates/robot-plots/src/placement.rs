@@ -59,8 +59,8 @@ impl PixelRect {
 /// tried.
 const INSET: i32 = 5;
 
-/// The step between the places tried (pixels): finer than the clearance kept around a feature, coarse enough that
-/// a figure's few thousand places are tried in a millisecond or two.
+/// The step between the places tried (pixels): finer than the clearance kept around a feature, and coarse enough
+/// that a figure tries only a few thousand places.
 const STEP: i32 = 4;
 
 /// Where a box of `size` (width, height) goes in a plotting area of `area` pixels, both in the area's pixels from

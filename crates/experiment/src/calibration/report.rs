@@ -132,7 +132,6 @@ impl CalibrationResults {
                 "| on-line runs per behaviour | ball-chasing | position-reaching |"
             );
             let _ = writeln!(md, "|---|---|---|");
-            let cell = median_range;
             for &runs in &self.checkpoints {
                 let chase = self.successes(
                     world,
@@ -154,8 +153,8 @@ impl CalibrationResults {
                 let _ = writeln!(
                     md,
                     "| calibrated, {label} | {} | {} |",
-                    cell(&chase),
-                    cell(&reach)
+                    median_range(&chase),
+                    median_range(&reach)
                 );
             }
             for other in self.others() {
@@ -164,7 +163,12 @@ impl CalibrationResults {
                 if chase.is_empty() && reach.is_empty() {
                     continue;
                 }
-                let _ = writeln!(md, "| {other} | {} | {} |", cell(&chase), cell(&reach));
+                let _ = writeln!(
+                    md,
+                    "| {other} | {} | {} |",
+                    median_range(&chase),
+                    median_range(&reach)
+                );
             }
             let last = *self.checkpoints.last().unwrap_or(&0);
             let _ = writeln!(

@@ -9,7 +9,7 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 use sim::{MotionModel, WalkingCommand, World, WorldConfig};
 
-use crate::config::check_seeds;
+use crate::config::{check_seeds, check_test_starts};
 use crate::error::ExperimentError;
 use crate::run::run_jobs;
 use robot_client::app::{InModel, ModelRuns};
@@ -401,10 +401,10 @@ fn check_counts(config: &CalibrationConfig) -> Result<(), ExperimentError> {
             ),
         });
     }
+    // The test seed itself first (its own message), so that the room left after it cannot wrap.
+    check_test_starts(config.test_starts, config.test_seed)?;
     // The last seed's test starts end at test_seed + STRIDE × last + test_starts.
-    let room = u64::MAX
-        .saturating_sub(config.test_seed)
-        .saturating_sub(config.test_starts as u64);
+    let room = u64::MAX - config.test_seed - config.test_starts as u64;
     let last_first = (room / TEST_SEED_STRIDE).checked_sub(config.seeds as u64 - 1);
     if last_first.is_none_or(|last_first| config.first_seed > last_first) {
         return Err(ExperimentError::InvalidConfig {

@@ -198,8 +198,9 @@ pub fn run_transfer_from(
 /// # Errors
 ///
 /// As [`run_transfer_from`]; [`ExperimentError::Stopped`] when `stop` left learnings undone (what was done is
-/// kept), [`ExperimentError::InvalidConfig`] (`out`) when `dir` keeps the progress of other settings, and
-/// [`ExperimentError::Io`] when the progress cannot be read or written.
+/// kept), [`ExperimentError::InvalidConfig`] (`out`) when `dir` keeps the progress of other settings,
+/// [`ExperimentError::Learning`] when the progress cannot be read (too large, or unreadable), and
+/// [`ExperimentError::Io`] when it cannot be written.
 pub fn run_transfer_kept(
     config: &TransferConfig,
     saved: Option<SavedSimulations>,
