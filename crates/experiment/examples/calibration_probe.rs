@@ -4,12 +4,15 @@
 //! cargo run --release -p experiment --example calibration_probe -- fit worlds/real-robot.json 3000
 //! cargo run --release -p experiment --example calibration_probe -- search WORLD BEHAVIOUR INIT STARTS SEED [TRUE_WORLD]
 //! (INIT: `hand`, `random`, or a controller file; PROBE_SWEEPS=N in the environment sets its sweeps, 4 by default)
+//! cargo run --release -p experiment --example calibration_probe -- stages MODEL_WORLD CONTROLLER TRUE_WORLD SEED...
 //! cargo run --release -p experiment --example calibration_probe -- nominal-study SEEDS
 //! cargo run --release -p experiment --example calibration_probe -- same-budget NOMINAL_MD CHASE_CSV REACH_CSV
 //!
 //! `nominal-study` is the in-model learner alone in the nominal world (its model exact), as the calibrated learning
 //! runs it: for each seed and behaviour, its first search from a random chromosome and its four refits' searches,
 //! then the kept controller and the hand-written FLC tested from 1 000 starts (docs/results/calibration/nominal.md).
+//! `stages` searches from a controller as the last refit does (400 starts from each SEED, 2 sweeps), each stage from
+//! the last one's find, kept when it also wins 400 held-out starts, and tests every find in the true world.
 //! `same-budget` sets the nominal study's per-seed test successes (its markdown table) beside an experiment's
 //! `seeds.csv` per method, ball-chasing from the first file and position-reaching from the second, with
 //! Mann–Whitney tests.
@@ -31,6 +34,7 @@ fn main() -> anyhow::Result<()> {
         "fit" => fit(&args[1], args[2].parse()?),
         "search" => search(&args[1..]),
         "eval" => eval(&args[1], &args[2], args[3].parse()?),
+        "stages" => stages(&args[1..]),
         "nominal-study" => nominal_study(args[1].parse()?),
         "same-budget" => same_budget(&args[1], &args[2], &args[3]),
         other => anyhow::bail!("unknown probe {other}"),
@@ -448,5 +452,95 @@ fn same_budget(study: &str, chase_csv: &str, reach_csv: &str) -> anyhow::Result<
             );
         }
     }
+    Ok(())
+}
+
+/// Successive 400-start searches, each from the last's find with starts of its own, kept when they also win
+/// 400 held-out starts. stages MODEL_WORLD CONTROLLER TRUE_WORLD FIRST_SEED...
+fn stages(args: &[String]) -> anyhow::Result<()> {
+    let world = load(&args[0])?;
+    let controller = fuzzy::Controller::from_json(&std::fs::read_to_string(&args[1])?)?;
+    let truth = load(&args[2])?;
+    let behaviours = Behaviours::paper_default();
+    let behaviour =
+        Behaviours::behaviour_of(&controller).ok_or_else(|| anyhow::anyhow!("which behaviour?"))?;
+    let config = LearningConfig::default();
+    let test = ModelSearch {
+        starts: 1000,
+        first_seed: 1_000_000,
+        max_sweeps: 0,
+        threads: 2,
+    };
+    let base = ModelRuns {
+        world: &world,
+        config: &config,
+        behaviours: &behaviours,
+        behaviour,
+        search: &test,
+    };
+    let truth_runs = ModelRuns {
+        world: &truth,
+        ..base
+    };
+    let hand = robot_client::layers::behaviour::hand_written_consequents(&behaviours, behaviour)?;
+    println!(
+        "hand truth {:.1} %",
+        100.0 * truth_runs.score(&hand)?.success_rate()
+    );
+    let mut genes = controller.consequents().to_vec();
+    println!(
+        "start truth {:.1} %",
+        100.0 * truth_runs.score(&genes)?.success_rate()
+    );
+    for seed in &args[3..] {
+        let seed: u64 = seed.parse()?;
+        let t = Instant::now();
+        let search = ModelSearch {
+            starts: 400,
+            first_seed: seed,
+            max_sweeps: 2,
+            threads: 2,
+        };
+        let outcome = ModelRuns {
+            search: &search,
+            ..base
+        }
+        .search(&genes)?;
+        let held = ModelSearch {
+            starts: 400,
+            first_seed: seed + 50_000_000,
+            max_sweeps: 0,
+            threads: 2,
+        };
+        let held_runs = ModelRuns {
+            search: &held,
+            ..base
+        };
+        let (found, kept) = (held_runs.score(&outcome.genes)?, held_runs.score(&genes)?);
+        let accepted = outcome.genes == genes || found.beats(&kept);
+        println!(
+            "stage {seed}: {} sweeps {} runs {:.1} s, held {} vs {} -> {}; found truth {:.1} % ({} rules differ from hand)",
+            outcome.sweeps,
+            outcome.runs,
+            t.elapsed().as_secs_f64(),
+            found.successes,
+            kept.successes,
+            if accepted { "kept" } else { "refused" },
+            100.0 * truth_runs.score(&outcome.genes)?.success_rate(),
+            outcome
+                .genes
+                .iter()
+                .zip(&hand)
+                .filter(|(a, b)| a != b)
+                .count()
+        );
+        if accepted {
+            genes = outcome.genes;
+        }
+    }
+    println!(
+        "end truth {:.1} %",
+        100.0 * truth_runs.score(&genes)?.success_rate()
+    );
     Ok(())
 }

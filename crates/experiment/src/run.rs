@@ -13,7 +13,7 @@ use crate::outcome::{BehaviourOutcome, ExperimentResults, RunEndTally, RunEnds, 
 use crate::plan::{Job, Plan};
 use robot_client::app::{TestOptions, TestReport, test_controller};
 use robot_client::layers::behaviour::hand_written_consequents;
-use robot_client::layers::behaviour::{Behaviours, LearnedBehaviour, RunEnd};
+use robot_client::layers::behaviour::{Behaviours, LearnedBehaviour};
 use robot_client::learning::{
     Evaluation, FitnessMemory, Learner, LearningConfig, LearningState, StopFlag,
 };
@@ -314,7 +314,7 @@ pub(crate) fn run_from_starts(
             seed,
             config: learning.clone(),
         })?;
-        if matches!(report.end, RunEnd::BallReached | RunEnd::TargetReached) {
+        if report.end.reached_goal() {
             successes += 1;
         }
         fitness_sum += report.fitness.map_or(0.0, |f| f.value);

@@ -84,7 +84,7 @@ pub(crate) struct LearnArgs {
     #[command(flatten)]
     ga: GaArgs,
     /// How the controllers are chosen: `calibrated`, the robot fits its own motion model from the monitor's frames,
-    /// learns in that model, and deploys what it learned when its on-line runs do not score worse
+    /// learns in that model, and deploys what it learned unless its on-line runs score worse beyond their noise
     /// (docs/calibration.md); or `ga`, the paper's GA exactly (every run evaluates an individual).
     #[arg(long, value_enum, default_value_t = MethodArg::Calibrated, conflicts_with = "resume")]
     method: MethodArg,

@@ -7,7 +7,7 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 use nalgebra::Point2;
 use robot_client::layers::behaviour::LearnedBehaviour;
-use robot_client::{LearningConfig, RunEnd, TestOptions, TestReport, test_controller};
+use robot_client::{LearningConfig, TestOptions, TestReport, test_controller};
 use robot_plots::{FigureFormat, TrajectoryFigure, draw_trajectory, title};
 use sim::Pose;
 
@@ -189,7 +189,7 @@ pub(crate) fn run(args: &TestArgs) -> Result<()> {
         let start = report.start_pose;
         let fitness = report.fitness.map_or(0.0, |f| f.value);
         fitness_sum += fitness;
-        if matches!(report.end, RunEnd::BallReached | RunEnd::TargetReached) {
+        if report.end.reached_goal() {
             reached += 1;
         }
         behaviour.get_or_insert(report.behaviour);

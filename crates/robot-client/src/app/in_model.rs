@@ -16,7 +16,7 @@ use super::TestOptions;
 use super::test::run_test;
 use crate::calibration::{ModelScore, ModelSearch, SearchOutcome};
 use crate::error::ClientError;
-use crate::layers::behaviour::{Behaviours, LearnedBehaviour, RunEnd};
+use crate::layers::behaviour::{Behaviours, LearnedBehaviour};
 use crate::learning::LearningConfig;
 use crate::link::{LocalLink, WorldLink, machine_cores, pin_current_thread};
 
@@ -218,7 +218,7 @@ impl ModelRuns<'_> {
             })
             .collect();
         Ok(TracedRun {
-            reached: matches!(report.end, RunEnd::BallReached | RunEnd::TargetReached),
+            reached: report.end.reached_goal(),
             fitness: report.fitness.map_or(0.0, |f| f.value),
             periods,
         })

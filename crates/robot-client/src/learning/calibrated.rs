@@ -4,7 +4,8 @@
 //!
 //! The GA engine still keeps the generations: each generation is the deployed controller's and the challenger's
 //! runs, alternating, so that both meet the same mix of starts; at its close the challenger replaces the deployed
-//! controller only when its runs did not score worse, so the robot does not get worse while it learns.
+//! controller unless its runs scored worse beyond what a handful of runs can tell, so that a model that is wrong
+//! cannot make the robot worse, while a model that is right is not overruled by the luck of five starts.
 
 use ga::Chromosome;
 use protocol::SessionFacts;
@@ -16,16 +17,34 @@ use crate::calibration::{
 };
 use crate::layers::behaviour::{LearnedBehaviour, PerBehaviour};
 
-/// The runs of one controller in a generation: how many, and their fitness summed.
+/// The runs of one controller in a generation: how many, how many reached their goal, and their fitness.
+///
+/// A run's *score* is 1 for reaching the goal plus the paper's fitness (within 0..=1), so that a reached goal
+/// outweighs any fitness, as in the model's ranking ([`ModelScore::beats`]).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct Tally {
     /// Runs scored.
     pub runs: usize,
     /// Their fitness, summed.
     pub fitness_sum: f64,
+    /// The runs that reached their goal.
+    #[serde(default)]
+    pub reached: usize,
+    /// The runs' scores, squared and summed.
+    #[serde(default)]
+    pub score_squares: f64,
 }
 
 impl Tally {
+    /// Counts one more run.
+    pub fn add(&mut self, reached: bool, fitness: f64) {
+        let score = f64::from(u8::from(reached)) + fitness;
+        self.runs += 1;
+        self.reached += usize::from(reached);
+        self.fitness_sum += fitness;
+        self.score_squares += score * score;
+    }
+
     /// The mean fitness (0 with no runs).
     #[must_use]
     pub fn mean(&self) -> f64 {
@@ -35,7 +54,47 @@ impl Tally {
             self.fitness_sum / self.runs as f64
         }
     }
+
+    /// The mean score (0 with no runs).
+    #[must_use]
+    pub fn mean_score(&self) -> f64 {
+        if self.runs == 0 {
+            0.0
+        } else {
+            (self.reached as f64 + self.fitness_sum) / self.runs as f64
+        }
+    }
+
+    /// The squared standard error of the mean score (0 with fewer than two runs).
+    fn mean_score_variance(&self) -> f64 {
+        if self.runs < 2 {
+            return 0.0;
+        }
+        let n = self.runs as f64;
+        let mean = self.mean_score();
+        ((self.score_squares - n * mean * mean) / (n - 1.0)).max(0.0) / n
+    }
+
+    /// Whether these runs scored worse than `other`'s by more than their noise: the mean score lower by more than
+    /// [`WORSE_BEYOND_NOISE`] standard errors of the difference (lower at all when neither varies).
+    #[must_use]
+    pub fn worse_than(&self, other: &Tally) -> bool {
+        let difference = other.mean_score() - self.mean_score();
+        let error = (self.mean_score_variance() + other.mean_score_variance()).sqrt();
+        if error == 0.0 {
+            difference > 0.0
+        } else {
+            difference > WORSE_BEYOND_NOISE * error
+        }
+    }
 }
+
+/// How many standard errors lower a challenger's on-line runs must score to be refused: a one-sided test at 10 %.
+/// A generation gives each controller about five runs, from starts of their own, so a small difference is the
+/// starts' luck, while the model's verdict came from hundreds of starts; the on-line runs are there to catch a
+/// model that is wrong, which shows as runs that fail or crawl. At 10 % rather than 5 %, two failures in five
+/// against none refuse a challenger; one does not.
+pub const WORSE_BEYOND_NOISE: f64 = 1.2816;
 
 /// One behaviour's controllers in the calibrated learning.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -121,24 +180,33 @@ impl CalibrationState {
         )
     }
 
-    /// Counts a scored run of `behaviour` with `genes`.
-    pub fn tally(&mut self, behaviour: LearnedBehaviour, genes: &[usize], fitness: f64) {
+    /// Counts a scored run of `behaviour` with `genes`: whether it reached its goal, and its fitness.
+    pub fn tally(
+        &mut self,
+        behaviour: LearnedBehaviour,
+        genes: &[usize],
+        reached: bool,
+        fitness: f64,
+    ) {
         let b = &mut self.behaviours[behaviour];
         let tally = if b.challenger.as_deref() == Some(genes) {
             &mut b.challenger_runs
         } else {
             &mut b.deployed_runs
         };
-        tally.runs += 1;
-        tally.fitness_sum += fitness;
+        tally.add(reached, fitness);
     }
 
-    /// Closes a generation of `behaviour`: the challenger replaces the deployed controller when its runs did not
-    /// score worse (returns whether it did); both tallies start over.
+    /// Closes a generation of `behaviour`: the challenger replaces the deployed controller when it ran on-line and
+    /// its runs did not score worse beyond their noise ([`Tally::worse_than`]); returns whether it did. Both tallies
+    /// start over.
     pub fn decide(&mut self, behaviour: LearnedBehaviour) -> bool {
         let b = &mut self.behaviours[behaviour];
         let replaced = match b.challenger.take() {
-            Some(challenger) if b.challenger_runs.mean() >= b.deployed_runs.mean() => {
+            Some(challenger)
+                if b.challenger_runs.runs > 0
+                    && !b.challenger_runs.worse_than(&b.deployed_runs) =>
+            {
                 b.deployed = Some(challenger);
                 b.deployments += 1;
                 true
@@ -243,32 +311,102 @@ mod tests {
         assert_eq!(population[0].genes(), &[1, 0]);
         assert_eq!(population[1].genes(), &[0, 0]);
         assert_eq!(population[2].genes(), &[1, 0]);
-        // Its on-line runs scored worse: it is dropped.
-        for (genes, fitness) in [
-            (vec![1, 0], 0.2),
-            (vec![0, 0], 0.5),
-            (vec![1, 0], 0.3),
-            (vec![0, 0], 0.4),
+        // Its on-line runs failed where the deployed controller's reached their goal: it is dropped.
+        for (genes, reached, fitness) in [
+            (vec![1, 0], false, 0.2),
+            (vec![0, 0], true, 0.5),
+            (vec![1, 0], false, 0.3),
+            (vec![0, 0], true, 0.4),
+            (vec![1, 0], false, 0.3),
+            (vec![0, 0], true, 0.45),
         ] {
-            state.tally(B, &genes, fitness);
+            state.tally(B, &genes, reached, fitness);
         }
         assert!(!state.decide(B));
         assert_eq!(state.behaviours[B].deployed, Some(vec![0, 0]));
         assert_eq!(state.behaviours[B].challenger, None);
         assert_eq!(state.behaviours[B].deployed_runs, Tally::default());
-        // Another that does not score worse replaces it.
+        // Another whose runs scored a little lower, within their noise, replaces it: five starts cannot overrule
+        // the model's hundreds.
         assert!(state.searched(B, &found(vec![2, 2], 10, 9), true));
-        state.tally(B, &[2, 2], 0.5);
-        state.tally(B, &[0, 0], 0.5);
+        for (genes, fitness) in [
+            (vec![2, 2], 0.40),
+            (vec![0, 0], 0.50),
+            (vec![2, 2], 0.55),
+            (vec![0, 0], 0.45),
+        ] {
+            state.tally(B, &genes, true, fitness);
+        }
         assert!(state.decide(B));
         assert_eq!(state.behaviours[B].deployed, Some(vec![2, 2]));
         assert_eq!(state.behaviours[B].deployments, 1);
+        // A challenger that never ran on-line is not deployed.
+        assert!(state.searched(B, &found(vec![1, 1], 10, 9), true));
+        state.tally(B, &[2, 2], true, 0.5);
+        assert!(!state.decide(B));
+        assert_eq!(state.behaviours[B].deployed, Some(vec![2, 2]));
         // Genes that did not beat the deployed ones in the model are no challenger.
         assert!(!state.searched(B, &found(vec![3, 3], 9, 9), true));
         assert_eq!(state.behaviours[B].challenger, None);
         // Nor are genes that lost on the held-out starts.
         assert!(!state.searched(B, &found(vec![3, 3], 10, 9), false));
         assert_eq!(state.behaviours[B].challenger, None);
+    }
+
+    #[test]
+    fn runs_are_worse_only_beyond_their_noise() {
+        let tally = |runs: &[(bool, f64)]| {
+            let mut tally = Tally::default();
+            for &(reached, fitness) in runs {
+                tally.add(reached, fitness);
+            }
+            tally
+        };
+        let deployed = tally(&[
+            (true, 0.5),
+            (true, 0.4),
+            (true, 0.6),
+            (true, 0.5),
+            (true, 0.45),
+        ]);
+        assert!((deployed.mean_score() - 1.49).abs() < 1e-12);
+        // A slightly lower mean among varied runs is noise.
+        let close = tally(&[
+            (true, 0.45),
+            (true, 0.4),
+            (true, 0.55),
+            (true, 0.5),
+            (true, 0.4),
+        ]);
+        assert!(!close.worse_than(&deployed));
+        // One failure of five among varied runs is not yet evidence; two are.
+        let one = tally(&[
+            (false, 0.2),
+            (true, 0.4),
+            (true, 0.6),
+            (true, 0.5),
+            (true, 0.45),
+        ]);
+        assert!(!one.worse_than(&deployed));
+        let two = tally(&[
+            (false, 0.2),
+            (false, 0.3),
+            (true, 0.6),
+            (true, 0.5),
+            (true, 0.45),
+        ]);
+        assert!(two.worse_than(&deployed));
+        // Runs that do not vary are compared as they are.
+        let flat = tally(&[(true, 0.5), (true, 0.5)]);
+        assert!(tally(&[(true, 0.4), (true, 0.4)]).worse_than(&flat));
+        assert!(!flat.worse_than(&flat));
+        // A tally saved before the squares were kept (a checkpoint of an older version) never reads as a negative
+        // variance.
+        let old = Tally {
+            score_squares: 0.0,
+            ..deployed
+        };
+        assert!(old.mean_score_variance() == 0.0);
     }
 
     #[test]

@@ -625,7 +625,12 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
             individual_fitness = individual_fitness.map(|_| mean);
         }
         if let Some(calibration) = &mut self.state.calibration {
-            calibration.tally(run.behaviour, candidate.chromosome.genes(), fitness.value);
+            calibration.tally(
+                run.behaviour,
+                candidate.chromosome.genes(),
+                end.reached_goal(),
+                fitness.value,
+            );
         }
         let engine = self.state.engine_mut(run.behaviour).ok_or_else(|| {
             ClientError::Protocol("a learning run of a behaviour without a GA".into())
@@ -819,7 +824,7 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
         Ok(())
     }
 
-    /// Closes a generation of the calibrated learning: the challenger is deployed if its runs did not score worse,
+    /// Closes a generation of the calibrated learning: the challenger is deployed unless its runs scored worse beyond their noise,
     /// the model fitted again and the behaviour learned again if this generation is one of the refits, and the next
     /// generation set. Gives the deployed controller, which is the generation's controller file.
     fn close_calibrated_generation(

@@ -166,4 +166,10 @@ impl RunEnd {
             RunEnd::Obstacle => "obstacle",
         }
     }
+
+    /// Whether the run reached its goal: the ball, or the target.
+    #[must_use]
+    pub fn reached_goal(self) -> bool {
+        matches!(self, RunEnd::BallReached | RunEnd::TargetReached)
+    }
 }
