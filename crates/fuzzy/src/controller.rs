@@ -511,6 +511,36 @@ impl Controller {
         sets
     }
 
+    /// Returns rule `rule`'s antecedents: for each input, in the inputs' order, the index of its fuzzy set in the
+    /// rule (the grid's row-major order, the last input varying fastest); `None` past the last rule.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use fuzzy::{Controller, ControllerDefinition, FuzzySet, InputVariable, Membership, Singleton, TNorm};
+    ///
+    /// let sets = vec![
+    ///     FuzzySet::new("low", Membership::Trapezoid { a: 0.0, b: 0.0, c: 0.0, d: 1.0 }),
+    ///     FuzzySet::new("high", Membership::Trapezoid { a: 0.0, b: 1.0, c: 1.0, d: 1.0 }),
+    /// ];
+    /// let controller = Controller::new(ControllerDefinition {
+    ///     inputs: vec![InputVariable::new("x", 0.0, 1.0, sets.clone()), InputVariable::new("y", 0.0, 1.0, sets)],
+    ///     output_dimensions: vec!["speed".to_owned()],
+    ///     singletons: vec![Singleton::new("slow", [0.0])],
+    ///     t_norm: TNorm::Minimum,
+    ///     consequents: vec![0; 4],
+    /// })?;
+    /// assert_eq!(controller.antecedents(1), Some(vec![0, 1]));
+    /// assert_eq!(controller.antecedents(2), Some(vec![1, 0]));
+    /// assert_eq!(controller.antecedents(4), None);
+    /// # Ok::<(), fuzzy::FuzzyError>(())
+    /// ```
+    #[must_use]
+    pub fn antecedents(&self, rule: usize) -> Option<Vec<usize>> {
+        (rule < self.rule_count())
+            .then(|| self.antecedent_sets(rule)[..self.compiled_inputs.len()].to_vec())
+    }
+
     /// Lists the rules in words, one per rule in the grid order, e.g.
     /// `IF ball_distance IS near AND ball_angle IS left AND goal_angle IS centre THEN left_turn`.
     #[must_use]

@@ -53,14 +53,16 @@ enum Command {
     /// Learn ball-chasing and position-reaching (the default when no command is given).
     #[command(allow_negative_numbers = true, after_help = signals::EXIT_STATUS)]
     Learn(learn::LearnArgs),
-    /// Run a saved controller once from a given or random start; print where it ended, why, and its fitness.
+    /// Run a saved controller once from a given or random start; print where it ended, why, and its fitness
+    /// (`--json`: as one JSON document).
     #[command(allow_negative_numbers = true)]
     Test(test::TestArgs),
-    /// Print a controller's rules in words, evaluate it at given inputs, export it to FLL.
+    /// Print a controller's rules in words, evaluate it at given inputs, export it to FLL; `--json` prints the
+    /// controller as one JSON document.
     #[command(allow_negative_numbers = true)]
     Show(show::ShowArgs),
     /// Review a learning's MCAP log: its configuration and, per behaviour, the table of generations; `--plots`
-    /// writes the figures.
+    /// writes the figures, `--json` prints the review as one JSON document.
     #[command(allow_negative_numbers = true)]
     Review(review::ReviewArgs),
     /// Run the paper's simulated experiments over many seeds with baselines; write a results table, CSV files and

@@ -585,3 +585,345 @@ fn a_test_in_json_is_one_document_with_every_run_and_the_tally() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The binary run with `args`: its exit status, stdout and stderr.
+fn run_robot_client(args: &[&std::ffi::OsStr]) -> (bool, String, String) {
+    let output = Command::new(env!("CARGO_BIN_EXE_robot-client"))
+        .args(args)
+        .env("RUST_BACKTRACE", "1")
+        .output()
+        .expect("the binary runs");
+    let stderr = common::stderr(&output);
+    (
+        output.status.success(),
+        String::from_utf8(output.stdout).unwrap(),
+        stderr,
+    )
+}
+
+/// Reads a JSON file of the run directory.
+fn json_file(path: &std::path::Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// A failure with `--json` says so on stderr, as one line, and leaves stdout empty.
+fn assert_one_error_line(ok: bool, stdout: &str, stderr: &str, says: &str) {
+    assert!(!ok, "a failing exit status");
+    assert!(stdout.is_empty(), "nothing on stdout: {stdout}");
+    let first = stderr.lines().next().unwrap_or_default();
+    assert!(
+        first.starts_with("error: ") && first.contains(says),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("backtrace"), "{stderr}");
+}
+
+/// `review --json` is one document holding what the run directory and the log hold: the configuration as the
+/// checkpoint has it, every generation as `history.json` has it, the attachments as the files they are, a `--run`'s
+/// run as the log has it, the figures `--plots` wrote and what `--recover` copied; `--extract` is refused with it.
+#[test]
+fn a_review_in_json_holds_what_the_run_directory_and_the_log_hold() {
+    let dir = common::fresh_path("cli-output", "review-json");
+    // Seed 1: runs of both behaviours with a fitness above 0, so that the numbers compared are not all zeros.
+    common::small_learning(&dir, &["--seed", "1"]);
+    let log = dir.join("log.mcap");
+    let review = |extra: &[&str]| {
+        let mut args = vec![std::ffi::OsStr::new("review"), log.as_os_str()];
+        args.extend(extra.iter().map(std::ffi::OsStr::new));
+        run_robot_client(&args)
+    };
+    let (ok, stdout, stderr) = review(&["--json"]);
+    assert!(ok, "{stderr}");
+    let document: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(document["file"], log.to_str().unwrap());
+    assert_eq!(document["readable"], "whole");
+    assert!(document["stopped"].is_null());
+    assert_eq!(
+        document["refits"],
+        serde_json::json!([]),
+        "the paper's GA refits nothing"
+    );
+    assert!(document.get("runs").is_none() && document.get("figures").is_none());
+
+    // The configuration, as the checkpoint holds it.
+    let config = &json_file(&dir.join("checkpoint.json"))["config"];
+    let learning = &document["learning"];
+    assert_eq!(learning["program"], "robot-client");
+    assert_eq!(learning["seed"], 1);
+    for (field, value) in [
+        ("seed", &config["seed"]),
+        ("generations", &config["generations"]),
+        ("population_size", &config["ga"]["population_size"]),
+        (
+            "crossover_probability",
+            &config["ga"]["crossover_probability"],
+        ),
+        (
+            "mutation_probability",
+            &config["ga"]["mutation_probability"],
+        ),
+        ("elite_count", &config["ga"]["elite_count"]),
+        ("schedule", &config["schedule"]),
+        ("max_run_time_s", &config["max_run_time_s"]),
+        ("runs_per_individual", &config["runs_per_individual"]),
+        ("episode_starts", &config["episode_starts"]),
+    ] {
+        assert_eq!(&learning[field], value, "{field}");
+    }
+    assert_eq!(learning["schedule"]["kind"], "alternating");
+    assert_eq!(learning["log_detail"], "runs");
+    let command_line = learning["command_line"].as_array().unwrap();
+    assert!(
+        command_line.contains(&serde_json::json!("--seed")),
+        "{command_line:?}"
+    );
+
+    // Every generation, as each behaviour's history holds it; 2 individuals of 1 generation of 2 behaviours.
+    assert_eq!(document["runs_scored"], 4);
+    let behaviours = document["behaviours"].as_array().unwrap();
+    let names: Vec<&str> = behaviours
+        .iter()
+        .map(|b| b["behaviour"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["ball_chasing", "position_reaching"]);
+    let mut fitness_above_zero = false;
+    for behaviour in behaviours {
+        let history = json_file(
+            &dir.join(behaviour["behaviour"].as_str().unwrap())
+                .join("history.json"),
+        );
+        let generations = behaviour["generations"].as_array().unwrap();
+        assert_eq!(generations.len(), history.as_array().unwrap().len());
+        for (row, stats) in generations.iter().zip(history.as_array().unwrap()) {
+            for field in [
+                "generation",
+                "mean",
+                "std_dev",
+                "min",
+                "max",
+                "best_index",
+                "best_chromosome",
+            ] {
+                assert_eq!(row[field], stats[field], "{field}");
+            }
+            assert!(row["time_ns"].as_u64().unwrap() > 0);
+            fitness_above_zero |= row["max"].as_f64().unwrap() > 0.0;
+        }
+    }
+    assert!(fitness_above_zero, "{behaviours:?}");
+
+    // The attachments: each controller is the run directory's file of that name, byte for byte.
+    let attachments = document["attachments"].as_array().unwrap();
+    for name in [
+        "ball_chasing/gen-000.json",
+        "position_reaching/gen-000.json",
+    ] {
+        let attachment = attachments
+            .iter()
+            .find(|a| a["name"] == name)
+            .unwrap_or_else(|| panic!("{name} in {attachments:?}"));
+        assert_eq!(attachment["media_type"], "application/json");
+        assert_eq!(
+            attachment["bytes"],
+            std::fs::metadata(dir.join(name)).unwrap().len()
+        );
+    }
+
+    // A `--run` is the log's run of that individual, with its path; `--plots` lists the figures it wrote.
+    let plots = dir.join("plots");
+    let (ok, stdout, stderr) = review(&[
+        "--json",
+        "--run",
+        "ball-chasing:0:1",
+        "--plots",
+        plots.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    let document: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let choice: robot_review::RunChoice = "ball-chasing:0:1".parse().unwrap();
+    let read = robot_review::Review::read_for(&log, &[choice]).unwrap();
+    let logged = read.run(choice).unwrap();
+    let runs = document["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 1);
+    let run = &runs[0];
+    assert_eq!(
+        (&run["behaviour"], &run["generation"], &run["individual"]),
+        (
+            &serde_json::json!("ball_chasing"),
+            &serde_json::json!(0),
+            &serde_json::json!(1)
+        )
+    );
+    assert_eq!(run["chromosome"], serde_json::json!(logged.chromosome));
+    assert_eq!(
+        run["fitness"],
+        serde_json::to_value(logged.fitness).unwrap()
+    );
+    assert_eq!(run["end"], logged.end.as_str());
+    assert_eq!(
+        run["end_pose"],
+        serde_json::to_value(logged.end_pose).unwrap()
+    );
+    assert_eq!(run["goal"], serde_json::to_value(logged.goal).unwrap());
+    assert_eq!(run["start_time_ns"], logged.start_time_ns);
+    assert_eq!(run["end_time_ns"], logged.end_time_ns);
+    let trajectory = read.trajectory(logged);
+    assert!(!trajectory.robot.is_empty());
+    assert_eq!(run["path"]["truth"], trajectory.truth);
+    assert_eq!(
+        run["path"]["robot"].as_array().unwrap().len(),
+        trajectory.robot.len()
+    );
+    assert_eq!(
+        run["path"]["ball"].as_array().unwrap().len(),
+        trajectory.ball.len()
+    );
+    let figures: Vec<&str> = document["figures"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f.as_str().unwrap())
+        .collect();
+    let mut drawn: Vec<String> = std::fs::read_dir(&plots)
+        .unwrap()
+        .map(|entry| entry.unwrap().path().to_str().unwrap().to_owned())
+        .collect();
+    drawn.sort();
+    let mut listed: Vec<String> = figures.iter().map(|f| (*f).to_owned()).collect();
+    listed.sort();
+    assert_eq!(listed, drawn);
+    assert!(
+        figures.contains(
+            &plots
+                .join("trajectory_ball_chasing_g0_i1.png")
+                .to_str()
+                .unwrap()
+        ),
+        "{figures:?}"
+    );
+
+    // `--recover`: the review of what was read, and what was copied into the new file.
+    let recovered = dir.join("recovered.mcap");
+    let (ok, stdout, stderr) = review(&["--json", "--recover", recovered.to_str().unwrap()]);
+    assert!(ok, "{stderr}");
+    let document: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let recovery = &document["recovery"];
+    assert_eq!(recovery["out"], recovered.to_str().unwrap());
+    assert_eq!(recovery["messages"], document["messages"]);
+    assert_eq!(
+        recovery["messages"],
+        robot_review::Review::read(&recovered).unwrap().messages
+    );
+    assert_eq!(recovery["attachments"], attachments.len());
+    assert_eq!(document["runs_scored"], 4);
+
+    // Errors: one line on stderr, nothing on stdout.
+    let (ok, stdout, stderr) = review(&["--json", "--extract", "ball_chasing/gen-000.json"]);
+    assert_one_error_line(ok, &stdout, &stderr, "--json");
+    let (ok, stdout, stderr) = review(&["--json", "--run", "ball-chasing:5:0"]);
+    assert_one_error_line(ok, &stdout, &stderr, "run ball_chasing:5:0 is not in");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `show --json` is the controller as its file holds it (inputs, singletons, t-norm) with every rule spelled out as
+/// the text says it, each `--at` giving the text's walking command, and the FLL file written; `--fll -` is refused
+/// with it.
+#[test]
+fn a_controller_in_json_is_its_file_with_the_rules_the_text_prints() {
+    let dir = common::fresh_path("cli-output", "show-json");
+    common::small_learning(&dir, &["--no-log"]);
+    let controller = dir.join("ball_chasing/gen-000.json");
+    let fll = dir.join("ball_chasing.fll");
+    let show = |extra: &[&str]| {
+        let mut args = vec![std::ffi::OsStr::new("show"), controller.as_os_str()];
+        args.extend(extra.iter().map(std::ffi::OsStr::new));
+        run_robot_client(&args)
+    };
+    let at = ["--at", "1200,30,0", "--at", "400,-90,10"];
+    let (ok, stdout, stderr) =
+        show(&[&at[..], &["--json", "--fll", fll.to_str().unwrap()]].concat());
+    assert!(ok, "{stderr}");
+    let document: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let file = json_file(&controller);
+    assert_eq!(document["controller"], controller.to_str().unwrap());
+    assert_eq!(document["behaviour"], "ball_chasing");
+    for field in ["t_norm", "inputs", "output_dimensions", "singletons"] {
+        assert_eq!(document[field], file[field], "{field}");
+    }
+    assert_eq!(document["fll"], fll.to_str().unwrap());
+    let written = std::fs::read_to_string(&fll).unwrap();
+    assert!(
+        written.starts_with("Engine: ") && written.contains("InputVariable: ball_distance"),
+        "{written}"
+    );
+
+    // The rules: one per consequent of the file, in its order, and in words exactly the text's.
+    let (ok, text, stderr) = show(&at);
+    assert!(ok, "{stderr}");
+    let rules = document["rules"].as_array().unwrap();
+    let consequents = file["consequents"].as_array().unwrap();
+    assert_eq!(rules.len(), 27);
+    assert_eq!(rules.len(), consequents.len());
+    let text_rules: Vec<&str> = text.lines().filter(|l| l.starts_with("rule ")).collect();
+    assert_eq!(text_rules.len(), rules.len());
+    for ((m, rule), line) in rules.iter().enumerate().zip(&text_rules) {
+        assert_eq!(rule["index"], m);
+        assert_eq!(rule["consequent"], consequents[m]);
+        let antecedents: Vec<String> = rule["antecedents"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|a| {
+                format!(
+                    "{} IS {}",
+                    a["input"].as_str().unwrap(),
+                    a["set"].as_str().unwrap()
+                )
+            })
+            .collect();
+        let words = format!(
+            "rule {:>2}: IF {} THEN {}",
+            m + 1,
+            antecedents.join(" AND "),
+            rule["consequent"].as_str().unwrap()
+        );
+        assert_eq!(&words, line);
+    }
+    // The grid: the last input varies fastest.
+    assert_eq!(
+        rules[1]["antecedents"][2]["set"],
+        file["inputs"][2]["sets"][1]["name"]
+    );
+    assert_eq!(
+        rules[3]["antecedents"][1]["set"],
+        file["inputs"][1]["sets"][1]["name"]
+    );
+
+    // Each `--at`: its inputs as numbers, and the walking command the text names.
+    let evaluations = document["at"].as_array().unwrap();
+    let commands: Vec<&str> = text
+        .lines()
+        .filter(|l| l.starts_with("at "))
+        .map(|l| l.rsplit(' ').next().unwrap())
+        .collect();
+    assert_eq!(evaluations.len(), 2);
+    assert_eq!(
+        evaluations[0]["inputs"],
+        serde_json::json!([1200.0, 30.0, 0.0])
+    );
+    for (evaluation, command) in evaluations.iter().zip(&commands) {
+        assert_eq!(evaluation["command"], *command);
+        assert_eq!(evaluation["output"].as_array().unwrap().len(), 2);
+        assert!(evaluation["firing_strength"].as_f64().unwrap() > 0.0);
+    }
+
+    // Standard output cannot hold both the document and the FLL; a bad `--at` leaves stdout empty.
+    let (ok, stdout, stderr) = show(&["--json", "--fll", "-"]);
+    assert_one_error_line(ok, &stdout, &stderr, "--fll -");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    let (ok, stdout, stderr) = show(&["--json", "--at", "1,2"]);
+    assert_one_error_line(ok, &stdout, &stderr, "expected 3 finite");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use nalgebra::Point2;
 use protocol::SessionFacts;
 use robot_client::layers::behaviour::LearnedBehaviour;
-use robot_client::learning::LearningConfig;
+use robot_client::learning::{LearningConfig, Schedule};
 use robot_log::schema::{
     FoxglovePose, FrameTransforms, GenerationMessage, PoseInFrame, RefitMessage, RunMessage, topics,
 };
@@ -401,6 +401,28 @@ impl Review {
         file.write_all(&attachment.data)
             .and_then(|()| file.sync_all())
             .map_err(|error| ReviewError::io(out, error))
+    }
+
+    /// The learning's schedule: the configuration's, or, when the configuration does not parse as this build's,
+    /// the metadata's own `schedule` field.
+    #[must_use]
+    pub fn schedule(&self) -> Option<Schedule> {
+        self.config
+            .as_ref()
+            .map(|config| config.schedule)
+            .or_else(|| {
+                self.metadata
+                    .get("schedule")
+                    .and_then(|text| serde_json::from_str(text).ok())
+            })
+    }
+
+    /// The command line the learning was started with, one word an element, from the metadata's provenance.
+    #[must_use]
+    pub fn command_line(&self) -> Option<Vec<String>> {
+        self.metadata
+            .get("command_line")
+            .and_then(|text| serde_json::from_str(text).ok())
     }
 
     /// The closed generations of `behaviour`, in order.

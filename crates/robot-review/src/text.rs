@@ -67,17 +67,7 @@ fn write_heading(f: &mut fmt::Formatter<'_>, review: &Review) -> fmt::Result {
         field("mutation_probability"),
         field("elite_count")
     )?;
-    let schedule = review
-        .config
-        .as_ref()
-        .map(|config| config.schedule)
-        .or_else(|| {
-            review
-                .metadata
-                .get("schedule")
-                .and_then(|text| serde_json::from_str(text).ok())
-        });
-    match schedule {
+    match review.schedule() {
         Some(schedule) => writeln!(f, "  schedule      {}", schedule_words(schedule))?,
         None => writeln!(f, "  schedule      {}", field("schedule"))?,
     }
@@ -101,9 +91,7 @@ fn write_heading(f: &mut fmt::Formatter<'_>, review: &Review) -> fmt::Result {
     )?;
     writeln!(f, "  commit        {}", field("commit"))?;
     let command_line = review
-        .metadata
-        .get("command_line")
-        .and_then(|text| serde_json::from_str::<Vec<String>>(text).ok())
+        .command_line()
         .map_or_else(|| "-".to_owned(), |words| words.join(" "));
     writeln!(f, "  command line  {command_line}")?;
     writeln!(

@@ -108,4 +108,7 @@ fn rules_in_words_follow_the_grid() {
         rules[26],
         "IF ball_distance IS far AND ball_angle IS right AND goal_angle IS right THEN move_forward"
     );
+    // The same grid as indices: medium (1), centre (1), right (2).
+    assert_eq!(controller.antecedents(14), Some(vec![1, 1, 2]));
+    assert_eq!(controller.antecedents(27), None);
 }

@@ -106,6 +106,12 @@ impl Time {
             nsec: (ns % 1_000_000_000) as u32,
         }
     }
+
+    /// The time in nanoseconds of the simulation clock, as [`Time::from_ns`] took it.
+    #[must_use]
+    pub fn as_ns(self) -> u64 {
+        u64::from(self.sec) * 1_000_000_000 + u64::from(self.nsec)
+    }
 }
 
 /// `value` rounded to a multiple of `1 / scale`: the log keeps what is meaningful (a tenth of a millimetre on the
@@ -146,6 +152,13 @@ mod tests {
             let value: serde_json::Value = serde_json::from_str(&schema).unwrap();
             assert_eq!(value["type"], "object");
             assert_eq!(viewer::viewer_refusals(&value), Vec::<String>::new());
+        }
+    }
+
+    #[test]
+    fn a_time_gives_back_its_nanoseconds() {
+        for ns in [0, 999_999_999, 1_000_000_000, 8_400_000_123] {
+            assert_eq!(Time::from_ns(ns).as_ns(), ns);
         }
     }
 
