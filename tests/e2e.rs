@@ -1,6 +1,7 @@
 //! End-to-end tests: the monitor server and the robot client over real TCP on loopback.
 
 mod damaged_files;
+mod fault_recovery;
 mod link_faults;
 mod live_view;
 mod raw_client;

@@ -104,3 +104,68 @@ fn a_client_whose_link_is_still_open_at_the_monitor_takes_its_own_robot_back() {
     monitor.positions().expect("the monitor over its new link");
     server.stop();
 }
+
+/// An observer's session that the monitor closed for idleness (an observer asks only at a run's ends, and may wait
+/// long meanwhile at a lockstep barrier) is opened again at its next request, which is answered: the monitor is
+/// there, so nothing counts as a lost link.
+#[test]
+fn an_observer_session_closed_for_idleness_is_opened_again_and_answers() {
+    use crate::raw_client::{RawClient, expect_error};
+    use protocol::ErrorCode;
+    use robot_client::Monitor;
+    use robot_client::link::TcpMonitor;
+
+    let server = BackgroundServer::start(monitor_server::Config {
+        idle_timeout: std::time::Duration::from_millis(300),
+        ..server_config(3, false)
+    })
+    .unwrap();
+    let mut monitor = TcpMonitor::connect(link(server.address())).expect("the observer's session");
+    // Opened after the monitor's session said its last word: its idle notice means that one is closed too.
+    let mut clock = RawClient::hello(server.address(), "observer");
+    let notice = clock.receive().expect("an idle-timeout notice");
+    expect_error(&notice, None, ErrorCode::IdleTimeout);
+    monitor
+        .positions()
+        .expect("the positions, over a session opened again");
+    server.stop();
+}
+
+/// An observer's session closed for idleness and opened again on a monitor that restarted meanwhile (its world
+/// behind the steps the observer saw) is a lost link, the learner's to handle: no run is scored in another world.
+#[test]
+fn an_observer_session_opened_again_on_a_restarted_monitor_counts_as_lost() {
+    use crate::raw_client::{RawClient, expect_error};
+    use protocol::ErrorCode;
+    use robot_client::link::{TcpBody, TcpMonitor};
+    use robot_client::{Body, ClientError, Monitor};
+    use sim::WalkingCommand;
+
+    let config = monitor_server::Config {
+        idle_timeout: std::time::Duration::from_millis(300),
+        ..server_config(3, false)
+    };
+    let server = BackgroundServer::start(config.clone()).unwrap();
+    let address = server.address();
+    let mut monitor = TcpMonitor::connect(link(address)).expect("the observer's session");
+    {
+        let mut body = TcpBody::connect(link(address), None).expect("the robot's session");
+        for _ in 0..3 {
+            body.walk(WalkingCommand::MoveForward).expect("a period");
+        }
+    }
+    assert_eq!(monitor.positions().expect("the positions").step, 3);
+    let mut clock = RawClient::hello(address, "observer");
+    let notice = clock.receive().expect("an idle-timeout notice");
+    expect_error(&notice, None, ErrorCode::IdleTimeout);
+    server.stop();
+    let restarted = BackgroundServer::start_on(address, config).expect("the same port again");
+    let lost = monitor
+        .positions()
+        .expect_err("a restarted world is not the one the observer saw");
+    assert!(
+        matches!(&lost, ClientError::ConnectionLost { reason, .. } if reason.contains("restarted")),
+        "{lost:?}"
+    );
+    restarted.stop();
+}

@@ -137,6 +137,67 @@ fn robots_waiting_at_the_barrier_are_not_idle() {
     }
 }
 
+/// A walk that waited at the barrier for longer than the idle timeout leaves its robot the whole timeout to say its
+/// next word: the silence counts from the world's answer, not from the walk.
+#[test]
+fn a_robot_answered_after_a_long_wait_at_the_barrier_has_the_whole_idle_timeout_to_speak() {
+    let config = Config {
+        idle_timeout: Duration::from_millis(300),
+        ..noiseless(2)
+    };
+    let server = BackgroundServer::start(config).unwrap();
+    // The silent robot spoke first: it is closed, and the barrier released, before the waiting robot's own word is
+    // a timeout old.
+    let mut silent = RawClient::hello(server.address(), "robot");
+    let mut waiting = RawClient::hello(server.address(), "robot");
+    waiting.send(json!({"id": 1, "type": "walk", "command": "stop"}));
+    let pong = waiting.request(json!({"id": 2, "type": "ping"}));
+    assert!(matches!(pong.response, Response::Pong { .. }), "{pong:?}");
+    // Its idle notice comes a timeout after the waiting robot's last word, and before a timeout after the answer.
+    let mut clock = RawClient::hello(server.address(), "observer");
+    let notice = silent.receive().expect("an idle-timeout notice");
+    expect_error(&notice, None, ErrorCode::IdleTimeout);
+    let walked = waiting.reply();
+    assert!(
+        matches!(walked.response, Response::Walked { step: 1, .. }),
+        "{walked:?}"
+    );
+    let notice = clock.receive().expect("the clock's idle-timeout notice");
+    expect_error(&notice, None, ErrorCode::IdleTimeout);
+    let pong = waiting.request(json!({"id": 3, "type": "ping"}));
+    assert!(
+        matches!(pong.response, Response::Pong { .. }),
+        "the robot answered after its wait was closed: {pong:?}"
+    );
+}
+
+/// A subscriber waits for the world: while a lockstep world stands still it hears nothing and has nothing to say,
+/// and is not idle; an observer that subscribed to nothing is.
+#[test]
+fn a_subscriber_is_not_idle_while_the_world_stands_still() {
+    let config = Config {
+        idle_timeout: Duration::from_millis(300),
+        ..noiseless(1)
+    };
+    let server = BackgroundServer::start(config).unwrap();
+    let mut subscriber = RawClient::hello(server.address(), "observer");
+    let subscribed = subscriber.request(json!({"id": 1, "type": "subscribe", "every_steps": 1}));
+    assert!(
+        matches!(subscribed.response, Response::Subscribed { .. }),
+        "{subscribed:?}"
+    );
+    // Opened after the subscriber's last word, so its idle notice comes after the subscriber's would.
+    let mut quiet = RawClient::hello(server.address(), "observer");
+    let notice = quiet.receive().expect("an idle-timeout notice");
+    expect_error(&notice, None, ErrorCode::IdleTimeout);
+    assert!(quiet.closed());
+    let pong = subscriber.request(json!({"id": 2, "type": "ping"}));
+    assert!(
+        matches!(pong.response, Response::Pong { .. }),
+        "the subscriber was closed: {pong:?}"
+    );
+}
+
 /// A connection that never says `hello` is closed at the hello deadline, whatever it sends instead.
 #[test]
 fn a_connection_that_never_says_hello_is_closed() {

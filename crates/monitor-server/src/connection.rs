@@ -53,6 +53,19 @@ enum Session {
     Open { role: Role, body: Option<RobotId> },
 }
 
+impl Session {
+    /// Whose session this is, for the server's log: `robot 3`, `an observer`, or `a connection before hello`.
+    fn describe(&self) -> String {
+        match self {
+            Session::AwaitingHello => "a connection before hello".into(),
+            Session::Open {
+                body: Some(body), ..
+            } => format!("robot {}", body.0),
+            Session::Open { .. } => "an observer".into(),
+        }
+    }
+}
+
 /// A reply to send now.
 enum Reply {
     /// A response to encode.
@@ -279,6 +292,8 @@ pub(crate) async fn serve(
                     next_report = now + DROP_REPORT_PERIOD;
                 }
                 if let Some(message) = silence(client, &shared, &session, hello_deadline, &mut idle_deadline) {
+                    // Named, so that whoever reads the log can tell a stalled robot from a quiet observer.
+                    tracing::info!(client, "closed {}: {message}", session.describe());
                     send(&outbox, None, error(ErrorCode::IdleTimeout, message));
                     break Ending::Idle;
                 }
@@ -350,7 +365,9 @@ fn report_drops(client: ClientId, inbox: &Inbox, when: &str) {
 }
 
 /// At the silence deadline: the message closing the connection, or `None` with the idle deadline moved on when
-/// the client is not silent of its own accord (its walk waits at the lockstep barrier).
+/// the client is not silent of its own accord (its walk waits at the lockstep barrier, or it reads the pushes it
+/// subscribed to) or the world answered it less than the idle timeout ago (a walk that waited long at the barrier
+/// leaves its robot the whole timeout to send the next).
 fn silence(
     client: ClientId,
     shared: &Shared,
@@ -368,8 +385,15 @@ fn silence(
     if now < *idle_deadline {
         return None;
     }
-    if shared.hub().awaits_step(client) {
+    let hub = shared.hub();
+    if hub.awaits_world(client) {
         *idle_deadline = now + shared.config.idle_timeout;
+        return None;
+    }
+    if let Some(answered) = hub.answered_at(client)
+        && now < answered + shared.config.idle_timeout
+    {
+        *idle_deadline = answered + shared.config.idle_timeout;
         return None;
     }
     Some(format!(

@@ -15,6 +15,7 @@ use protocol::{
     Role, encode, positions_frame, write_positions_frame,
 };
 use sim::{Pose, RobotId, WalkingCommand, World};
+use tokio::time::Instant;
 
 use crate::outbox::Outbox;
 
@@ -32,6 +33,8 @@ struct Client {
     subscription: Option<Subscription>,
     /// The pushes a batching subscription holds back, one frame per line (no newline after the last).
     held: String,
+    /// When the world last answered a walk of this client.
+    answered: Option<Instant>,
 }
 
 impl Client {
@@ -202,6 +205,7 @@ impl Hub {
                 outbox,
                 subscription: None,
                 held: String::new(),
+                answered: None,
             },
         );
         Ok(body)
@@ -325,6 +329,7 @@ impl Hub {
                 client.push(&line);
             }
         }
+        let answered = Instant::now();
         for (index, (owner, pending)) in self
             .owners
             .iter()
@@ -341,6 +346,7 @@ impl Hub {
             let Ok(readings) = self.world.onboard_readings(RobotId(index as u32)) else {
                 continue;
             };
+            client.answered = Some(answered);
             for id in pending.drain(..) {
                 let response = Response::Walked {
                     step,
@@ -390,13 +396,28 @@ impl Hub {
         }
     }
 
-    /// Whether `client` owns a body whose walk waits for the next step: it waits for the world, not the other
-    /// way round, so its silence is not idleness.
-    pub(crate) fn awaits_step(&self, client: ClientId) -> bool {
-        self.owners
-            .iter()
-            .zip(&self.pending_walks)
-            .any(|(owner, pending)| *owner == Some(client) && !pending.is_empty())
+    /// Whether `client` waits for the world, not the other way round, so that its silence is not idleness: it
+    /// owns a body whose walk waits for the next step, or it subscribed to pushes (a log's ground truth, a
+    /// viewer), which it reads without having to ask. A lockstep world stands still while one robot holds the
+    /// barrier, and a subscriber then hears nothing and has nothing to say; one that stops reading is closed by
+    /// the write timeout once the world moves again.
+    pub(crate) fn awaits_world(&self, client: ClientId) -> bool {
+        let subscribed = self
+            .clients
+            .get(&client)
+            .is_some_and(|entry| entry.subscription.is_some());
+        subscribed
+            || self
+                .owners
+                .iter()
+                .zip(&self.pending_walks)
+                .any(|(owner, pending)| *owner == Some(client) && !pending.is_empty())
+    }
+
+    /// When the world last answered a walk of `client`: its silence counts from then, not from the walk, since the
+    /// time the walk waited at the barrier was the world's.
+    pub(crate) fn answered_at(&self, client: ClientId) -> Option<Instant> {
+        self.clients.get(&client).and_then(|entry| entry.answered)
     }
 
     /// Whether `body` is owned by `client`.

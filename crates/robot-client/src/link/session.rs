@@ -77,6 +77,8 @@ pub struct JsonLinesSession {
     line: Vec<u8>,
     facts: SessionFacts,
     broken: bool,
+    /// The monitor closed the session because the client had sent nothing for its idle timeout.
+    closed_idle: bool,
     heartbeat: Heartbeat,
     /// Since when the read under way has heard nothing (the start of the wait, or the last byte).
     quiet_since: Instant,
@@ -126,6 +128,7 @@ impl JsonLinesSession {
             line: Vec::new(),
             facts: placeholder_facts(),
             broken: false,
+            closed_idle: false,
             heartbeat,
             quiet_since: Instant::now(),
         };
@@ -205,6 +208,13 @@ impl JsonLinesSession {
     #[must_use]
     pub fn facts(&self) -> &SessionFacts {
         &self.facts
+    }
+
+    /// Whether the monitor closed this session for idleness (`idle_timeout`): the monitor is there, it only let a
+    /// connection go that had sent nothing for a while.
+    #[must_use]
+    pub fn closed_for_idleness(&self) -> bool {
+        self.closed_idle
     }
 
     /// Whether everything the monitor wrote so far has been read (nothing is buffered).
@@ -331,6 +341,7 @@ impl JsonLinesSession {
             match (frame.id, frame.response) {
                 (Some(reply), Response::Error { code, message }) if reply == id => {
                     if closes_connection(code) {
+                        self.closed_idle = code == ErrorCode::IdleTimeout;
                         return Err(self.lost(message));
                     }
                     return Err(ClientError::Refused {
@@ -342,6 +353,7 @@ impl JsonLinesSession {
                 (Some(reply), response) if reply == id => return Ok(response),
                 (Some(_), _) => {}
                 (None, Response::Error { code, message }) if closes_connection(code) => {
+                    self.closed_idle = code == ErrorCode::IdleTimeout;
                     return Err(self.lost(format!("{code:?}: {message}")));
                 }
                 (None, other) => pushes.push(other),

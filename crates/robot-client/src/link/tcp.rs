@@ -243,6 +243,9 @@ impl Drop for TcpBody {
 pub struct TcpMonitor {
     link: LinkConfig,
     session: JsonLinesSession,
+    /// The latest step of the world this monitor has told of: a session opened again on a world behind it is
+    /// another world (the monitor restarted).
+    seen_step: u64,
 }
 
 impl TcpMonitor {
@@ -258,7 +261,57 @@ impl TcpMonitor {
             SessionOptions::new(Role::Observer, None),
             &mut IgnorePushes,
         )?;
-        Ok(TcpMonitor { link, session })
+        let seen_step = session.facts().step;
+        Ok(TcpMonitor {
+            link,
+            session,
+            seen_step,
+        })
+    }
+
+    /// Sends `request` and waits for its reply. A session the monitor closed for idleness is opened again and
+    /// asked again: an observer asks only at a run's ends and waits meanwhile, for as long as a robot of a lockstep
+    /// world keeps the others at the barrier, and the monitor lets such a quiet connection go. It is the same
+    /// monitor with the same world (checked: a world behind the steps seen is a restarted one), and an observer's
+    /// session holds nothing, so the link is not lost and the run goes on; a link lost any other way is the
+    /// learner's to handle.
+    fn request(&mut self, request: Request) -> Result<Response, ClientError> {
+        let answered = match self.session.request(request.clone(), &mut IgnorePushes) {
+            Err(error) if self.session.closed_for_idleness() => {
+                tracing::debug!(%error, "the monitor closed the idle observer session; opening another");
+                self.reopen()?;
+                let step = self.session.facts().step;
+                if step < self.seen_step {
+                    return Err(ClientError::ConnectionLost {
+                        address: self.link.address.to_string(),
+                        reason: format!(
+                            "the monitor's world is at step {step}, behind step {} seen before: it restarted",
+                            self.seen_step
+                        ),
+                    });
+                }
+                self.session.request(request, &mut IgnorePushes)
+            }
+            answered => answered,
+        }?;
+        let step = match &answered {
+            Response::Positions { observation, .. } => observation.step,
+            Response::Placed { step } => *step,
+            _ => self.seen_step,
+        };
+        self.seen_step = self.seen_step.max(step);
+        Ok(answered)
+    }
+
+    /// Closes the session and opens another, with the link's backoff.
+    fn reopen(&mut self) -> Result<(), ClientError> {
+        self.session.close();
+        self.session = JsonLinesSession::reopen(
+            &self.link,
+            SessionOptions::new(Role::Observer, None),
+            &mut IgnorePushes,
+        )?;
+        Ok(())
     }
 
     fn placed(&mut self, request: Request) -> Result<(), ClientError> {
@@ -267,7 +320,7 @@ impl TcpMonitor {
                 address: format!("the monitor at {}", self.link.address),
             });
         }
-        match self.session.request(request, &mut IgnorePushes)? {
+        match self.request(request)? {
             Response::Placed { .. } => Ok(()),
             other => Err(ClientError::Protocol(format!(
                 "expected `placed`, got {other:?}"
@@ -278,10 +331,7 @@ impl TcpMonitor {
 
 impl Monitor for TcpMonitor {
     fn positions(&mut self) -> Result<OverheadObservation, ClientError> {
-        match self
-            .session
-            .request(Request::Positions, &mut IgnorePushes)?
-        {
+        match self.request(Request::Positions)? {
             Response::Positions { observation, .. } => Ok(observation),
             other => Err(ClientError::Protocol(format!(
                 "expected `positions`, got {other:?}"
@@ -302,12 +352,9 @@ impl Monitor for TcpMonitor {
     }
 
     fn reconnect(&mut self) -> Result<(), ClientError> {
-        self.session.close();
-        self.session = JsonLinesSession::reopen(
-            &self.link,
-            SessionOptions::new(Role::Observer, None),
-            &mut IgnorePushes,
-        )?;
+        self.reopen()?;
+        // After a lost link the learner starts again in whatever world the monitor has now.
+        self.seen_step = self.session.facts().step;
         Ok(())
     }
 }

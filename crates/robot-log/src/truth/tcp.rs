@@ -9,8 +9,9 @@ use super::{BATCH_STEPS, GroundTruth, TruthFrame};
 use robot_client::ClientError;
 use robot_client::link::{JsonLinesSession, LinkConfig, Pushes, SessionOptions, closes_connection};
 
-/// How many truth reads pass between two pings, so the server never sees the observer idle (its default idle
-/// timeout is 120 s; 256 control periods of 100 ms are 25.6 s even in real time).
+/// How many truth reads pass between two pings, so that a monitor that counts a subscriber's silence as idleness
+/// never sees the observer idle (this workspace's monitor does not, as a subscriber waits for its pushes; the
+/// default idle timeout is 120 s, and 256 control periods of 100 ms are 25.6 s even in real time).
 const PING_EVERY: u32 = 256;
 
 /// How many pushes the server writes at a time: the frames of the steps up to each multiple of this, in one write
