@@ -60,6 +60,7 @@ fn sound_log() -> Vec<u8> {
         force: false,
         stop_after_runs: None,
         stop: robot_client::learning::StopFlag::default(),
+        controls: None,
     };
     let outcome = learn_logged(options, NoopObserver, &McapLog).expect("the learning runs");
     assert!(outcome.summary.finished);

@@ -21,6 +21,7 @@ fn options(
         resume: resume.then(|| out.to_owned()),
         stop_after_runs,
         stop: robot_client::learning::StopFlag::default(),
+        controls: None,
     }
 }
 

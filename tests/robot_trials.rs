@@ -138,6 +138,7 @@ fn a_learning_stopped_between_two_runs_of_an_individual_resumes_to_the_same_end(
         resume: resume.then(|| out.to_owned()),
         stop_after_runs,
         stop: robot_client::learning::StopFlag::default(),
+        controls: None,
     };
     let server = start_server(32, true);
     let first = learn(

@@ -55,6 +55,7 @@ pub(crate) fn learn_options(
         resume: None,
         stop_after_runs: None,
         stop: robot_client::learning::StopFlag::default(),
+        controls: None,
     }
 }
 

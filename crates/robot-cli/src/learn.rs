@@ -9,9 +9,10 @@ use clap::{Args, ValueEnum};
 use experiment::MAX_TEST_STARTS;
 use nalgebra::Point2;
 use robot_client::app::{LearnOutcome, ModelRuns};
-use robot_client::app::{Pace, Pacer};
 use robot_client::calibration::ModelSearch;
-use robot_client::learning::{CalibratedConfig, Method, SeedPopulation};
+use robot_client::learning::{
+    CalibratedConfig, ControlChange, LearningControls, Method, Pace, SeedPopulation,
+};
 use robot_client::{
     Behaviours, LearnOptions, LearnedBehaviour, LearningConfig, Schedule, WorldLink, learn,
     learn_logged,
@@ -153,14 +154,26 @@ pub(crate) struct LearnArgs {
     log_detail: LogDetailArg,
     /// Serve the learning live while it runs, over the Foxglove WebSocket protocol, on ADDR [default:
     /// 127.0.0.1:8765]: in Foxglove or Lichtblick, Open connection → Foxglove WebSocket → ws://ADDR. The same
-    /// topics as the log, every control period; a slow viewer loses its oldest messages, the learning never waits.
+    /// topics as the log, every control period; a slow viewer loses its oldest messages, the learning never waits for
+    /// it. A viewer controls the learning through the Parameters panel (Add panel → Parameters): `paused` (wait at the
+    /// end of a control
+    /// period), `pace` (simulated seconds per wall second, 0 as fast as possible), `checkpoint` (at the end of the
+    /// run in progress, the checkpoint and the log made durable; reads back false once taken), and reads
+    /// `state`, `runsScored`, `simulatedSeconds`, `checkpointsTaken`, `checkpointRuns`. None of it changes what
+    /// the learning computes.
     #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = DEFAULT_ADDRESS)]
     live: Option<SocketAddr>,
-    /// Let --live listen beyond loopback (the view has no access control: anyone who reaches it can watch).
+    /// Let --live listen beyond loopback (the view has no access control: anyone who reaches it can watch, and
+    /// pause).
     #[arg(long, requires = "live")]
     live_beyond_loopback: bool,
+    /// Start the learning paused at the end of its first control period, until a viewer of --live resumes it
+    /// (sets `paused` to false): connect the viewer first, miss nothing.
+    #[arg(long, requires = "live")]
+    start_paused: bool,
     /// Run at X simulated seconds per wall-clock second (1 = the real dog's speed), for watching with --live; by
-    /// default as fast as possible. Pacing only waits: the learning is the same.
+    /// default as fast as possible. A viewer of --live may change it (`pace`). Pacing only waits: the learning is
+    /// the same.
     #[arg(long, value_name = "X")]
     pace: Option<Pace>,
 }
@@ -304,6 +317,17 @@ pub(crate) fn run(args: &LearnArgs) -> Result<Option<StopSignal>> {
         }
         WorldLink::Remote(_) => None,
     };
+    // The controls of a watched or paced learning: the pace, and what a viewer asks.
+    let controls = (args.live.is_some() || args.pace.is_some()).then(|| {
+        let controls = LearningControls::new();
+        let asked = controls.change(ControlChange {
+            paused: Some(args.start_paused),
+            pace: Some(args.pace),
+            checkpoint: None,
+        });
+        debug_assert!(asked.is_ok(), "a learning not started takes any request");
+        controls
+    });
     let options = LearnOptions {
         config,
         link,
@@ -312,15 +336,20 @@ pub(crate) fn run(args: &LearnArgs) -> Result<Option<StopSignal>> {
         resume: args.resume.clone(),
         stop_after_runs: args.stop_after_runs,
         stop: signals.flag(),
+        controls: controls.clone(),
     };
     let live = args
         .live
         .map(|address| {
-            LiveServer::start(&LiveConfig {
+            let config = LiveConfig {
                 address,
                 beyond_loopback: args.live_beyond_loopback,
                 ..LiveConfig::default()
-            })
+            };
+            match &controls {
+                Some(controls) => LiveServer::start_with_controls(&config, controls.clone()),
+                None => LiveServer::start(&config),
+            }
         })
         .transpose()?;
     if let Some(server) = &live {
@@ -331,9 +360,13 @@ pub(crate) fn run(args: &LearnArgs) -> Result<Option<StopSignal>> {
             server.url()
         );
     }
-    let progress = Progress::new(ProgressMode::detect(args.quiet));
-    // The pacer goes first: the log and the live view hear of each period when it is due.
-    let observer = (args.pace.map(Pacer::new), progress);
+    if args.start_paused {
+        outln!(
+            "the learning waits at its first control period until a viewer resumes it (sets `paused` to false)"
+        );
+    }
+    // The pacer that reads the controls goes first among the observers (`LearnOptions::controls`).
+    let observer = Progress::new(ProgressMode::detect(args.quiet));
     let outcome = if args.no_log && live.is_none() {
         learn(options, observer)?
     } else {
@@ -344,7 +377,8 @@ pub(crate) fn run(args: &LearnArgs) -> Result<Option<StopSignal>> {
                 .as_ref()
                 .map(|server| Arc::new(server.feed()) as Arc<dyn LiveSink>),
             live_only: args.no_log,
-            every_period: args.pace.is_some(),
+            every_period: false,
+            controls: controls.clone(),
         };
         learn_logged(options, observer, &log)?
     };

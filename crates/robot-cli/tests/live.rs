@@ -1,5 +1,6 @@
-//! `learn --live` and `--pace` through the binary: the view's address rule, a pace that is not a speed, and a paced
-//! learning served live (with and without its log file) that is the same learning as one run without either.
+//! `learn --live` and `--pace` through the binary: the view's address rule, a pace that is not a speed, a start
+//! paused that needs a viewer to resume it, and a paced learning served live (with and without its log file) that
+//! is the same learning as one run without either.
 
 mod common;
 
@@ -46,6 +47,15 @@ fn a_live_view_beyond_loopback_needs_its_flag_and_nothing_is_created() {
     assert!(error.contains("beyond loopback"), "{error}");
     assert!(error.contains("--live-beyond-loopback"), "{error}");
     assert!(!out.exists(), "a refused learning creates nothing");
+}
+
+#[test]
+fn a_learning_started_paused_needs_a_live_view_to_resume_it() {
+    let out = fresh_path("live", "start-paused");
+    let output = learn(&out, &["--start-paused"]);
+    assert!(!output.status.success());
+    assert!(stderr(&output).contains("--live"), "{}", stderr(&output));
+    assert!(!out.exists());
 }
 
 #[test]

@@ -1,8 +1,8 @@
 //! SIGINT and SIGTERM through the binary, sent as real signals once the work shows progress: a learning
 //! (embedded, over TCP, watched live) stops at its next run's checkpoint with its log indexed, its lock gone and
 //! the documented status (130, 143), and `--resume` ends it with exactly the runs of one never stopped; a second
-//! SIGINT ends it at once, its log then recoverable; `experiment` and `transfer` keep the jobs they finished and
-//! the same command does the rest, to the files of a run never stopped.
+//! SIGINT ends it at once, its log then recoverable; a learning paused by its viewer still stops; `experiment` and
+//! `transfer` keep the jobs they finished and the same command does the rest, to the files of a run never stopped.
 
 mod common;
 
@@ -11,15 +11,16 @@ use std::io::{BufRead, BufReader, Read};
 use std::net::SocketAddr;
 use std::os::unix::process::ExitStatusExt as _;
 use std::path::{Path, PathBuf};
-use std::process::{Child, ChildStderr, Command, ExitStatus, Output, Stdio};
+use std::process::{Child, ChildStderr, ChildStdout, Command, ExitStatus, Output, Stdio};
 
-use futures_util::StreamExt;
+use futures_util::{SinkExt, StreamExt};
 use monitor_server::{BackgroundServer, Config};
 use nix::sys::signal::{Signal, kill};
 use nix::unistd::Pid;
 use protocol::ClockMode;
 use robot_log::schema::RunMessage;
 use robot_review::{Readable, Review};
+use tokio_tungstenite::WebSocketStream;
 use tokio_tungstenite::tungstenite::Message;
 use tokio_tungstenite::tungstenite::client::IntoClientRequest;
 
@@ -303,6 +304,32 @@ fn a_second_sigint_ends_the_learning_at_once_and_its_log_recovers() {
     std::fs::remove_dir_all(out).unwrap();
 }
 
+/// The live view's address, from the first line `child` prints, and the rest of its stdout.
+fn live_address(child: &mut Child) -> (SocketAddr, BufReader<ChildStdout>) {
+    let mut stdout = BufReader::new(child.stdout.take().unwrap());
+    let mut banner = String::new();
+    stdout.read_line(&mut banner).unwrap();
+    let address = banner
+        .split_whitespace()
+        .find_map(|word| word.strip_prefix("ws://")?.parse().ok())
+        .unwrap_or_else(|| panic!("no address in {banner:?}"));
+    (address, stdout)
+}
+
+/// A Foxglove viewer connected to the live view at `address`.
+async fn connect_viewer(address: SocketAddr) -> WebSocketStream<tokio::net::TcpStream> {
+    let mut request = format!("ws://{address}").into_client_request().unwrap();
+    request.headers_mut().insert(
+        "sec-websocket-protocol",
+        robot_live::SUBPROTOCOL.parse().unwrap(),
+    );
+    let stream = tokio::net::TcpStream::connect(address).await.unwrap();
+    tokio_tungstenite::client_async(request, stream)
+        .await
+        .unwrap()
+        .0
+}
+
 /// A watched learning stopped by SIGINT closes its viewers with a reason that says so and how it continues.
 #[test]
 fn a_stopped_learning_closes_its_live_viewers_saying_why() {
@@ -311,27 +338,13 @@ fn a_stopped_learning_closes_its_live_viewers_saying_why() {
         &out,
         &["--live", "127.0.0.1:0", "--pace", "20"],
     )));
-    let mut stdout = BufReader::new(child.stdout.take().unwrap());
-    let mut banner = String::new();
-    stdout.read_line(&mut banner).unwrap();
-    let address: SocketAddr = banner
-        .split_whitespace()
-        .find_map(|word| word.strip_prefix("ws://")?.parse().ok())
-        .unwrap_or_else(|| panic!("no address in {banner:?}"));
+    let (address, _stdout) = live_address(&mut child);
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()
         .unwrap();
     let reason = runtime.block_on(async {
-        let mut request = format!("ws://{address}").into_client_request().unwrap();
-        request.headers_mut().insert(
-            "sec-websocket-protocol",
-            robot_live::SUBPROTOCOL.parse().unwrap(),
-        );
-        let stream = tokio::net::TcpStream::connect(address).await.unwrap();
-        let (mut socket, _) = tokio_tungstenite::client_async(request, stream)
-            .await
-            .unwrap();
+        let mut socket = connect_viewer(address).await;
         // serverInfo, then the advertisement: the viewer has joined a learning that runs.
         for _ in 0..2 {
             assert!(matches!(socket.next().await, Some(Ok(Message::Text(_)))));
@@ -352,6 +365,82 @@ fn a_stopped_learning_closes_its_live_viewers_saying_why() {
     let status = child.wait().unwrap();
     assert_eq!(status.code(), Some(130), "{status}");
     check_stopped_cleanly(&out);
+    std::fs::remove_dir_all(out).unwrap();
+}
+
+/// A learning started paused (`--start-paused`), its viewer told so through the parameters, still stops on
+/// SIGINT: the signal lifts the pause (`state` reads `stopping`), the run in progress ends, and the learning stops
+/// at its checkpoint with the documented status, its viewer closed saying why.
+#[test]
+fn a_paused_learning_still_stops_on_sigint_at_the_end_of_its_run() {
+    let out = fresh_path("signals", "paused");
+    let mut child = start(&strs(&short(
+        &out,
+        &["--live", "127.0.0.1:0", "--start-paused"],
+    )));
+    let (address, mut stdout) = live_address(&mut child);
+    let runtime = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .unwrap();
+    let (states, reason) = runtime.block_on(async {
+        let mut socket = connect_viewer(address).await;
+        socket
+            .send(Message::text(
+                r#"{"op":"subscribeParameterUpdates","parameterNames":["state"]}"#,
+            ))
+            .await
+            .unwrap();
+        let mut states = Vec::new();
+        let mut signalled = false;
+        let within = std::time::Duration::from_secs(120);
+        loop {
+            let frame = tokio::time::timeout(within, socket.next())
+                .await
+                .unwrap_or_else(|_| panic!("timed out: states {states:?}"));
+            match frame {
+                Some(Ok(Message::Text(text))) => {
+                    let frame: serde_json::Value = serde_json::from_str(&text).unwrap();
+                    if frame["op"] == "parameterValues" {
+                        for parameter in frame["parameters"].as_array().unwrap() {
+                            states.push(parameter["value"].as_str().unwrap().to_owned());
+                        }
+                    }
+                }
+                Some(Ok(Message::Close(Some(frame)))) => break (states, frame.reason.to_string()),
+                Some(Ok(_)) => {}
+                other => panic!("no close frame: {other:?} (states {states:?})"),
+            }
+            if !signalled && states.last().is_some_and(|state| state == "paused") {
+                // Paused at its first control period, in its first run.
+                send(&child, Signal::SIGINT);
+                signalled = true;
+            }
+        }
+    });
+    assert!(states.contains(&"paused".to_owned()), "{states:?}");
+    let stopping = states.iter().position(|state| state == "stopping");
+    assert!(
+        stopping.is_some_and(|at| !states[at..].contains(&"paused".to_owned())),
+        "the signal lifts the pause for good: {states:?}"
+    );
+    assert!(
+        reason.contains("SIGINT") && reason.contains("--resume"),
+        "{reason}"
+    );
+    let mut printed = String::new();
+    stdout.read_to_string(&mut printed).unwrap();
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130), "{status}");
+    assert!(
+        printed.contains("stopped on SIGINT after 1 runs"),
+        "{printed}"
+    );
+    assert_eq!(
+        check_stopped_cleanly(&out),
+        1,
+        "the run in progress, then the stop"
+    );
     std::fs::remove_dir_all(out).unwrap();
 }
 

@@ -1,16 +1,18 @@
 //! The live view's WebSocket server: a thread of its own with a one-thread tokio runtime, one task per viewer.
 //!
-//! A viewer's task negotiates `foxglove.websocket.v1`, says `serverInfo` (the learning's one session, and the
-//! `time` capability) and `advertise`, then answers its subscriptions and writes what its queue in the
-//! [`LiveFeed`] holds, with the learning's time after it, whenever it is woken. Writing to a viewer
-//! that does not read blocks only its own task (its queue meanwhile drops the oldest messages); the shutdown is
-//! watched while writing too, so stopping never waits for a viewer.
+//! A viewer's task negotiates `foxglove.websocket.v1`, says `serverInfo` (the learning's one session, the `time`
+//! capability, and the parameters' when the server takes the learning's controls) and `advertise`, then answers
+//! its requests and writes what its queue in the [`LiveFeed`] holds, with the learning's time after it, whenever
+//! it is woken, and the changes of the parameters it subscribed to at every tick. Writing to a viewer that does
+//! not read blocks only its own task (its queue meanwhile drops the oldest messages); the shutdown is watched
+//! while writing too, so stopping never waits for a viewer.
 
 use std::net::SocketAddr;
 use std::thread::JoinHandle;
 use std::time::Duration;
 
 use futures_util::{SinkExt, StreamExt};
+use robot_client::learning::LearningControls;
 use tokio::net::{TcpListener, TcpSocket, TcpStream};
 use tokio::sync::watch;
 use tokio::task::JoinSet;
@@ -24,8 +26,10 @@ use tokio_tungstenite::tungstenite::{Error as WsError, Message};
 use crate::config::LiveConfig;
 use crate::error::LiveError;
 use crate::feed::{LiveFeed, Seat};
+use crate::parameters::{self, Subscriptions};
 use crate::protocol::{
-    ClientOp, SUBPROTOCOL, StatusLevel, advertise, parse_client_op, server_info, status,
+    ClientOp, SUBPROTOCOL, StatusLevel, advertise, parameter_values, parse_client_op, server_info,
+    status,
 };
 
 /// How long a connection may take to complete its WebSocket handshake.
@@ -65,6 +69,27 @@ impl LiveServer {
     /// [`LiveError::BeyondLoopback`] for an address beyond loopback without `config.beyond_loopback`,
     /// [`LiveError::Listen`] when the address cannot be listened on (in use, not this machine's).
     pub fn start(config: &LiveConfig) -> Result<LiveServer, LiveError> {
+        LiveServer::serve(config, None)
+    }
+
+    /// As [`LiveServer::start`], and the viewers also get and set the learning's `controls` as the protocol's
+    /// parameters (`paused`, `pace`, `checkpoint`, and what the learning says back): hand the same controls to
+    /// the learning (`robot_client::LearnOptions::controls`).
+    ///
+    /// # Errors
+    ///
+    /// As [`LiveServer::start`].
+    pub fn start_with_controls(
+        config: &LiveConfig,
+        controls: LearningControls,
+    ) -> Result<LiveServer, LiveError> {
+        LiveServer::serve(config, Some(controls))
+    }
+
+    fn serve(
+        config: &LiveConfig,
+        controls: Option<LearningControls>,
+    ) -> Result<LiveServer, LiveError> {
         let address = config.address;
         if !address.ip().is_loopback() && !config.beyond_loopback {
             return Err(LiveError::BeyondLoopback { address });
@@ -84,7 +109,7 @@ impl LiveServer {
         let served = feed.clone();
         let thread = std::thread::Builder::new()
             .name("live-view".into())
-            .spawn(move || runtime.block_on(serve(listener, served, stop)))
+            .spawn(move || runtime.block_on(serve(listener, served, controls, stop)))
             .map_err(listen_error)?;
         tracing::info!(%address, "live view listening (Foxglove: Open connection → Foxglove WebSocket)");
         Ok(LiveServer {
@@ -173,7 +198,12 @@ fn listen(address: SocketAddr, send_buffer_bytes: u32) -> std::io::Result<TcpLis
 }
 
 /// Accepts viewers until the shutdown, then gives their tasks a moment to close.
-async fn serve(listener: TcpListener, feed: LiveFeed, mut stop: watch::Receiver<Option<String>>) {
+async fn serve(
+    listener: TcpListener,
+    feed: LiveFeed,
+    controls: Option<LearningControls>,
+    mut stop: watch::Receiver<Option<String>>,
+) {
     let mut viewers = JoinSet::new();
     loop {
         tokio::select! {
@@ -181,7 +211,7 @@ async fn serve(listener: TcpListener, feed: LiveFeed, mut stop: watch::Receiver<
             accepted = listener.accept() => match accepted {
                 Ok((stream, peer)) => {
                     let _ = stream.set_nodelay(true);
-                    viewers.spawn(viewer(stream, peer, feed.clone(), stop.clone()));
+                    viewers.spawn(viewer(stream, peer, feed.clone(), controls.clone(), stop.clone()));
                 }
                 // Out of descriptors, a connection reset before it was accepted: the next one may do.
                 Err(error) => tracing::warn!(%error, "the live view could not accept a viewer"),
@@ -224,6 +254,7 @@ async fn viewer(
     stream: TcpStream,
     peer: SocketAddr,
     feed: LiveFeed,
+    controls: Option<LearningControls>,
     mut stop: watch::Receiver<Option<String>>,
 ) {
     let handshake = tokio_tungstenite::accept_hdr_async(stream, negotiate);
@@ -250,15 +281,22 @@ async fn viewer(
             return;
         }
     };
+    let mut viewer = Conversation {
+        feed: &feed,
+        seat: &seat,
+        controls: controls.as_ref(),
+        parameters: Subscriptions::default(),
+    };
     let ending = tokio::select! {
-        ending = converse(&mut socket, &feed, &seat) => ending,
+        ending = viewer.converse(&mut socket) => ending,
         _ = stop.changed() => Ending::Shutdown,
     };
     if let Ending::Shutdown = ending {
-        // What the learning published last may still wait for the next tick: it goes out before the close, in
-        // the grace a viewer that does not read cannot stretch.
+        // What the learning published last may still wait for the next tick (its messages, the parameters' last
+        // changes): it goes out before the close, in the grace a viewer that does not read cannot stretch.
         let mut frames = Vec::new();
         feed.take_frames(seat.id, &mut frames);
+        let update = viewer.updates();
         let reason = stop.borrow().clone().unwrap_or_default();
         let close = Message::Close(Some(CloseFrame {
             code: CloseCode::Away,
@@ -266,6 +304,9 @@ async fn viewer(
         }));
         let last = async {
             write_frames(&mut socket, &mut frames).await?;
+            if let Some(update) = update {
+                socket.send(Message::text(update)).await?;
+            }
             socket.send(close).await
         };
         let _ = tokio::time::timeout(CLOSE_GRACE, last).await;
@@ -283,64 +324,148 @@ enum Ending {
     Shutdown,
 }
 
-/// The viewer's session: the server's hello, then its requests and its queued messages, until it goes.
-async fn converse(socket: &mut WebSocketStream<TcpStream>, feed: &LiveFeed, seat: &Seat) -> Ending {
-    let hello = [server_info(feed.session_id()), advertise()];
-    for text in hello {
-        if socket.send(Message::text(text)).await.is_err() {
-            return Ending::Viewer;
-        }
-    }
-    let mut frames = Vec::new();
-    let mut tick = tokio::time::interval(DRAIN_EVERY);
-    tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
-    loop {
-        tokio::select! {
-            incoming = socket.next() => {
-                let reply = match incoming {
-                    Some(Ok(Message::Text(text))) => request(feed, seat.id, &text),
-                    Some(Ok(Message::Binary(_))) => Some(status(
-                        StatusLevel::Error,
-                        "this server takes no binary messages (it publishes, it does not subscribe)",
-                    )),
-                    Some(Ok(Message::Close(_)) | Err(_)) | None => return Ending::Viewer,
-                    // tungstenite answers pings itself.
-                    Some(Ok(_)) => None,
-                };
-                if let Some(reply) = reply
-                    && socket.send(Message::text(reply)).await.is_err()
-                {
-                    return Ending::Viewer;
-                }
-            }
-            () = seat.wake.notified() => {
-                feed.take_frames(seat.id, &mut frames);
-                if write_frames(socket, &mut frames).await.is_err() {
-                    return Ending::Viewer;
-                }
-            }
-            _ = tick.tick() => {
-                feed.take_frames(seat.id, &mut frames);
-                if !frames.is_empty() && write_frames(socket, &mut frames).await.is_err() {
-                    return Ending::Viewer;
-                }
-            }
-        }
-    }
+/// One viewer's conversation: its seat in the feed, the learning's controls if the server takes them, and its
+/// subscriptions to their parameters.
+struct Conversation<'a> {
+    feed: &'a LiveFeed,
+    seat: &'a Seat,
+    controls: Option<&'a LearningControls>,
+    parameters: Subscriptions,
 }
 
-/// Answers one text request; `Some` is a `status` to send back.
-fn request(feed: &LiveFeed, viewer: u64, text: &str) -> Option<String> {
-    match parse_client_op(text) {
-        Ok(ClientOp::Subscribe { subscriptions }) => feed
-            .subscribe(viewer, &subscriptions)
-            .err()
-            .map(|reason| status(StatusLevel::Error, &reason)),
-        Ok(ClientOp::Unsubscribe { subscription_ids }) => {
-            feed.unsubscribe(viewer, &subscription_ids);
-            None
+impl Conversation<'_> {
+    /// The viewer's session: the server's hello, then its requests, its queued messages and its parameters'
+    /// changes, until it goes.
+    async fn converse(&mut self, socket: &mut WebSocketStream<TcpStream>) -> Ending {
+        let hello = [
+            server_info(self.feed.session_id(), self.controls.is_some()),
+            advertise(),
+        ];
+        for text in hello {
+            if socket.send(Message::text(text)).await.is_err() {
+                return Ending::Viewer;
+            }
         }
-        Err(reason) => Some(status(StatusLevel::Warning, &reason)),
+        let mut frames = Vec::new();
+        let mut tick = tokio::time::interval(DRAIN_EVERY);
+        tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+        loop {
+            tokio::select! {
+                incoming = socket.next() => {
+                    let replies = match incoming {
+                        Some(Ok(Message::Text(text))) => self.request(&text),
+                        Some(Ok(Message::Binary(_))) => vec![status(
+                            StatusLevel::Error,
+                            "this server takes no binary messages (it publishes, it does not subscribe)",
+                        )],
+                        Some(Ok(Message::Close(_)) | Err(_)) | None => return Ending::Viewer,
+                        // tungstenite answers pings itself.
+                        Some(Ok(_)) => Vec::new(),
+                    };
+                    for reply in replies {
+                        if socket.send(Message::text(reply)).await.is_err() {
+                            return Ending::Viewer;
+                        }
+                    }
+                }
+                () = self.seat.wake.notified() => {
+                    self.feed.take_frames(self.seat.id, &mut frames);
+                    if write_frames(socket, &mut frames).await.is_err() {
+                        return Ending::Viewer;
+                    }
+                }
+                _ = tick.tick() => {
+                    self.feed.take_frames(self.seat.id, &mut frames);
+                    if !frames.is_empty() && write_frames(socket, &mut frames).await.is_err() {
+                        return Ending::Viewer;
+                    }
+                    if let Some(update) = self.updates()
+                        && socket.send(Message::text(update)).await.is_err()
+                    {
+                        return Ending::Viewer;
+                    }
+                }
+            }
+        }
+    }
+
+    /// The `parameterValues` of the parameters the viewer subscribed to that changed since it was told, if any.
+    fn updates(&mut self) -> Option<String> {
+        self.parameters.updates(self.controls?)
+    }
+
+    /// Answers one text request: the frames to send back (`status`, `parameterValues`), in order.
+    fn request(&mut self, text: &str) -> Vec<String> {
+        let refused = |reason: &str| status(StatusLevel::Error, reason);
+        let op = match parse_client_op(text, self.controls.is_some()) {
+            Ok(op) => op,
+            Err(reason) => return vec![refused(&reason)],
+        };
+        let viewer = self.seat.id;
+        let (feed, parameters) = (self.feed, &mut self.parameters);
+        let Some(controls) = self.controls.filter(|_| op.is_about_parameters()) else {
+            return match op {
+                ClientOp::Subscribe { subscriptions } => feed
+                    .subscribe(viewer, &subscriptions)
+                    .err()
+                    .map(|reason| refused(&reason))
+                    .into_iter()
+                    .collect(),
+                ClientOp::Unsubscribe { subscription_ids } => {
+                    feed.unsubscribe(viewer, &subscription_ids);
+                    Vec::new()
+                }
+                // Refused by the parse without controls.
+                _ => Vec::new(),
+            };
+        };
+        let mut replies = Vec::new();
+        match op {
+            ClientOp::GetParameters {
+                parameter_names,
+                id,
+            } => {
+                let unknown = parameters::unknown(&parameter_names);
+                if !unknown.is_empty() {
+                    let reason =
+                        format!("{}: the others are answered", parameters::no_such(&unknown));
+                    replies.push(status(StatusLevel::Warning, &reason));
+                }
+                let values = parameters::values(controls, &parameter_names);
+                parameters.told(&values);
+                replies.push(parameter_values(&values, id.as_deref()));
+            }
+            ClientOp::SetParameters {
+                parameters: settings,
+                id,
+            } => {
+                if let Err(reason) = parameters::set(controls, &settings) {
+                    replies.push(refused(&format!(
+                        "setParameters refused, nothing changed: {reason}"
+                    )));
+                }
+                if id.is_some() {
+                    let names = parameters::named(&settings);
+                    let values = if names.is_empty() {
+                        Vec::new()
+                    } else {
+                        parameters::values(controls, &names)
+                    };
+                    parameters.told(&values);
+                    replies.push(parameter_values(&values, id.as_deref()));
+                }
+            }
+            ClientOp::SubscribeParameterUpdates { parameter_names } => {
+                if let Err(reason) = parameters.subscribe(&parameter_names) {
+                    replies.push(refused(&reason));
+                }
+            }
+            ClientOp::UnsubscribeParameterUpdates { parameter_names } => {
+                parameters.unsubscribe(&parameter_names);
+            }
+            ClientOp::Subscribe { .. } | ClientOp::Unsubscribe { .. } => {}
+        }
+        replies
     }
 }
 

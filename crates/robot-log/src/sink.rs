@@ -9,7 +9,7 @@ use std::sync::Arc;
 
 use robot_client::ClientError;
 use robot_client::app::LearningLog;
-use robot_client::learning::LearningObserver;
+use robot_client::learning::{LearningControls, LearningObserver};
 use robot_client::link::{LinkConfig, LocalLink, TruthSource, pin_current_thread};
 
 use crate::error::LogError;
@@ -39,6 +39,9 @@ pub struct McapLogAt {
     /// Hand every control period to the logger's thread as it happens, not in batches: for a learning paced for
     /// a person watching it live (a batch is 256 periods, 25.6 s of the robot's time).
     pub every_period: bool,
+    /// The learning's controls, when a viewer may set its pace while it runs: every control period is handed
+    /// over as it happens while they ask for a pace, in batches otherwise.
+    pub controls: Option<LearningControls>,
 }
 
 impl McapLogAt {
@@ -76,6 +79,10 @@ impl McapLogAt {
         &self,
         observer: ThreadedObserver<O>,
     ) -> ThreadedObserver<O> {
+        let observer = match &self.controls {
+            Some(controls) => observer.every_period_while_paced(controls.clone()),
+            None => observer,
+        };
         if self.every_period {
             observer.every_period()
         } else {

@@ -3,11 +3,11 @@
 
 use std::path::{Path, PathBuf};
 
-use super::InModel;
+use super::{InModel, Pacer};
 use crate::error::ClientError;
 use crate::learning::{
-    Checkpoint, Learner, LearningConfig, LearningObserver, LearningState, LearningSummary,
-    NoopObserver, RunDirectory, StopFlag,
+    Checkpoint, Learner, LearningConfig, LearningControls, LearningObserver, LearningState,
+    LearningSummary, NoopObserver, RunDirectory, StopFlag,
 };
 use crate::link::{Body, Monitor, TruthSource, WorldLink, with_links_and_truth};
 
@@ -32,6 +32,10 @@ pub struct LearnOptions {
     /// after the checkpoint of a run's end, with the summary, the histories and the log written as at any end,
     /// and the directory unlocked. `--resume` then continues with the next run.
     pub stop: StopFlag,
+    /// What may be asked of the learning while it runs (the binary hands the same controls to the live view):
+    /// its pace (a [`Pacer`] reading them goes first among the observers), a pause, a checkpoint confirmed. `None`
+    /// runs it as fast as possible, asking nothing.
+    pub controls: Option<LearningControls>,
 }
 
 /// What [`learn`] ended with.
@@ -94,6 +98,9 @@ fn learn_with<L: LearningLog>(
                 }
             };
             if checkpoint.state.is_finished(checkpoint.config.generations) {
+                if let Some(controls) = &options.controls {
+                    controls.end(true);
+                }
                 return finished(directory, checkpoint.config, &checkpoint.state);
             }
             (checkpoint.config, Some(checkpoint.state), directory)
@@ -121,7 +128,10 @@ fn learn_with<L: LearningLog>(
         let stop = Stop {
             after_runs: options.stop_after_runs,
             when: options.stop.clone(),
+            controls: options.controls.clone(),
         };
+        // The pacer goes first: the log and the live view hear of each period when it is due.
+        let observer = (options.controls.clone().map(Pacer::controlled), observer);
         let Some((log, path)) = &log else {
             return run_learner(config, state, body, monitor, observer, directory, stop)?.0;
         };
@@ -205,12 +215,14 @@ impl LearningLog for NoLog {
     fn close(&self, _writer: NoopObserver) {}
 }
 
-/// When a learning stops before its end.
+/// When a learning stops before its end, and the controls it takes requests from.
 struct Stop {
     /// After this many scored runs of this process.
     after_runs: Option<u64>,
     /// At the next safe point once requested.
     when: StopFlag,
+    /// Pauses and checkpoints asked for from outside.
+    controls: Option<LearningControls>,
 }
 
 /// Runs a learning to its end (or its stop) and gives back its observer with the outcome.
@@ -227,6 +239,9 @@ fn run_learner<O: LearningObserver>(
     let mut learner = Learner::new(config, state, body, monitor, observer, Some(directory))?
         .stop_after_runs(stop.after_runs)
         .stop_when(stop.when);
+    if let Some(controls) = stop.controls {
+        learner = learner.controlled_by(controls);
+    }
     if let Some(in_model) = in_model {
         learner = learner.with_model_learning(Box::new(in_model?));
     }

@@ -10,6 +10,6 @@ mod test;
 
 pub use self::in_model::{InModel, ModelRuns};
 pub use self::learn::{LearnOptions, LearnOutcome, LearningLog, learn, learn_logged};
-pub use self::pacing::{Pace, Pacer};
+pub use self::pacing::Pacer;
 pub use self::search::{SearchOutcome, search_for_the_ball};
 pub use self::test::{TestOptions, TestReport, test_controller};

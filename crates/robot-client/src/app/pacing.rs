@@ -2,65 +2,17 @@
 //! wall-clock second (1 is the real dog's speed), by an observer that waits at the end of each control period.
 //!
 //! Pacing only waits, it changes nothing the learning computes: with the lockstep monitor a paced learning makes
-//! the same evolution, byte for byte, as one run as fast as possible.
+//! the same evolution, byte for byte, as one run as fast as possible. The pace is fixed ([`Pacer::new`]) or read
+//! from the learning's [`LearningControls`] at every control period ([`Pacer::controlled`]), where a viewer of the
+//! live view may change it.
 
-use std::fmt;
-use std::str::FromStr;
 use std::time::{Duration, Instant};
 
 use protocol::SessionFacts;
 
-use crate::learning::{ControlPeriodRecord, LearningConfig, LearningObserver};
-
-/// How fast a paced learning runs: simulated seconds per wall-clock second, finite, above 0 and at most
-/// [`Pace::MAX`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Pace(f64);
-
-impl Pace {
-    /// The fastest pace: beyond it, a learning runs as fast as the machine goes anyway.
-    pub const MAX: f64 = 10_000.0;
-
-    /// A pace of `speed` simulated seconds per wall second.
-    ///
-    /// # Errors
-    ///
-    /// A sentence saying why, for a speed that is not a finite number in (0, [`Pace::MAX`]].
-    pub fn new(speed: f64) -> Result<Pace, String> {
-        if speed.is_finite() && speed > 0.0 && speed <= Pace::MAX {
-            Ok(Pace(speed))
-        } else {
-            Err(format!(
-                "a pace is simulated seconds per wall second, above 0 and at most {}: {speed} is not",
-                Pace::MAX
-            ))
-        }
-    }
-
-    /// Simulated seconds per wall second.
-    #[must_use]
-    pub fn speed(self) -> f64 {
-        self.0
-    }
-}
-
-impl FromStr for Pace {
-    type Err = String;
-
-    fn from_str(text: &str) -> Result<Self, Self::Err> {
-        let speed = text
-            .trim()
-            .parse::<f64>()
-            .map_err(|_| format!("`{text}` is not a number"))?;
-        Pace::new(speed)
-    }
-}
-
-impl fmt::Display for Pace {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}× real time", self.0)
-    }
-}
+use crate::learning::{
+    ControlPeriodRecord, LearningConfig, LearningControls, LearningObserver, Pace,
+};
 
 /// How far behind its pace a learning may fall (a slow machine, a long search step) before the pacer stops
 /// trying to make the time up: it starts counting afresh rather than racing to catch up.
@@ -70,7 +22,10 @@ const MAX_LAG: Duration = Duration::from_secs(1);
 /// (the log, the live view) hears of each period when the period is due.
 #[derive(Debug, Clone)]
 pub struct Pacer {
-    pace: Pace,
+    /// The pace counted from the anchor; `None`: as fast as possible.
+    pace: Option<Pace>,
+    /// Where the pace is read at every control period, if it may change.
+    controls: Option<LearningControls>,
     /// The wall time and the simulated time the pace counts from.
     anchor: Option<(Instant, u64)>,
 }
@@ -79,14 +34,37 @@ impl Pacer {
     /// A pacer at `pace`.
     #[must_use]
     pub fn new(pace: Pace) -> Pacer {
-        Pacer { pace, anchor: None }
+        Pacer {
+            pace: Some(pace),
+            controls: None,
+            anchor: None,
+        }
+    }
+
+    /// A pacer at the pace `controls` ask for, read at every control period: a new pace counts from the period
+    /// it is first read at.
+    #[must_use]
+    pub fn controlled(controls: LearningControls) -> Pacer {
+        Pacer {
+            pace: controls.pace(),
+            controls: Some(controls),
+            anchor: None,
+        }
     }
 
     /// How long to wait, at wall time `now`, for the period that ends at simulated time `time_ns` to be due.
     fn wait(&mut self, now: Instant, time_ns: u64) -> Option<Duration> {
+        if let Some(controls) = &self.controls {
+            let pace = controls.pace();
+            if pace != self.pace {
+                self.pace = pace;
+                self.anchor = None;
+            }
+        }
+        let pace = self.pace?;
         let (start, start_ns) = *self.anchor.get_or_insert((now, time_ns));
         let simulated = Duration::from_nanos(time_ns.saturating_sub(start_ns));
-        let due = start + simulated.div_f64(self.pace.speed());
+        let due = start + simulated.div_f64(pace.speed());
         match due.checked_duration_since(now) {
             Some(wait) if !wait.is_zero() => Some(wait),
             _ => {
@@ -110,22 +88,19 @@ impl LearningObserver for Pacer {
             std::thread::sleep(wait);
         }
     }
+
+    /// The learning waits (paused): the wall time it waits is not the pace's, which counts afresh after it.
+    fn on_hold(&mut self) {
+        self.anchor = None;
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::learning::ControlChange;
 
     const MS: u64 = 1_000_000;
-
-    #[test]
-    fn a_pace_is_a_finite_positive_speed() {
-        assert_eq!("1".parse::<Pace>().unwrap().speed(), 1.0);
-        assert_eq!(" 0.5 ".parse::<Pace>().unwrap().speed(), 0.5);
-        for bad in ["0", "-1", "nan", "inf", "1e9", "fast"] {
-            assert!(bad.parse::<Pace>().is_err(), "{bad}");
-        }
-    }
 
     #[test]
     fn each_period_waits_until_its_simulated_time_is_due() {
@@ -154,5 +129,33 @@ mod tests {
         let late = t0 + Duration::from_secs(5);
         assert_eq!(pacer.wait(late, 100 * MS), None);
         assert_eq!(pacer.wait(late, 200 * MS), Some(Duration::from_millis(100)));
+    }
+
+    #[test]
+    fn a_controlled_pace_counts_afresh_from_the_period_it_changes_at() {
+        let controls = LearningControls::new();
+        let mut pacer = Pacer::controlled(controls.clone());
+        let t0 = Instant::now();
+        assert_eq!(pacer.wait(t0, 0), None, "as fast as possible");
+        assert_eq!(pacer.wait(t0, 500 * MS), None);
+        controls
+            .change(ControlChange {
+                pace: Some(Some(Pace::new(1.0).unwrap())),
+                ..ControlChange::default()
+            })
+            .unwrap();
+        assert_eq!(
+            pacer.wait(t0, 600 * MS),
+            None,
+            "the new pace counts from here"
+        );
+        assert_eq!(pacer.wait(t0, 700 * MS), Some(Duration::from_millis(100)));
+        controls
+            .change(ControlChange {
+                pace: Some(None),
+                ..ControlChange::default()
+            })
+            .unwrap();
+        assert_eq!(pacer.wait(t0, 800 * MS), None);
     }
 }

@@ -13,8 +13,9 @@ use super::episode::{random_start, shared_start_rng};
 use super::run_end::{detect_end, robot_pose};
 use super::{
     CalibratedConfig, Checkpoint, ControlPeriodRecord, DiscardedRun, EpisodeStarts, Evaluation,
-    Fitness, LearningConfig, LearningObserver, LearningState, LearningSummary, Method, RefitRecord,
-    RunDirectory, RunRecord, Schedule, StopFlag, TransitionRecord, model_world,
+    Fitness, LearningConfig, LearningControls, LearningObserver, LearningState, LearningSummary,
+    Method, RefitRecord, RunDirectory, RunRecord, Schedule, StopFlag, TransitionRecord,
+    model_world,
 };
 use crate::calibration::{ModelLearning, ModelSearch};
 use crate::error::ClientError;
@@ -81,6 +82,8 @@ pub struct Learner<B, M, O> {
     stop_after_runs: Option<u64>,
     /// Asks the learning to stop at its next safe point.
     stop: StopFlag,
+    /// Asks the learning to pause, and to confirm a checkpoint, from outside; told where the learning is.
+    controls: Option<LearningControls>,
     /// Nothing happened since the last checkpoint: the state on disk is the state in memory and the world is where
     /// the checkpoint left it, so the learning may stop here and resume with no run lost or doubled.
     at_checkpoint: bool,
@@ -124,6 +127,7 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
             active: None,
             stop_after_runs: None,
             stop: StopFlag::default(),
+            controls: None,
             at_checkpoint: false,
             runs_this_process: 0,
             time_ns: 0,
@@ -145,6 +149,16 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
     #[must_use]
     pub fn stop_when(mut self, stop: StopFlag) -> Self {
         self.stop = stop;
+        self
+    }
+
+    /// Takes requests from `controls` (see [`LearningControls`]): pauses at the end of a control period while a
+    /// pause is asked for (keeping the links and the observers' connections alive), confirms a checkpoint asked
+    /// for once the observers made everything up to it durable, and tells the controls where it is. None of it
+    /// changes what the learning computes. (The pace the controls ask for is the [`Pacer`](crate::app::Pacer)'s.)
+    #[must_use]
+    pub fn controlled_by(mut self, controls: LearningControls) -> Self {
+        self.controls = Some(controls);
         self
     }
 
@@ -186,6 +200,14 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
     /// [`ClientError::InvalidConfig`] for targets off the monitor's pitch ([`LearningConfig::check_pitch`]), a
     /// reconnection that failed, a refused request, or a file that could not be written.
     pub fn run(&mut self) -> Result<LearningSummary, ClientError> {
+        let summary = self.run_to_the_end();
+        if let Some(controls) = &self.controls {
+            controls.end(summary.as_ref().is_ok_and(|summary| summary.finished));
+        }
+        summary
+    }
+
+    fn run_to_the_end(&mut self) -> Result<LearningSummary, ClientError> {
         if self.config.schedule.needs_placement() && !self.monitor.session().placement_allowed {
             return Err(ClientError::PlacementNotAllowed {
                 address: "the monitor".into(),
@@ -273,6 +295,7 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
                 self.start_run(behaviour, &sensed)?;
             }
             sensed = self.control_period(sensed)?;
+            self.hold();
         }
     }
 
@@ -422,8 +445,45 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
                 self.state.episode_pending = true;
             }
             self.checkpoint()?;
+            self.confirm_checkpoint();
         }
         Ok(sensed)
+    }
+
+    /// After a run's checkpoint: a checkpoint asked for from outside is confirmed once the observers made
+    /// everything up to it durable.
+    fn confirm_checkpoint(&mut self) {
+        if let Some(controls) = self.controls.as_ref().filter(|c| c.checkpoint_asked()) {
+            self.observer.on_checkpoint_asked(self.state.runs_scored);
+            controls.checkpoint_taken(self.state.runs_scored);
+        }
+    }
+
+    /// At the end of a control period: tells the controls where the learning is, and waits while a pause is asked
+    /// for (the observers told first, so that they hand on everything so far; the links and the observers kept
+    /// alive meanwhile). A stop lifts the pause.
+    fn hold(&mut self) {
+        let Some(controls) = self.controls.clone() else {
+            return;
+        };
+        let stopping = self.stop.is_requested();
+        controls.reached(self.time_ns, self.state.runs_scored, stopping);
+        if stopping || !controls.pause_due() {
+            return;
+        }
+        tracing::info!(time_ns = self.time_ns, "paused");
+        self.observer.on_hold();
+        let (body, monitor, observer) = (&mut self.body, &mut self.monitor, &mut self.observer);
+        controls.wait_while_paused(&self.stop, || {
+            // A link that dropped meanwhile is reconnected by the next period, as any lost link is.
+            for kept in [body.keep_alive(), monitor.keep_alive()] {
+                if let Err(error) = kept {
+                    tracing::warn!(%error, "a link dropped while the learning was paused");
+                }
+            }
+            observer.on_hold();
+        });
+        tracing::info!(time_ns = self.time_ns, "resumed");
     }
 
     /// The behaviour layer's decision in state `before`: the walking command and the learned behaviour's inputs
@@ -709,6 +769,7 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
                     readings: sensed.readings,
                     monitor_pose: pose,
                 });
+                self.hold();
             }
         }
         if let Some(calibration) = &mut self.state.calibration {

@@ -1,10 +1,11 @@
 //! The on-line learning (paper 3, 4.2): one GA individual per run of a learned behaviour, scored by the paper's
 //! fitness from the monitor's positions, everything that resumes checkpointed after every run, and what happens
-//! told to a [`LearningObserver`].
+//! told to a [`LearningObserver`]; what can be asked of it from outside while it runs, in [`LearningControls`].
 
 mod calibrated;
 mod checkpoint;
 mod config;
+mod controls;
 mod episode;
 mod evaluation;
 mod fitness;
@@ -27,6 +28,9 @@ pub use self::config::{
     CalibratedConfig, EpisodeStarts, LearningConfig, MAX_DETECTION_RETRIES, MAX_GENERATIONS,
     MAX_MODEL_STARTS, MAX_POPULATION, MAX_RUN_TIME_S, MAX_RUNS_PER_INDIVIDUAL, MIN_RUN_TIME_S,
     Method, Schedule, default_targets,
+};
+pub use self::controls::{
+    ControlChange, ControlsSnapshot, KEEP_ALIVE, LearningControls, Pace, Phase,
 };
 pub use self::evaluation::{Evaluation, FitnessMemory, Remembered};
 pub use self::fitness::{FITNESS_DISTANCE_MM, Fitness};

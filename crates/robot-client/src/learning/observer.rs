@@ -31,6 +31,15 @@ pub trait LearningObserver {
     fn on_refit(&mut self, _record: &RefitRecord) {}
     /// The learning finished or stopped; the summary says which.
     fn on_finish(&mut self, _summary: &LearningSummary) {}
+    /// The learning waits, paused from outside ([`LearningControls`](super::LearningControls)): told when it
+    /// starts to wait, then every [`KEEP_ALIVE`](super::KEEP_ALIVE) while it waits. Hand on what was told so far
+    /// (an observer on a thread of its own returns once its thread has seen it), and keep any connection of your
+    /// own alive. Nothing written may depend on it.
+    fn on_hold(&mut self) {}
+    /// A checkpoint asked for from outside ([`LearningControls`](super::LearningControls)) was just written, at the
+    /// end of a run, holding `runs_scored` runs: make everything written so far durable (the log on disk then
+    /// holds every run the checkpoint holds), and return only once it is. Nothing written may depend on it.
+    fn on_checkpoint_asked(&mut self, _runs_scored: u64) {}
 }
 
 /// An observer that ignores everything.
@@ -86,6 +95,16 @@ impl<O: LearningObserver> LearningObserver for Option<O> {
             observer.on_finish(summary);
         }
     }
+    fn on_hold(&mut self) {
+        if let Some(observer) = self {
+            observer.on_hold();
+        }
+    }
+    fn on_checkpoint_asked(&mut self, runs_scored: u64) {
+        if let Some(observer) = self {
+            observer.on_checkpoint_asked(runs_scored);
+        }
+    }
 }
 
 /// Two observers, told everything in order: the first, then the second.
@@ -125,5 +144,13 @@ impl<A: LearningObserver, B: LearningObserver> LearningObserver for (A, B) {
     fn on_finish(&mut self, summary: &LearningSummary) {
         self.0.on_finish(summary);
         self.1.on_finish(summary);
+    }
+    fn on_hold(&mut self) {
+        self.0.on_hold();
+        self.1.on_hold();
+    }
+    fn on_checkpoint_asked(&mut self, runs_scored: u64) {
+        self.0.on_checkpoint_asked(runs_scored);
+        self.1.on_checkpoint_asked(runs_scored);
     }
 }

@@ -230,6 +230,10 @@ impl Body for TcpBody {
         )?;
         Ok(())
     }
+
+    fn keep_alive(&mut self) -> Result<(), ClientError> {
+        self.request(Request::Ping).map(drop)
+    }
 }
 
 impl Drop for TcpBody {
@@ -309,6 +313,12 @@ impl Monitor for TcpMonitor {
             &mut IgnorePushes,
         )?;
         Ok(())
+    }
+
+    fn keep_alive(&mut self) -> Result<(), ClientError> {
+        self.session
+            .request(Request::Ping, &mut IgnorePushes)
+            .map(drop)
     }
 }
 

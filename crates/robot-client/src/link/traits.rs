@@ -66,6 +66,15 @@ pub trait Body {
     /// [`ClientError::ReconnectFailed`] when the policy's attempts are used up, or the error that made further
     /// attempts pointless.
     fn reconnect(&mut self) -> Result<(), ClientError>;
+    /// Tells the world the link is still wanted while the robot stands waiting (a paused learning): a link over a
+    /// connection pings it, so that the monitor's idle timeout does not close it. Does nothing by default.
+    ///
+    /// # Errors
+    ///
+    /// [`ClientError::ConnectionLost`] when the link dropped (the next walk reconnects as usual).
+    fn keep_alive(&mut self) -> Result<(), ClientError> {
+        Ok(())
+    }
 }
 
 /// The global monitor: the overhead camera's positions and, when allowed, placement.
@@ -101,6 +110,14 @@ pub trait Monitor {
     ///
     /// As [`Body::reconnect`].
     fn reconnect(&mut self) -> Result<(), ClientError>;
+    /// As [`Body::keep_alive`], for the monitor's link.
+    ///
+    /// # Errors
+    ///
+    /// As [`Body::keep_alive`].
+    fn keep_alive(&mut self) -> Result<(), ClientError> {
+        Ok(())
+    }
 }
 
 impl<T: Body + ?Sized> Body for &mut T {
@@ -122,6 +139,9 @@ impl<T: Body + ?Sized> Body for &mut T {
     fn reconnect(&mut self) -> Result<(), ClientError> {
         (**self).reconnect()
     }
+    fn keep_alive(&mut self) -> Result<(), ClientError> {
+        (**self).keep_alive()
+    }
 }
 
 impl<T: Monitor + ?Sized> Monitor for &mut T {
@@ -139,5 +159,8 @@ impl<T: Monitor + ?Sized> Monitor for &mut T {
     }
     fn reconnect(&mut self) -> Result<(), ClientError> {
         (**self).reconnect()
+    }
+    fn keep_alive(&mut self) -> Result<(), ClientError> {
+        (**self).keep_alive()
     }
 }

@@ -56,6 +56,16 @@ pub trait GroundTruth {
     fn reconnect(&mut self) -> Result<(), ClientError> {
         Ok(())
     }
+
+    /// Keeps the source's connection alive while the learning waits (paused) and asks for no truth: a source
+    /// over a connection pings it, so that the monitor's idle timeout does not close it. Does nothing by default.
+    ///
+    /// # Errors
+    ///
+    /// [`ClientError::ConnectionLost`] when the source's link dropped (the next read says so too).
+    fn keep_alive(&mut self) -> Result<(), ClientError> {
+        Ok(())
+    }
 }
 
 impl<T: GroundTruth + ?Sized> GroundTruth for Box<T> {
@@ -65,6 +75,10 @@ impl<T: GroundTruth + ?Sized> GroundTruth for Box<T> {
 
     fn reconnect(&mut self) -> Result<(), ClientError> {
         (**self).reconnect()
+    }
+
+    fn keep_alive(&mut self) -> Result<(), ClientError> {
+        (**self).keep_alive()
     }
 }
 

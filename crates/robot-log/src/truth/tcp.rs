@@ -234,6 +234,11 @@ impl GroundTruth for TcpGroundTruth {
         *self = TcpGroundTruth::subscribed(&self.link, session, pushes)?;
         Ok(())
     }
+
+    /// A `ping`, whose `pong` the next read skips with the pushes (the learning waits, so no push comes).
+    fn keep_alive(&mut self) -> Result<(), ClientError> {
+        self.ping()
+    }
 }
 
 /// The truth session's options: an observer with a buffer large enough for a batch.

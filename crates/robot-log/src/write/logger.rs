@@ -133,7 +133,13 @@ impl<G: GroundTruth> McapLogger<BufWriter<File>, G> {
     /// [`LogError::Io`] when the file cannot be created, [`LogError::Write`] when the header cannot be written.
     pub fn create(path: &Path, truth: G) -> Result<Self, LogError> {
         let file = File::create(path).map_err(|error| LogError::io(path, error))?;
-        McapLogger::new(BufWriter::new(file), truth)
+        // A second handle on the file, to flush it to disk when a checkpoint asked for is confirmed.
+        let disk = file
+            .try_clone()
+            .map_err(|error| LogError::io(path, error))?;
+        let mut logger = McapLogger::new(BufWriter::new(file), truth)?;
+        logger.file.set_disk(disk);
+        Ok(logger)
     }
 }
 
@@ -555,6 +561,18 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
             self.attach(time_ns, attached);
         }
         self.file.close();
+    }
+
+    /// The learning waits: the truth's connection is kept alive (nothing is written).
+    fn on_hold(&mut self) {
+        self.truth.keep_alive();
+    }
+
+    /// The file is flushed to disk: every run so far is in a chunk closed at its end, so the log on disk holds
+    /// every run the checkpoint holds. No chunk is closed for it, so the file's bytes stay those of a learning
+    /// nobody asked.
+    fn on_checkpoint_asked(&mut self, _runs_scored: u64) {
+        self.file.make_durable();
     }
 }
 

@@ -3,6 +3,7 @@
 
 use std::borrow::Cow;
 use std::collections::BTreeMap;
+use std::fs::File;
 use std::io::{Seek, Write};
 
 use mcap::records::{MessageHeader, Metadata};
@@ -63,6 +64,8 @@ pub(super) struct McapFile<W: Write + Seek> {
     channels: ChannelIds,
     sequence: u32,
     error: Option<LogError>,
+    /// A second handle on the file the writer writes, to flush it to disk ([`McapFile::make_durable`]).
+    disk: Option<File>,
 }
 
 impl<W: Write + Seek> McapFile<W> {
@@ -81,6 +84,7 @@ impl<W: Write + Seek> McapFile<W> {
             channels,
             sequence: 0,
             error: None,
+            disk: None,
         })
     }
 
@@ -91,6 +95,7 @@ impl<W: Write + Seek> McapFile<W> {
             channels: ChannelIds::default(),
             sequence: 0,
             error: None,
+            disk: None,
         }
     }
 
@@ -169,6 +174,21 @@ impl<W: Write + Seek> McapFile<W> {
         if let Some(writer) = self.writer.as_mut() {
             let result = writer.flush();
             self.keep(result.map_err(LogError::from));
+        }
+    }
+
+    /// Flushes `disk`, a handle on the file the writer writes, to disk when asked ([`McapFile::make_durable`]).
+    pub(super) fn set_disk(&mut self, disk: File) {
+        self.disk = Some(disk);
+    }
+
+    /// Flushes what the writer has handed to the system (every closed chunk: one closes after every run) to disk.
+    /// The file's bytes stay what they would be: no chunk is closed for it.
+    pub(super) fn make_durable(&mut self) {
+        if let (Some(_), Some(disk)) = (&self.writer, &self.disk)
+            && let Err(error) = disk.sync_data()
+        {
+            tracing::warn!(%error, "the MCAP log could not be flushed to disk");
         }
     }
 

@@ -18,8 +18,8 @@ use protocol::SessionFacts;
 use crate::truth::{BATCH_STEPS, GroundTruth, HandedTruth, TruthRead};
 use robot_client::layers::behaviour::LearnedBehaviour;
 use robot_client::learning::{
-    ControlPeriodRecord, DiscardedRun, LearningConfig, LearningObserver, LearningSummary,
-    RefitRecord, RunRecord, TransitionRecord,
+    ControlPeriodRecord, DiscardedRun, LearningConfig, LearningControls, LearningObserver,
+    LearningSummary, RefitRecord, RunRecord, TransitionRecord,
 };
 use robot_client::link::TimedEvent;
 
@@ -44,6 +44,11 @@ enum Happening {
     Generation(LearnedBehaviour, Box<GenerationStats>),
     Refit(Box<RefitRecord>),
     Finish(Box<LearningSummary>),
+    /// The learning waits (paused), with the channel the observer's thread says it has seen everything on.
+    Hold(SyncSender<()>),
+    /// A checkpoint asked for was written, with its runs and the channel the observer's thread says it has made
+    /// everything durable on.
+    CheckpointAsked(u64, SyncSender<()>),
 }
 
 impl std::fmt::Debug for Happening {
@@ -80,6 +85,8 @@ pub struct ThreadedObserver<O> {
     thread: Option<JoinHandle<O>>,
     /// A batch is sent after every control period whose step is a multiple of this.
     batch_steps: u64,
+    /// While these controls ask for a pace, a batch is sent after every control period.
+    paced_by: Option<LearningControls>,
 }
 
 impl<O> std::fmt::Debug for ThreadedObserver<O> {
@@ -136,6 +143,7 @@ impl<O: LearningObserver + Send + 'static> ThreadedObserver<O> {
             truth,
             thread: Some(thread),
             batch_steps: BATCH_STEPS,
+            paced_by: None,
         }
     }
 
@@ -144,6 +152,14 @@ impl<O: LearningObserver + Send + 'static> ThreadedObserver<O> {
     #[must_use]
     pub fn every_period(mut self) -> Self {
         self.batch_steps = 1;
+        self
+    }
+
+    /// Hands every control period over as it happens while `controls` ask for a pace (a viewer of the live
+    /// view may set one at any time), in batches otherwise.
+    #[must_use]
+    pub fn every_period_while_paced(mut self, controls: LearningControls) -> Self {
+        self.paced_by = Some(controls);
         self
     }
 }
@@ -238,6 +254,14 @@ fn serve<O: LearningObserver>(
                 }
                 Happening::Refit(record) => observer.on_refit(record),
                 Happening::Finish(summary) => observer.on_finish(summary),
+                Happening::Hold(seen) => {
+                    observer.on_hold();
+                    let _ = seen.send(());
+                }
+                Happening::CheckpointAsked(runs_scored, durable) => {
+                    observer.on_checkpoint_asked(*runs_scored);
+                    let _ = durable.send(());
+                }
             }
         }
         // If the learning's thread has enough batches to reuse, this one is freed here after all.
@@ -259,7 +283,12 @@ impl<O> LearningObserver for ThreadedObserver<O> {
     fn on_control_period(&mut self, record: &ControlPeriodRecord) {
         let truth = self.truth.as_mut().map(|truth| truth.truth_at(record.step));
         let happening = Happening::ControlPeriod(record.clone(), truth);
-        self.send(happening, record.step.is_multiple_of(self.batch_steps));
+        let now = record.step.is_multiple_of(self.batch_steps)
+            || self
+                .paced_by
+                .as_ref()
+                .is_some_and(|controls| controls.pace().is_some());
+        self.send(happening, now);
     }
     fn on_transition(&mut self, record: &TransitionRecord) {
         self.send(Happening::Transition(*record), false);
@@ -282,6 +311,20 @@ impl<O> LearningObserver for ThreadedObserver<O> {
     }
     fn on_finish(&mut self, summary: &LearningSummary) {
         self.send(Happening::Finish(Box::new(summary.clone())), true);
+    }
+    /// Hands on everything so far and waits until the observer's thread has seen it (a log has then published
+    /// the learning's last period to the live view): viewers see the learning where it waits.
+    fn on_hold(&mut self) {
+        let (seen, wait) = sync_channel(1);
+        self.send(Happening::Hold(seen), true);
+        // An error means the observer's thread is gone (it panicked); `join` reports that.
+        let _ = wait.recv();
+    }
+    /// Hands on everything so far and waits until the observer's thread has made it durable.
+    fn on_checkpoint_asked(&mut self, runs_scored: u64) {
+        let (durable, wait) = sync_channel(1);
+        self.send(Happening::CheckpointAsked(runs_scored, durable), true);
+        let _ = wait.recv();
     }
 }
 

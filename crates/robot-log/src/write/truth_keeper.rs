@@ -163,6 +163,17 @@ impl<G: GroundTruth> TruthKeeper<G> {
         }
     }
 
+    /// Keeps the source's connection alive while the learning waits; a failure is left for the next read to
+    /// find and write down.
+    pub(super) fn keep_alive(&mut self) {
+        let waiting = self.gap.as_ref().is_some_and(|gap| gap.awaiting_session);
+        if let Some(source) = self.source.as_mut().filter(|_| !waiting)
+            && let Err(error) = source.keep_alive()
+        {
+            tracing::debug!(%error, "the ground truth's connection could not be kept alive");
+        }
+    }
+
     /// A session reopened (at log time `time_ns`): the source is opened afresh for it (a fresh connection always,
     /// since a restarted monitor's world is not the old one, and the old connection may not have noticed yet).
     pub(super) fn reopen(&mut self, time_ns: u64, notes: &mut Vec<TruthNote>) {
