@@ -230,6 +230,10 @@ impl Body for TcpBody {
         )?;
         Ok(())
     }
+
+    fn keep_alive(&mut self) -> Result<(), ClientError> {
+        self.request(Request::Ping).map(drop)
+    }
 }
 
 impl Drop for TcpBody {
@@ -356,6 +360,12 @@ impl Monitor for TcpMonitor {
         // After a lost link the learner starts again in whatever world the monitor has now.
         self.seen_step = self.session.facts().step;
         Ok(())
+    }
+
+    fn keep_alive(&mut self) -> Result<(), ClientError> {
+        self.session
+            .request(Request::Ping, &mut IgnorePushes)
+            .map(drop)
     }
 }
 
