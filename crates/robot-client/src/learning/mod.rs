@@ -21,7 +21,8 @@ mod summary;
 mod time_budget;
 
 pub use self::calibrated::{
-    CalibratedBehaviour, CalibrationState, MODEL_SUBSTEPS, RefitRecord, Tally, model_world,
+    CalibratedBehaviour, CalibrationState, MODEL_SUBSTEPS, RefitRecord, Tally, WORSE_BEYOND_NOISE,
+    model_world,
 };
 pub use self::checkpoint::Checkpoint;
 pub use self::config::{
