@@ -76,3 +76,30 @@ fn an_interrupted_then_resumed_learning_ends_like_an_uninterrupted_one() {
     std::fs::remove_dir_all(interrupted).unwrap();
     std::fs::remove_dir_all(uninterrupted).unwrap();
 }
+
+#[test]
+fn a_learning_resumed_on_a_fresh_monitor_counts_the_simulated_time_before_it() {
+    let dir = temporary_dir("resume-fresh-monitor");
+    let server = start_server(8, false);
+    let first = learn(
+        options(server.address(), &dir, false, Some(5)),
+        NoopObserver,
+    )
+    .unwrap();
+    drop(server);
+    assert!(first.summary.simulated_time_s > 0.0);
+    // A monitor started again: its world's clock starts from 0.
+    let fresh = start_server(8, false);
+    let resumed = learn(options(fresh.address(), &dir, true, None), NoopObserver).unwrap();
+    assert!(resumed.summary.finished);
+    // The learning's simulated time is every period it walked, the first process's included (the periods' time
+    // budget differs from it only by the periods outside any layer's count, a fraction of a second).
+    let walked_s = resumed.summary.time.total_ns() as f64 * 1e-9;
+    assert!(
+        (resumed.summary.simulated_time_s - walked_s).abs() < 1.0,
+        "simulated {} s, walked {walked_s} s, {} s of it before the resume",
+        resumed.summary.simulated_time_s,
+        first.summary.simulated_time_s
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}

@@ -88,7 +88,10 @@ pub struct Learner<B, M, O> {
     /// the checkpoint left it, so the learning may stop here and resume with no run lost or doubled.
     at_checkpoint: bool,
     runs_this_process: u64,
+    /// The world's time at the latest period.
     time_ns: u64,
+    /// The world's time at this session's first period, and the state's simulated time then.
+    session_start: (u64, u64),
     /// The calibrated learning's search in its model.
     model_learning: Option<Box<dyn ModelLearning>>,
 }
@@ -109,10 +112,15 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
         directory: Option<RunDirectory>,
     ) -> Result<Self, ClientError> {
         let behaviours = config.validate()?;
-        let state = match state {
+        let mut state = match state {
             Some(state) => state,
             None => LearningState::new(&config, &behaviours)?,
         };
+        if state.simulated_ns == 0 {
+            // A checkpoint from before the simulated time was kept: its periods' time is the nearest there is.
+            state.simulated_ns = state.time.total_ns();
+        }
+        let simulated_ns = state.simulated_ns;
         let controllers = PerBehaviour::from_fn(|behaviour| behaviours.template(behaviour).clone());
         Ok(Learner {
             config,
@@ -131,6 +139,7 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
             at_checkpoint: false,
             runs_this_process: 0,
             time_ns: 0,
+            session_start: (0, simulated_ns),
             model_learning: None,
         })
     }
@@ -247,7 +256,7 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
                 Err(error) => return Err(error),
             }
         };
-        let summary = LearningSummary::from_state(&self.state, finished, self.time_ns);
+        let summary = LearningSummary::from_state(&self.state, finished, self.simulated_ns());
         if let Some(directory) = &self.directory {
             for behaviour in LearnedBehaviour::ALL {
                 if let Some(engine) = self.state.engine(behaviour) {
@@ -264,6 +273,7 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
     fn run_periods(&mut self) -> Result<bool, ClientError> {
         let mut sensed = self.body.sense()?;
         self.time_ns = sensed.time_ns;
+        self.session_start = (self.time_ns, self.state.simulated_ns);
         if let Method::Calibrated(calibrated) = &self.config.method
             && self.state.calibration.as_ref().is_some_and(|c| !c.walked)
         {
@@ -930,8 +940,15 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
         }
     }
 
+    /// The simulated time the learning took so far: the state's at this session's start, and this session's since.
+    fn simulated_ns(&self) -> u64 {
+        let (start_ns, before_ns) = self.session_start;
+        before_ns + self.time_ns.saturating_sub(start_ns)
+    }
+
     /// Saves the state: in memory (for a lost connection) and, with a directory, on disk.
     fn checkpoint(&mut self) -> Result<(), ClientError> {
+        self.state.simulated_ns = self.simulated_ns();
         self.saved = self.state.clone();
         if let Some(directory) = &self.directory {
             Checkpoint::new(self.config.clone(), self.state.clone())

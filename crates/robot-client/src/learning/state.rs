@@ -51,6 +51,11 @@ pub struct LearningState {
     /// Where the simulated time went so far.
     #[serde(default)]
     pub time: TimeBudget,
+    /// The simulated time the learning took up to this state, in nanoseconds: each session's world clock counted
+    /// from its first period, so that a learning resumed on a world whose clock started again (a fresh embedded
+    /// monitor) still counts the time before.
+    #[serde(default)]
+    pub simulated_ns: u64,
     /// With the noise-robust evaluation: every run's fitness per chromosome, per behaviour.
     #[serde(default)]
     pub fitness_memory: PerBehaviour<FitnessMemory>,
@@ -150,6 +155,7 @@ impl LearningState {
             next_episode: learned[0],
             trials: PerBehaviour::default(),
             time: TimeBudget::default(),
+            simulated_ns: 0,
             fitness_memory: PerBehaviour::default(),
             calibration: (!config.method.is_ga()).then(CalibrationState::default),
         })

@@ -38,7 +38,8 @@ pub struct LearningSummary {
     pub runs_discarded: u64,
     /// Whether every behaviour did its generations (false when stopped early by `--stop-after-runs`).
     pub finished: bool,
-    /// The world's time at the end, in seconds.
+    /// The simulated time the learning took, in seconds: each session's world clock counted from its first
+    /// period, across reconnections and resumes.
     pub simulated_time_s: f64,
     /// Where the simulated time went: by behaviour, inside scored runs, and the searches for the ball.
     #[serde(default)]

@@ -544,9 +544,13 @@ impl<W: Write + Seek, G: GroundTruth> LearningObserver for McapLogger<W, G> {
     }
 
     fn on_finish(&mut self, summary: &LearningSummary) {
-        let time_ns = self
-            .time_ns
-            .max((summary.simulated_time_s * 1e9).round() as u64);
+        // At the log's own clock: the summary's simulated time counts a resumed learning's earlier processes too,
+        // which a fresh monitor's clock did not. A log that saw no period at all takes the learning's time.
+        let time_ns = if self.time_ns > 0 {
+            self.time_ns
+        } else {
+            (summary.simulated_time_s * 1e9).round() as u64
+        };
         let text = words::finish(summary);
         self.log(time_ns, LogLevel::Info, "learning", text);
         self.truth.close_gap(None, self.time_ns, &mut self.notes);
