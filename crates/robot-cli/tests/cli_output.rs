@@ -172,18 +172,7 @@ fn review_prints_the_schedule_in_words_and_a_damaged_log_cleanly() {
     let dir = std::env::temp_dir().join(format!("robot-cli-review-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let learned = Command::new(env!("CARGO_BIN_EXE_robot-client"))
-        .args([
-            "--quiet",
-            "--method",
-            "ga",
-            "--test-starts",
-            "0",
-            "--in-process",
-            "--generations",
-            "1",
-            "--population",
-            "2",
-        ])
+        .args(common::SMALL_LEARNING)
         .args([
             "--max-run-time",
             "2",

@@ -15,7 +15,7 @@ use mcap::records::{MessageHeader, Record};
 use mcap::{Attachment, WriteOptions};
 use robot_review::Review;
 
-use common::{fresh_path, stderr};
+use common::{SMALL_LEARNING, fresh_path, stderr};
 
 /// The address space the reviewing process may map (KiB, as `ulimit -v` takes it): the binary needs about 40 MiB
 /// to review a small log.
@@ -105,25 +105,9 @@ fn a_log_larger_than_the_memory_allowed_is_reviewed_whole() {
     let dir = fresh_path("review-memory", "grown");
     let run = dir.join("run");
     let learned = Command::new(env!("CARGO_BIN_EXE_robot-client"))
-        .args([
-            "learn",
-            "--quiet",
-            "--method",
-            "ga",
-            "--test-starts",
-            "0",
-            "--in-process",
-            "--seed",
-            "5",
-        ])
-        .args([
-            "--population",
-            "2",
-            "--generations",
-            "1",
-            "--max-run-time",
-            "2",
-        ])
+        .arg("learn")
+        .args(SMALL_LEARNING)
+        .args(["--seed", "5", "--max-run-time", "2"])
         .args(["--log-detail", "full", "--out"])
         .arg(&run)
         .output()

@@ -170,11 +170,7 @@ fn finished(
     let summary = match directory.read_summary() {
         Some(summary) => Ok(summary),
         None => {
-            let summary = LearningSummary::from_state(
-                state,
-                true,
-                state.simulated_ns.max(state.time.total_ns()),
-            );
+            let summary = LearningSummary::from_state(state, true, state.simulated_time_ns());
             directory.write_summary(&summary).map(|()| summary)
         }
     };

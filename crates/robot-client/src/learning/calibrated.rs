@@ -45,16 +45,6 @@ impl Tally {
         self.score_squares += score * score;
     }
 
-    /// The mean fitness (0 with no runs).
-    #[must_use]
-    pub fn mean(&self) -> f64 {
-        if self.runs == 0 {
-            0.0
-        } else {
-            self.fitness_sum / self.runs as f64
-        }
-    }
-
     /// The mean score (0 with no runs).
     #[must_use]
     pub fn mean_score(&self) -> f64 {

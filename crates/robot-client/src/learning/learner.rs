@@ -112,15 +112,11 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
         directory: Option<RunDirectory>,
     ) -> Result<Self, ClientError> {
         let behaviours = config.validate()?;
-        let mut state = match state {
+        let state = match state {
             Some(state) => state,
             None => LearningState::new(&config, &behaviours)?,
         };
-        if state.simulated_ns == 0 {
-            // A checkpoint from before the simulated time was kept: its periods' time is the nearest there is.
-            state.simulated_ns = state.time.total_ns();
-        }
-        let simulated_ns = state.simulated_ns;
+        let simulated_ns = state.simulated_time_ns();
         let controllers = PerBehaviour::from_fn(|behaviour| behaviours.template(behaviour).clone());
         Ok(Learner {
             config,
@@ -273,7 +269,7 @@ impl<B: Body, M: Monitor, O: LearningObserver> Learner<B, M, O> {
     fn run_periods(&mut self) -> Result<bool, ClientError> {
         let mut sensed = self.body.sense()?;
         self.time_ns = sensed.time_ns;
-        self.session_start = (self.time_ns, self.state.simulated_ns);
+        self.session_start = (self.time_ns, self.state.simulated_time_ns());
         if let Method::Calibrated(calibrated) = &self.config.method
             && self.state.calibration.as_ref().is_some_and(|c| !c.walked)
         {

@@ -101,6 +101,17 @@ impl Trials {
 }
 
 impl LearningState {
+    /// The simulated time the learning took up to this state, in nanoseconds: [`LearningState::simulated_ns`], or
+    /// for a checkpoint from before it was kept (0 there), its periods' time, the nearest there is.
+    #[must_use]
+    pub fn simulated_time_ns(&self) -> u64 {
+        if self.simulated_ns == 0 {
+            self.time.total_ns()
+        } else {
+            self.simulated_ns
+        }
+    }
+
     /// The state before the first run: fresh populations, the cognition layer in ball-searching.
     ///
     /// The client's generator is seeded with `config.seed`; each engine's seed is drawn from it.
